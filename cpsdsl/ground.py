@@ -1,0 +1,264 @@
+"""Predicate groundings evaluated on a snapshot of the world -> ground atoms.
+
+A `Snapshot` is plain data (poses, boxes, contacts, joints, what the camera
+sees).  The simulator's perception fills it from PyBullet; the PDDL compiler
+fills it from the nominal layout.  `Observer` evaluates every predicate of a
+model over every type-compatible tuple of objects and returns the set of
+atoms that hold -- what the agent sees, and all it sees.  It remembers which
+`latched` sub-formulas have held since the episode began.
+
+Thresholds are named constants here and documented in docs/language.md.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+from .layout import aabb, nominal_poses
+from .model import (
+    Const,
+    Fact,
+    GAnd,
+    GCompare,
+    GExists,
+    GFalse,
+    GForall,
+    GLatched,
+    GNot,
+    GOr,
+    GPred,
+    GRel,
+    GTrue,
+    Grounding,
+    Model,
+    Num,
+    Str,
+    Term,
+    Var,
+)
+
+REACH_M = 0.80  # PHYSICS-NOTES: "within reach" = on the table and <= 0.80 m from the arm base
+ON_TABLE_TOL_M = 0.02  # a body whose bottom is this far below the table top has fallen off
+ABOVE_TOL_M = 0.005  # slack for `above` (soft contacts penetrate a few mm)
+VISIBLE_MIN_PIXELS = 20  # pixels of an entity in the head camera's segmentation mask
+
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Body:
+    pos: Vec3  # centre of the bounding box
+    lo: Vec3  # bounding box
+    hi: Vec3
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """Everything perception reports about one instant of the world."""
+
+    bodies: dict[str, Body]  # present entities only
+    contacts: frozenset[frozenset[str]]  # unordered pairs; names include "robot", "table", "floor"
+    supports: frozenset[tuple[str, str]]  # (a, b): a rests on b
+    joints: dict[tuple[str, str], float]  # (entity, joint) -> position
+    visible: frozenset[str]
+    start: dict[str, Vec3]  # centre of each entity when the episode began
+    robot_base: tuple[float, float]
+    table_top: float
+    locations: dict[str, tuple[float, float]]  # name -> (x, y), on the table top
+    regions: dict[str, tuple[float, float, float, float]]  # name -> (x0, y0, x1, y1)
+
+
+def nominal_snapshot(model: Model) -> Snapshot:
+    """The world as the scenario text lays it out: for compiling without a simulator."""
+    poses = nominal_poses(model)
+    bodies = {}
+    for e in model.entities:
+        lo, hi = aabb(e, poses[e.name])
+        bodies[e.name] = Body((poses[e.name].x, poses[e.name].y, poses[e.name].z), lo, hi)
+    supports = frozenset((n, p.support) for n, p in poses.items())
+    return Snapshot(
+        bodies=bodies,
+        contacts=frozenset(frozenset(s) for s in supports),
+        supports=supports,
+        joints={},
+        visible=frozenset(bodies),
+        start={n: b.pos for n, b in bodies.items()},
+        robot_base=(model.robot.x, model.robot.y),
+        table_top=model.table.height,
+        locations={loc.name: (loc.x, loc.y) for loc in model.locations},
+        regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in model.regions},
+    )
+
+
+class GroundingError(Exception):
+    """A grounding referred to something the snapshot does not have."""
+
+
+@dataclass
+class Observer:
+    """Evaluates a model's groundings; holds the latch memory of one episode."""
+
+    model: Model
+    latched: set = field(default_factory=set)
+
+    def reset(self) -> None:
+        """A new episode: forget what has been latched."""
+        self.latched.clear()
+
+    def observe(self, snap: Snapshot) -> frozenset[Fact]:
+        """All ground atoms that hold in `snap`."""
+        preds = {p.name: p for p in self.model.predicates}
+        objects = _present_objects(self.model, snap)
+        atoms = set()
+        for p in self.model.predicates:
+            domains = [objects.get(par.type, ()) for par in p.params]
+            for combo in itertools.product(*domains):
+                env = {par.name: obj for par, obj in zip(p.params, combo)}
+                if _eval(p.grounding, env, snap, preds, objects, self.latched, (p.name,)):
+                    atoms.add(Fact(p.name, combo))
+        return frozenset(atoms)
+
+
+def _present_objects(model: Model, snap: Snapshot) -> dict[str, tuple[str, ...]]:
+    """Objects per type that exist in this snapshot (entities present, all locations)."""
+    out: dict[str, tuple[str, ...]] = {}
+    names = [n for n in model.objects() if n in snap.bodies or n in snap.locations]
+    types = {t.name for t in model.types} | {"object", "location"}
+    objs = model.objects()
+    for t in types:
+        out[t] = tuple(n for n in names if model.is_subtype(objs[n], t))
+    return out
+
+
+def _eval(g: Grounding, env, snap, preds, objects, latched, path) -> bool:
+    if isinstance(g, GTrue):
+        return True
+    if isinstance(g, GFalse):
+        return False
+    if isinstance(g, GNot):
+        return not _eval(g.body, env, snap, preds, objects, latched, path)
+    if isinstance(g, GAnd):
+        return all(_eval(i, env, snap, preds, objects, latched, path) for i in g.items)
+    if isinstance(g, GOr):
+        return any(_eval(i, env, snap, preds, objects, latched, path) for i in g.items)
+    if isinstance(g, GExists):
+        return any(
+            _eval(g.body, {**env, g.var.name: o}, snap, preds, objects, latched, path)
+            for o in objects.get(g.var.type, ())
+        )
+    if isinstance(g, GForall):
+        return all(
+            _eval(g.body, {**env, g.var.name: o}, snap, preds, objects, latched, path)
+            for o in objects.get(g.var.type, ())
+        )
+    if isinstance(g, GLatched):
+        key = (path, g, tuple(sorted(env.items())))
+        if key in latched:
+            return True
+        if _eval(g.body, env, snap, preds, objects, latched, path):
+            latched.add(key)
+            return True
+        return False
+    if isinstance(g, GPred):
+        p = preds[g.name]
+        sub = {par.name: _name(a, env) for par, a in zip(p.params, g.args)}
+        if any(v is None for v in sub.values()):
+            return False
+        return _eval(p.grounding, sub, snap, preds, objects, latched, path + (g.name,))
+    if isinstance(g, GRel):
+        return _relation(g.name, [_value(a, env) for a in g.args], snap)
+    if isinstance(g, GCompare):
+        m = _measure(g.measure, [_value(a, env) for a in g.args], snap)
+        if m is None:
+            return False
+        return {"<": m < g.value, "<=": m <= g.value, ">": m > g.value, ">=": m >= g.value}[g.op]
+    raise TypeError(g)
+
+
+def _name(t: Term, env) -> str | None:
+    if isinstance(t, Var):
+        return env.get(t.name)
+    if isinstance(t, Const):
+        return t.name
+    return None
+
+
+def _value(t: Term, env):
+    if isinstance(t, Num):
+        return t.value
+    if isinstance(t, Str):
+        return t.value
+    return _name(t, env)
+
+
+def _place_xyz(snap: Snapshot, name: str) -> Vec3 | None:
+    if name in snap.bodies:
+        return snap.bodies[name].pos
+    if name in snap.locations:
+        x, y = snap.locations[name]
+        return (x, y, snap.table_top)
+    return None
+
+
+def _relation(name: str, args: list, snap: Snapshot) -> bool:
+    b = snap.bodies
+    a0 = args[0]
+    if a0 not in b:
+        return False  # an entity that is gone satisfies no relation
+    body = b[a0]
+    if name == "near":
+        p = _place_xyz(snap, args[1])
+        return p is not None and math.hypot(body.pos[0] - p[0], body.pos[1] - p[1]) <= args[2]
+    if name == "resting_on":
+        return (a0, args[1]) in snap.supports
+    if name == "touching":
+        return frozenset((a0, args[1])) in snap.contacts
+    if name == "above":
+        other = b.get(args[1])
+        if other is None:
+            return False
+        return (
+            body.lo[2] >= other.hi[2] - ABOVE_TOL_M
+            and other.lo[0] <= body.pos[0] <= other.hi[0]
+            and other.lo[1] <= body.pos[1] <= other.hi[1]
+        )
+    if name == "inside":
+        r = snap.regions.get(args[1])
+        if r is None and args[1] in b:
+            o = b[args[1]]
+            r = (o.lo[0], o.lo[1], o.hi[0], o.hi[1])
+        if r is None:
+            return False
+        x0, y0, x1, y1 = r
+        return x0 <= body.pos[0] <= x1 and y0 <= body.pos[1] <= y1
+    if name == "within_reach":
+        on_table = body.lo[2] >= snap.table_top - ON_TABLE_TOL_M
+        rx, ry = snap.robot_base
+        return on_table and math.hypot(body.pos[0] - rx, body.pos[1] - ry) <= REACH_M
+    if name == "visible":
+        return a0 in snap.visible
+    if name == "lifted":
+        s = snap.start.get(a0)
+        return s is not None and body.pos[2] - s[2] >= args[1]
+    if name == "moved":
+        s = snap.start.get(a0)
+        return s is not None and math.dist(body.pos, s) >= args[1]
+    raise GroundingError(f"unknown relation {name}")
+
+
+def _measure(name: str, args: list, snap: Snapshot) -> float | None:
+    if args[0] not in snap.bodies:
+        return None
+    body = snap.bodies[args[0]]
+    if name == "joint":
+        return snap.joints.get((args[0], args[1]), 0.0)
+    if name == "distance":
+        p = _place_xyz(snap, args[1])
+        return None if p is None else math.dist(body.pos, p)
+    if name == "height":
+        return body.pos[2] - snap.table_top
+    raise GroundingError(f"unknown measure {name}")
+

@@ -1,0 +1,477 @@
+"""The resolved, immutable model of a scenario: the one source of truth.
+
+`lang.check` builds a `Model` from the AST; everything downstream (PDDL
+emission, the PyBullet scene, the agent) reads only this.  Names are already
+resolved and checked here, so consumers never re-validate.
+
+Two views of one scenario matter:
+  * the *agent's* model: the original domain, groundings and problem;
+  * the *world's* model: the same with a novelty applied (`Model.world`).
+The agent never sees the second one; the simulator builds its scene from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Union
+
+ROOT_TYPE = "object"
+LOCATION_TYPE = "location"
+
+
+@dataclass(frozen=True)
+class Span:
+    """Where a construct came from, for diagnostics and provenance."""
+
+    file: str
+    line: int
+    col: int
+
+
+# --------------------------------------------------------------------------
+# Types and predicates
+
+
+@dataclass(frozen=True)
+class TypeDef:
+    name: str
+    parent: str  # ROOT_TYPE for top-level types
+
+
+@dataclass(frozen=True)
+class Param:
+    """A typed parameter of a predicate, action or quantifier."""
+
+    name: str
+    type: str
+
+
+# Grounding terms: a variable bound by a parameter/quantifier, a named constant
+# (entity, location or region), a number, or the robot itself.
+@dataclass(frozen=True)
+class Var:
+    name: str
+
+
+@dataclass(frozen=True)
+class Const:
+    name: str
+
+
+@dataclass(frozen=True)
+class Num:
+    value: float
+
+
+@dataclass(frozen=True)
+class Str:
+    """A word argument of a relation, e.g. a joint name."""
+
+    value: str
+
+
+Term = Union[Var, Const, Num, Str]
+
+
+# Grounding formulas: what a predicate means in the simulated world.
+@dataclass(frozen=True)
+class GTrue:
+    pass
+
+
+@dataclass(frozen=True)
+class GFalse:
+    pass
+
+
+@dataclass(frozen=True)
+class GRel:
+    """A built-in relation of the language (see `ground.RELATIONS`)."""
+
+    name: str
+    args: tuple[Term, ...]
+
+
+@dataclass(frozen=True)
+class GCompare:
+    """A built-in measure compared to a number, e.g. `joint(b, plunger) >= 0.004`."""
+
+    measure: str
+    args: tuple[Term, ...]
+    op: str  # one of < <= > >=
+    value: float
+
+
+@dataclass(frozen=True)
+class GPred:
+    """A use of another predicate inside a grounding."""
+
+    name: str
+    args: tuple[Term, ...]
+
+
+@dataclass(frozen=True)
+class GNot:
+    body: "Grounding"
+
+
+@dataclass(frozen=True)
+class GAnd:
+    items: tuple["Grounding", ...]
+
+
+@dataclass(frozen=True)
+class GOr:
+    items: tuple["Grounding", ...]
+
+
+@dataclass(frozen=True)
+class GExists:
+    var: Param
+    body: "Grounding"
+
+
+@dataclass(frozen=True)
+class GForall:
+    var: Param
+    body: "Grounding"
+
+
+@dataclass(frozen=True)
+class GLatched:
+    """True from the first moment its body held, within an episode."""
+
+    body: "Grounding"
+
+
+Grounding = Union[GTrue, GFalse, GRel, GCompare, GPred, GNot, GAnd, GOr, GExists, GForall, GLatched]
+
+
+@dataclass(frozen=True)
+class Predicate:
+    name: str
+    params: tuple[Param, ...]
+    grounding: Grounding
+    span: Span | None = None
+
+
+# --------------------------------------------------------------------------
+# Actions and controllers
+
+
+@dataclass(frozen=True)
+class Literal:
+    """A (possibly negated) atom over parameter names or constants."""
+
+    predicate: str
+    args: tuple[str, ...]
+    positive: bool = True
+
+    def negate(self) -> "Literal":
+        return replace(self, positive=not self.positive)
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One controller parameter: a default and a range (the paper's *p, p_, p-bar)."""
+
+    name: str
+    kind: str  # "continuous" | "discrete"
+    default: float | str
+    lower: float | None = None
+    upper: float | None = None
+    unit: str | None = None
+    choices: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Controller:
+    """The sub-symbolic side of an action: a skill and its parameter specs (m_i).
+
+    `roles` binds each of the skill's roles (e.g. push's `target`) to one of the
+    action's parameters, so a skill knows which argument is which.
+    """
+
+    skill: str
+    roles: tuple[tuple[str, str], ...] = ()
+    params: tuple[ParamSpec, ...] = ()
+
+    def spec(self, name: str) -> ParamSpec:
+        for p in self.params:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+    def defaults(self) -> dict[str, float | str]:
+        return {p.name: p.default for p in self.params}
+
+
+@dataclass(frozen=True)
+class Action:
+    name: str
+    params: tuple[Param, ...]
+    pre: tuple[Literal, ...]
+    eff: tuple[Literal, ...]
+    controller: Controller
+    span: Span | None = None
+
+    @property
+    def parameterisable(self) -> bool:
+        return bool(self.controller.params)
+
+
+# --------------------------------------------------------------------------
+# The world: robot, locations, regions, entities
+
+
+@dataclass(frozen=True)
+class Location:
+    name: str
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class Region:
+    """An axis-aligned rectangle on the table, for `inside(o, region)`."""
+
+    name: str
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+
+
+@dataclass(frozen=True)
+class Shape:
+    """Geometry of an entity; dims in metres.
+
+    kinds: box (sx, sy, sz), cylinder (r, h), plate (sx, sy) -- a thin static
+    box --, and button (s): a housing with a spring-loaded plunger.
+    """
+
+    kind: str
+    dims: tuple[tuple[str, float], ...]
+
+    def dim(self, name: str) -> float:
+        return dict(self.dims)[name]
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where an entity starts: at a named location, at coordinates, or on another entity."""
+
+    kind: str  # "location" | "xy" | "on"
+    ref: str | None = None
+    x: float | None = None
+    y: float | None = None
+
+
+@dataclass(frozen=True)
+class Entity:
+    name: str
+    type: str
+    shape: Shape
+    placement: Placement
+    mass: float = 0.1
+    friction: float = 0.5
+    restitution: float = 0.0
+    color: tuple[float, float, float, float] = (0.7, 0.7, 0.7, 1.0)
+    static: bool = False
+    span: Span | None = None
+
+    # physical properties a novelty may assign or scale
+    PROPERTIES = ("mass", "friction", "restitution")
+
+
+@dataclass(frozen=True)
+class Robot:
+    name: str  # e.g. "panda"
+    x: float = 0.0
+    y: float = 0.0
+
+
+@dataclass(frozen=True)
+class Table:
+    """The static table top the scene stands on."""
+
+    x: float = 0.55
+    y: float = 0.0
+    sx: float = 0.9
+    sy: float = 0.9
+    height: float = 0.625
+    friction: float = 0.5
+
+
+# --------------------------------------------------------------------------
+# Problem and novelties
+
+
+@dataclass(frozen=True)
+class Fact:
+    predicate: str
+    args: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Problem:
+    init: tuple[Fact, ...]  # declared extra facts (the rest is observed)
+    goal: tuple[Literal, ...]
+
+
+@dataclass(frozen=True)
+class SetProperty:
+    entity: str
+    prop: str
+    value: float
+    scale: bool = False  # True for `*=`
+
+
+@dataclass(frozen=True)
+class AddEntity:
+    entity: Entity
+
+
+@dataclass(frozen=True)
+class RemoveEntity:
+    name: str
+
+
+@dataclass(frozen=True)
+class Redefine:
+    """A hidden rule of the world: a predicate's grounding replaced."""
+
+    predicate: str
+    grounding: Grounding
+
+
+@dataclass(frozen=True)
+class ControllerChange:
+    """The world executes a skill parameter differently from what is commanded:
+    `= v` pins it, `*= k` scales it (a miscalibrated or weakened controller)."""
+
+    action: str
+    param: str
+    value: float
+    scale: bool = False
+
+
+Change = Union[SetProperty, AddEntity, RemoveEntity, Redefine, ControllerChange]
+
+
+@dataclass(frozen=True)
+class Novelty:
+    name: str
+    description: str
+    changes: tuple[Change, ...]
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Jitter:
+    """Optional seeded perturbations of the initial world (per trial)."""
+
+    entity: str
+    prop: str  # "x", "y", "mass", "friction"
+    amount: float  # +- absolute for x/y (m), relative for mass/friction
+
+
+# --------------------------------------------------------------------------
+# The model
+
+
+@dataclass(frozen=True)
+class Model:
+    name: str
+    domain: str
+    types: tuple[TypeDef, ...]
+    predicates: tuple[Predicate, ...]
+    actions: tuple[Action, ...]
+    robot: Robot
+    table: Table
+    locations: tuple[Location, ...]
+    regions: tuple[Region, ...]
+    entities: tuple[Entity, ...]
+    problem: Problem
+    novelties: tuple[Novelty, ...] = ()
+    jitter: tuple[Jitter, ...] = ()
+    controller_changes: tuple[ControllerChange, ...] = ()
+    novelty: str | None = None  # set on a world model: which novelty it carries
+    source: str = ""
+
+    # -- lookups ----------------------------------------------------------
+    def predicate(self, name: str) -> Predicate:
+        return _by_name(self.predicates, name)
+
+    def action(self, name: str) -> Action:
+        return _by_name(self.actions, name)
+
+    def entity(self, name: str) -> Entity:
+        return _by_name(self.entities, name)
+
+    def location(self, name: str) -> Location:
+        return _by_name(self.locations, name)
+
+    def get_novelty(self, name: str) -> Novelty:
+        return _by_name(self.novelties, name)
+
+    def type_chain(self, name: str) -> tuple[str, ...]:
+        """`name` and all its ancestors, nearest first."""
+        parents = {t.name: t.parent for t in self.types}
+        chain = [name]
+        while chain[-1] in parents:
+            chain.append(parents[chain[-1]])
+        return tuple(chain)
+
+    def is_subtype(self, name: str, ancestor: str) -> bool:
+        return ancestor == ROOT_TYPE or ancestor in self.type_chain(name)
+
+    def objects(self) -> dict[str, str]:
+        """Every PDDL object with its type: entities and locations, sorted."""
+        objs = {e.name: e.type for e in self.entities}
+        objs.update({loc.name: LOCATION_TYPE for loc in self.locations})
+        return dict(sorted(objs.items()))
+
+    def objects_of(self, type_name: str) -> tuple[str, ...]:
+        return tuple(n for n, t in self.objects().items() if self.is_subtype(t, type_name))
+
+    # -- the world's view -------------------------------------------------
+    def world(self, novelty: str | None) -> "Model":
+        """This model with `novelty` applied (None = the original world)."""
+        if novelty is None:
+            return self
+        nov = self.get_novelty(novelty)
+        entities = {e.name: e for e in self.entities}
+        predicates = {p.name: p for p in self.predicates}
+        ctrl = list(self.controller_changes)
+        for ch in nov.changes:
+            if isinstance(ch, SetProperty):
+                e = entities[ch.entity]
+                old = getattr(e, ch.prop)
+                entities[ch.entity] = replace(e, **{ch.prop: old * ch.value if ch.scale else ch.value})
+            elif isinstance(ch, AddEntity):
+                entities[ch.entity.name] = ch.entity
+            elif isinstance(ch, RemoveEntity):
+                del entities[ch.name]
+            elif isinstance(ch, Redefine):
+                predicates[ch.predicate] = replace(predicates[ch.predicate], grounding=ch.grounding)
+            elif isinstance(ch, ControllerChange):
+                ctrl.append(ch)
+        return replace(
+            self,
+            entities=tuple(entities.values()),
+            predicates=tuple(predicates[p.name] for p in self.predicates),
+            controller_changes=tuple(ctrl),
+            novelty=novelty,
+        )
+
+    def default_novelty(self) -> str | None:
+        return self.novelties[0].name if self.novelties else None
+
+
+def _by_name(items, name):
+    for it in items:
+        if it.name == name:
+            return it
+    raise KeyError(name)
+
