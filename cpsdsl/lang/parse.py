@@ -1,0 +1,439 @@
+"""Source text -> AST, with located, worded syntax errors.
+
+The grammar (`grammar/cps.lark`, shipped as `cpsdsl.grammar`) is LALR(1), so
+parsing is linear time and cannot hang.  To report several syntax errors in
+one pass, the text is cut into top-level items (a keyword at the start of a
+line, outside braces) and each piece is parsed on its own; line numbers are
+kept by padding.  Deep nesting is refused before it can exhaust Python's
+recursion, with a diagnostic rather than a traceback.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+from importlib import resources
+
+import lark
+from lark import Transformer, v_args
+
+from ..model import Span
+from . import ast
+from .diagnostics import Diagnostic
+
+MAX_NESTING = 64  # parentheses and prefix operators; real groundings use < 10
+MAX_NAME = 128  # characters
+
+TOP_KEYWORDS = (
+    "domain", "scenario", "use", "type", "predicate", "action", "robot", "table",
+    "location", "region", "entity", "init", "goal", "novelty", "jitter",
+)
+_ITEM_START = re.compile(r"^(" + "|".join(TOP_KEYWORDS) + r")\b")
+
+# How expected terminals read in an error message.
+_WORDS = {
+    "NAME": "a name",
+    "SIGNED_NUMBER": "a number",
+    "STRING": 'a quoted description ("...")',
+    "COMPOP": "a comparison (`<`, `<=`, `>`, `>=`)",
+    "$END": "the end of the file",
+}
+
+
+@lru_cache(maxsize=1)
+def parser() -> lark.Lark:
+    text = resources.files("cpsdsl.grammar").joinpath("cps.lark").read_text(encoding="utf-8")
+    return lark.Lark(text, parser="lalr", lexer="contextual", propagate_positions=True, maybe_placeholders=True)
+
+
+def parse_text(text: str, file: str) -> tuple[ast.Module, list[Diagnostic]]:
+    """Parse one file's text; returns the items that parsed and the diagnostics."""
+    diags: list[Diagnostic] = []
+    items: list = []
+    for start_line, chunk in split_items(text):
+        too_deep = _nesting_error(chunk, start_line, file)
+        if too_deep:
+            diags.append(too_deep)
+            continue
+        padded = "\n" * (start_line - 1) + chunk
+        try:
+            tree = parser().parse(padded)
+        except lark.exceptions.UnexpectedInput as e:
+            diags.append(_syntax_diagnostic(e, padded, file))
+            continue
+        try:
+            items.extend(ToAst(file).transform(tree).children)
+        except RecursionError:
+            diags.append(Diagnostic(file, start_line, 1, "this item is nested too deeply",
+                                    hint=f"cpsdsl accepts at most {MAX_NESTING} levels of nesting"))
+        except lark.exceptions.VisitError as e:
+            if isinstance(e.orig_exc, _NameTooLong):
+                diags.append(e.orig_exc.diagnostic)
+            else:
+                raise
+    return ast.Module(file, tuple(items)), diags
+
+
+def split_items(text: str) -> list[tuple[int, str]]:
+    """Cut the text into top-level items: (first line number, text) pieces."""
+    pieces: list[tuple[int, list[str]]] = []
+    depth = 0
+    for n, line in enumerate(text.splitlines(keepends=True), start=1):
+        if depth <= 0 and _ITEM_START.match(line) or not pieces:
+            pieces.append((n, []))
+        pieces[-1][1].append(line)
+        depth += _brace_balance(line)
+    return [(n, "".join(lines)) for n, lines in pieces]
+
+
+def _brace_balance(line: str) -> int:
+    code = _strip_comment(line)
+    return code.count("{") - code.count("}")
+
+
+def _strip_comment(line: str) -> str:
+    """The line without its `#` comment (a `#` inside a quoted string is kept)."""
+    in_str = False
+    for i, ch in enumerate(line):
+        if ch == '"':
+            in_str = not in_str
+        elif ch == "#" and not in_str:
+            return line[:i]
+    return line
+
+
+_NEST_TOKEN = re.compile(r"\(|\)|\b(?:not|latched|exists|forall)\b|[a-z_][a-z0-9_]*")
+
+
+def _nesting_error(chunk: str, start_line: int, file: str) -> Diagnostic | None:
+    """Refuse more than MAX_NESTING open parentheses plus stacked prefix operators."""
+    parens = chain = 0
+    for n, line in enumerate(chunk.splitlines(), start=start_line):
+        for m in _NEST_TOKEN.finditer(_strip_comment(line)):
+            tok = m.group()
+            if tok == "(":
+                parens += 1
+            elif tok == ")":
+                parens = max(parens - 1, 0)
+                chain = 0
+            elif tok in ("not", "latched", "exists", "forall"):
+                chain += 1
+            else:
+                continue
+            if parens + chain > MAX_NESTING:
+                return Diagnostic(file, n, m.start() + 1, "this item is nested too deeply",
+                                  hint=f"cpsdsl accepts at most {MAX_NESTING} levels of parentheses and operators")
+    return None
+
+
+def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str) -> Diagnostic:
+    line, col = getattr(e, "line", 1) or 1, getattr(e, "column", 1) or 1
+    if isinstance(e, lark.exceptions.UnexpectedCharacters):
+        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
+        hint = None
+        if ch.isupper():
+            hint = "names are written in lower case (PDDL is case-insensitive)"
+        elif ch == "\x00" or not ch.isprintable():
+            hint = "this does not look like a cpsdsl text file"
+        what = f"character `{ch}`" if ch.isprintable() else f"character {ch!r}"
+        return Diagnostic(file, line, col, f"unexpected {what}", expected=_expected(e.allowed), hint=hint)
+    token = getattr(e, "token", None)
+    if token is None or token.type == "$END":
+        return Diagnostic(file, line if token is None else token.line or line, col,
+                          "unexpected end of file", expected=_expected(getattr(e, "expected", ())),
+                          hint="the last item is incomplete")
+    value = str(token)
+    shown = value if len(value) <= 40 else value[:40] + "..."
+    hint = _hint_for(token, set(e.expected or ()))
+    return Diagnostic(file, token.line, token.column, f"unexpected `{shown}`", expected=_expected(e.expected), hint=hint)
+
+
+def _hint_for(token, expected: set[str]) -> str | None:
+    if token.type == "EQUAL" and "__ANON_0" in expected or (str(token) == "=" and _literal(":=") in expected):
+        return "a predicate's grounding is introduced with `:=`"
+    if token.type == "NAME" and str(token) in TOP_KEYWORDS:
+        return f"`{token}` starts a new item here; is the item before it complete?"
+    if "NAME" in expected and token.type != "NAME" and str(token).isalpha():
+        return f"`{token}` is a keyword and cannot be used as a name here"
+    return None
+
+
+def _literal(s: str) -> str:
+    for t in parser().terminals:
+        if getattr(t.pattern, "value", None) == s:
+            return t.name
+    return s
+
+
+def _expected(names) -> str | None:
+    if not names:
+        return None
+    terms = {t.name: t for t in parser().terminals}
+    words = set()
+    keywords = set()
+    for n in names:
+        if n in _WORDS:
+            words.add(_WORDS[n])
+        elif n in terms and isinstance(terms[n].pattern, lark.lexer.PatternStr):
+            value = terms[n].pattern.value
+            (keywords if value.isalpha() else words).add(f"`{value}`")
+        else:
+            words.add(n.lower())
+    if set(TOP_KEYWORDS) <= {k.strip("`") for k in keywords}:
+        keywords = {k for k in keywords if k.strip("`") not in TOP_KEYWORDS}
+        words.add("a new item (`" + "`, `".join(TOP_KEYWORDS[:6]) + "`, ...)")
+    out = sorted(words) + sorted(keywords)
+    return out[0] if len(out) == 1 else ", ".join(out[:-1]) + " or " + out[-1]
+
+
+class _NameTooLong(Exception):
+    def __init__(self, diagnostic: Diagnostic):
+        self.diagnostic = diagnostic
+
+
+def _span(file: str, meta) -> Span:
+    return Span(file, getattr(meta, "line", 1), getattr(meta, "column", 1))
+
+
+class ToAst(Transformer):
+    """Parse tree -> `ast` dataclasses.
+
+    Names carry their token's span; nodes introduced by a keyword the grammar
+    filters out (`not`, `latched`, `exists`, entity properties) take lark's meta.
+    """
+
+    def __init__(self, file: str):
+        super().__init__()
+        self.file = file
+
+    def NAME(self, tok):
+        if len(tok) > MAX_NAME:
+            raise _NameTooLong(Diagnostic(self.file, tok.line, tok.column, f"name is {len(tok)} characters long",
+                                          hint=f"names may have at most {MAX_NAME} characters"))
+        return ast.Name(str(tok), Span(self.file, tok.line, tok.column))
+
+    def number(self, c):
+        return ast.Number(float(c[0]), Span(self.file, c[0].line, c[0].column))
+
+    # ---- headers and types
+    def domain_decl(self, c):
+        return ast.Header("domain", c[0])
+
+    def scenario_decl(self, c):
+        return ast.Header("scenario", c[0])
+
+    def use(self, c):
+        return ast.Use(c[0])
+
+    def type_decl(self, c):
+        return ast.TypeDecl(c[0], c[1] if len(c) > 1 else None)
+
+    # ---- predicates and groundings
+    def param(self, c):
+        return ast.ParamA(c[0], c[1])
+
+    def params(self, c):
+        return tuple(c)
+
+    def predicate(self, c):
+        return ast.PredicateDecl(c[0], c[1] or (), c[2])
+
+    def gargs(self, c):
+        return tuple(c)
+
+    def gcall(self, c):
+        return ast.GCallA(c[0], c[1] or ())
+
+    def gcompare(self, c):
+        return ast.GCompareA(ast.GCallA(c[0], c[1] or ()), str(c[2]), c[3])
+
+    def gand(self, c):
+        return c[0] if len(c) == 1 else ast.GAndA(tuple(c))
+
+    def gor(self, c):
+        return c[0] if len(c) == 1 else ast.GOrA(tuple(c))
+
+    @v_args(meta=True)
+    def gtrue(self, meta, c):
+        return ast.GConstA(True, _span(self.file, meta))
+
+    @v_args(meta=True)
+    def gfalse(self, meta, c):
+        return ast.GConstA(False, _span(self.file, meta))
+
+    @v_args(meta=True)
+    def gnot(self, meta, c):
+        return ast.GNotA(c[0], _span(self.file, meta))
+
+    @v_args(meta=True)
+    def glatched(self, meta, c):
+        return ast.GLatchedA(c[0], _span(self.file, meta))
+
+    @v_args(meta=True)
+    def gexists(self, meta, c):
+        return ast.GQuantA("exists", ast.ParamA(c[0], c[1]), c[2], _span(self.file, meta))
+
+    @v_args(meta=True)
+    def gforall(self, meta, c):
+        return ast.GQuantA("forall", ast.ParamA(c[0], c[1]), c[2], _span(self.file, meta))
+
+    # ---- actions and controllers
+    def role(self, c):
+        return (c[0], c[1])
+
+    def roles(self, c):
+        return tuple(c)
+
+    def unit(self, c):
+        if len(c) == 1:
+            return c[0]
+        return ast.Name(f"{c[0].value}/{c[1].value}", c[0].span)
+
+    def continuous(self, c):
+        return ast.PSpecA(c[0], "continuous", c[1], lower=c[3], upper=c[4], unit=c[2])
+
+    def discrete(self, c):
+        return ast.PSpecA(c[0], "discrete", c[1], choices=tuple(c[2:]))
+
+    def controller(self, c):
+        specs = tuple(x for x in c[2:] if x is not None)
+        return ast.ControllerA(c[0], c[1] or (), specs)
+
+    def names(self, c):
+        return tuple(c)
+
+    def atom(self, c):
+        return ast.LiteralA(c[0], c[1] or (), True)
+
+    def negated(self, c):
+        return ast.LiteralA(c[0].predicate, c[0].args, False)
+
+    def literals(self, c):
+        return tuple(c)
+
+    def pre(self, c):
+        return c[0]
+
+    def eff(self, c):
+        return c[0]
+
+    def action(self, c):
+        return ast.ActionDecl(c[0], c[1] or (), c[2], c[3] or (), c[4] or ())
+
+    # ---- the world
+    def coord(self, c):
+        return tuple(c)
+
+    def robot(self, c):
+        return ast.RobotA(c[0], c[1])
+
+    def table(self, c):
+        return ast.TableA(tuple(c))
+
+    @v_args(meta=True)
+    def t_at(self, meta, c):
+        return ("at", c[0], _span(self.file, meta))
+
+    @v_args(meta=True)
+    def t_size(self, meta, c):
+        return ("size", c[0], _span(self.file, meta))
+
+    @v_args(meta=True)
+    def t_height(self, meta, c):
+        return ("height", (c[0],), _span(self.file, meta))
+
+    @v_args(meta=True)
+    def t_friction(self, meta, c):
+        return ("friction", (c[0],), _span(self.file, meta))
+
+    def location(self, c):
+        return ast.LocationA(c[0], c[1], c[0].span)
+
+    def region(self, c):
+        return ast.RegionA(c[0], c[1], c[2], c[0].span)
+
+    def sarg(self, c):
+        return (c[0], c[1])
+
+    def sargs(self, c):
+        return tuple(c)
+
+    def shape(self, c):
+        return ast.ShapeA(c[0], c[1] or ())
+
+    def entity(self, c):
+        return ast.EntityDecl(c[0], c[1], c[2], tuple(c[3:]))
+
+    def _prop(self, key, meta, c):
+        return ast.EntityProp(key, c[0] if c else None, _span(self.file, meta))
+
+    @v_args(meta=True)
+    def e_mass(self, meta, c):
+        return self._prop("mass", meta, c)
+
+    @v_args(meta=True)
+    def e_friction(self, meta, c):
+        return self._prop("friction", meta, c)
+
+    @v_args(meta=True)
+    def e_restitution(self, meta, c):
+        return self._prop("restitution", meta, c)
+
+    @v_args(meta=True)
+    def e_color_name(self, meta, c):
+        return self._prop("color_name", meta, c)
+
+    @v_args(meta=True)
+    def e_color_rgb(self, meta, c):
+        return self._prop("color_rgb", meta, c)
+
+    @v_args(meta=True)
+    def e_static(self, meta, c):
+        return self._prop("static", meta, c)
+
+    @v_args(meta=True)
+    def e_at_location(self, meta, c):
+        return self._prop("at_location", meta, c)
+
+    @v_args(meta=True)
+    def e_at_xy(self, meta, c):
+        return self._prop("at_xy", meta, c)
+
+    @v_args(meta=True)
+    def e_on(self, meta, c):
+        return self._prop("on", meta, c)
+
+    # ---- the problem
+    def init(self, c):
+        return ast.InitDecl(tuple(c))
+
+    def goal(self, c):
+        return ast.GoalDecl(c[0])
+
+    # ---- novelties and jitter
+    def set_prop(self, c):
+        return ast.SetPropA(c[0], c[1], c[2], False)
+
+    def scale_prop(self, c):
+        return ast.SetPropA(c[0], c[1], c[2], True)
+
+    def add_entity(self, c):
+        return ast.AddEntityA(c[0])
+
+    def remove_entity(self, c):
+        return ast.RemoveEntityA(c[0])
+
+    def redefine(self, c):
+        return ast.RedefineA(c[0], c[1] or (), c[2])
+
+    def pin_controller(self, c):
+        return ast.ControllerChangeA(c[0], c[1], c[2], False)
+
+    def scale_controller(self, c):
+        return ast.ControllerChangeA(c[0], c[1], c[2], True)
+
+    def novelty(self, c):
+        return ast.NoveltyDecl(c[0], str(c[1])[1:-1], tuple(c[2:]))
+
+    def jitter(self, c):
+        return ast.JitterDecl(c[0], c[1], c[2], c[3] is not None)

@@ -1,0 +1,135 @@
+"""Model -> PDDL domain and problem, through jinja2 templates, canonically.
+
+`domain_ir` / `problem_ir` translate the model into the plain PDDL data of
+`pddl.ir`; `render_domain` / `render_problem` print any such data (emitted,
+learned or read back) with the one pair of templates, after sorting it into
+canonical order.  Same input, same bytes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from functools import lru_cache
+from pathlib import Path
+
+import jinja2
+
+from ..ground import Observer, nominal_snapshot
+from ..model import LOCATION_TYPE, ROOT_TYPE, Fact, Literal, Model
+from . import ir
+
+TEMPLATES = Path(__file__).with_name("templates")
+
+
+@lru_cache(maxsize=1)
+def _env() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    env.filters["typed"] = ir.typed
+    env.filters["sexpr"] = ir.sexpr
+    env.filters["block"] = block
+    return env
+
+
+def block(f, indent: int) -> str:
+    """A conjunction one conjunct per line; anything else on one line."""
+    if isinstance(f, ir.And) and len(f.items) > 1:
+        pad = " " * indent
+        return "(and\n" + "\n".join(pad + ir.sexpr(i) for i in f.items) + ")"
+    return ir.sexpr(f)
+
+
+def render_domain(d: ir.DomainIR) -> str:
+    return _env().get_template("domain.pddl.j2").render(d=ir.canonical_domain(d))
+
+
+def render_problem(p: ir.ProblemIR) -> str:
+    return _env().get_template("problem.pddl.j2").render(p=ir.canonical_problem(p))
+
+
+# --------------------------------------------------------------------------
+# Model -> IR
+
+
+def _var(name: str) -> str:
+    return "?" + name
+
+
+def literal_formula(lit: Literal, params: set[str]) -> ir.Formula:
+    """A model literal as PDDL; parameter names become variables, the rest constants."""
+    atom = ir.Atom(lit.predicate, tuple(_var(a) if a in params else a for a in lit.args))
+    return atom if lit.positive else ir.Not(atom)
+
+
+def action_ir(action, comment: tuple[str, ...] = ()) -> ir.ActionIR:
+    names = {p.name for p in action.params}
+    return ir.ActionIR(
+        name=action.name,
+        params=tuple((_var(p.name), p.type) for p in action.params),
+        pre=ir.conjoin(literal_formula(lit, names) for lit in action.pre),
+        eff=ir.conjoin(literal_formula(lit, names) for lit in action.eff),
+        comment=comment,
+    )
+
+
+def domain_ir(model: Model, actions=None, extra_functions=()) -> ir.DomainIR:
+    """The domain of `model` (or of `actions` if given, e.g. a grown knowledge base)."""
+    action_irs = tuple(action_ir(a) for a in model.actions) if actions is None else tuple(actions)
+    types = [(t.name, t.parent) for t in model.types] + [(LOCATION_TYPE, ROOT_TYPE)]
+    objects = model.objects()
+    used = {arg for a in action_irs for f in ir.walk(a.pre) for arg in _atom_args(f)}
+    used |= {arg for a in action_irs for f in ir.walk(a.eff) for arg in _atom_args(f)}
+    constants = tuple((c, objects[c]) for c in sorted(used) if not c.startswith("?") and c in objects)
+    d = ir.DomainIR(
+        name=model.domain,
+        requirements=(),
+        types=tuple(types),
+        constants=constants,
+        predicates=tuple((p.name, tuple((_var(x.name), x.type) for x in p.params)) for p in model.predicates),
+        functions=tuple(extra_functions),
+        actions=action_irs,
+        comment=(f"domain {model.domain}, compiled by cpsdsl from {Path(model.source).name or model.name}",),
+    )
+    return replace(d, requirements=ir.requirements(d))
+
+
+def _atom_args(f) -> tuple[str, ...]:
+    if isinstance(f, ir.Atom):
+        return f.args
+    if isinstance(f, ir.Increase):
+        return f.fluent.args
+    return ()
+
+
+def initial_facts(model: Model, novelty: str | None) -> frozenset[Fact]:
+    """What the agent would observe at time zero in the nominal layout of the world."""
+    world = model.world(novelty)
+    observed = Observer(world).observe(nominal_snapshot(world))
+    return observed | frozenset(model.problem.init)
+
+
+def problem_ir(model: Model, facts: frozenset[Fact], constants=(), goal_extra=(), metric=None, init_extra=()) -> ir.ProblemIR:
+    """A problem over `facts`, the model's goal, and the model's objects minus domain constants."""
+    const = {c for c, _ in constants}
+    objects = tuple((o, t) for o, t in model.objects().items() if o not in const)
+    goal = [literal_formula(g, set()) for g in model.problem.goal] + list(goal_extra)
+    return ir.ProblemIR(
+        name=f"{model.name}-{model.novelty or 'original'}" if model.novelty else model.name,
+        domain=model.domain,
+        objects=objects,
+        init=tuple(ir.Atom(f.predicate, f.args) for f in facts) + tuple(init_extra),
+        goal=ir.conjoin(goal) or ir.And(()),
+        metric=metric,
+        comment=(f"problem {model.name}, world: {model.novelty or 'original'}",),
+    )
+
+
+def compile_model(model: Model, novelty: str | None) -> tuple[str, str]:
+    """The domain and problem texts for `model` in the world of `novelty` (None = original)."""
+    d = domain_ir(model)
+    p = problem_ir(model.world(novelty), initial_facts(model, novelty), constants=d.constants)
+    return render_domain(d), render_problem(p)

@@ -1,0 +1,1 @@
+"""The cpsdsl grammar, shipped inside the installed package as `cpsdsl.grammar`."""
