@@ -1,0 +1,213 @@
+"""Passive and active incubation: which actions to babble, with which settings,
+and which outcomes to keep (Algorithms 2 and 3 of Gizzi et al.).
+
+Pure functions of the plan, the knowledge base, observed atoms and a seeded
+`numpy.random.Generator`; the agent runs what they propose in the world.
+Strategies live in a small registry so better ones can be added later.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model import Fact, Literal, ParamSpec
+from .executor import Change, ground_literals
+from .kb import KAction, KnowledgeBase
+
+IPS_SIGMA = 3.0  # ORIGINAL.md: half-normal with sigma = 3 plan steps from the failure end
+ACCEPT_RULES = ("novel", "paper", "code")
+GRIDS = ("paper", "code")
+
+
+@dataclass(frozen=True)
+class AEP:
+    """An action-entity-parameter candidate c(a, E_a, p), and where to run it."""
+
+    action: str  # a KAction name
+    args: tuple[str, ...]
+    params: tuple[str, ...]  # the focus parameter, after any already varied on top of it
+    mode: str  # "focused" | "defocused"
+    position: int  # index of the plan step whose saved state is the failure context
+
+    def __str__(self) -> str:
+        return f"{self.action}({', '.join(self.args)})[{self.params[-1]}]"
+
+
+# --------------------------------------------------------------------------
+# Algorithm 2: AEP generation
+
+
+def ips_order(n: int, sigma: float, rng: np.random.Generator) -> list[int]:
+    """An ordering of positions 0..n-1 of the reversed prefix (0 = a_f) drawn without
+    replacement from a half-normal: steps near the failure come first, most often."""
+    remaining = list(range(n))
+    order = []
+    while remaining:
+        i = int(abs(rng.normal(0.0, sigma)))
+        if i < len(remaining):
+            order.append(remaining.pop(i))
+    return order
+
+
+def prefix_order(failed_at: int, sigma: float, rng: np.random.Generator) -> list[int]:
+    """Plan positions of π[0:a_f] (a_f included) in IPS order."""
+    reversed_prefix = list(range(failed_at, -1, -1))
+    return [reversed_prefix[i] for i in ips_order(len(reversed_prefix), sigma, rng)]
+
+
+def focused_aeps(plan, failed_at: int, kb: KnowledgeBase, sigma: float, rng, round_: int = 1) -> list[AEP]:
+    """The failed plan's own actions and arguments, each parameter as the focus.
+
+    Round 1 varies the actions of the original domain; later rounds vary a further
+    parameter of learned variants (the paper's two-parameter `push` discovery)."""
+    out = []
+    for pos in prefix_order(failed_at, sigma, rng):
+        step = plan[pos]
+        k = kb[step.name]
+        for params in _focus_params(kb, k, round_, rng):
+            out.append(AEP(k.name, step.args, params, "focused", pos))
+    return out
+
+
+def _focus_params(kb: KnowledgeBase, k: KAction, round_: int, rng) -> list[tuple[str, ...]]:
+    specs = kb.base_action(k).controller.params
+    if not specs or (k.learned != (round_ > 1)):
+        return []
+    varied = tuple(dict(k.provenance).get("param", "").split("+")) if k.learned else ()
+    free = [s.name for s in specs if s.name not in varied]
+    return [varied + (free[i],) if k.learned else (free[i],) for i in rng.permutation(len(free))]
+
+
+def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fact], sigma: float, rng) -> list[AEP]:
+    """The plan's actions applied to every type-compatible entity that is not one of
+    the plan's arguments; location parameters take a value that satisfies the
+    action's preconditions in the observed state."""
+    model = kb.model
+    plan_args = {a for step in plan for a in step.args}
+    objects = model.objects()
+    entities = {n for n, t in objects.items() if t != "location"}
+    out, seen = [], set()
+    for pos in prefix_order(failed_at, sigma, rng):
+        k = kb[plan[pos].name]
+        if k.learned or not kb.base_action(k).controller.params:
+            continue
+        choices = []
+        for p in k.params:
+            pool = [o for o in model.objects_of(p.type) if o not in plan_args] if p.type != "location" \
+                else list(model.objects_of("location"))
+            choices.append(pool)
+        bindings = []
+        for combo in itertools.product(*choices):
+            if not any(a in entities for a in combo) or (k.name, combo) in seen:
+                continue
+            pre = ground_literals(k.pre, tuple(p.name for p in k.params), combo)
+            if all((Fact(lit.predicate, lit.args) in state) == lit.positive for lit in pre):
+                bindings.append(combo)
+        for i in rng.permutation(len(bindings)):
+            combo = bindings[i]
+            seen.add((k.name, combo))
+            for params in _focus_params(kb, k, 1, rng):
+                out.append(AEP(k.name, combo, params, "defocused", pos))
+    return out
+
+
+# --------------------------------------------------------------------------
+# Algorithm 3: parameter variants
+
+
+def variant_values(spec: ParamSpec, delta: int, grid: str, current, rng: np.random.Generator) -> list:
+    """Values of one parameter to try, the current setting excluded.
+
+    paper: lower + i * (upper - lower) / Δn for i = 0..Δn (Δn + 1 points);
+    code:  Δn evenly spaced points including both bounds (the authors' linspace).
+    Discrete: every choice when there are fewer than Δn, else Δn drawn at random."""
+    if spec.kind == "discrete":
+        choices = [c for c in spec.choices if c != current]
+        if len(spec.choices) < delta:
+            return choices
+        picked = rng.choice(len(spec.choices), size=delta, replace=False)
+        return [spec.choices[i] for i in sorted(picked) if spec.choices[i] != current]
+    if grid == "paper":
+        values = [spec.lower + i * (spec.upper - spec.lower) / delta for i in range(delta + 1)]
+    else:
+        values = list(np.linspace(spec.lower, spec.upper, delta))
+    values = [round(float(v), 6) for v in values]
+    return [v for v in values if not np.isclose(v, current)]
+
+
+# --------------------------------------------------------------------------
+# Evaluation: inheritance and novelty conditions
+
+
+def inheritance(missing: tuple[str, ...], change: Change, args: tuple[str, ...]) -> bool:
+    """Focused: the parent's effects all observed, and no unexpected *loss* on the
+    action's arguments (a push that knocks the cover out of reach is rejected;
+    derived gains such as `prepped` after a shake are not losses)."""
+    return not missing and not change.touches(set(args)).deleted
+
+
+def novelty(rule: str, missing: tuple[str, ...], change: Change) -> bool:
+    """Defocused acceptance, by rule:
+    novel  -- at least one novel effect (the parent's effects met or not), the default;
+    paper  -- ψ_c ⊂ ψ_ĉ: the parent's effects met and at least one novel effect;
+    code   -- the authors' code: the parent's effects NOT met and a novel effect appeared."""
+    novel = bool(change)
+    if rule == "novel":
+        return novel
+    if rule == "paper":
+        return novel and not missing
+    if rule == "code":
+        return novel and bool(missing)
+    raise ValueError(rule)
+
+
+def lift_effects(k: KAction, args: tuple[str, ...], expected: tuple[Literal, ...], observed: frozenset[Fact],
+                 change: Change) -> tuple[tuple[Literal, ...], bool]:
+    """The learned action's effects: exactly what was observed.
+
+    Parent effects that held, plus every novel change; atoms over the action's own
+    arguments are lifted to its parameters.  The second value says whether some
+    effect names another entity, so the variant must be specialised to its binding."""
+    names = tuple(p.name for p in k.params)
+    to_param = {a: n for n, a in zip(names, args)}
+    effects, other = [], False
+    held = [e for e in expected if (Fact(e.predicate, e.args) in observed) == e.positive]
+    novel = [Literal(f.predicate, f.args, True) for f in sorted(change.added, key=_key)]
+    novel += [Literal(f.predicate, f.args, False) for f in sorted(change.deleted, key=_key)]
+    for lit in held + novel:
+        if any(a not in to_param for a in lit.args):
+            other = True
+        effects.append(Literal(lit.predicate, tuple(to_param.get(a, a) for a in lit.args), lit.positive))
+    return tuple(dict.fromkeys(effects)), other
+
+
+def _key(f: Fact):
+    return (f.predicate, f.args)
+
+
+# --------------------------------------------------------------------------
+# Strategy registry (as pyperplan registers its searches)
+
+
+@dataclass(frozen=True)
+class PaperStrategy:
+    """Gizzi et al.: IPS focused incubation, then defocused, then further rounds."""
+
+    sigma: float = IPS_SIGMA
+    delta: int = 3
+    grid: str = "paper"
+
+    def focused(self, plan, failed_at, kb, rng, round_=1):
+        return focused_aeps(plan, failed_at, kb, self.sigma, rng, round_)
+
+    def defocused(self, plan, failed_at, kb, state, rng):
+        return defocused_aeps(plan, failed_at, kb, state, self.sigma, rng)
+
+    def variants(self, spec: ParamSpec, current, rng):
+        return variant_values(spec, self.delta, self.grid, current, rng)
+
+
+STRATEGIES = {"paper": PaperStrategy}

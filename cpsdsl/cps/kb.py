@@ -1,0 +1,160 @@
+"""The knowledge base K = (Σ, M): PDDL actions and their controller settings.
+
+Σ starts as the model's actions; every accepted variant joins it as a new
+PDDL action (e.g. `push_rate_76_5`) that runs its parent's skill with its own
+setting (its entry of M).  The same object writes the learned domain
+(`domain.learned.pddl`) and the controllers file (`controllers.yaml`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import yaml
+
+from ..model import Action, Literal, Model, Param
+from ..pddl import ir
+from ..pddl.emit import domain_ir, literal_formula
+
+COST_BASE = 10  # every action of the original domain
+COST_PREFERRED = 1  # a variant that succeeded where its parent failed
+TRIED = "cps_tried"  # nullary predicate forcing an untried action into the next plan
+TOTAL_COST = ir.Atom("total-cost")
+
+
+@dataclass(frozen=True)
+class KAction:
+    """One action of Σ together with its controller setting in M."""
+
+    name: str
+    base: str  # the model action whose controller (skill and roles) runs it
+    params: tuple[Param, ...]
+    pre: tuple[Literal, ...]
+    eff: tuple[Literal, ...]
+    settings: tuple[tuple[str, float | str], ...]
+    bound: tuple[tuple[str, str], ...] = ()  # base parameters fixed to constants (a specialised variant)
+    provenance: tuple[tuple[str, str], ...] = ()  # parent, param, value, mode, episode, seed
+    cost: int = COST_BASE
+
+    @property
+    def learned(self) -> bool:
+        return bool(self.provenance)
+
+    @property
+    def parent(self) -> str:
+        return dict(self.provenance).get("parent", self.name)
+
+    def setting(self) -> dict[str, float | str]:
+        return dict(self.settings)
+
+    def base_args(self, base: Action, args: tuple[str, ...]) -> tuple[str, ...]:
+        """Arguments for the base action, given this action's step arguments."""
+        own = dict(zip((p.name for p in self.params), args))
+        own.update(self.bound)
+        return tuple(own[p.name] for p in base.params)
+
+
+def variant_name(parent: str, settings: dict[str, float | str], varied: tuple[str, ...], suffix: tuple[str, ...] = ()) -> str:
+    """A PDDL-legal name from the parent and the varied settings: push_rate_76_5."""
+    parts = [parent]
+    for p in varied:
+        parts += [p, _value_word(settings[p])]
+    parts += list(suffix)
+    return "_".join(parts)
+
+
+def _value_word(v: float | str) -> str:
+    if isinstance(v, str):
+        return v
+    text = f"{v:.4f}".rstrip("0").rstrip(".")
+    return text.replace("-", "m").replace(".", "_")
+
+
+def format_value(v: float | str) -> str:
+    return v if isinstance(v, str) else f"{v:.4f}".rstrip("0").rstrip(".")
+
+
+@dataclass
+class KnowledgeBase:
+    model: Model
+    actions: dict[str, KAction] = field(default_factory=dict)
+
+    @staticmethod
+    def from_model(model: Model) -> "KnowledgeBase":
+        kb = KnowledgeBase(model)
+        for a in model.actions:
+            kb.actions[a.name] = KAction(a.name, a.name, a.params, a.pre, a.eff, tuple(a.controller.defaults().items()))
+        return kb
+
+    def __getitem__(self, name: str) -> KAction:
+        return self.actions[name]
+
+    def base_action(self, k: KAction) -> Action:
+        return self.model.action(k.base)
+
+    def learned(self) -> list[KAction]:
+        return [a for a in self.actions.values() if a.learned]
+
+    def add(self, k: KAction) -> bool:
+        """Add a variant; False if an action of that name is already known."""
+        if k.name in self.actions:
+            return False
+        self.actions[k.name] = k
+        return True
+
+    def prefer(self, name: str) -> None:
+        """The variant solved what its parent could not: make it the cheaper choice."""
+        self.actions[name] = replace(self.actions[name], cost=COST_PREFERRED)
+
+    def add_precondition(self, name: str, lit: Literal) -> bool:
+        k = self.actions[name]
+        if lit in k.pre:
+            return False
+        self.actions[name] = replace(k, pre=k.pre + (lit,))
+        return True
+
+    # ---- PDDL ----------------------------------------------------------------------
+    def domain(self, forced: str | None = None, costs: bool = False) -> ir.DomainIR:
+        """Σ as PDDL; `forced` gets a `cps_tried` effect the goal will ask for."""
+        actions = []
+        for k in sorted(self.actions.values(), key=lambda a: a.name):
+            names = {p.name for p in k.params}
+            eff = [literal_formula(e, names) for e in k.eff]
+            if k.name == forced:
+                eff.append(ir.Atom(TRIED))
+            if costs:
+                eff.append(ir.Increase(TOTAL_COST, float(k.cost)))
+            actions.append(ir.ActionIR(
+                k.name,
+                tuple(("?" + p.name, p.type) for p in k.params),
+                ir.conjoin(literal_formula(lit, names) for lit in k.pre),
+                ir.conjoin(eff),
+                comment=(provenance_comment(k),) if k.learned else (),
+            ))
+        d = domain_ir(self.model, actions=actions, extra_functions=(("total-cost", ()),) if costs else ())
+        if forced is not None:
+            d = replace(d, predicates=d.predicates + ((TRIED, ()),))
+        return replace(d, requirements=ir.requirements(d))
+
+    def controllers_yaml(self) -> str:
+        """M_Σ': every action's skill, roles and settings, learned variants included."""
+        out = {}
+        for k in sorted(self.actions.values(), key=lambda a: a.name):
+            base = self.base_action(k)
+            entry = {
+                "skill": base.controller.skill,
+                "base": k.base,
+                "settings": {n: v for n, v in k.settings},
+                "cost": k.cost,
+            }
+            if k.bound:
+                entry["bound"] = dict(k.bound)
+            if k.learned:
+                entry["provenance"] = dict(k.provenance)
+            out[k.name] = entry
+        return yaml.safe_dump({"controllers": out}, sort_keys=False)
+
+
+def provenance_comment(k: KAction) -> str:
+    """One `;` line naming where a learned action came from (read back by `diff`)."""
+    return "learned: " + " ".join(f"{key}={value}" for key, value in k.provenance)

@@ -1,0 +1,49 @@
+"""The run directory: trace.jsonl records as they happen, and the final files.
+
+Records are appended one complete line at a time (an interrupted run leaves a
+valid prefix); everything else is written atomically.  Records hold simulated
+quantities only -- wall-clock times go to summary.json -- so that the same file
+and seed give an identical trace.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..io import append_line, write_atomic
+
+
+def _round(x):
+    if isinstance(x, float):
+        return round(x, 6)
+    if isinstance(x, dict):
+        return {k: _round(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_round(v) for v in x]
+    return x
+
+
+class Trace:
+    """Appends records to `<dir>/trace.jsonl`; None as dir keeps them in memory only."""
+
+    def __init__(self, out_dir: Path | None):
+        self.out_dir = out_dir
+        self.records: list[dict] = []
+        if out_dir is not None:
+            out_dir.mkdir(parents=True, exist_ok=True)
+            (out_dir / "trace.jsonl").write_text("")
+
+    def add(self, kind: str, **fields) -> dict:
+        rec = _round({"type": kind, **fields})
+        self.records.append(rec)
+        if self.out_dir is not None:
+            append_line(self.out_dir / "trace.jsonl", json.dumps(rec, sort_keys=True))
+        return rec
+
+    def write(self, name: str, text: str) -> None:
+        if self.out_dir is not None:
+            write_atomic(self.out_dir / name, text)
+
+    def write_json(self, name: str, data: dict) -> None:
+        self.write(name, json.dumps(_round(data), indent=2, sort_keys=True) + "\n")
