@@ -115,6 +115,37 @@ def _plain_repr(item) -> str:
     return repr(item)
 
 
+def cmd_run(args) -> int:
+    import json
+    import time
+
+    from .cps.agent import Options
+    from .cps.run import run_scenario
+    from .view import LiveView
+
+    model = _load(args)
+    novelty = _world_choice(args, model)
+    out = Path(args.out) if args.out else Path("runs") / f"{model.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if args.knowledge and not Path(args.knowledge, "domain.learned.pddl").is_file():
+        raise InputError(f"{args.knowledge}: not a run directory (no domain.learned.pddl)")
+    opts = Options(seed=args.seed, strategy=args.strategy, delta=args.delta, grid=args.grid, accept=args.accept,
+                   sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
+                   run_through=args.run_through, incubate=not args.no_incubation)
+    view = None if args.json else LiveView()
+    try:
+        summary = run_scenario(model, novelty, opts, out, view=view,
+                               knowledge=Path(args.knowledge) if args.knowledge else None, gui=args.gui)
+    except KeyboardInterrupt:
+        print(f"cpsdsl: interrupted; what was learned so far is in {out}", file=sys.stderr)
+        return 130
+    if args.json:
+        print(json.dumps(summary, indent=2, sort_keys=True))
+    else:
+        view.done(summary)
+        print(f"run directory: {out}", file=sys.stderr)
+    return EXIT_OK if summary["solved"] else EXIT_FAIL
+
+
 def cmd_diff(args) -> int:
     from .pddl.diff import diff_command
 
@@ -125,6 +156,16 @@ def cmd_fmt_pddl(args) -> int:
     from .pddl.diff import fmt_command
 
     return fmt_command(args.file)
+
+
+STRATEGY_NAMES = ("paper",)  # keys of cps.incubate.STRATEGIES, listed here to keep `--help` import-light
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be at least 1")
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -148,6 +189,27 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", metavar="DIR", help="write domain.pddl and problem.pddl here (default: print them)")
     sp.add_argument("--dump", choices=("ast", "model", "pddl"), help="show one stage of the compilation")
     sp.set_defaults(func=cmd_compile)
+
+    sp = sub.add_parser("run", help="plan, execute, incubate and learn until the goal holds")
+    scenario_args(sp)
+    sp.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
+    sp.add_argument("--out", metavar="DIR", help="run directory (default runs/<scenario>-<timestamp>)")
+    sp.add_argument("--json", action="store_true", help="print only the summary, as JSON")
+    sp.add_argument("--strategy", default="paper", choices=sorted(STRATEGY_NAMES))
+    sp.add_argument("--delta", type=_positive_int, default=3, help="Δn, the interval partition value (default 3)")
+    sp.add_argument("--grid", choices=("paper", "code"), default="paper",
+                    help="paper: Δn+1 points from lower to upper bound; code: the authors' Δn points")
+    sp.add_argument("--accept", choices=("novel", "paper", "code"), default="novel",
+                    help="defocused acceptance rule (see README)")
+    sp.add_argument("--sigma", type=float, default=3.0, help="σ of the IPS half-normal, in plan steps (default 3)")
+    sp.add_argument("--max-episodes", type=_positive_int, default=60)
+    sp.add_argument("--max-sim-s", type=float, default=20000.0, help="budget of simulated seconds (default 20000)")
+    sp.add_argument("--run-through", action="store_true",
+                    help="execute the whole plan and take the last failed action as a_f (the authors' code)")
+    sp.add_argument("--no-incubation", action="store_true", help="stop after the first failed episode")
+    sp.add_argument("--knowledge", metavar="RUN_DIR", help="start from a finished run's learned domain and controllers")
+    sp.add_argument("--gui", action="store_true", help="open a PyBullet window (needs a display)")
+    sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("diff", help="semantic diff of two PDDL domains or problems (or run directories)")
     sp.add_argument("a")
