@@ -66,6 +66,7 @@ class Agent:
         self.untried: list[str] = []  # Ψ: learned actions not yet executed in a plan
         self.found_at: dict[str, int] = {}  # learned action -> variant executions when found
         self.queue: list[incubate.AEP] = []
+        self.explored: set[tuple] = set()  # (action, args, params) already babbled
         self.contexts: list = []
         self.mode: str | None = None
         self.round = 1
@@ -219,7 +220,7 @@ class Agent:
         """Fill the AEP queue: focused first, then defocused, then further rounds."""
         if self.queue:
             return True
-        for _ in range(3):  # at most one pass through the modes finds a non-empty list or none exists
+        for _ in range(3):  # focused, defocused, one further round: a non-empty list, or none exists
             if self.mode is None:
                 self.mode = "focused"
                 aeps = self.strategy.focused(plan.steps, failed_at, self.kb, self.rng, self.round)
@@ -230,6 +231,7 @@ class Agent:
             else:
                 self.mode, self.round = "focused", self.round + 1
                 aeps = self.strategy.focused(plan.steps, failed_at, self.kb, self.rng, self.round)
+            aeps = [a for a in aeps if (a.action, a.args, a.params) not in self.explored]
             self.trace.add("aep_list", episode=self.t.episodes, mode=self.mode, round=self.round,
                            aeps=[str(a) for a in aeps])
             self._emit("aeps", mode=self.mode, round=self.round, aeps=[str(a) for a in aeps])
@@ -240,6 +242,7 @@ class Agent:
 
     def _explore(self, c: incubate.AEP, ep: int) -> None:
         """Active incubation of one AEP: each variant from the failure context."""
+        self.explored.add((c.action, c.args, c.params))
         k = self.kb[c.action]
         base = self.kb.base_action(k)
         focus = c.params[-1]

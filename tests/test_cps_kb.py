@@ -1,0 +1,116 @@
+"""The knowledge base as PDDL: forcing Ψ into a plan, cost preference, precondition revision.
+
+Every plan here comes from the real Fast Downward on the emitted text."""
+
+import re
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+from pddl import parse_domain, parse_problem
+
+from cpsdsl.cps.agent import precondition_lessons
+from cpsdsl.cps.kb import KAction, KnowledgeBase, variant_name
+from cpsdsl.ground import Observer, nominal_snapshot
+from cpsdsl.lang import load
+from cpsdsl.model import Literal
+from cpsdsl.pddl import ir
+from cpsdsl.pddl.emit import problem_ir, render_domain, render_problem
+from cpsdsl.pddl.planner import plan
+
+BURNER = "scenarios/burner.cps"
+PRESS = "push_orientation_90_r_btn"
+
+
+def _setup(novelty="needs_button"):
+    model = load(BURNER)
+    world = model.world(novelty)
+    facts = Observer(world).observe(nominal_snapshot(world))
+    return model, world, facts, KnowledgeBase.from_model(model)
+
+
+def _press(kb):
+    return KAction(PRESS, "push", (), (Literal("at", ("r_btn", "loc_e")),),
+                   (Literal("pressed", ("r_btn",)), Literal("powered", ("burner",))),
+                   (("rate", 7.0), ("orientation", 90.0), ("movement_magnitude", 0.13)),
+                   bound=(("o", "r_btn"), ("from", "loc_e")),
+                   provenance=(("parent", "push"), ("param", "orientation"), ("value", "90"), ("mode", "defocused"),
+                               ("episode", "9"), ("seed", "0")))
+
+
+def _solve(kb, world, facts, forced=None, costs=True):
+    d = kb.domain(forced=forced, costs=costs)
+    extra = (ir.Atom("cps_tried"),) if forced else ()
+    p = problem_ir(world, facts, constants=d.constants, goal_extra=extra,
+                   metric="minimize (total-cost)" if costs else None,
+                   init_extra=(ir.InitNum(ir.Atom("total-cost"), 0.0),) if costs else ())
+    return render_domain(d), render_problem(p), [s.name for s in plan(render_domain(d), render_problem(p)).steps]
+
+
+def test_variant_names_are_pddl_names():
+    name = variant_name("push", {"rate": 76.5, "orientation": 180.0}, ("rate", "orientation"), ("r_btn",))
+    assert name == "push_rate_76_5_orientation_180_r_btn"
+    assert re.fullmatch(r"[a-z][a-z0-9_]*", variant_name("push", {"rate": 50.6666667}, ("rate",)))
+
+
+def test_an_untried_action_is_forced_into_the_next_plan():
+    model, world, facts, kb = _setup()
+    kb.add(_press(kb))
+    *_, steps = _solve(kb, world, facts)
+    assert PRESS not in steps  # nothing asks for it: the planner has no reason to press
+    *_, steps = _solve(kb, world, facts, forced=PRESS)
+    assert steps[0] == PRESS and steps[-1] == "cook" and steps.count(PRESS) == 1
+
+
+def test_a_preferred_variant_is_cheaper_than_its_parent():
+    heavy = load("scenarios/heavy_cover.cps")
+    hkb = KnowledgeBase.from_model(heavy)
+    hkb.add(replace(hkb["push"], name="push_orientation_180",
+                    settings=(("rate", 7.0), ("orientation", 180.0), ("movement_magnitude", 0.13)),
+                    provenance=(("parent", "push"), ("param", "orientation"), ("value", "180"), ("mode", "focused"),
+                                ("episode", "3"), ("seed", "0"))))
+    hworld = heavy.world("heavier")
+    hfacts = Observer(hworld).observe(nominal_snapshot(hworld))
+    hkb.prefer("push_orientation_180")
+    *_, steps = _solve(hkb, hworld, hfacts)
+    assert steps == ["push_orientation_180"]
+    hkb.actions["push_orientation_180"] = replace(hkb["push_orientation_180"], cost=50)
+    *_, steps = _solve(hkb, hworld, hfacts)
+    assert steps == ["push"]  # the assertion above is about costs, not name order
+
+
+def test_precondition_revision_makes_the_learned_domain_plan_the_press_before_cook():
+    model, world, facts, kb = _setup()
+    kb.add(_press(kb))
+    lessons = precondition_lessons(kb[PRESS], kb["cook"], ("cup", "burner"))
+    assert lessons == [Literal("powered", ("h",))]
+    for lit in lessons:
+        kb.add_precondition("cook", lit)
+    kb.prefer(PRESS)
+    domain, problem, steps = _solve(kb, world, facts)
+    assert PRESS in steps and steps.index(PRESS) < steps.index("cook")
+    assert "(powered ?h)" in domain.split("(:action cook")[1].split("(:action")[0]
+    assert "; learned: parent=push param=orientation value=90 mode=defocused episode=9 seed=0" in domain
+    with tempfile.TemporaryDirectory() as tmp:  # an independent strict parser accepts both
+        Path(tmp, "d.pddl").write_text(domain)
+        Path(tmp, "p.pddl").write_text(problem)
+        d = parse_domain(Path(tmp, "d.pddl"))
+        parse_problem(Path(tmp, "p.pddl"))
+    assert {a.name for a in d.actions} >= {PRESS, "cook"}
+
+
+def test_lessons_fall_back_to_grounded_effects_when_none_involves_a_f():
+    model, world, facts, kb = _setup()
+    k = KAction("push_orientation_90_l_btn", "push", (), (), (Literal("pressed", ("l_btn",)),), ())
+    assert precondition_lessons(k, kb["cook"], ("cup", "burner")) == [Literal("pressed", ("l_btn",))]
+
+
+def test_controllers_yaml_lists_every_action_and_learned_provenance():
+    import yaml
+    model, world, facts, kb = _setup()
+    kb.add(_press(kb))
+    doc = yaml.safe_load(kb.controllers_yaml())["controllers"]
+    assert set(doc) == {a.name for a in model.actions} | {PRESS}
+    assert doc[PRESS]["settings"]["orientation"] == 90.0 and doc[PRESS]["bound"] == {"o": "r_btn", "from": "loc_e"}
+    assert doc["push"]["settings"] == {"rate": 7.0, "orientation": 0.0, "movement_magnitude": 0.13}
+    assert doc[PRESS]["provenance"]["mode"] == "defocused"
