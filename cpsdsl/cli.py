@@ -146,6 +146,52 @@ def cmd_run(args) -> int:
     return EXIT_OK if summary["solved"] else EXIT_FAIL
 
 
+def cmd_sweep(args) -> int:
+    from rich.console import Console
+    from rich.table import Table
+
+    from .cps.run import import_world
+    from .cps.sweep import sweep
+
+    model = _load(args)
+    novelty = _world_choice(args, model)
+    action = model.actions and next((a for a in model.actions if a.name == args.action), None)
+    if action is None:
+        raise InputError(f"{args.file}: no action `{args.action}`")
+    if args.param not in {p.name for p in action.controller.params}:
+        known = ", ".join(p.name for p in action.controller.params) or "none"
+        raise InputError(f"{args.file}: action `{args.action}` has no parameter `{args.param}` (it has: {known})")
+    world = import_world()(model.world(novelty))
+    try:
+        result = sweep(model, novelty, args.action, args.param, args.points, world, args.occurrence)
+    except ValueError as e:
+        raise InputError(f"{args.file}: {e}") from None
+    finally:
+        world.close()
+    table = Table(title=f"{result.step}: {result.param} swept from the state before it "
+                        f"(world: {novelty or 'original'}; plan fails at: {result.failed_step or 'nothing'})")
+    for col in ("value", "effects", "side effects", "controller", "sim s"):
+        table.add_column(col)
+    for r in result.rows:
+        side = ", ".join([f"+{a}" for a in r.side_adds] + [f"-{d}" for d in r.side_deletes]) or "-"
+        met = "[green]met[/green]" if r.effects_met else "[red]missing " + ", ".join(r.missing) + "[/red]"
+        table.add_row(str(r.value), met, side, r.controller or "ok", f"{r.sim_s:.2f}")
+    Console().print(table)
+    return EXIT_OK
+
+
+def cmd_render(args) -> int:
+    from .cps.run import import_world
+
+    import_world()  # the simulator, quietly
+    from .sim.render import render
+
+    model = _load(args)
+    path = render(model.world(_world_choice(args, model)), args.out, args.width, args.height)
+    print(f"wrote {path}")
+    return EXIT_OK
+
+
 def cmd_diff(args) -> int:
     from .pddl.diff import diff_command
 
@@ -210,6 +256,21 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--knowledge", metavar="RUN_DIR", help="start from a finished run's learned domain and controllers")
     sp.add_argument("--gui", action="store_true", help="open a PyBullet window (needs a display)")
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("sweep", help="run one plan action across a parameter's range from the state before it")
+    scenario_args(sp)
+    sp.add_argument("--action", required=True, help="an action of the plan, e.g. push")
+    sp.add_argument("--param", required=True, help="one of its controller parameters, e.g. rate")
+    sp.add_argument("--points", type=_positive_int, default=7, help="evenly spaced values, both bounds included")
+    sp.add_argument("--occurrence", type=int, default=0, help="which occurrence of the action in the plan (default 0)")
+    sp.set_defaults(func=cmd_sweep)
+
+    sp = sub.add_parser("render", help="a picture of the scene from a fixed camera (PNG)")
+    scenario_args(sp)
+    sp.add_argument("--out", required=True, metavar="PNG")
+    sp.add_argument("--width", type=_positive_int, default=800)
+    sp.add_argument("--height", type=_positive_int, default=600)
+    sp.set_defaults(func=cmd_render)
 
     sp = sub.add_parser("diff", help="semantic diff of two PDDL domains or problems (or run directories)")
     sp.add_argument("a")

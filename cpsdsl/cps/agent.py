@@ -84,13 +84,13 @@ class Agent:
     def _sim_spent(self) -> float:
         return self.t.exec_sim_s + self.t.final_exec_sim_s + self.t.explore_sim_s
 
-    def _reset(self) -> frozenset[Fact]:
+    def reset_world(self) -> frozenset[Fact]:
         start = time.perf_counter()
         self.world.reset()
         self.t.reset_wall_s += time.perf_counter() - start
         return self.world.observe()
 
-    def _restore(self, token) -> frozenset[Fact]:
+    def restore_world(self, token) -> frozenset[Fact]:
         start = time.perf_counter()
         self.world.restore(token)
         self.t.reset_wall_s += time.perf_counter() - start
@@ -99,7 +99,7 @@ class Agent:
     def goal_holds(self, state: frozenset[Fact]) -> bool:
         return all((Fact(g.predicate, g.args) in state) == g.positive for g in self.model.problem.goal)
 
-    def _run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact]):
+    def run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact]):
         base = self.kb.base_action(k)
         result = self.world.execute(base, k.base_args(base, args), k.setting())
         after = self.world.observe()
@@ -116,7 +116,7 @@ class Agent:
                              metric="minimize (total-cost)", init_extra=(ir.InitNum(TOTAL_COST, 0.0),))
         return fast_downward(render_domain(domain), render_problem(problem), timeout_s=self.opt.planner_timeout_s)
 
-    def _plan_episode(self, state):
+    def plan_episode(self, state):
         """A plan, forcing the first untried learned action that fits into one (Ψ)."""
         while self.untried:
             forced = self.untried.pop(0)
@@ -157,9 +157,9 @@ class Agent:
                 return
             self.t.episodes += 1
             ep = self.t.episodes
-            state = self._reset()
+            state = self.reset_world()
             try:
-                plan, forced = self._plan_episode(state)
+                plan, forced = self.plan_episode(state)
             except PlannerError as e:
                 self.end_reason = f"planner: {e}"
                 self.trace.add("episode", episode=ep, plan=None, error=str(e))
@@ -167,7 +167,7 @@ class Agent:
             steps = [str(s) for s in plan.steps]
             self.trace.add("episode", episode=ep, plan=steps, forced=forced)
             self._emit("plan", episode=ep, steps=steps, forced=forced)
-            failed_at, tokens, state, sim = self._execute_plan(plan, state, ep)
+            failed_at, tokens, state, sim = self.execute_plan(plan, state, ep)
             solved = self.goal_holds(state)
             if solved:
                 self.t.final_exec_sim_s += sim
@@ -192,12 +192,12 @@ class Agent:
                 return
             self._explore(self.queue.pop(0), ep)
 
-    def _execute_plan(self, plan: Plan, state, ep: int):
+    def execute_plan(self, plan: Plan, state, ep: int):
         failed_at, tokens, sim = None, [], 0.0
         for i, step in enumerate(plan.steps):
             tokens.append(self.world.save())
             k = self.kb[step.name]
-            result, after, verdict, _ = self._run_action(k, step.args, state)
+            result, after, verdict, _ = self.run_action(k, step.args, state)
             sim += result.sim_s
             self.trace.add(
                 "action", episode=ep, index=i, name=step.name, args=list(step.args), params=k.setting(),
@@ -226,7 +226,7 @@ class Agent:
                 aeps = self.strategy.focused(plan.steps, failed_at, self.kb, self.rng, self.round)
             elif self.mode == "focused" and self.round == 1:
                 self.mode = "defocused"
-                state = self._restore(tokens[failed_at])
+                state = self.restore_world(tokens[failed_at])
                 aeps = self.strategy.defocused(plan.steps, failed_at, self.kb, state, self.rng)
             else:
                 self.mode, self.round = "focused", self.round + 1
@@ -253,9 +253,9 @@ class Agent:
         parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
         for value in values:
             settings = {**k.setting(), focus: value}
-            before = self._restore(self.contexts[c.position])
+            before = self.restore_world(self.contexts[c.position])
             variant = replace(k, settings=tuple(settings.items()))
-            result, after, verdict, _ = self._run_action(variant, c.args, before)
+            result, after, verdict, _ = self.run_action(variant, c.args, before)
             self.t.explore_sim_s += result.sim_s
             self.t.variant_executions += 1
             if c.mode == "focused":

@@ -23,7 +23,7 @@ from .trace import Trace
 def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: Path | None,
                  view=None, knowledge: Path | None = None, gui: bool = False) -> dict:
     """Run the CPS loop in the world of `novelty`; returns the summary (also written)."""
-    World = _import_world()
+    World = import_world()
     start = time.perf_counter()
     trace = Trace(out_dir)
     kb = load_knowledge(model, knowledge) if knowledge else KnowledgeBase.from_model(model)
@@ -48,21 +48,27 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     return summary
 
 
-def _import_world():
-    """The simulator, imported only when a world is needed, and without pybullet's
-    build banner on stdout (which must carry exactly the summary under --json)."""
+def import_world():
+    """The simulator class, imported only when a world is needed, and without
+    pybullet's build banner (stdout must carry exactly the summary under --json)."""
+    import ctypes
     import os
     import sys
 
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
     try:
         with open(os.devnull, "w") as null:
             os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
             from ..sim.world import World
+
+            ctypes.CDLL(None).fflush(None)  # the banner sits in C's stdio buffer until flushed
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+        for fd, copy in zip((1, 2), saved):
+            os.dup2(copy, fd)
+            os.close(copy)
     return World
 
 
