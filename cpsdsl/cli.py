@@ -63,7 +63,7 @@ def cmd_compile(args) -> int:
     if args.dump == "model":
         import yaml
 
-        print(yaml.safe_dump(_plain(dataclasses.asdict(model)), sort_keys=False, width=120), end="")
+        print(yaml.safe_dump(_plain(model), sort_keys=False, width=120), end="")
         return EXIT_OK
     domain, problem = compile_model(model, _world_choice(args, model))
     if args.dump == "pddl" or args.out is None:
@@ -93,9 +93,14 @@ def _dump_ast(args) -> int:
 
 
 def _plain(x):
-    """dataclasses.asdict output made YAML-safe (tuples -> lists)."""
-    if isinstance(x, dict):
-        return {k: _plain(v) for k, v in x.items()}
+    """A model as YAML-safe data; members of the model's unions (groundings, terms,
+    novelty changes) carry their kind, or the dump could not be read back."""
+    from . import model as m
+
+    tagged = set(m.Grounding.__args__) | set(m.Term.__args__) | set(m.Change.__args__)
+    if dataclasses.is_dataclass(x):
+        fields = {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
+        return {"kind": type(x).__name__, **fields} if type(x) in tagged else fields
     if isinstance(x, (list, tuple)):
         return [_plain(v) for v in x]
     return x
