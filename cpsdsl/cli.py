@@ -209,9 +209,6 @@ def cmd_fmt_pddl(args) -> int:
     return fmt_command(args.file)
 
 
-STRATEGY_NAMES = ("paper",)  # keys of cps.incubate.STRATEGIES, listed here to keep `--help` import-light
-
-
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -220,6 +217,8 @@ def _positive_int(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .cps.incubate import STRATEGIES
+
     p = _Parser(prog="cpsdsl", description="Creative problem solving by behaviour babbling (Gizzi et al.), as a tool.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -246,7 +245,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
     sp.add_argument("--out", metavar="DIR", help="run directory (default runs/<scenario>-<timestamp>)")
     sp.add_argument("--json", action="store_true", help="print only the summary, as JSON")
-    sp.add_argument("--strategy", default="paper", choices=sorted(STRATEGY_NAMES))
+    sp.add_argument("--strategy", default="paper", choices=sorted(STRATEGIES))
     sp.add_argument("--delta", type=_positive_int, default=3, help="Δn, the interval partition value (default 3)")
     sp.add_argument("--grid", choices=("paper", "code"), default="paper",
                     help="paper: Δn+1 points from lower to upper bound; code: the authors' Δn points")

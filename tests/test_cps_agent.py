@@ -84,3 +84,31 @@ def test_cli_run_json_and_exit_codes(tmp_path):
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "no novelty `nope`" in bad.stderr and "Traceback" not in bad.stderr
     assert Path(tmp_path / "summary.json").read_text().strip().startswith("{")
+
+
+def test_ctrl_c_leaves_a_consistent_run_directory(tmp_path):
+    import signal
+    import time
+
+    from pddl import parse_domain
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "cpsdsl", "run", "scenarios/burner.cps", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and not any(
+            '"type": "variant"' in line for line in _lines(out / "trace.jsonl")):
+        time.sleep(0.5)  # wait until it is babbling
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "Traceback" not in err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] is True and summary["solved"] is False
+    for line in _lines(out / "trace.jsonl"):
+        json.loads(line)  # every record complete
+    parse_domain(out / "domain.learned.pddl")
+    assert (out / "controllers.yaml").is_file()
+
+
+def _lines(path):
+    return path.read_text().splitlines() if path.exists() else []
