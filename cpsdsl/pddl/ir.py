@@ -232,7 +232,7 @@ def canonical_problem(p: ProblemIR) -> ProblemIR:
         p,
         objects=tuple(sorted(set(p.objects))),
         init=tuple(sorted(set(p.init), key=sexpr)),
-        goal=canonical_formula(p.goal),
+        goal=canonical_formula(p.goal) or And(()),  # an empty goal prints as `(and)`
     )
 
 

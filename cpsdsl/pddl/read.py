@@ -1,0 +1,534 @@
+"""PDDL text written by anyone -> `DomainIR` / `ProblemIR`, with located errors.
+
+Why our own lark grammar (`pddl.lark`) and not the `pddl` package: `pddl` is
+strict about requirements and formatting, keeps no source positions, and
+reports problems as bare exceptions, while `cpsdsl diff` and `fmt-pddl` must
+read what people actually write and point at `file:line:col` with a message
+in words and a hint.  The grammar is LALR(1), so parsing is linear and cannot
+hang; nesting deeper than `MAX_NESTING` is refused before any tree is built,
+so no recursion can overflow.  Names are lower-cased (PDDL is case-
+insensitive), comments are dropped except the comment block directly above
+`(define` and above each `(:action` (provenance), which is kept on the IR.
+
+Beyond syntax the reader checks what a typo usually breaks: undeclared types,
+predicates, constants and functions, wrong arities, and variables used
+outside the parameters or quantifiers that bind them.
+"""
+
+from __future__ import annotations
+
+import bisect
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import lark
+from lark import Token, Transformer, v_args
+
+from ..lang.diagnostics import Diagnostic, did_you_mean
+from . import ir
+
+GRAMMAR = Path(__file__).with_name("pddl.lark")
+MAX_NESTING = 64  # parentheses; hand-written IPC domains stay below 15
+ROOT = "object"
+
+# How terminals without a fixed spelling read in "expected ..." lists.
+_WORDS = {
+    "NAME": "a name",
+    "VARIABLE": "a variable such as ?x",
+    "NUMBER": "a number",
+    "REQUIREMENT": "a requirement such as :typing",
+    "OPTIMIZATION": "`minimize` or `maximize`",
+    "MOP": "`+`, `*` or `/`",
+    "$END": "the end of the file",
+}
+
+# Constructs outside the subset, and why they are refused.
+_UNSUPPORTED = {
+    ":derived": "derived predicates",
+    ":durative-action": "durative actions (temporal planning)",
+    ":constraints": "trajectory constraints",
+    **dict.fromkeys(("decrease", "assign", "scale-up", "scale-down"), "numeric effects other than `increase`"),
+    **dict.fromkeys(("<", ">", "<=", ">="), "numeric conditions"),
+}
+SUBSET = "cpsdsl reads STRIPS with typing, negative and disjunctive preconditions, equality, quantifiers, conditional effects, constants and action costs"
+
+
+class PDDLError(Exception):
+    """Malformed PDDL: one located `Diagnostic` (file, line, col, message, hint)."""
+
+    def __init__(self, diagnostic: Diagnostic, source: str | None):
+        super().__init__(diagnostic.message)
+        self.diagnostic = diagnostic
+        self.source = source
+
+    def render(self) -> str:
+        return self.diagnostic.render(self.source)
+
+
+@lru_cache(maxsize=1)
+def parser() -> lark.Lark:
+    return lark.Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="contextual", propagate_positions=True)
+
+
+def read_file(path: str | Path) -> ir.DomainIR | ir.ProblemIR:
+    """Read a PDDL file; PDDLError if it is malformed or not UTF-8, OSError if unreadable."""
+    data = Path(path).read_bytes()
+    try:
+        text = data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is dropped
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        col = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
+        raise PDDLError(Diagnostic(str(path), line, col, "the file is not UTF-8 text", hint="PDDL files are plain text"), None) from None
+    return read_text(text, str(path))
+
+
+def read_text(text: str, file: str = "<string>") -> ir.DomainIR | ir.ProblemIR:
+    """Parse one domain or problem definition."""
+    src = _Source(text, file)
+    src.check_nesting()
+    try:
+        tree = parser().parse(text.translate(_ASCII_LOWER))
+    except lark.exceptions.UnexpectedInput as e:
+        raise src.syntax_error(e) from None
+    try:
+        return _ToIR(src).transform(tree)
+    except lark.exceptions.VisitError as e:  # lark wraps what the callbacks raise
+        raise e.orig_exc from None
+
+
+# --------------------------------------------------------------------------
+# Positions, comments and syntax errors
+
+
+# PDDL is case-insensitive: names are read lower-cased.  Only ASCII letters
+# are folded so offsets stay those of the original text (and its comments).
+_ASCII_LOWER = str.maketrans("ABCDEFGHIJKLMNOPQRSTUVWXYZ", "abcdefghijklmnopqrstuvwxyz")
+_PAREN_OR_COMMENT = re.compile(r";[^\n]*|[()]")
+_LINE_COMMENT = re.compile(r"^[ \t]*;+[ \t]?(.*)$", re.M)  # no lazy `.*?` before `\s*$`: quadratic
+_WORD = re.compile(r"[^\s()]+|.", re.S)
+_HEAD = re.compile(r"\(\s*([^\s()]+)")  # the operator or keyword of a parenthesised form
+
+
+class _Source:
+    """The text being read, with what error messages and comments need from it."""
+
+    def __init__(self, text: str, file: str):
+        self.text, self.file = text, file
+        self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        self._comments = {self.line_of(m.start()): m.group(1).rstrip() for m in _LINE_COMMENT.finditer(text)}
+
+    def line_of(self, offset: int) -> int:
+        return bisect.bisect_right(self._line_starts, offset)
+
+    def where(self, offset: int) -> tuple[int, int]:
+        line = self.line_of(offset)
+        return line, offset - self._line_starts[line - 1] + 1
+
+    def error(self, offset: int, message: str, hint: str | None = None, expected: str | None = None) -> PDDLError:
+        line, col = self.where(offset)
+        return PDDLError(Diagnostic(self.file, line, col, message, expected=expected, hint=hint), self.text)
+
+    def comments_above(self, line: int) -> tuple[str, ...]:
+        """The block of whole-line comments ending on the line just above `line`."""
+        out = []
+        while line - 1 in self._comments:
+            line -= 1
+            out.append(self._comments[line])
+        return tuple(reversed(out))
+
+    def open_parens(self, upto: int) -> tuple[list[int], int | None]:
+        """Offsets of the `(` still open at `upto`, and where the stack last became empty."""
+        stack: list[int] = []
+        closed_at = None
+        for m in _PAREN_OR_COMMENT.finditer(self.text, 0, upto):
+            if m.group() == "(":
+                stack.append(m.start())
+            elif m.group() == ")" and stack:
+                stack.pop()
+                if not stack:
+                    closed_at = m.start()
+        return stack, closed_at
+
+    def check_nesting(self) -> None:
+        depth = 0
+        for m in _PAREN_OR_COMMENT.finditer(self.text):
+            if m.group() == "(":
+                depth += 1
+                if depth > MAX_NESTING:
+                    raise self.error(
+                        m.start(),
+                        f"parentheses nested more than {MAX_NESTING} deep",
+                        hint="is a `)` missing? Hand-written PDDL rarely nests more than 15 levels",
+                    )
+            elif m.group() == ")":
+                depth -= 1
+
+    def snippet(self, offset: int) -> str:
+        line = self.line_of(offset)
+        end = self._line_starts[line] - 1 if line < len(self._line_starts) else len(self.text)
+        piece = self.text[offset:end].strip()
+        return piece if len(piece) <= 40 else piece[:37] + "..."
+
+    def syntax_error(self, e: lark.exceptions.UnexpectedInput) -> PDDLError:
+        """A lark error, translated into words: what was found, what fits, and a hint."""
+        at_end = isinstance(e, lark.exceptions.UnexpectedToken) and e.token.type == "$END"
+        offset = len(self.text.rstrip()) if at_end else e.pos_in_stream
+        allowed = e.interactive_parser.accepts()  # exact; the lexer's `allowed` is an LALR over-approximation
+        expected = _expected_words(allowed)
+        stack, closed_at = self.open_parens(offset)
+        if at_end and not self.text.strip():
+            return self.error(0, "the file is empty", hint="a PDDL file holds one `(define (domain ...) ...)` or `(define (problem ...) ...)`")
+        if at_end:
+            line, col = self.where(stack[-1]) if stack else (1, 1)
+            hint = f"{len(stack)} `(` never closed; the innermost is `{self.snippet(stack[-1])}` at {line}:{col}" if stack else None
+            return self.error(offset, "unexpected end of file", hint=hint, expected=expected)
+        word = _WORD.match(self.text, offset).group()
+        head = _HEAD.match(self.text, stack[-1]) if stack else None
+        for w, at in ((word, offset), (head and head.group(1), head and head.start(1))):
+            if w and w.lower() in _UNSUPPORTED:
+                return self.error(at, f"`{w}` is not supported: {_UNSUPPORTED[w.lower()]} are outside the subset cpsdsl reads", hint=SUBSET)
+        hint = None
+        if not stack and closed_at is not None:
+            line, col = self.where(closed_at)
+            hint = f"the definition was already closed by the `)` at {line}:{col}; is there one `)` too many?"
+        if hint is None and "RPAR" in allowed and word == "(" and stack:
+            line, col = self.where(stack[-1])
+            hint = f"a `)` may be missing: `{self.snippet(stack[-1])}` at {line}:{col} is still open"
+        if hint is None:
+            hint = did_you_mean(word.lower(), [_terminal_text(t) for t in allowed if _terminal_text(t)])
+        shown = word if len(word) <= 40 else word[:37] + "..."
+        return self.error(offset, f"unexpected `{shown}`", hint=hint, expected=expected)
+
+
+def _terminal_text(name: str) -> str | None:
+    """The fixed spelling of a terminal (`:action`, `(`), None for patterns like NAME."""
+    if name in _WORDS:
+        return None
+    pattern = parser().get_terminal(name).pattern
+    return pattern.value if isinstance(pattern, lark.lexer.PatternStr) else None
+
+
+def _expected_words(allowed) -> str:
+    words = sorted({_WORDS.get(t) or f"`{_terminal_text(t)}`" for t in allowed})
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
+
+
+# --------------------------------------------------------------------------
+# Tree -> IR
+
+
+@dataclass(frozen=True)
+class _TypeSep:
+    type: Token
+
+
+@dataclass(frozen=True)
+class _Section:
+    kind: str
+    value: object
+    meta: object
+
+
+def _pairs(typed) -> tuple[tuple[str, str], ...]:
+    return tuple((str(n), str(t)) for n, t in typed)
+
+
+def _section(kind, many=False):
+    """A transformer method tagging a section's value (one child, or all) with kind and position."""
+
+    @v_args(meta=True)
+    def method(self, meta, children):
+        return _Section(kind, tuple(children) if many else children[0], meta)
+
+    return method
+
+
+def _free_variables(f) -> set[str]:
+    """Variables of `f` not bound by a quantifier inside `f`."""
+    if f is None or isinstance(f, float):
+        return set()
+    if isinstance(f, ir.Atom):
+        return {a for a in f.args if a.startswith("?")}
+    if isinstance(f, ir.Eq):
+        return {a for a in (f.left, f.right) if a.startswith("?")}
+    if isinstance(f, (ir.Exists, ir.Forall)):
+        return _free_variables(f.body) - {v for v, _ in f.params}
+    if isinstance(f, (ir.Increase, ir.InitNum)):
+        return _free_variables(f.fluent) | _free_variables(getattr(f, "amount", None))
+    if isinstance(f, ir.Not):
+        return _free_variables(f.body)
+    if isinstance(f, (ir.And, ir.Or)):
+        return set().union(*map(_free_variables, f.items))
+    if isinstance(f, ir.Imply):
+        return _free_variables(f.left) | _free_variables(f.right)
+    return _free_variables(f.cond) | _free_variables(f.effect)  # When
+
+
+def _metric_text(e) -> str:
+    if isinstance(e, ir.Atom):
+        return ir.sexpr(e)
+    return ir.number(e) if isinstance(e, float) else e
+
+
+class _ToIR(Transformer):
+    """Builds the IR bottom-up and records where names are used, for the checks."""
+
+    def __init__(self, src: _Source):
+        super().__init__()
+        self.src = src
+        self.atoms: list[tuple[ir.Atom, Token, tuple[Token, ...]]] = []  # predicate uses, in source order
+        self.fluents: list[tuple[ir.Atom, Token]] = []  # function uses
+        self.types_used: list[Token] = []
+        self.terms: list[Token] = []  # every argument of an atom, function or `=`
+
+    def err(self, tok, message, hint=None) -> PDDLError:
+        return self.src.error(tok.start_pos, message, hint=hint)
+
+    def first_use(self, var: str, meta) -> Token:
+        """The first token naming `var` inside the span `meta`."""
+        return next(t for t in self.terms if t == var and meta.start_pos <= t.start_pos < meta.end_pos)
+
+    # ---- names and typed lists
+
+    def start(self, children):
+        return children[0]
+
+    def type_sep(self, children):
+        self.types_used.append(children[0])
+        return _TypeSep(children[0])
+
+    @v_args(meta=True)
+    def either(self, meta, children):
+        raise self.src.error(meta.start_pos, "`either` types are not supported", hint="declare a common supertype and use it instead")
+
+    def typed_list(self, children):
+        """Flat `a b - t c` -> [(a, t), (b, t), (c, object)]; names keep their tokens."""
+        out, pending = [], []
+        for item in children:
+            if isinstance(item, _TypeSep):
+                if not pending:
+                    raise self.err(item.type, f"`- {item.type}` has nothing before it to type", hint="write the names first: `a b - type`")
+                out += [(n, item.type) for n in pending]
+                pending = []
+            else:
+                pending.append(item)
+        return out + [(n, ROOT) for n in pending]
+
+    def _variables(self, typed, what):
+        for n, _ in typed:
+            if n.type != "VARIABLE":
+                raise self.err(n, f"{what} `{n}` is not a variable", hint=f"write `?{n}`")
+        return _pairs(typed)
+
+    def _names(self, typed, what):
+        for n, _ in typed:
+            if n.type == "VARIABLE":
+                raise self.err(n, f"{what} `{n}` cannot be a variable", hint=f"write `{n[1:]}`")
+        return _pairs(typed)
+
+    # ---- formulas
+
+    def atom(self, children):
+        name, *args = children
+        a = ir.Atom(str(name), tuple(map(str, args)))
+        self.atoms.append((a, name, args))
+        self.terms += args
+        return a
+
+    def fhead(self, children):
+        name, *args = children
+        f = ir.Atom(str(name), tuple(map(str, args)))
+        self.fluents.append((f, name))
+        self.terms += args
+        return f
+
+    def number(self, children):
+        return float(children[0])
+
+    def empty(self, children):
+        return None
+
+    def and_(self, children):
+        return ir.And(tuple(children))
+
+    def or_(self, children):
+        return ir.Or(tuple(children))
+
+    def not_(self, children):
+        return ir.Not(children[0])
+
+    def imply(self, children):
+        return ir.Imply(*children)
+
+    def exists(self, children):
+        return ir.Exists(self._variables(children[0], "quantified variable"), children[1])
+
+    def forall(self, children):
+        return ir.Forall(self._variables(children[0], "quantified variable"), children[1])
+
+    def eq(self, children):
+        self.terms += children
+        return ir.Eq(*map(str, children))
+
+    def when(self, children):
+        return ir.When(*children)
+
+    def increase(self, children):
+        return ir.Increase(*children)
+
+    # ---- domain
+
+    requirements = _section("requirements", many=True)
+    types = _section("types")
+    constants = _section("constants")
+    predicates = _section("predicates", many=True)
+    functions = _section("functions", many=True)
+
+    def skeleton(self, children):
+        name, typed = children
+        return name, self._variables(typed, "parameter")
+
+    @v_args(meta=True)
+    def action(self, meta, children):
+        name, params, pre, eff = children
+        a = ir.ActionIR(
+            name=str(name),
+            params=self._variables(params or [], "parameter"),
+            pre=pre,
+            eff=eff,
+            comment=self.src.comments_above(meta.line),
+        )
+        return _Section("action", (a, name), meta)
+
+    @v_args(meta=True)
+    def domain(self, meta, children):
+        name, *sections = children
+        s, _, actions = self._sections(sections, "domain")
+        types = self._names(s.get("types", []), "type")
+        declared = {t for t, _ in types} | {ROOT}
+        types += tuple((p, ROOT) for p in sorted({p for _, p in types} - declared))
+        d = ir.DomainIR(
+            name=str(name),
+            requirements=tuple(map(str, s.get("requirements", ()))) or (":strips",),  # PDDL's default
+            types=tuple((t, p) for t, p in types if t != ROOT),
+            constants=self._names(s.get("constants", []), "constant"),
+            predicates=self._predicates(s.get("predicates", ())),
+            functions=self._functions(s.get("functions", ())),
+            actions=tuple(sec.value[0] for sec in actions),
+            comment=self.src.comments_above(meta.line),
+        )
+        self._check_domain(d, actions)
+        return d
+
+    def _sections(self, sections, what) -> tuple[dict, dict, list]:
+        """Section values and positions by kind (each kind at most once), and the action sections."""
+        values: dict = {}
+        metas: dict = {}
+        actions = []
+        for sec in sections:
+            if sec.kind == "action":
+                actions.append(sec)
+            elif sec.kind in values:
+                first = metas[sec.kind]
+                raise self.src.error(sec.meta.start_pos, f"a second `:{sec.kind}` section in this {what}", hint=f"merge it into the first one at {first.line}:{first.column}")
+            else:
+                values[sec.kind], metas[sec.kind] = sec.value, sec.meta
+        return values, metas, actions
+
+    def _predicates(self, skeletons) -> tuple:
+        seen: dict = {}
+        for name, _ in skeletons:
+            if name in seen:
+                raise self.err(name, f"predicate `{name}` is declared twice", hint=f"the first declaration is at {seen[name].line}:{seen[name].column}")
+            seen[name] = name
+        return tuple((str(n), params) for n, params in skeletons)
+
+    def _functions(self, items) -> tuple:
+        """`(f ?x - t) (g) - number` -> ((f, ...), (g, ())); only numeric functions."""
+        out = []
+        for item in items:
+            if isinstance(item, _TypeSep):
+                if item.type != "number":
+                    raise self.err(item.type, f"functions of type `{item.type}` are not supported", hint="only numeric functions: `- number`")
+            else:
+                out.append((str(item[0]), item[1]))
+        return tuple(out)
+
+    def _check_domain(self, d: ir.DomainIR, actions) -> None:
+        """Typos a parser alone would let through: unknown names, arities, unbound variables."""
+        types = {t for t, _ in d.types} | {ROOT}
+        for t in self.types_used:
+            if t not in types and t != "number":
+                raise self.err(t, f"unknown type `{t}`", hint=did_you_mean(str(t), types) or "declare it in `(:types ...)`")
+        arity = {name: len(params) for name, params in d.predicates}
+        keywords = ["and", "or", "not", "imply", "exists", "forall", "when", "increase"]
+        constants = {c for c, _ in d.constants}
+        for atom, name, args in self.atoms:
+            if atom.predicate not in arity:
+                raise self.err(name, f"unknown predicate `{name}`", hint=did_you_mean(str(name), list(arity) + keywords) or "declare it in `(:predicates ...)`")
+            if len(args) != arity[atom.predicate]:
+                raise self.err(name, f"`{name}` takes {arity[atom.predicate]} argument(s), {len(args)} given")
+            for a in args:
+                if a.type == "NAME" and a not in constants:
+                    raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
+        functions = {name: len(params) for name, params in d.functions}
+        for f, name in self.fluents:
+            if f.predicate not in functions:
+                raise self.err(name, f"unknown function `{name}`", hint=did_you_mean(str(name), functions) or "declare it in `(:functions ...)`")
+        seen: dict = {}
+        for sec in actions:
+            a, name = sec.value
+            if a.name in seen:
+                raise self.err(name, f"action `{a.name}` is defined twice", hint=f"the first definition is at {seen[a.name].line}:{seen[a.name].column}")
+            seen[a.name] = name
+            free = sorted((_free_variables(a.pre) | _free_variables(a.eff)) - {v for v, _ in a.params})
+            if free:
+                raise self.err(self.first_use(free[0], sec.meta), f"variable `{free[0]}` is not a parameter of `{a.name}`", hint="add it to `:parameters`, or bind it with `exists`/`forall`")
+
+    # ---- problem
+
+    objects = _section("objects")
+    init = _section("init", many=True)
+    goal = _section("goal")
+
+    def init_num(self, children):
+        fluent, value = children
+        return ir.InitNum(fluent, float(value))
+
+    def total_time(self, children):
+        return "total-time"
+
+    def mop(self, children):
+        op, *args = children
+        return f"({op} {' '.join(_metric_text(a) for a in args)})"
+
+    def minus(self, children):
+        return f"(- {' '.join(_metric_text(a) for a in children)})"
+
+    @v_args(meta=True)
+    def metric(self, meta, children):
+        direction, expr = children
+        return _Section("metric", f"{direction} {_metric_text(expr)}", meta)
+
+    @v_args(meta=True)
+    def problem(self, meta, children):
+        name, domain, *sections = children
+        s, where, _ = self._sections(sections, "problem")
+        if "goal" not in s:
+            raise self.src.error(meta.end_pos - 1, f"problem `{name}` has no `(:goal ...)`", hint="add the goal before the final `)`")
+        for part in ("init", "goal"):
+            free = sorted(set().union(*map(_free_variables, s.get(part, ()) if part == "init" else [s[part]])))
+            if free:
+                what = "initial facts are ground" if part == "init" else "goal variables must be bound by `exists`/`forall`"
+                raise self.err(self.first_use(free[0], where[part]), f"`{free[0]}` is a variable: {what}", hint="name an object instead")
+        return ir.ProblemIR(
+            name=str(name),
+            domain=str(domain),
+            objects=self._names(s.get("objects", []), "object"),
+            init=tuple(s.get("init", ())),
+            goal=s["goal"],
+            metric=s.get("metric"),
+            comment=self.src.comments_above(meta.line),
+        )

@@ -1,0 +1,5 @@
+(define (domain broken)
+  (:requirements :typing)
+  (:types cup plate)
+  (:predicates (clean ?x - (either cup plate)))
+  (:action wash :parameters (?x - cup) :effect (clean ?x)))

@@ -1,0 +1,4 @@
+(define (problem p1)
+  (:domain d)
+  (:objects a b)
+  (:init (on a b)))

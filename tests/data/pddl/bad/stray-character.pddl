@@ -1,0 +1,5 @@
+(define (problem p1)
+  (:domain d)
+  (:objects a b)
+  (:init (on a b) {oops})
+  (:goal (on b a)))

@@ -1,0 +1,3 @@
+(define (domain broken)
+  (:predicates (on ?x ?y))
+  (:action a :parameters (?x) :effect (on ?x)))

@@ -1,0 +1,20 @@
+;;; The same blocksworld: actions, declarations and conjuncts shuffled,
+;;; keywords in capitals, other comments and layout.
+(DEFINE (DOMAIN Blocksworld)
+ (:REQUIREMENTS :typing :strips)
+ (:types BLOCK)
+ (:predicates (holding ?x - block) (handempty) (clear ?x - block)
+              (ontable ?x - block) (on ?x - block ?y - block))
+ (:action UNSTACK :parameters (?x ?y - block)
+   :precondition (and (handempty) (and (clear ?x) (on ?x ?y)))
+   :effect (and (not (on ?x ?y)) (not (handempty)) (not (clear ?x)) (clear ?y) (holding ?x)))
+ ; stacking
+ (:action stack :parameters (?x ?y - block)
+   :precondition (and (clear ?y) (holding ?x))
+   :effect (and (on ?x ?y) (handempty) (clear ?x) (not (clear ?y)) (not (holding ?x))))
+ (:action put-down :parameters (?x - block)
+   :precondition (and (holding ?x))
+   :effect (and (ontable ?x) (handempty) (clear ?x) (not (holding ?x))))
+ (:action Pick-Up :parameters (?x - block)
+   :precondition (and (handempty) (ontable ?x) (clear ?x))
+   :effect (and (holding ?x) (not (handempty)) (not (clear ?x)) (not (ontable ?x)))))

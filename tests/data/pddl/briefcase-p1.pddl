@@ -1,0 +1,5 @@
+(define (problem take-paycheck)
+  (:domain briefcase)
+  (:objects office - place paycheck dictionary - portable)
+  (:init (at case home) (at paycheck home) (at dictionary home) (in dictionary))
+  (:goal (and (at case office) (at dictionary office) (at paycheck home))))

@@ -1,0 +1,305 @@
+"""The PDDL reader: fixtures, round trips, located errors, limits, and independent tools."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from cpsdsl.pddl import ir
+from cpsdsl.pddl.emit import render_domain, render_problem
+from cpsdsl.pddl.planner import fast_downward_script
+from cpsdsl.pddl.read import MAX_NESTING, SUBSET, PDDLError, read_file, read_text
+
+DATA = Path(__file__).parent / "data" / "pddl"
+GOOD = sorted(DATA.glob("*.pddl")) + sorted(DATA.glob("runs/*/*.pddl"))
+PROBLEMS = {p.name for p in GOOD if "-p1" in p.name}
+
+
+def render(x) -> str:
+    return render_domain(x) if isinstance(x, ir.DomainIR) else render_problem(x)
+
+
+def canonical(x):
+    return ir.canonical_domain(x) if isinstance(x, ir.DomainIR) else ir.canonical_problem(x)
+
+
+@pytest.mark.parametrize("path", GOOD, ids=lambda p: str(p.relative_to(DATA)))
+def test_fixture_reads_as_its_kind(path):
+    x = read_file(path)
+    assert isinstance(x, ir.ProblemIR if path.name in PROBLEMS else ir.DomainIR)
+
+
+@pytest.mark.parametrize("path", GOOD, ids=lambda p: str(p.relative_to(DATA)))
+def test_round_trip_through_the_printer(path):
+    x = read_file(path)
+    text = render(x)
+    assert canonical(read_text(text)) == canonical(x)
+    assert render(read_text(text)) == text  # the canonical text is a fixed point
+
+
+def test_case_comments_and_order_do_not_change_the_ir():
+    def bare(d):
+        return canonical(replace(d, comment=(), actions=tuple(replace(a, comment=()) for a in d.actions)))
+
+    assert bare(read_file(DATA / "blocksworld-reordered.pddl")) == bare(read_file(DATA / "blocksworld.pddl"))
+
+
+def test_typed_lists_constants_quantifiers_and_conditional_effects():
+    d = read_file(DATA / "briefcase.pddl")
+    assert d.requirements == (":typing", ":adl")
+    assert d.constants == (("case", "portable"), ("home", "place"))
+    move = next(a for a in d.actions if a.name == "move")
+    assert move.params == (("?from", "place"), ("?to", "place"))
+    assert ir.Not(ir.Eq("?from", "?to")) in ir.conjuncts(move.pre)
+    forall = next(c for c in ir.conjuncts(move.eff) if isinstance(c, ir.Forall))
+    assert forall == ir.Forall(
+        (("?o", "portable"),),
+        ir.When(ir.Atom("in", ("?o",)), ir.And((ir.Atom("at", ("?o", "?to")), ir.Not(ir.Atom("at", ("?o", "?from")))))),
+    )
+    lock = next(a for a in d.actions if a.name == "lock")
+    assert lock.params == () and isinstance(lock.pre, ir.Or)
+
+
+def test_types_functions_costs_and_metric():
+    d = read_file(DATA / "logistics.pddl")
+    assert dict(d.types) == {
+        "truck": "vehicle", "airplane": "vehicle", "package": "physobj", "vehicle": "physobj",
+        "airport": "location", "location": "object", "city": "object", "physobj": "object",
+    }
+    assert d.functions == (("total-cost", ()), ("road-length", (("?from", "location"), ("?to", "location"))))
+    drive = next(a for a in d.actions if a.name == "drive")
+    assert ir.Increase(ir.Atom("total-cost"), ir.Atom("road-length", ("?from", "?to"))) in ir.conjuncts(drive.eff)
+    p = read_file(DATA / "logistics-p1.pddl")
+    assert p.metric == "minimize (total-cost)"
+    assert ir.InitNum(ir.Atom("road-length", ("home2", "port2")), 5.0) in p.init
+    assert ("home1", "location") in p.objects and ("port1", "airport") in p.objects
+
+
+def test_untyped_names_get_object_and_fractions_survive():
+    p = read_text("(define (problem q) (:domain d) (:objects a b) (:init (= (f a) 2.5)) (:goal (and)) (:metric maximize (- (f a) 1)))")
+    assert p.objects == (("a", "object"), ("b", "object"))
+    assert p.init == (ir.InitNum(ir.Atom("f", ("a",)), 2.5),)
+    assert p.metric == "maximize (- (f a) 1)"
+    assert "(= (f a) 2.5)" in render_problem(p)
+
+
+def test_no_requirements_means_strips():
+    d = read_text("(define (domain d) (:predicates (p)) (:action a :parameters () :effect (p)))")
+    assert d.requirements == (":strips",)
+    assert "(:requirements :strips)" in render_domain(d)
+
+
+def test_provenance_comments_stay_on_their_action():
+    d = read_file(DATA / "kitchen.learned.pddl")
+    comments = {a.name: a.comment for a in d.actions}
+    assert comments["push_rate_76_5"] == ("learned: parent=push param=rate value=76.5 mode=focused episode=2 seed=0",)
+    assert comments["push"] == ()
+    assert d.comment == ("domain kitchen, learned by cpsdsl (hand-written fixture in that shape)",)
+    assert "  ; learned: parent=push param=rate value=76.5" in render_domain(d)
+
+
+# ---------------------------------------------------------------- errors
+
+BAD = [
+    ("unclosed-action.pddl", "8:3: error: unexpected `(`", "a `)` may be missing: `(:action a` at 4:3 is still open"),
+    ("unexpected-eof.pddl", "6:17: error: unexpected end of file", "1 `(` never closed; the innermost is `(define (domain broken)` at 1:1"),
+    ("extra-paren.pddl", "6:3: error: unexpected `(`", "the definition was already closed by the `)` at 5:17; is there one `)` too many?"),
+    ("misspelled-keyword.pddl", "5:5: error: unexpected `:precondtion`", "did you mean `:precondition`?"),
+    ("unknown-predicate.pddl", "7:20: error: unknown predicate `claer`", "did you mean `clear`?"),
+    ("unbound-variable.pddl", "7:26: error: variable `?y` is not a parameter of `unstack`", "add it to `:parameters`, or bind it with `exists`/`forall`"),
+    ("either-type.pddl", "4:28: error: `either` types are not supported", "declare a common supertype and use it instead"),
+    ("numeric-condition.pddl", "7:20: error: `>=` is not supported: numeric conditions are outside the subset cpsdsl reads", SUBSET),
+    ("unknown-type.pddl", "4:28: error: unknown type `blok`", "did you mean `block`?"),
+    ("wrong-arity.pddl", "3:40: error: `on` takes 2 argument(s), 1 given", None),
+    ("stray-character.pddl", "4:19: error: unexpected `{oops}`", None),
+    ("no-goal.pddl", "4:19: error: problem `p1` has no `(:goal ...)`", "add the goal before the final `)`"),
+]
+
+
+@pytest.mark.parametrize("name, first_line, hint", BAD, ids=[b[0] for b in BAD])
+def test_malformed_files_give_located_worded_errors(name, first_line, hint):
+    path = DATA / "bad" / name
+    with pytest.raises(PDDLError) as e:
+        read_file(path)
+    text = e.value.render()
+    assert text.splitlines()[0] == f"{path}:{first_line}"
+    assert e.value.diagnostic.hint == hint
+    assert "^" in text  # the source line with a caret
+
+
+def test_every_malformed_fixture_is_in_the_table():
+    assert {p.name for p in (DATA / "bad").glob("*.pddl")} == {b[0] for b in BAD}
+
+
+def test_errors_in_other_places():
+    cases = {
+        "(define (domain d) (:predicates (p)) (:predicates (q)))": "1:38: error: a second `:predicates` section in this domain",
+        "(define (domain d) (:types - t))": "1:30: error: `- t` has nothing before it to type",
+        "(define (domain d) (:predicates (p x)))": "1:36: error: parameter `x` is not a variable",
+        "(define (domain d) (:predicates (p)) (:action a :parameters () :effect (p)) (:action A :effect (p)))": "1:86: error: action `a` is defined twice",
+        "(define (domain d) (:predicates (p ?x)) (:action a :parameters () :effect (p k)))": "1:78: error: unknown constant `k`",
+        "(define (domain d) (:functions (f) - object))": "1:38: error: functions of type `object` are not supported",
+        "(define (domain d) (:predicates (p)) (:action a :effect (and (p) (decrease (c) 1))))": "1:67: error: `decrease` is not supported: numeric effects other than `increase` are outside the subset cpsdsl reads",
+        "   \n": "1:1: error: the file is empty",
+    }
+    for text, expected in cases.items():
+        with pytest.raises(PDDLError) as e:
+            read_text(text, "t.pddl")
+        assert e.value.render().splitlines()[0] == "t.pddl:" + expected, text
+
+
+def test_deep_nesting_is_refused_not_a_recursion_error():
+    depth = 100_000
+    text = "(define (domain d) (:predicates (p)) (:action a :precondition " + "(not " * depth + "(p)" + ")" * depth + "))"
+    with pytest.raises(PDDLError) as e:
+        read_text(text, "deep.pddl")
+    assert e.value.diagnostic.message == f"parentheses nested more than {MAX_NESTING} deep"
+
+
+def test_nesting_at_the_limit_is_read():
+    depth = MAX_NESTING - 4  # define, action, and the atom's own parentheses
+    text = "(define (domain d) (:predicates (p)) (:action a :precondition " + "(not " * depth + "(p)" + ")" * depth + "))"
+    d = read_text(text)
+    assert ir.sexpr(d.actions[0].pre).count("(not") == depth
+
+
+def test_large_inputs_are_read_in_linear_time():
+    def problem(n):
+        objects = " ".join(f"o{i}" for i in range(n))
+        init = " ".join(f"(p o{i} o{i + 1})" for i in range(n))
+        return f"(define (problem big) (:domain d) (:objects {objects}) (:init {init}) (:goal (and {init})))"
+
+    times = []
+    for n in (2_000, 8_000):
+        start = time.perf_counter()
+        p = read_text(problem(n))
+        times.append(time.perf_counter() - start)
+        assert len(p.init) == n and len(p.goal.items) == n
+    assert times[1] < 8 * times[0] + 0.5  # four times the input, not sixteen times the time
+
+
+def test_long_lines_and_words_stay_fast_and_short():
+    start = time.perf_counter()
+    d = read_text("; note" + " " * 200_000 + "x\n(define (domain d) (:predicates (p)))")
+    assert d.comment == ("note" + " " * 200_000 + "x",)
+    with pytest.raises(PDDLError) as e:
+        read_text("(" + "a" * 200_000, "long.pddl")
+    assert e.value.diagnostic.message == "unexpected `" + "a" * 37 + "...`"
+    assert time.perf_counter() - start < 2
+
+
+def test_not_utf8_is_a_located_error(tmp_path):
+    path = tmp_path / "latin1.pddl"
+    path.write_bytes(b"(define (domain d)\n  ; caf\xe9\n)")
+    with pytest.raises(PDDLError) as e:
+        read_file(path)
+    assert (e.value.diagnostic.line, e.value.diagnostic.col) == (2, 8)
+    path.write_bytes(b"\xef\xbb\xbf(define (domain d) (:predicates (p)))")  # a byte-order mark is fine
+    assert read_file(path).name == "d"
+
+
+TOKENS = ["(", ")", " ", "?x", "a", "-", "=", "and", "not", "forall", "when", ":action", ":effect", ":types", ":init", "1", ";c\n", "either", "(total-cost)"]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(GOOD), st.lists(st.tuples(st.integers(0, 10**5), st.integers(0, 5), st.sampled_from(TOKENS)), max_size=4))
+def test_damaged_files_give_pddl_errors_and_nothing_else(path, edits):
+    text = path.read_text()
+    for pos, cut, token in edits:
+        pos %= len(text)
+        text = text[:pos] + token + text[pos + cut :]
+    try:
+        read_text(text, "damaged.pddl")
+    except PDDLError as e:
+        assert e.render().startswith("damaged.pddl:")
+
+
+# ---------------------------------------------------------------- generated domains
+
+VARS = [f"?v{i}" for i in range(3)]
+TYPES = (("t0", "object"), ("t1", "t0"), ("t2", "object"))
+PREDICATES = (("p", ()), ("q", (("?a", "t0"),)), ("r", (("?a", "t1"), ("?b", "t2"))))
+
+
+@st.composite
+def formulas(draw, scope, depth=0):
+    """Preconditions over the fixed predicates, arguments drawn from variables in scope and constant k."""
+    terms = st.sampled_from(sorted(scope) + ["k"])
+    atom = st.sampled_from(PREDICATES).flatmap(lambda p: st.tuples(*[terms] * len(p[1])).map(lambda args, p=p: ir.Atom(p[0], args)))
+    choices = [atom, st.tuples(terms, terms).map(lambda t: ir.Eq(*t))]
+    if depth < 3:
+        sub = formulas(scope, depth + 1)
+        var = f"?q{depth}"
+        choices += [
+            sub.map(ir.Not),
+            st.lists(sub, min_size=1, max_size=3).map(lambda xs: ir.And(tuple(xs))),
+            st.lists(sub, min_size=1, max_size=3).map(lambda xs: ir.Or(tuple(xs))),
+            st.tuples(sub, sub).map(lambda t: ir.Imply(*t)),
+            st.tuples(st.sampled_from(["Exists", "Forall"]), formulas(scope | {var}, depth + 1)).map(
+                lambda t, var=var: getattr(ir, t[0])(((var, "t0"),), t[1])
+            ),
+        ]
+    return draw(st.one_of(choices))
+
+
+@st.composite
+def effects(draw, scope):
+    literals = formulas(scope, depth=3).filter(lambda f: isinstance(f, ir.Atom))
+    literal = st.one_of(literals, literals.map(ir.Not))
+    items = draw(st.lists(st.one_of(literal, st.tuples(formulas(scope, 2), literal).map(lambda t: ir.When(*t))), min_size=1, max_size=4))
+    return ir.And(tuple(items))
+
+
+@st.composite
+def domains(draw):
+    actions = []
+    for i in range(draw(st.integers(1, 3))):
+        params = tuple((v, draw(st.sampled_from([t for t, _ in TYPES]))) for v in VARS[: draw(st.integers(0, 3))])
+        scope = {v for v, _ in params}
+        actions.append(ir.ActionIR(f"act{i}", params, draw(st.none() | formulas(scope)), draw(effects(scope)), comment=draw(st.sampled_from([(), ("learned: parent=act0",)]))))
+    d = ir.DomainIR("gen", (), TYPES, (("k", "t0"),), PREDICATES, (), tuple(actions), comment=("generated",))
+    return replace(d, requirements=ir.requirements(d))
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(domains())
+def test_generated_domains_round_trip(d):
+    assert ir.canonical_domain(read_text(render_domain(d))) == ir.canonical_domain(d)
+
+
+# ---------------------------------------------------------------- independent tools
+
+
+# `pddl` 0.5 wants :numeric-fluents for a cost taken from a function such as
+# (road-length ?from ?to); Fast Downward refuses that requirement and plans the
+# domain as it is (test below), so logistics is left out here.
+@pytest.mark.parametrize("path", [p for p in GOOD if p.name != "logistics.pddl"], ids=lambda p: str(p.relative_to(DATA)))
+def test_printed_fixtures_are_accepted_by_the_pddl_package(path, tmp_path):
+    from pddl import parse_domain, parse_problem
+
+    x = read_file(path)
+    out = tmp_path / path.name
+    out.write_text(render(x))
+    parsed = (parse_problem if isinstance(x, ir.ProblemIR) else parse_domain)(str(out))
+    assert parsed.name == x.name
+
+
+@pytest.mark.parametrize(
+    "domain, problem, plan_length",
+    [("blocksworld", "blocksworld-p1", 6), ("briefcase", "briefcase-p1", 1), ("logistics", "logistics-p1", 9)],
+)
+def test_printed_fixtures_are_solved_by_fast_downward(domain, problem, plan_length, tmp_path):
+    (tmp_path / "domain.pddl").write_text(render_domain(read_file(DATA / f"{domain}.pddl")))
+    (tmp_path / "problem.pddl").write_text(render_problem(read_file(DATA / f"{problem}.pddl")))
+    cmd = [sys.executable, str(fast_downward_script()), "--alias", "lama-first", "--plan-file", "plan", "domain.pddl", "problem.pddl"]
+    proc = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout[-2000:]
+    steps = [line for line in (tmp_path / "plan").read_text().splitlines() if line.startswith("(")]
+    assert len(steps) == plan_length
