@@ -279,20 +279,18 @@ class Agent:
                 ("value", "+".join(format_value(settings[p]) for p in varied)),
                 ("mode", c.mode), ("episode", str(ep)), ("seed", str(self.opt.seed)))
         if c.mode == "focused":
-            new = replace(k, name=variant_name(parent, settings, varied), settings=tuple(settings.items()),
-                          provenance=prov, cost=COST_BASE)
+            new = replace(k, settings=tuple(settings.items()), provenance=prov, cost=COST_BASE)
         else:
             effects, specialise = incubate.lift_effects(k, c.args, parent_eff, after, verdict.unexpected)
-            params, pre, eff, bound, suffix = k.params, k.pre, effects, k.bound, ()
+            new = replace(k, eff=effects, settings=tuple(settings.items()), provenance=prov, cost=COST_BASE)
             if specialise:  # effects on other entities hold for this binding only
                 binding = dict(zip((p.name for p in k.params), c.args))
-                params = ()
-                pre = ground_literals(k.pre, tuple(binding), tuple(binding.values()))
-                eff = ground_literals(effects, tuple(binding), tuple(binding.values()))
-                bound = tuple(binding.items()) + k.bound
-                suffix = tuple(a for a, p in zip(c.args, k.params) if p.type != "location")
-            new = KAction(variant_name(parent, settings, varied, suffix), k.base, params, pre, eff,
-                          tuple(settings.items()), bound, prov, COST_BASE)
+                names, values = tuple(binding), tuple(binding.values())
+                new = replace(new, params=(), pre=ground_literals(k.pre, names, values),
+                              eff=ground_literals(effects, names, values), bound=tuple(binding.items()) + k.bound)
+        types = {p.name: p.type for p in self.kb.base_action(k).params}
+        fixed = tuple(obj for p, obj in new.bound if types[p] != "location")  # named after the entities it is bound to
+        new = replace(new, name=variant_name(parent, settings, varied, fixed))
         if self.kb.add(new):
             self.untried.append(new.name)
             self.found_at[new.name] = self.t.variant_executions
