@@ -186,3 +186,6 @@ COLORS: dict[str, tuple[float, float, float, float]] = {
 # Words that name the table / floor / robot where a relation allows them.
 SUPPORT_WORDS = ("table", "floor")
 ROBOT_WORD = "robot"
+
+# The `wait` skill holds still this long (simulated seconds).
+WAIT_S = 1.0

@@ -209,10 +209,36 @@ def cmd_fmt_pddl(args) -> int:
     return fmt_command(args.file)
 
 
+def cmd_bench(args) -> int:
+    from .bench.trials import bench
+
+    return bench(args.files, args.trials, args.delta, args.workers, args.seed, args.out, resume=args.resume,
+                 strategy=args.strategy, timeout_s=args.timeout_s, search_path=tuple(args.path or ()))
+
+
+def cmd_report(args) -> int:
+    from .bench.report import report
+
+    report(Path(args.dir))
+    return EXIT_OK
+
+
+def _delta_list(text: str) -> tuple[int, ...]:
+    """`3,5,7` -> (3, 5, 7)."""
+    return tuple(dict.fromkeys(_positive_int(t) for t in text.split(",")))
+
+
 def _positive_int(text: str) -> int:
     value = int(text)
     if value < 1:
         raise argparse.ArgumentTypeError("must be at least 1")
+    return value
+
+
+def _natural(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError("must be 0 or more")
     return value
 
 
@@ -286,6 +312,24 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("fmt-pddl", help="print a PDDL file in cpsdsl's canonical form")
     sp.add_argument("file")
     sp.set_defaults(func=cmd_fmt_pddl)
+
+    sp = sub.add_parser("bench", help="many seeded trials in parallel, resumable: Table IV and Figures 2-3")
+    sp.add_argument("files", nargs="+", metavar="FILE", help="scenarios (.cps); each runs in its first novelty")
+    sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
+    sp.add_argument("--trials", type=_positive_int, default=10, help="trials per scenario and Δn (default 10)")
+    sp.add_argument("--delta", type=_delta_list, default=(3,), metavar="N[,N...]", help="Δn values (default 3)")
+    sp.add_argument("--workers", type=_positive_int, help="parallel worker processes (default: all cores)")
+    sp.add_argument("--seed", type=_natural, default=0, help="batch seed S; trial seeds derive from it (default 0)")
+    sp.add_argument("--out", metavar="DIR", required=True, help="trials.jsonl, trials.csv, runs/, summary, plots")
+    sp.add_argument("--resume", action="store_true", help="continue DIR: skip the trials it already holds")
+    sp.add_argument("--strategy", default="paper", choices=sorted(STRATEGIES))
+    sp.add_argument("--timeout-s", type=float, default=3600.0,
+                    help="wall seconds after which a trial is killed and recorded as a timeout (default 3600)")
+    sp.set_defaults(func=cmd_bench)
+
+    sp = sub.add_parser("report", help="re-render a benchmark's table, summary.json and plots from its rows")
+    sp.add_argument("dir", metavar="DIR")
+    sp.set_defaults(func=cmd_report)
     return p
 
 

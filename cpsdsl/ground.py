@@ -103,6 +103,7 @@ class Observer:
 
     model: Model
     latched: set = field(default_factory=set)
+    _objects: dict = field(default_factory=dict, repr=False)  # present names -> objects per type
 
     def reset(self) -> None:
         """A new episode: forget what has been latched."""
@@ -111,13 +112,16 @@ class Observer:
     def observe(self, snap: Snapshot) -> frozenset[Fact]:
         """All ground atoms that hold in `snap`."""
         preds = {p.name: p for p in self.model.predicates}
-        objects = _present_objects(self.model, snap)
+        present = frozenset(snap.bodies) | frozenset(snap.locations)
+        objects = self._objects.get(present)
+        if objects is None:
+            objects = self._objects[present] = _present_objects(self.model, snap)
         atoms = set()
         for p in self.model.predicates:
             domains = [objects.get(par.type, ()) for par in p.params]
             for combo in itertools.product(*domains):
                 env = {par.name: obj for par, obj in zip(p.params, combo)}
-                if _eval(p.grounding, env, snap, preds, objects, self.latched, (p.name,)):
+                if _eval(p.grounding, env, snap, preds, objects, self.latched):
                     atoms.add(Fact(p.name, combo))
         return frozenset(atoms)
 
@@ -133,41 +137,44 @@ def _present_objects(model: Model, snap: Snapshot) -> dict[str, tuple[str, ...]]
     return out
 
 
-def _eval(g: Grounding, env, snap, preds, objects, latched, path) -> bool:
+def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
+    """Truth of `g` under `env`.
+
+    Connectives and quantifiers evaluate every operand (no short-circuit), so
+    a `latched` formula nested anywhere is fed every observation; its memory
+    is keyed by the formula and its bindings, not by the predicate through
+    which it was reached, so every use of it sees the same history.
+    """
     if isinstance(g, GTrue):
         return True
     if isinstance(g, GFalse):
         return False
     if isinstance(g, GNot):
-        return not _eval(g.body, env, snap, preds, objects, latched, path)
+        return not _eval(g.body, env, snap, preds, objects, latched)
     if isinstance(g, GAnd):
-        return all(_eval(i, env, snap, preds, objects, latched, path) for i in g.items)
+        return all([_eval(i, env, snap, preds, objects, latched) for i in g.items])
     if isinstance(g, GOr):
-        return any(_eval(i, env, snap, preds, objects, latched, path) for i in g.items)
+        return any([_eval(i, env, snap, preds, objects, latched) for i in g.items])
     if isinstance(g, GExists):
         return any(
-            _eval(g.body, {**env, g.var.name: o}, snap, preds, objects, latched, path)
-            for o in objects.get(g.var.type, ())
+            [_eval(g.body, {**env, g.var.name: o}, snap, preds, objects, latched) for o in objects.get(g.var.type, ())]
         )
     if isinstance(g, GForall):
         return all(
-            _eval(g.body, {**env, g.var.name: o}, snap, preds, objects, latched, path)
-            for o in objects.get(g.var.type, ())
+            [_eval(g.body, {**env, g.var.name: o}, snap, preds, objects, latched) for o in objects.get(g.var.type, ())]
         )
     if isinstance(g, GLatched):
-        key = (path, g, tuple(sorted(env.items())))
-        if key in latched:
-            return True
-        if _eval(g.body, env, snap, preds, objects, latched, path):
+        key = (g, tuple(sorted(env.items())))
+        now = _eval(g.body, env, snap, preds, objects, latched)
+        if now:
             latched.add(key)
-            return True
-        return False
+        return now or key in latched
     if isinstance(g, GPred):
         p = preds[g.name]
         sub = {par.name: _name(a, env) for par, a in zip(p.params, g.args)}
         if any(v is None for v in sub.values()):
             return False
-        return _eval(p.grounding, sub, snap, preds, objects, latched, path + (g.name,))
+        return _eval(p.grounding, sub, snap, preds, objects, latched)
     if isinstance(g, GRel):
         return _relation(g.name, [_value(a, env) for a in g.args], snap)
     if isinstance(g, GCompare):

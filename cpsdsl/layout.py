@@ -14,7 +14,8 @@ from .model import Entity, Model, Shape
 PLATE_THICKNESS_M = 0.01
 BUTTON_HOUSING_RATIO = 0.5  # housing height = s * ratio
 BUTTON_PLUNGER_RATIO = 0.25  # plunger radius = s * ratio
-BUTTON_PROTRUSION_M = 0.004  # plunger top above the housing at rest (PHYSICS-NOTES: 4 mm)
+BUTTON_PROTRUSION_M = 0.008  # plunger top above the housing at rest; closed Panda fingertips overhang the plunger
+# and stop on the housing rim, so a press travels about 1 mm less than this (4 mm gave 3 mm: never pressed)
 
 
 def height(shape: Shape) -> float:

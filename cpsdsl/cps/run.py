@@ -10,24 +10,31 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from ..model import Literal, Model, Param
 from ..pddl import ir
 from ..pddl.emit import domain_ir, problem_ir, render_domain, render_problem
+from ..sim.jitter import apply_jitter
 from .agent import Agent, Options
 from .kb import TOTAL_COST, KAction, KnowledgeBase
 from .trace import Trace
 
 
 def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: Path | None,
-                 view=None, knowledge: Path | None = None, gui: bool = False) -> dict:
-    """Run the CPS loop in the world of `novelty`; returns the summary (also written)."""
+                 view=None, knowledge: Path | None = None, gui: bool = False, jitter_seed: int | None = None) -> dict:
+    """Run the CPS loop in the world of `novelty`; returns the summary (also written).
+
+    `jitter_seed` draws the scenario's declared `jitter` into the world (bench trials); None keeps it nominal."""
     World = import_world()
     start = time.perf_counter()
     trace = Trace(out_dir)
     kb = load_knowledge(model, knowledge) if knowledge else KnowledgeBase.from_model(model)
-    world = World(model.world(novelty), gui=gui)
+    world_model = model.world(novelty)
+    if jitter_seed is not None:
+        world_model = apply_jitter(world_model, np.random.default_rng(jitter_seed))
+    world = World(world_model, gui=gui)
     agent = Agent(model, world, options, trace, kb=kb, view=view)
     initial = world.observe()
     interrupted = False

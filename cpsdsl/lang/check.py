@@ -24,22 +24,28 @@ RESERVED_TYPES = (m.ROOT_TYPE, m.LOCATION_TYPE)
 ENTITY_PROPS = ("mass", "friction", "restitution")
 JITTER_PROPS = ("x", "y", "mass", "friction")
 ROBOTS = ("panda",)
+# The dimension (in catalog.SKILLS) of a skill parameter that takes one of
+# several words (`p = a of {a, b}`); every other dimension is a number.
+CHOICE = "choice"
 
 
-def read_source(path: Path) -> str:
-    """File text, or InputError for anything that is not a readable UTF-8 file."""
+def read_source(path: Path, label: str | None = None) -> str:
+    """File text, or InputError for anything that is not a readable UTF-8 file.
+
+    Messages name the file as `label` (what the user wrote), else as `path`."""
+    shown = label or path
     if not path.exists():
-        raise InputError(f"{path}: no such file")
+        raise InputError(f"{shown}: no such file")
     if path.is_dir():
-        raise InputError(f"{path}: is a directory, expected a .cps or .cpsd file")
+        raise InputError(f"{shown}: is a directory, expected a .cps or .cpsd file")
     try:
         data = path.read_bytes()
     except OSError as e:
-        raise InputError(f"{path}: cannot read: {e.strerror}") from None
+        raise InputError(f"{shown}: cannot read: {e.strerror}") from None
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as e:
-        raise InputError(f"{path}: not a UTF-8 text file (byte {e.start})") from None
+        raise InputError(f"{shown}: not a UTF-8 text file (byte {e.start})") from None
 
 
 def search_dirs(importer: Path, extra: tuple[str, ...] = ()) -> list[Path]:
@@ -59,6 +65,7 @@ class Loaded:
     modules: list[ast.Module] = field(default_factory=list)  # dependencies first, the main file last
     sources: dict[str, str] = field(default_factory=dict)
     diags: list[Diagnostic] = field(default_factory=list)
+    broken: set[str] = field(default_factory=set)  # files with syntax errors (some items did not parse)
 
 
 def load_modules(path: Path, extra_path: tuple[str, ...] = ()) -> Loaded:
@@ -67,10 +74,12 @@ def load_modules(path: Path, extra_path: tuple[str, ...] = ()) -> Loaded:
     done: set[Path] = set()
 
     def visit(p: Path, stack: list[Path], file_label: str) -> None:
-        text = read_source(p)
+        text = read_source(p, file_label)
         out.sources[file_label] = text
         module, diags = parse_text(text, file_label)
         out.diags.extend(diags)
+        if diags:
+            out.broken.add(file_label)
         for use in module.uses:
             target = _find_module(use.name.value, p, extra_path)
             if target is None:
@@ -117,7 +126,7 @@ def load(path: str | Path, extra_path: tuple[str, ...] = ()) -> m.Model:
     """The checked Model of a scenario (or a domain module); LangError on errors."""
     path = Path(path)
     loaded = load_modules(path, extra_path)
-    checker = Checker(loaded.modules, str(path))
+    checker = Checker(loaded.modules, str(path), loaded.broken)
     model = checker.run()
     diags = loaded.diags + checker.diags
     if diags:
@@ -131,9 +140,12 @@ def load(path: str | Path, extra_path: tuple[str, ...] = ()) -> m.Model:
 class Checker:
     """Builds the Model from modules, recording a diagnostic for every problem."""
 
-    def __init__(self, modules: list[ast.Module], main_file: str):
+    def __init__(self, modules: list[ast.Module], main_file: str, broken: set[str] = frozenset()):
         self.modules = modules
         self.main_file = main_file
+        # an item missing from a file with syntax errors may be the one that did not parse:
+        # "no goal" / "no header" there would only repeat the syntax error
+        self.broken = broken
         self.diags: list[Diagnostic] = []
         self.types: dict[str, m.TypeDef] = {}
         self.type_spans: dict[str, m.Span] = {}
@@ -146,12 +158,16 @@ class Checker:
         self.first: dict[tuple[str, str], m.Span] = {}
         self.subtypes_declared: list[ast.TypeDecl] = []  # parents are checked once all types are known
         self.added_types: dict[str, str] = {}  # entities a novelty adds -> their type
+        # entities declared with errors: already reported, so a use of one is not "unknown" again
+        self.poisoned: set[str] = set()
 
     # ---- reporting -------------------------------------------------------
     def error(self, span: m.Span, message: str, expected: str | None = None, hint: str | None = None) -> None:
         self.diags.append(Diagnostic(span.file, span.line, span.col, message, expected, hint))
 
     def unknown(self, kind: str, name: ast.Name, known) -> None:
+        if kind in ("entity", "object") and name.value in self.poisoned:
+            return
         self.error(name.span, f"unknown {kind} `{name.value}`", hint=did_you_mean(name.value, known))
 
     def declare(self, kind: str, name: ast.Name) -> bool:
@@ -184,7 +200,8 @@ class Checker:
         # world items first: groundings may name entities, locations and regions
         for mod, it in items:
             if isinstance(it, (ast.RobotA, ast.TableA, ast.LocationA, ast.RegionA, ast.EntityDecl,
-                               ast.InitDecl, ast.GoalDecl, ast.NoveltyDecl, ast.JitterDecl)) and mod is not main:
+                               ast.InitDecl, ast.GoalDecl, ast.NoveltyDecl, ast.JitterDecl)) \
+                    and (mod is not main or header is not None and not is_scenario):
                 self.error(_item_span(it), "only a scenario can describe a world",
                            hint="move this into the scenario (.cps) that uses this module")
         world_items = [it for it in main.items] if is_scenario else []
@@ -200,6 +217,7 @@ class Checker:
         for it in entity_decls:
             if it.name.value in self.entities and self.entities[it.name.value] is None:
                 self.entities[it.name.value] = self._entity(it)
+        self.poisoned = {k for k, v in self.entities.items() if v is None}
         self.entities = {k: v for k, v in self.entities.items() if v is not None}
         self._placement_cycles()
 
@@ -229,7 +247,7 @@ class Checker:
                     novelties.append(nov)
             elif isinstance(it, ast.JitterDecl):
                 jitter.append(self._jitter(it))
-        if is_scenario and goal is None:
+        if is_scenario and goal is None and main.file not in self.broken:
             self.error(header.name.span, f"scenario `{header.name.value}` has no goal",
                        expected="a `goal` item, e.g. `goal cooking(cup)`")
         if self.diags:
@@ -260,11 +278,12 @@ class Checker:
     def _check_header(self, mod: ast.Module, is_main: bool) -> None:
         headers = [i for i in mod.items if isinstance(i, ast.Header)]
         for extra in headers[1:]:
-            self.error(extra.name.span, f"a file has one `domain` or `scenario` line; this is a second one")
+            self.error(extra.name.span, "a file has one `domain` or `scenario` line; this is a second one")
         h = headers[0] if headers else None
         if h is None:
-            if mod.items:
-                self.error(_item_span(mod.items[0]), "the file does not say what it is",
+            if mod.file not in self.broken:
+                span = _item_span(mod.items[0]) if mod.items else m.Span(mod.file, 1, 1)
+                self.error(span, "the file does not say what it is" if mod.items else "the file is empty",
                            expected="`scenario NAME` or `domain NAME` as its first item")
             return
         if not is_main and h.kind != "domain":
@@ -407,7 +426,7 @@ class Checker:
         terms = []
         for arg, par in zip(g.args, decl.params):
             if isinstance(arg, ast.Number):
-                self.error(arg.span, f"`{g.name.value}` takes objects, not numbers", expected=f"a `{par.type.value}`")
+                self.error(arg.span, f"`{g.name.value}` takes objects, not numbers", expected=_a(f"`{par.type.value}`"))
                 return m.GFalse()
             t = self._term_type(arg, env)
             if t is None:
@@ -424,6 +443,8 @@ class Checker:
             return self._entity_type(arg.value)
         if arg.value in self.locations:
             return m.LOCATION_TYPE
+        if arg.value in self.poisoned:
+            return None
         self.error(arg.span, f"unknown variable or object `{arg.value}`",
                    hint=did_you_mean(arg.value, list(env) + list(self.entities) + list(self.locations)))
         return None
@@ -471,6 +492,8 @@ class Checker:
             return m.Const(v)
         if v == catalog.ROBOT_WORD and kind == "other":
             return m.Const(v)
+        if v in self.poisoned:
+            return m.Const(v)
         known = list(env) + list(self.entities)
         known += {"place": list(self.locations), "region": list(self.regions),
                   "support": list(catalog.SUPPORT_WORDS), "other": [catalog.ROBOT_WORD]}.get(kind, [])
@@ -482,7 +505,7 @@ class Checker:
         self.error(name.span, f"{kind} `{name.value}` takes {want} argument{'s' if want != 1 else ''}, not {got}")
 
     def _type_mismatch(self, arg: ast.Name, got: str, pred: str, want: str) -> None:
-        self.error(arg.span, f"type mismatch: `{arg.value}` is a `{got}`, but `{pred}` expects a `{want}` here")
+        self.error(arg.span, f"type mismatch: `{arg.value}` is {_a(f'`{got}`')}, but `{pred}` expects {_a(f'`{want}`')} here")
 
     # ---- actions -----------------------------------------------------------------
     def _action(self, it: ast.ActionDecl) -> None:
@@ -503,7 +526,9 @@ class Checker:
             return m.Controller(c.skill.value)
         roles = []
         for role, par in c.roles:
-            if role.value not in sig.roles:
+            if role.value in {r for r, _ in roles}:
+                self.error(role.span, f"role `{role.value}` is bound twice")
+            elif role.value not in sig.roles:
                 self.error(role.span, f"skill `{c.skill.value}` has no role `{role.value}`",
                            expected=" or ".join(f"`{r}`" for r in sig.roles) or "no roles",
                            hint=did_you_mean(role.value, sig.roles))
@@ -515,8 +540,9 @@ class Checker:
             else:
                 roles.append((role.value, par.value))
         bound = {r for r, _ in roles}
+        misnamed = any(x.value not in sig.roles for x, _ in c.roles)  # already reported: no second error for it
         for r in sig.roles:
-            if r not in bound and r not in {x.value for x, _ in c.roles}:
+            if r not in bound and r not in {x.value for x, _ in c.roles} and not misnamed:
                 self.error(c.skill.span, f"skill `{c.skill.value}` needs its role `{r}` bound to a parameter",
                            hint=f"write `controller {c.skill.value}({r} = PARAM)`")
         specs, seen = [], set()
@@ -530,12 +556,20 @@ class Checker:
                            expected=", ".join(f"`{p}`" for p in sig.params) or "no parameters",
                            hint=did_you_mean(ps.name.value, sig.params))
                 continue
-            spec = self._pspec(ps, sig.params[ps.name.value])
+            spec = self._pspec(ps, sig.params[ps.name.value], c.skill.value)
             if spec:
                 specs.append(spec)
         return m.Controller(c.skill.value, tuple(roles), tuple(specs))
 
-    def _pspec(self, ps: ast.PSpecA, dimension: str) -> m.ParamSpec | None:
+    def _pspec(self, ps: ast.PSpecA, dimension: str, skill: str) -> m.ParamSpec | None:
+        if ps.kind == "discrete" and dimension != CHOICE:
+            self.error(ps.default.span, f"`{ps.name.value}` of skill `{skill}` is {_a(dimension)}, not a choice of words",
+                       expected=f"a number, a unit and a range: `{ps.name.value} = NUMBER {_unit_of(dimension)} in [LOWER, UPPER]`")
+            return None
+        if ps.kind == "continuous" and dimension == CHOICE:
+            self.error(ps.default.span, f"`{ps.name.value}` of skill `{skill}` is a choice of words, not a number",
+                       expected=f"`{ps.name.value} = WORD of {{WORD, ...}}`")
+            return None
         if ps.kind == "discrete":
             choices = [c.value for c in ps.choices]
             for i, c in enumerate(ps.choices):
@@ -555,7 +589,7 @@ class Checker:
                            hint=did_you_mean(unit, catalog.UNITS))
                 return None
             if catalog.UNITS[unit][1] != dimension:
-                self.error(ps.unit.span, f"`{unit}` measures {catalog.UNITS[unit][1]}, but `{ps.name.value}` is a {dimension}",
+                self.error(ps.unit.span, f"`{unit}` measures {catalog.UNITS[unit][1]}, but `{ps.name.value}` is {_a(dimension)}",
                            expected=", ".join(u for u, (_, dim) in catalog.UNITS.items() if dim == dimension))
                 return None
         lo, hi, d = ps.lower.value, ps.upper.value, ps.default.value
@@ -625,9 +659,9 @@ class Checker:
         x, y = self._xy(it.at, it.name.span) if it.at else (0.0, 0.0)
         return m.Robot(it.name.value, x, y)
 
-    def _xy(self, coord: tuple[ast.Number, ...], span: m.Span) -> tuple[float, float]:
+    def _xy(self, coord: tuple[ast.Number, ...], span: m.Span, what: str = "a position has 2 coordinates (x, y)") -> tuple[float, float]:
         if len(coord) != 2:
-            self.error(coord[0].span if coord else span, f"a position has 2 coordinates (x, y), not {len(coord)}")
+            self.error(coord[0].span if coord else span, f"{what}, not {len(coord)}")
             return 0.0, 0.0
         return coord[0].value, coord[1].value
 
@@ -638,8 +672,9 @@ class Checker:
             if key in values:
                 self.error(span, f"table `{key}` given twice")
             if key in ("at", "size"):
-                values[key] = self._xy(nums, span)
-                if key == "size" and min(values[key]) <= 0:
+                values[key] = self._xy(nums, span, "the table's size has 2 values (sx, sy)" if key == "size"
+                                       else "a position has 2 coordinates (x, y)")
+                if key == "size" and len(nums) == 2 and min(values[key]) <= 0:
                     self.error(span, "the table's size must be positive")
             else:
                 values[key] = nums[0].value
@@ -650,20 +685,26 @@ class Checker:
         return m.Table(x, y, sx, sy, values.get("height", t.height), values.get("friction", t.friction))
 
     def _location(self, it: ast.LocationA) -> None:
-        if self.declare("object", it.name):
+        if it.name.value in self.regions:
+            self.error(it.name.span, f"`{it.name.value}` is already a region")
+        elif self.declare("object", it.name):
             x, y = self._xy(it.coord, it.span)
             self.locations[it.name.value] = m.Location(it.name.value, x, y)
 
     def _region(self, it: ast.RegionA) -> None:
-        if self.declare("region", it.name):
+        if it.name.value in self.locations:
+            self.error(it.name.span, f"`{it.name.value}` is already a location")
+        elif self.declare("region", it.name):
             (x0, y0), (x1, y1) = self._xy(it.lo, it.span), self._xy(it.hi, it.span)
-            if x0 >= x1 or y0 >= y1:
+            if len(it.lo) == len(it.hi) == 2 and (x0 >= x1 or y0 >= y1):
                 self.error(it.span, f"region `{it.name.value}` is empty or inverted", hint="write (x0, y0) .. (x1, y1) with x0 < x1, y0 < y1")
             self.regions[it.name.value] = m.Region(it.name.value, x0, y0, x1, y1)
 
     def _entity(self, it: ast.EntityDecl, extra_names=()) -> m.Entity | None:
         if it.name.value in self.locations:
             self.error(it.name.span, f"`{it.name.value}` is already a location")
+        elif it.name.value in self.regions:
+            self.error(it.name.span, f"`{it.name.value}` is already a region")
         ok = True
         if it.type.value == m.LOCATION_TYPE:
             self.error(it.type.span, "an entity cannot have the type `location`", hint="declare places with `location NAME = (x, y)`")
@@ -763,7 +804,7 @@ class Checker:
         if not self.declare("novelty", it.name):
             return None
         changes = []
-        present = set(self.entities)
+        present = set(self.entities) | self.poisoned
         added: dict[str, m.Entity] = {}
         for ch in it.changes:
             if isinstance(ch, ast.SetPropA):
@@ -773,8 +814,10 @@ class Checker:
                 elif ch.prop.value not in ENTITY_PROPS:
                     self.error(ch.prop.span, f"`{ch.prop.value}` is not a property a novelty can change",
                                expected=", ".join(f"`{p}`" for p in ENTITY_PROPS), hint=did_you_mean(ch.prop.value, ENTITY_PROPS))
-                elif ch.value.value < 0 or (ch.prop.value == "mass" and ch.value.value == 0):
-                    self.error(ch.value.span, f"{ch.prop.value} must be positive")
+                elif ch.prop.value == "mass" and ch.value.value <= 0:
+                    self.error(ch.value.span, "a factor on mass must be positive" if ch.scale else "mass must be positive (kg)")
+                elif ch.value.value < 0:
+                    self.error(ch.value.span, f"{ch.prop.value} cannot be negative")
                 else:
                     changes.append(m.SetProperty(ch.entity.value, ch.prop.value, ch.value.value, ch.scale))
             elif isinstance(ch, ast.AddEntityA):
@@ -823,7 +866,7 @@ class Checker:
             return None
         for new, old in zip(ch.params, pred.params):
             if new.type.value != old.type:
-                self.error(new.type.span, f"`{ch.name.value}` is declared with a `{old.type}` here, not a `{new.type.value}`")
+                self.error(new.type.span, f"`{ch.name.value}` is declared with {_a(f'`{old.type}`')} here, not {_a(f'`{new.type.value}`')}")
                 return None
         saved = dict(self.entities)
         self.entities.update(added)  # a hidden rule may involve entities the novelty adds
@@ -836,7 +879,8 @@ class Checker:
     def _jitter(self, it: ast.JitterDecl) -> m.Jitter | None:
         if it.entity.value not in self.entities:
             self.unknown("entity", it.entity, self.entities)
-            return None
+            if it.entity.value not in self.poisoned:
+                return None
         if it.prop.value not in JITTER_PROPS:
             self.error(it.prop.span, f"cannot jitter `{it.prop.value}`", expected=", ".join(f"`{p}`" for p in JITTER_PROPS))
             return None
@@ -844,7 +888,27 @@ class Checker:
         if amount <= 0:
             self.error(it.amount.span, "a jitter amount must be positive")
             return None
+        # what sim.jitter would refuse at run time is refused here
+        e = self.entities.get(it.entity.value)
+        if it.prop.value in ("x", "y") and e is not None and e.placement.kind == "on":
+            self.error(it.prop.span, f"cannot jitter `{it.entity.value}.{it.prop.value}`: it stands on `{e.placement.ref}`",
+                       hint=f"jitter its support instead (`{e.placement.ref}.{it.prop.value}`)")
+            return None
+        if it.prop.value in ("mass", "friction") and amount >= 1:
+            self.error(it.amount.span, f"a jitter of {it.prop.value} is relative and must stay below 100%",
+                       hint=f"`+- {it.amount.value:g}{' %' if it.percent else ''}` could make it zero or negative")
+            return None
         return m.Jitter(it.entity.value, it.prop.value, amount)
+
+
+def _unit_of(dimension: str) -> str:
+    """The first catalogued unit of a dimension (for examples in messages)."""
+    return next((u for u, (_, dim) in catalog.UNITS.items() if dim == dimension), "")
+
+
+def _a(word: str) -> str:
+    """`word` with its indefinite article ("an angle", "a `lid`", "an `item`")."""
+    return ("an " if word.lstrip("`")[:1] in tuple("aeiou") else "a ") + word
 
 
 def _calls(g):

@@ -26,9 +26,9 @@ class Diagnostic:
     def render(self, source: str | None) -> str:
         out = [f"{self.file}:{self.line}:{self.col}: {self.severity}: {self.message}"]
         if source is not None and self.line >= 1:
-            lines = source.splitlines()
+            lines = source.split("\n")  # as the parser counts lines (splitlines also cuts at \f, \x1c, ...)
             if self.line <= len(lines):
-                text, caret = _excerpt(lines[self.line - 1], self.col)
+                text, caret = _excerpt(lines[self.line - 1].rstrip("\r"), self.col)
                 out.append("    " + text)
                 out.append("    " + " " * caret + "^")
         if self.expected:
@@ -40,7 +40,7 @@ class Diagnostic:
 
 def _excerpt(line: str, col: int) -> tuple[str, int]:
     """The line, tabs expanded and cut to a window around the caret."""
-    line = line.replace("\t", " ")
+    line = "".join(ch if ch.isprintable() else " " for ch in line)  # tabs, NULs: one column each, shown as spaces
     caret = max(col - 1, 0)
     if len(line) <= MAX_SHOWN_LINE:
         return line, caret

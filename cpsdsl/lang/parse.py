@@ -3,13 +3,14 @@
 The grammar (`grammar/cps.lark`, shipped as `cpsdsl.grammar`) is LALR(1), so
 parsing is linear time and cannot hang.  To report several syntax errors in
 one pass, the text is cut into top-level items (a keyword at the start of a
-line, outside braces) and each piece is parsed on its own; line numbers are
-kept by padding.  Deep nesting is refused before it can exhaust Python's
+line, outside braces) and each piece is parsed on its own, its lexer's line counter
+starting at the item's first line.  Deep nesting is refused before it can exhaust Python's
 recursion, with a diagnostic rather than a traceback.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from functools import lru_cache
 from importlib import resources
@@ -36,6 +37,7 @@ _WORDS = {
     "SIGNED_NUMBER": "a number",
     "STRING": 'a quoted description ("...")',
     "COMPOP": "a comparison (`<`, `<=`, `>`, `>=`)",
+    "UNIT_WORD": "a unit",
     "$END": "the end of the file",
 }
 
@@ -50,16 +52,16 @@ def parse_text(text: str, file: str) -> tuple[ast.Module, list[Diagnostic]]:
     """Parse one file's text; returns the items that parsed and the diagnostics."""
     diags: list[Diagnostic] = []
     items: list = []
-    for start_line, chunk in split_items(text):
+    pieces = split_items(text)
+    for i, (start_line, chunk) in enumerate(pieces):
         too_deep = _nesting_error(chunk, start_line, file)
         if too_deep:
             diags.append(too_deep)
             continue
-        padded = "\n" * (start_line - 1) + chunk
         try:
-            tree = parser().parse(padded)
-        except lark.exceptions.UnexpectedInput as e:
-            diags.append(_syntax_diagnostic(e, padded, file))
+            tree, used = _parse_at(chunk, start_line)
+        except _Failed as f:
+            diags.append(_syntax_diagnostic(f.error, f.text, file, pieces[i + 1] if i + 1 < len(pieces) else None))
             continue
         try:
             items.extend(ToAst(file).transform(tree).children)
@@ -67,11 +69,37 @@ def parse_text(text: str, file: str) -> tuple[ast.Module, list[Diagnostic]]:
             diags.append(Diagnostic(file, start_line, 1, "this item is nested too deeply",
                                     hint=f"cpsdsl accepts at most {MAX_NESTING} levels of nesting"))
         except lark.exceptions.VisitError as e:
-            if isinstance(e.orig_exc, _NameTooLong):
+            if isinstance(e.orig_exc, _Refused):
                 diags.append(e.orig_exc.diagnostic)
             else:
                 raise
     return ast.Module(file, tuple(items)), diags
+
+
+class _Failed(Exception):
+    def __init__(self, error: lark.exceptions.UnexpectedInput, text: str):
+        self.error, self.text = error, text
+
+
+def _parse_at(chunk: str, start_line: int):
+    """Parse one item's text as if it began on line `start_line`.
+
+    The lexer's line counter starts there, so spans are the file's own without
+    padding the text with newlines (which made a file of n items cost O(n^2)).
+    Returns the tree and the text the positions refer to; `_Failed` on a syntax error.
+    """
+    text = chunk
+    try:
+        ip = parser().parse_interactive(chunk)
+        ip.lexer_thread.state.line_ctr.line = start_line
+        run = ip.resume_parse
+    except AttributeError:  # a lark without these internals: pad instead
+        text = "\n" * (start_line - 1) + chunk
+        run = lambda: parser().parse(text)  # noqa: E731
+    try:
+        return run(), text
+    except lark.exceptions.UnexpectedInput as e:
+        raise _Failed(e, text) from None
 
 
 def split_items(text: str) -> list[tuple[int, str]]:
@@ -102,6 +130,7 @@ def _strip_comment(line: str) -> str:
     return line
 
 
+_STRING = re.compile(r'"[^"\n]*"')
 _NEST_TOKEN = re.compile(r"\(|\)|\b(?:not|latched|exists|forall)\b|[a-z_][a-z0-9_]*")
 
 
@@ -109,7 +138,8 @@ def _nesting_error(chunk: str, start_line: int, file: str) -> Diagnostic | None:
     """Refuse more than MAX_NESTING open parentheses plus stacked prefix operators."""
     parens = chain = 0
     for n, line in enumerate(chunk.splitlines(), start=start_line):
-        for m in _NEST_TOKEN.finditer(_strip_comment(line)):
+        code = _STRING.sub(lambda s: " " * len(s.group()), _strip_comment(line))  # a description is not nesting
+        for m in _NEST_TOKEN.finditer(code):
             tok = m.group()
             if tok == "(":
                 parens += 1
@@ -126,7 +156,27 @@ def _nesting_error(chunk: str, start_line: int, file: str) -> Diagnostic | None:
     return None
 
 
-def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str) -> Diagnostic:
+def _accepted(e: lark.exceptions.UnexpectedInput, fallback) -> set[str]:
+    """The terminals the parser would really accept at the error.
+
+    The LALR tables merge look-ahead sets of states shared by several rules
+    (`number`, name lists, literals), so `expected` / `allowed` can name
+    terminals that no continuation accepts here; the interactive parser tries
+    each one through its reductions instead.
+    """
+    ip = getattr(e, "interactive_parser", None)
+    if ip is not None:
+        try:
+            accepts = ip.accepts()
+        except Exception:  # never let the nicety of a message hide the error itself
+            accepts = None
+        if accepts:
+            return set(accepts)
+    return set(fallback or ())
+
+
+def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str, next_piece=None) -> Diagnostic:
+    """The diagnostic of one item's syntax error; `next_piece` is the item after it, if any."""
     line, col = getattr(e, "line", 1) or 1, getattr(e, "column", 1) or 1
     if isinstance(e, lark.exceptions.UnexpectedCharacters):
         ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
@@ -136,21 +186,34 @@ def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str)
         elif ch == "\x00" or not ch.isprintable():
             hint = "this does not look like a cpsdsl text file"
         what = f"character `{ch}`" if ch.isprintable() else f"character {ch!r}"
-        return Diagnostic(file, line, col, f"unexpected {what}", expected=_expected(e.allowed), hint=hint)
+        return Diagnostic(file, line, col, f"unexpected {what}", expected=_expected(_accepted(e, e.allowed)), hint=hint)
     token = getattr(e, "token", None)
     if token is None or token.type == "$END":
-        return Diagnostic(file, line if token is None else token.line or line, col,
-                          "unexpected end of file", expected=_expected(getattr(e, "expected", ())),
-                          hint="the last item is incomplete")
+        # point just after the last token of the item (the $END token borrows its position)
+        if token is not None:
+            line, col = token.end_line or token.line or line, token.end_column or token.column or col
+        expected = _expected(_accepted(e, getattr(e, "expected", ())))
+        if next_piece is None:
+            return Diagnostic(file, line, col, "unexpected end of file", expected=expected,
+                              hint="the last item is incomplete")
+        n, piece = next_piece
+        keyword = piece.split(None, 1)[0] if piece.split() else ""
+        return Diagnostic(file, line, col, "this item is incomplete", expected=expected,
+                          hint=f"line {n} starts a new item (`{keyword}`)")
     value = str(token)
     shown = value if len(value) <= 40 else value[:40] + "..."
-    hint = _hint_for(token, set(e.expected or ()))
-    return Diagnostic(file, token.line, token.column, f"unexpected `{shown}`", expected=_expected(e.expected), hint=hint)
+    expected = _accepted(e, e.expected)
+    hint = _hint_for(token, expected)
+    return Diagnostic(file, token.line, token.column, f"unexpected `{shown}`", expected=_expected(expected), hint=hint)
 
 
 def _hint_for(token, expected: set[str]) -> str | None:
     if token.type == "EQUAL" and "__ANON_0" in expected or (str(token) == "=" and _literal(":=") in expected):
         return "a predicate's grounding is introduced with `:=`"
+    if str(token) == "or" and _literal("and") in expected:
+        return "a goal, `pre` or `eff` is a conjunction: join its literals with `and` (`or` is for groundings)"
+    if str(token)[:1].isupper():
+        return "names are written in lower case (PDDL is case-insensitive)"
     if token.type == "NAME" and str(token) in TOP_KEYWORDS:
         return f"`{token}` starts a new item here; is the item before it complete?"
     if "NAME" in expected and token.type != "NAME" and str(token).isalpha():
@@ -186,7 +249,9 @@ def _expected(names) -> str | None:
     return out[0] if len(out) == 1 else ", ".join(out[:-1]) + " or " + out[-1]
 
 
-class _NameTooLong(Exception):
+class _Refused(Exception):
+    """A token the grammar accepts but the language does not (an over-long name, an infinite number)."""
+
     def __init__(self, diagnostic: Diagnostic):
         self.diagnostic = diagnostic
 
@@ -208,12 +273,20 @@ class ToAst(Transformer):
 
     def NAME(self, tok):
         if len(tok) > MAX_NAME:
-            raise _NameTooLong(Diagnostic(self.file, tok.line, tok.column, f"name is {len(tok)} characters long",
+            raise _Refused(Diagnostic(self.file, tok.line, tok.column, f"name is {len(tok)} characters long",
                                           hint=f"names may have at most {MAX_NAME} characters"))
         return ast.Name(str(tok), Span(self.file, tok.line, tok.column))
 
+    def UNIT_WORD(self, tok):
+        return ast.Name(str(tok)[:MAX_NAME], Span(self.file, tok.line, tok.column))
+
     def number(self, c):
-        return ast.Number(float(c[0]), Span(self.file, c[0].line, c[0].column))
+        value = float(c[0])
+        if not math.isfinite(value):
+            shown = str(c[0]) if len(c[0]) <= 40 else str(c[0])[:40] + "..."
+            raise _Refused(Diagnostic(self.file, c[0].line, c[0].column, f"number `{shown}` is too large",
+                                      hint="numbers must be finite (at most about 1.8e308)"))
+        return ast.Number(value, Span(self.file, c[0].line, c[0].column))
 
     # ---- headers and types
     def domain_decl(self, c):

@@ -115,17 +115,34 @@ def initial_facts(model: Model, novelty: str | None) -> frozenset[Fact]:
 def problem_ir(model: Model, facts: frozenset[Fact], constants=(), goal_extra=(), metric=None, init_extra=()) -> ir.ProblemIR:
     """A problem over `facts`, the model's goal, and the model's objects minus domain constants."""
     const = {c for c, _ in constants}
-    objects = tuple((o, t) for o, t in model.objects().items() if o not in const)
     goal = [literal_formula(g, set()) for g in model.problem.goal] + list(goal_extra)
+    init = tuple(ir.Atom(f.predicate, f.args) for f in facts) + tuple(init_extra)
+    objects = dict(model.objects())
+    objects.update(_missing_objects(model, objects, const, [*init, *(n for g in goal for n in ir.walk(g))]))
     return ir.ProblemIR(
         name=f"{model.name}-{model.novelty or 'original'}" if model.novelty else model.name,
         domain=model.domain,
-        objects=objects,
-        init=tuple(ir.Atom(f.predicate, f.args) for f in facts) + tuple(init_extra),
+        objects=tuple((o, t) for o, t in objects.items() if o not in const),
+        init=init,
         goal=ir.conjoin(goal) or ir.And(()),
         metric=metric,
         comment=(f"problem {model.name}, world: {model.novelty or 'original'}",),
     )
+
+
+def _missing_objects(model: Model, objects: dict[str, str], const: set[str], formulas) -> dict[str, str]:
+    """Objects the goal or `init` names but the world lacks (a novelty removed them).
+
+    PDDL needs every object declared; the removed entity has no facts, so it is
+    declared with the most specific type its atoms require."""
+    params = {p.name: [x.type for x in p.params] for p in model.predicates}
+    wanted: dict[str, list[str]] = {}
+    for f in formulas:
+        if isinstance(f, ir.Atom) and f.predicate in params:
+            for arg, t in zip(f.args, params[f.predicate]):
+                if arg not in objects and arg not in const and not arg.startswith("?"):
+                    wanted.setdefault(arg, []).append(t)
+    return {o: max(ts, key=lambda t: len(model.type_chain(t))) for o, ts in wanted.items()}
 
 
 def compile_model(model: Model, novelty: str | None) -> tuple[str, str]:

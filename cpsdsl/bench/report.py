@@ -1,0 +1,232 @@
+"""Tables and plots of a benchmark, from its rows alone (DIR/trials.jsonl).
+
+Per scenario and Δn: trials, success rate, aNOE and aTAC with 95% bootstrap
+confidence intervals, median and IQR, next to the paper's numbers (Table IV
+and the Δn sweep of Figure 2); the success-action frequencies of Figure 3.
+NOE and TAC are measured on solved trials only: the paper's measures count
+the episodes and cost *until success*, which an unsolved trial (budget spent,
+timeout, crash) does not have; it counts against the success rate instead.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from ..io import write_atomic
+from ..lang import InputError
+from .trials import load_rows
+
+BOOTSTRAP_RESAMPLES = 10_000
+BOOTSTRAP_SEED = 0  # the report is a pure function of the rows
+CI_LEVEL = 0.95
+
+# The paper's published numbers, as re-aggregated from the authors' per-trial logs in
+# /work/shared/reference/ORIGINAL.md ("Results to reproduce"; the paper's Table IV and Figure 2).
+# scenario -> (experiment, trials, aNOE, aTAC sim s).  Experiment 3 had 11 logged trials (the paper says 10).
+PAPER_TABLE_IV = {
+    "heavy_cover": (1, 60, 1.23, 83.09),
+    "light_cover": (2, 60, 3.32, 578.63),
+    "burner": (3, 11, 13.90, 2098.71),
+}
+# (scenario, Δn) -> (trials, aNOE, aTAC sim s): the Δn sweep, 20 trials each.
+PAPER_DELTA_SWEEP = {
+    ("heavy_cover", 3): (20, 1.15, 65.0), ("heavy_cover", 5): (20, 1.40, 93.0), ("heavy_cover", 7): (20, 1.15, 91.0),
+    ("light_cover", 3): (20, 3.05, 429.0), ("light_cover", 5): (20, 3.50, 603.0), ("light_cover", 7): (20, 3.40, 704.0),
+}
+FIGURE_2 = "figure2_noe_tac_by_delta.png"
+FIGURE_3 = "figure3_success_actions.png"
+
+
+# ---- statistics -------------------------------------------------------------------------------------
+
+def bootstrap_ci(values, resamples: int = BOOTSTRAP_RESAMPLES, level: float = CI_LEVEL,
+                 seed: int = BOOTSTRAP_SEED) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean, from a fixed seed."""
+    v = np.asarray(values, dtype=float)
+    rng = np.random.default_rng(seed)
+    means = v[rng.integers(0, len(v), size=(resamples, len(v)))].mean(axis=1)
+    lo, hi = np.percentile(means, [50 * (1 - level), 50 * (1 + level)])
+    return float(lo), float(hi)
+
+
+def describe(values) -> dict:
+    """n, mean with its bootstrap CI, median and quartiles; None measures when there are no values."""
+    v = np.asarray(values, dtype=float)
+    if not len(v):
+        return {"n": 0, "mean": None, "ci": None, "median": None, "q25": None, "q75": None}
+    q25, median, q75 = np.percentile(v, [25, 50, 75])
+    return {"n": len(v), "mean": float(v.mean()), "ci": list(bootstrap_ci(v)), "median": float(median),
+            "q25": float(q25), "q75": float(q75)}
+
+
+def paper_numbers(scenario: str, delta: int) -> dict | None:
+    """Table IV at Δn = 3 (the paper's setting), else the Δn sweep; None where the paper has none."""
+    if delta == 3 and scenario in PAPER_TABLE_IV:
+        _, trials, noe, tac = PAPER_TABLE_IV[scenario]
+    elif (scenario, delta) in PAPER_DELTA_SWEEP:
+        trials, noe, tac = PAPER_DELTA_SWEEP[scenario, delta]
+    else:
+        return None
+    return {"trials": trials, "noe": noe, "tac_sim_s": tac}
+
+
+def _order(scenario: str) -> tuple:
+    return (PAPER_TABLE_IV.get(scenario, (99,))[0], scenario)
+
+
+def summarize(rows: list[dict]) -> dict:
+    """The summary of a benchmark: one group per (scenario, Δn)."""
+    keys = sorted({(r["scenario"], r["delta"]) for r in rows}, key=lambda k: (_order(k[0]), k[1]))
+    groups = []
+    for scenario, delta in keys:
+        g = [r for r in rows if (r["scenario"], r["delta"]) == (scenario, delta)]
+        solved = [r for r in g if r["status"] == "ok" and r["solved"]]
+        status = Counter(r["status"] for r in g)
+        groups.append({
+            "scenario": scenario,
+            "experiment": PAPER_TABLE_IV.get(scenario, (None,))[0],
+            "novelty": g[0]["novelty"],
+            "delta": delta,
+            "trials": len(g),
+            "finished": status["ok"],
+            "timeouts": status["timeout"],
+            "crashed": status["crashed"],
+            "solved": len(solved),
+            "success_rate": len(solved) / len(g),
+            "noe": describe([r["noe"] for r in solved]),
+            "tac_sim_s": describe([r["tac_sim_s"] for r in solved]),
+            "wall_s": describe([r["wall_s"] for r in g if r["status"] == "ok"]),
+            "success_actions": dict(sorted(Counter(a for r in solved for a in r["success_actions"]).items())),
+            "paper": paper_numbers(scenario, delta),
+        })
+    return {"measured_on": "solved trials (NOE, TAC); finished trials (wall_s)",
+            "bootstrap": {"resamples": BOOTSTRAP_RESAMPLES, "seed": BOOTSTRAP_SEED, "level": CI_LEVEL},
+            "groups": groups}
+
+
+# ---- rendering ----------------------------------------------------------------------------------------
+
+def report(out_dir: Path, console=None) -> dict:
+    """Print the table, write DIR/summary.json and the two figures, from DIR/trials.jsonl alone."""
+    rows = load_rows(out_dir)
+    if not rows:
+        raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
+    summary = summarize(rows)
+    write_atomic(Path(out_dir) / "summary.json", json.dumps(summary, indent=2) + "\n")
+    plot_delta(rows, Path(out_dir) / FIGURE_2)
+    plot_success_actions(rows, Path(out_dir) / FIGURE_3)
+    if console is None:
+        import sys
+
+        from rich.console import Console
+
+        console = Console(width=None if sys.stdout.isatty() else 180)  # a file or pipe gets the whole table
+    console.print(table(summary))
+    console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {FIGURE_2}, {FIGURE_3} in {out_dir}",
+                  highlight=False)
+    return summary
+
+
+def _mean_ci(d: dict, fmt: str) -> str:
+    if d["mean"] is None:
+        return "-"
+    return f"{d['mean']:{fmt}} [{d['ci'][0]:{fmt}}, {d['ci'][1]:{fmt}}]"
+
+
+def _median_iqr(d: dict, fmt: str) -> str:
+    if d["median"] is None:
+        return "-"
+    return f"{d['median']:{fmt}} ({d['q25']:{fmt}}–{d['q75']:{fmt}})"
+
+
+def table(summary: dict):
+    """The paper's Table IV (Exp, trials, aNOE, aTAC), per Δn, with ours beside the paper's."""
+    from rich.table import Table
+
+    t = Table(title="Table IV: ours (solved trials; mean [95% bootstrap CI], median (IQR)) vs the paper",
+              title_justify="left")
+    for name in ("Exp", "scenario", "Δn", "trials (paper)", "solved", "aNOE [95% CI]", "NOE med (IQR)",
+                 "paper aNOE", "aTAC s [95% CI]", "TAC med (IQR)", "paper aTAC"):
+        t.add_column(name, justify="left" if name == "scenario" else "right", no_wrap=True)
+    for g in summary["groups"]:
+        p = g["paper"]
+        trouble = ", ".join(f"{g[k]} {k}" for k in ("timeouts", "crashed") if g[k])
+        t.add_row(str(g["experiment"] or "-"), g["scenario"], str(g["delta"]),
+                  f"{g['trials']} ({p['trials'] if p else '-'})",
+                  f"{g['success_rate']:.0%}" + (f" ({trouble})" if trouble else ""),
+                  _mean_ci(g["noe"], ".2f"), _median_iqr(g["noe"], "g"), f"{p['noe']:.2f}" if p else "-",
+                  _mean_ci(g["tac_sim_s"], ".1f"), _median_iqr(g["tac_sim_s"], ".0f"),
+                  f"{p['tac_sim_s']:.1f}" if p else "-")
+    return t
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, never a window (and no display needed)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _scenarios(rows: list[dict]) -> list[str]:
+    return sorted({r["scenario"] for r in rows}, key=_order)
+
+
+def plot_delta(rows: list[dict], path: Path) -> None:
+    """Figure 2: NOE and TAC of solved trials per Δn, box plots per scenario (the paper's sweep means as ×)."""
+    plt = _pyplot()
+    scenarios = _scenarios(rows)
+    fig, axes = plt.subplots(len(scenarios), 2, figsize=(9, 3.2 * len(scenarios)), squeeze=False)
+    for (ax_noe, ax_tac), scenario in zip(axes, scenarios):
+        deltas = sorted({r["delta"] for r in rows if r["scenario"] == scenario})
+        for ax, key, label in ((ax_noe, "noe", "NOE (failed episodes)"), (ax_tac, "tac_sim_s", "TAC (sim s)")):
+            data = [[r[key] for r in rows if (r["scenario"], r["delta"]) == (scenario, d)
+                     and r["status"] == "ok" and r["solved"]] for d in deltas]
+            shown = [i for i, v in enumerate(data) if v]
+            if shown:
+                ax.boxplot([data[i] for i in shown], positions=shown, showmeans=True)
+            paper = [(i, paper_numbers(scenario, d)) for i, d in enumerate(deltas)]
+            paper = [(i, p[key]) for i, p in paper if p]
+            if paper:
+                ax.plot(*zip(*paper), "rx", markersize=9, label="paper mean")
+                ax.legend(loc="best", fontsize="small")
+            ax.set_xticks(range(len(deltas)), [f"Δn={d}" for d in deltas])
+            ax.set_xlim(-0.5, len(deltas) - 0.5)
+            ax.set_ylabel(label)
+            ax.set_title(f"{scenario}" + ("" if shown else " (no solved trials)"))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_success_actions(rows: list[dict], path: Path) -> None:
+    """Figure 3: how often each learned action was part of the successful plan, per scenario, stacked by Δn."""
+    plt = _pyplot()
+    scenarios = _scenarios(rows)
+    counts = {s: Counter((a, r["delta"]) for r in rows if r["scenario"] == s and r["status"] == "ok" and r["solved"]
+                         for a in r["success_actions"]) for s in scenarios}
+    heights = [max(1, len({a for a, _ in counts[s]})) for s in scenarios]
+    fig, axes = plt.subplots(len(scenarios), 1, figsize=(8, 1.2 + 0.35 * sum(heights) + 0.8 * len(scenarios)),
+                             squeeze=False, gridspec_kw={"height_ratios": heights})
+    for (ax,), scenario in zip(axes, scenarios):
+        c = counts[scenario]
+        actions = sorted({a for a, _ in c}, key=lambda a: (-sum(n for (b, _), n in c.items() if b == a), a))
+        left = np.zeros(len(actions))
+        for d in sorted({d for _, d in c}):
+            n = np.array([c[a, d] for a in actions], dtype=float)
+            ax.barh(range(len(actions)), n, left=left, label=f"Δn={d}")
+            left += n
+        ax.set_yticks(range(len(actions)), actions)
+        ax.invert_yaxis()
+        ax.set_xlabel("solved trials using it")
+        ax.set_title(scenario + ("" if actions else " (no solved trials)"))
+        if actions:
+            ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize="small")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

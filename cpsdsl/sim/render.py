@@ -1,0 +1,53 @@
+"""A picture of a scene from a fixed camera (TinyRenderer: headless, no GPU)."""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from ..model import Model
+from .world import World
+
+# The picture's camera: in front of the table, to the robot's left, looking at the workspace.
+CAMERA_TARGET_AHEAD_M = 0.30  # look-at point this far in front of the arm's base, above the table top
+CAMERA_TARGET_UP_M = 0.15
+CAMERA_DISTANCE_M = 1.45
+CAMERA_YAW_DEG = 50.0
+CAMERA_PITCH_DEG = -28.0
+CAMERA_FOV_DEG = 50.0
+
+
+def render(model: Model, path_png: str | Path, width: int = 800, height: int = 600) -> Path:
+    """Build the settled scene of a world model and write a PNG of it to `path_png`."""
+    world = World(model)
+    try:
+        target = (model.robot.x + CAMERA_TARGET_AHEAD_M, model.robot.y, model.table.height + CAMERA_TARGET_UP_M)
+        view = p.computeViewMatrixFromYawPitchRoll(
+            target, CAMERA_DISTANCE_M, CAMERA_YAW_DEG, CAMERA_PITCH_DEG, 0.0, 2, physicsClientId=world.client
+        )
+        proj = p.computeProjectionMatrixFOV(CAMERA_FOV_DEG, width / height, 0.05, 5.0, physicsClientId=world.client)
+        _, _, rgba, _, _ = p.getCameraImage(
+            width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=world.client
+        )
+    finally:
+        world.close()
+    rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+    path = Path(path_png)
+    path.write_bytes(_png(rgb))
+    return path
+
+
+def _png(rgb: np.ndarray) -> bytes:
+    """Encode an RGB image as PNG (zlib only, so no imaging library is needed)."""
+    h, w, _ = rgb.shape
+    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")

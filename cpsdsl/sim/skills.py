@@ -1,0 +1,216 @@
+"""The action controllers: parameterised skills of `catalog.SKILLS`.
+
+A skill reads only the world's geometry (through `Perception`) and moves the
+arm (through `Arm`).  It never sees the novelty or what the outcome should
+be: whether an action worked is judged afterwards from what the world shows.
+A skill raises `SkillFailure` only for a controller failure -- a target the
+arm cannot reach, a grasp that closed on nothing or lost its object.
+
+Directions: `u` is the horizontal unit vector from the arm's base to the
+object; an approach angle theta moves along d = cos(theta) u - sin(theta) z,
+so 0 is away from the robot, 90 straight down, 180 toward the robot.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..catalog import WAIT_S
+from ..ground import Body
+from .perceive import Perception
+from .robot import APPROACH_SPEED, TIP_BELOW_TOOL_M, Arm, yaw_for_axis
+
+PRE_CONTACT_M = 0.05  # push: start this far before the contact surface (PHYSICS-NOTES)
+PUSH_HOLD_S = 0.5  # push: keep pressing at the end of the stroke
+PUSH_PAD_M = 0.006  # push: a sideways push touches with the finger pad this far above the fingertip
+PRE_GRASP_M = 0.06  # grasp: start the approach this far back along the approach direction
+GRASP_DEPTH_M = 0.02  # grasp: finger pads close this far below the object's top ...
+GRASP_FLOOR_M = 0.004  # ... but keep the fingertips this far above the object's bottom
+GRASP_MIN_GAP_M = 0.004  # closed fingers closer than this hold nothing: grasp missed
+LIFT_M = 0.10  # shake / pick_place: lift this high before moving the object
+HELD_MIN_RISE_M = 0.03  # a lifted object that rose less than this has slipped out
+PLACE_GAP_M = 0.005  # set an object down from this high above its support
+SHAKE_CYCLES = 1  # shake: full oscillation cycles (centre, +A, -A, centre)
+BESIDE_M = 0.15  # uncover: put the removed body this far from the container
+BESIDE_FREE_M = 0.10  # uncover: a spot is free if no other entity centre is this close
+
+
+class SkillFailure(Exception):
+    """A controller failure: unreachable target, missed or lost grasp."""
+
+
+@dataclass
+class Context:
+    """What a skill may use: the arm and the world's geometry."""
+
+    arm: Arm
+    see: Perception
+
+
+def _radial(ctx: Context, pos) -> np.ndarray:
+    bx, by = ctx.see.robot_base
+    phi = math.atan2(pos[1] - by, pos[0] - bx)
+    return np.array([math.cos(phi), math.sin(phi), 0.0])
+
+
+def _direction(u: np.ndarray, theta: float) -> np.ndarray:
+    return math.cos(theta) * u + np.array([0.0, 0.0, -math.sin(theta)])
+
+
+def _entry(body: Body, d: np.ndarray) -> np.ndarray:
+    """Where a line along d through the body's centre enters its bounding box."""
+    c = np.array(body.pos)
+    half = (np.array(body.hi) - np.array(body.lo)) / 2
+    t = min(half[i] / abs(d[i]) for i in range(3) if abs(d[i]) > 1e-9)
+    return c - t * d
+
+
+def _tangential_yaw(u: np.ndarray) -> float:
+    """Yaw whose fingers close across the radial direction."""
+    return yaw_for_axis(math.atan2(u[1], u[0]) + math.pi / 2)
+
+
+def _grasp_yaw(ctx: Context, name: str, u: np.ndarray) -> float:
+    """Close the fingers across the narrower flat-lying side of a box; across u for round bodies."""
+    sides = ctx.see.box_axes(name)
+    if not sides:
+        return _tangential_yaw(u)
+    side = min(sides, key=lambda v: math.hypot(v[0], v[1]))
+    return yaw_for_axis(math.atan2(side[1], side[0]))
+
+
+def _grasp_point(body: Body) -> np.ndarray:
+    z = max(body.hi[2] - GRASP_DEPTH_M, body.lo[2] + TIP_BELOW_TOOL_M + GRASP_FLOOR_M)
+    return np.array([body.pos[0], body.pos[1], z])
+
+
+def _require(ctx: Context, points, yaw: float, what: str) -> None:
+    for pt in points:
+        if not ctx.arm.reachable(pt, yaw):
+            raise SkillFailure(f"{what}: target ({pt[0]:.2f}, {pt[1]:.2f}, {pt[2]:.2f}) unreachable")
+
+
+def _body(ctx: Context, name: str) -> Body:
+    if name not in ctx.see.scene.bodies:
+        raise SkillFailure(f"{name} is not in the world")
+    return ctx.see.body(name)
+
+
+def push(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Closed gripper from PRE_CONTACT_M before the contact surface, through it by
+    movement_magnitude along the approach angle at end-effector speed `rate`."""
+    body = _body(ctx, roles["target"])
+    u = _radial(ctx, body.pos)
+    theta = params["orientation"]
+    d = _direction(u, theta)
+    # a sideways push meets the body with the finger pad, a push from above with the fingertip
+    lift = np.array([0.0, 0.0, TIP_BELOW_TOOL_M - PUSH_PAD_M * abs(math.cos(theta))])
+    contact = _entry(body, d) + lift
+    pre = contact - PRE_CONTACT_M * d
+    end = contact + params["movement_magnitude"] * d
+    yaw = _tangential_yaw(u)
+    _require(ctx, (pre, contact), yaw, "push")
+    ctx.arm.grip(closed=True)
+    ctx.arm.travel(pre, yaw, ctx.see.table_top)
+    ctx.arm.move(end, params["rate"], hold_s=PUSH_HOLD_S, settle=False)
+
+
+def _grasp(ctx: Context, name: str, theta: float) -> tuple[np.ndarray, np.ndarray]:
+    """Approach `name` along theta with open fingers and close them on it; returns (grasp point, approach)."""
+    body = _body(ctx, name)
+    u = _radial(ctx, body.pos)
+    d = _direction(u, theta)
+    g = _grasp_point(body)
+    pre = g - PRE_GRASP_M * d
+    yaw = _grasp_yaw(ctx, name, u)
+    _require(ctx, (pre, g), yaw, "grasp")
+    ctx.arm.grip(closed=False)
+    ctx.arm.travel(pre, yaw, ctx.see.table_top)
+    ctx.arm.move(g, APPROACH_SPEED)
+    ctx.arm.grip(closed=True)
+    if ctx.arm.finger_gap() < GRASP_MIN_GAP_M:
+        raise SkillFailure(f"grasp of {name} missed")
+    return g, d
+
+
+def shake(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Grasp along the approach angle, lift, oscillate horizontally with amplitude
+    movement_magnitude at speed `rate` (frequency rate / 4A), put it back where it was."""
+    name = roles["target"]
+    g, d = _grasp(ctx, name, params["orientation"])
+    top = g + np.array([0.0, 0.0, LIFT_M])
+    ctx.arm.move(top, APPROACH_SPEED)
+    u = _radial(ctx, g)
+    a = params["movement_magnitude"]
+    for _ in range(SHAKE_CYCLES):
+        for point in (top + a * u, top - a * u, top):
+            ctx.arm.move(point, params["rate"], settle=False)
+    ctx.arm.move(top, APPROACH_SPEED)
+    ctx.arm.move(g, APPROACH_SPEED)
+    ctx.arm.grip(closed=False)
+    ctx.arm.move(g - PRE_GRASP_M * d, APPROACH_SPEED)
+
+
+def _carry(ctx: Context, name: str, x: float, y: float, support_top: float) -> None:
+    """Grasp `name` from above and set it down with its bottom on `support_top` at (x, y)."""
+    before = ctx.see.body(name)
+    g, _ = _grasp(ctx, name, math.pi / 2)
+    ctx.arm.move(g + np.array([0.0, 0.0, LIFT_M]), APPROACH_SPEED)
+    held = ctx.see.body(name)
+    if held.lo[2] - before.lo[2] < HELD_MIN_RISE_M:
+        raise SkillFailure(f"{name} slipped out of the grasp")
+    tool = ctx.arm.tool()
+    offset = tool - np.array([held.pos[0], held.pos[1], held.lo[2]])
+    place = np.array([x, y, support_top + PLACE_GAP_M]) + offset
+    _require(ctx, (place,), ctx.arm.yaw, "place")
+    ctx.arm.travel(place, ctx.arm.yaw, ctx.see.table_top)
+    ctx.arm.grip(closed=False)
+    ctx.arm.move(place + np.array([0.0, 0.0, LIFT_M]), APPROACH_SPEED)
+
+
+def pick_place(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Grasp the object from above and set it down on top of `onto`, centred."""
+    onto = _body(ctx, roles["onto"])
+    _carry(ctx, roles["object"], onto.pos[0], onto.pos[1], onto.hi[2])
+
+
+def uncover(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Lift whatever rests on the container and set it down on the table beside it."""
+    name = roles["container"]
+    c = _body(ctx, name)
+    for k in ctx.see.resting_on(name):
+        x, y = _free_spot(ctx, name, c)
+        _carry(ctx, k, x, y, ctx.see.table_top)
+
+
+def _free_spot(ctx: Context, container: str, c: Body) -> tuple[float, float]:
+    """First spot BESIDE_M from the container (toward the robot, then to either side) clear of other entities."""
+    u = _radial(ctx, c.pos)
+    t = np.array([-u[1], u[0], 0.0])
+    centre = np.array(c.pos)
+    others = [b.pos for n, b in ctx.see.bodies().items() if n != container]
+    for direction in (-u, t, -t, u):
+        spot = centre + BESIDE_M * direction
+        if all(math.hypot(spot[0] - o[0], spot[1] - o[1]) >= BESIDE_FREE_M for o in others):
+            return float(spot[0]), float(spot[1])
+    raise SkillFailure(f"no free spot beside {container}")
+
+
+def wait(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Hold still for WAIT_S simulated seconds."""
+    ctx.arm.hold(WAIT_S)
+
+
+Skill = Callable[[Context, dict[str, str], dict[str, float]], None]
+
+SKILLS: dict[str, Skill] = {
+    "push": push,
+    "shake": shake,
+    "pick_place": pick_place,
+    "uncover": uncover,
+    "wait": wait,
+}

@@ -1,0 +1,175 @@
+"""The simulated world: one PyBullet client, its clock, observation and skills.
+
+Built from a *world* model (`Model.world(novelty)`: the novelty already
+applied -- the world never looks at novelty or scenario names).  The clock
+`sim_time` counts every simulated second stepped; settling the scene before
+time zero is not counted, and restoring a saved state does not rewind it.
+
+While a skill runs the observer is fed a snapshot every OBSERVE_EVERY steps,
+so `latched` predicates catch transient events (a button pressed for a
+moment).  `save`/`restore` are exact: the PyBullet state, the motor
+commands, the observer's latch memory and the episode-start poses travel
+together in the token.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import pybullet as p
+
+from ..catalog import UNITS
+from ..ground import Observer, Snapshot
+from ..model import Action, Fact, GLatched, GPred, Model
+from . import scene as scene_mod
+from .perceive import Perception
+from .robot import Arm
+from .skills import SKILLS, Context, SkillFailure
+
+SETTLE_S = 1.0  # the scene settles this long before time zero (not counted)
+OBSERVE_EVERY = 8  # steps between latch observations during a skill (1/30 s; a press lasts ~0.5 s)
+
+
+@dataclass(frozen=True)
+class SkillResult:
+    ok: bool
+    sim_s: float
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class Token:
+    """A saved world: physics state, motor commands, latch memory, episode start."""
+
+    state: int
+    commands: tuple
+    latched: frozenset
+    start: tuple
+
+
+class World:
+    """A scene in its own PyBullet client, with a clock, perception and skills."""
+
+    def __init__(self, model: Model, gui: bool = False):
+        self.model = model
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        p.setGravity(0, 0, -scene_mod.GRAVITY, physicsClientId=self.client)
+        p.setTimeStep(scene_mod.TIME_STEP, physicsClientId=self.client)
+        # contact pairs in a fixed order: a restored state then replays exactly as the original did
+        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=self.client)
+        self.scene = scene_mod.build(model, self.client)
+        self.sim_time = 0.0
+        self._steps = 0
+        self._feeding = False
+        self._skill_steps = 0  # steps into the running skill: the latch feed's phase, the same on every replay
+        self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step)
+        self.arm.set_home()
+        for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
+            p.stepSimulation(physicsClientId=self.client)
+        self.perception = Perception(model, self.scene)
+        self.observer = Observer(model)
+        self._latching = Observer(_latching_model(model), latched=self.observer.latched)
+        self._start = {n: b.pos for n, b in self.perception.bodies().items()}
+        self._zero = self.save()
+
+    # -- clock -----------------------------------------------------------------
+    def _step(self) -> None:
+        p.stepSimulation(physicsClientId=self.client)
+        self._steps += 1
+        self._skill_steps += 1
+        self.sim_time = self._steps * scene_mod.TIME_STEP
+        if self._feeding and self._skill_steps % OBSERVE_EVERY == 0 and self._latching.model.predicates:
+            self._latching.observe(self.snapshot())
+
+    # -- the agent's interface -----------------------------------------------------
+    def snapshot(self) -> Snapshot:
+        """What perception reports now (for tools and tests; the agent sees only `observe`)."""
+        return self.perception.snapshot(self._start)
+
+    def observe(self) -> frozenset[Fact]:
+        """Every ground atom that holds now (latched memory persists within the episode)."""
+        return self.observer.observe(self.snapshot())
+
+    def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
+        """Run the action's skill with `settings` (the action's units) on `args`."""
+        ctrl = action.controller
+        values = {**ctrl.defaults(), **settings}
+        for ch in self.model.controller_changes:
+            if ch.action == action.name and ch.param in values:
+                values[ch.param] = values[ch.param] * ch.value if ch.scale else ch.value
+        si = {name: _to_si(v, ctrl.spec(name).unit) for name, v in values.items()}
+        names = [par.name for par in action.params]
+        roles = {role: args[names.index(param)] for role, param in ctrl.roles}
+        t0 = self.sim_time
+        self._feeding = True
+        self._skill_steps = 0
+        try:
+            SKILLS[ctrl.skill](Context(self.arm, self.perception), roles, si)
+            message, ok = "", True
+        except SkillFailure as e:
+            message, ok = str(e), False
+        try:
+            self.arm.go_home(self.perception.table_top)
+        finally:
+            self._feeding = False
+        return SkillResult(ok, self.sim_time - t0, message)
+
+    # -- episodes ------------------------------------------------------------------
+    def save(self) -> Token:
+        """An exact snapshot of the world (the clock is not part of it)."""
+        state = p.saveState(physicsClientId=self.client)
+        return Token(state, self.arm.command_state(), frozenset(self.observer.latched), tuple(self._start.items()))
+
+    def restore(self, token: Token) -> None:
+        """Back to a saved world, latch memory and episode start included."""
+        p.restoreState(stateId=token.state, physicsClientId=self.client)
+        self.arm.restore_commands(token.commands)
+        self.observer.latched.clear()
+        self.observer.latched.update(token.latched)
+        self._start = dict(token.start)
+
+    def discard(self, token: Token) -> None:
+        """Free a saved state that will not be restored again."""
+        p.removeState(token.state, physicsClientId=self.client)
+
+    def reset(self) -> None:
+        """A new episode from time zero: latch memory cleared, start = time-zero poses."""
+        self.restore(self._zero)
+
+    new_episode = reset
+
+    def close(self) -> None:
+        self.arm.close()
+        p.disconnect(self.client)
+
+
+def _to_si(value: float | str, unit: str | None) -> float | str:
+    if isinstance(value, str) or unit is None:
+        return value
+    return value * UNITS[unit][0]
+
+
+def _latching_model(model: Model) -> Model:
+    """The model cut down to the predicates with a `latched` formula, and those they use.
+
+    Feeding only these during a skill keeps latch memory complete (a latch
+    is remembered by its formula and bindings, whichever predicate reaches
+    it) at a fraction of a full observation's cost.
+    """
+    uses = {pr.name: {n.name for n in _nodes(pr.grounding) if isinstance(n, GPred)} for pr in model.predicates}
+    keep = {pr.name for pr in model.predicates if any(isinstance(n, GLatched) for n in _nodes(pr.grounding))}
+    frontier = set(keep)
+    while frontier:  # what they use must be there to be looked up
+        frontier = set().union(*(uses[n] for n in frontier)) - keep
+        keep |= frontier
+    return replace(model, predicates=tuple(pr for pr in model.predicates if pr.name in keep))
+
+
+def _nodes(g):
+    """Every node of a grounding formula."""
+    yield g
+    if hasattr(g, "body"):
+        yield from _nodes(g.body)
+    elif hasattr(g, "items"):
+        for item in g.items:
+            yield from _nodes(item)

@@ -1,0 +1,146 @@
+"""The World's interface: observation, skills, units, controller changes, save/restore, clock."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from cpsdsl.lang import load
+from cpsdsl.model import ControllerChange, Fact
+from cpsdsl.sim.render import render
+from cpsdsl.sim.world import World
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def scenario(name: str):
+    return load(str(ROOT / "scenarios" / f"{name}.cps"))
+
+
+@pytest.fixture(scope="module")
+def burner():
+    model = scenario("burner")
+    world = World(model.world("needs_button"))
+    yield model, world
+    world.close()
+
+
+def test_time_zero_observation(burner):
+    model, world = burner
+    world.reset()
+    facts = world.observe()
+    for f in [
+        Fact("at", ("cup", "loc_a")),
+        Fact("at", ("cover", "loc_a")),
+        Fact("covered", ("cup",)),
+        Fact("reachable", ("cover",)),
+        Fact("is_visible", ("r_btn",)),
+    ]:
+        assert f in facts
+    assert not any(f.predicate in ("pressed", "shaken", "powered", "cooking") for f in facts)
+
+
+def test_snapshot_reports_supports_contacts_and_joints(burner):
+    _, world = burner
+    world.reset()
+    snap = world.snapshot()
+    assert ("cover", "cup") in snap.supports
+    assert ("cup", "table") in snap.supports
+    assert ("burner", "table") in snap.supports  # two static bodies: nominal support
+    assert frozenset(("cover", "cup")) in snap.contacts
+    assert snap.joints[("r_btn", "plunger")] == pytest.approx(0.0, abs=5e-4)
+    assert snap.visible == frozenset(snap.bodies)
+
+
+def test_latched_press_survives_the_plunger_springing_back(burner):
+    model, world = burner
+    world.reset()
+    t0 = world.sim_time
+    result = world.execute(model.action("push"), ("r_btn", "loc_a"), {"orientation": 90.0})
+    assert result.ok and result.sim_s > 0
+    assert world.sim_time == pytest.approx(t0 + result.sim_s)
+    snap = world.snapshot()
+    assert snap.joints[("r_btn", "plunger")] < 0.002  # released
+    assert Fact("pressed", ("r_btn",)) in world.observe()
+    assert Fact("powered", ("burner",)) in world.observe()
+
+
+def test_restore_is_exact_and_carries_latch_memory(burner):
+    model, world = burner
+    world.reset()
+    for action, args in [("push", ("cover", "loc_a")), ("uncover_obj", ("cup", "cover", "loc_a"))]:
+        world.execute(model.action(action), args, {})
+    before_shake = world.save()
+    world.execute(model.action("shake"), ("cup",), {})
+    after_shake = world.save()
+    shaken = world.observe()
+    assert Fact("shaken", ("cup",)) in shaken and Fact("prepped", ("cup",)) in shaken
+
+    world.restore(before_shake)
+    assert Fact("shaken", ("cup",)) not in world.observe()
+    clock = world.sim_time
+    world.execute(model.action("shake"), ("cup",), {})
+    assert world.sim_time > clock  # restoring never rewinds the clock
+    assert world.observe() == shaken
+    replay = world.perception.bodies()
+
+    world.restore(after_shake)
+    assert world.perception.bodies() == replay
+    assert Fact("shaken", ("cup",)) in world.observe()  # the cup is down again, the latch remembers
+
+
+def test_reset_starts_a_new_episode(burner):
+    model, world = burner
+    world.reset()
+    initial = world.observe()
+    world.execute(model.action("push"), ("r_btn", "loc_a"), {"orientation": 90.0})
+    assert Fact("pressed", ("r_btn",)) in world.observe()
+    clock = world.sim_time
+    world.new_episode()
+    assert world.observe() == initial
+    assert world.sim_time == clock
+
+
+def test_unreachable_target_is_a_controller_failure():
+    model = scenario("light_cover")
+    world = World(model.world("lighter"))
+    try:
+        world.execute(model.action("push"), ("cover", "loc_a"), {})
+        result = world.execute(model.action("cover_obj"), ("cup", "cover", "burner"), {})
+    finally:
+        world.close()
+    assert not result.ok
+    assert "unreachable" in result.message
+
+
+def test_world_side_controller_change_pins_a_parameter():
+    """A pinned orientation of 180 deg makes the commanded default push succeed on the heavy cover."""
+    model = scenario("heavy_cover")
+    pinned = replace(model.world("heavier"), controller_changes=(ControllerChange("push", "orientation", 180.0),))
+    world = World(pinned)
+    try:
+        world.execute(model.action("push"), ("cover", "loc_a"), {"orientation": 0.0})
+        facts = world.observe()
+    finally:
+        world.close()
+    assert Fact("at", ("cover", "loc_a")) not in facts
+
+
+def test_render_writes_a_png(tmp_path):
+    path = render(scenario("heavy_cover"), tmp_path / "scene.png", 64, 48)
+    data = path.read_bytes()
+    assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 100
+
+
+def test_uncover_sets_the_lid_down_beside_the_container(burner):
+    model, world = burner
+    world.reset()
+    result = world.execute(model.action("uncover_obj"), ("cup", "cover", "loc_a"), {})
+    facts = world.observe()
+    assert result.ok
+    assert Fact("covered", ("cup",)) not in facts and Fact("at", ("cup", "loc_a")) in facts
+    assert Fact("reachable", ("cover",)) in facts and Fact("at", ("cover", "loc_a")) not in facts
+    again = world.execute(model.action("uncover_obj"), ("cup", "cover", "loc_a"), {})
+    assert again.ok and world.observe() == facts  # nothing rests on the cup: nothing to do
