@@ -19,26 +19,25 @@ from pathlib import Path
 import pybullet as p
 
 from cpsdsl.lang import load
+from cpsdsl.pddl.emit import compile_model
+from cpsdsl.pddl.planner import plan
 from cpsdsl.sim.world import World
 
 ROOT = Path(__file__).resolve().parents[1]
-PUSH = ("push", ("cover", "loc_a"))
-PLAN_COOK = (
-    PUSH,
-    ("uncover_obj", ("cup", "cover", "loc_a")),
-    ("shake", ("cup",)),
-    ("prep_food", ("cup",)),
-    ("put_on_burner", ("cup", "burner")),
-    ("cover_obj", ("cup", "cover", "burner")),
-    ("cook", ("cup", "burner")),
-)
-SCENARIOS = {"heavy_cover": (PUSH,), "light_cover": PLAN_COOK, "burner": PLAN_COOK}
+SCENARIOS = ("heavy_cover", "light_cover", "burner")
 RAW_STEPS = 5000
 OBSERVATIONS = 500
 
 
+def original_plan(model) -> tuple:
+    """Fast Downward's plan for the scenario's original world."""
+    domain, problem = compile_model(model, None)
+    return tuple((s.name, s.args) for s in plan(domain, problem).steps)
+
+
 def bench(name: str) -> dict[str, float]:
     model = load(str(ROOT / "scenarios" / f"{name}.cps"))
+    steps = original_plan(model)
     world = World(model)
     stepping = [0.0]
     step = p.stepSimulation
@@ -51,7 +50,7 @@ def bench(name: str) -> dict[str, float]:
     p.stepSimulation = timed_step
     t0, wall0 = world.sim_time, time.perf_counter()
     try:
-        for action, args in SCENARIOS[name]:
+        for action, args in steps:
             world.execute(model.action(action), args, {})
     finally:
         p.stepSimulation = step

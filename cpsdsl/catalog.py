@@ -59,7 +59,8 @@ RELATIONS: dict[str, RelationSig] = {
     ),
     "visible": RelationSig(
         ("entity",),
-        "at least VISIBLE_MIN_PIXELS pixels of the entity in the head camera's segmentation mask",
+        "the entity's centre lies inside the head camera's view frustum and it has not fallen below the table top "
+        "(a geometric rule: a rendered mask would cost milliseconds per observation)",
         "visible(o)",
     ),
     "lifted": RelationSig(

@@ -42,7 +42,6 @@ from .model import (
 REACH_M = 0.80  # PHYSICS-NOTES: "within reach" = on the table and <= 0.80 m from the arm base
 ON_TABLE_TOL_M = 0.02  # a body whose bottom is this far below the table top has fallen off
 ABOVE_TOL_M = 0.005  # slack for `above` (soft contacts penetrate a few mm)
-VISIBLE_MIN_PIXELS = 20  # pixels of an entity in the head camera's segmentation mask
 
 
 Vec3 = tuple[float, float, float]

@@ -583,7 +583,7 @@ def test_documented_thresholds_match_the_code():
     from cpsdsl import ground, layout
 
     doc = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
-    for name in ("REACH_M", "ON_TABLE_TOL_M", "ABOVE_TOL_M", "VISIBLE_MIN_PIXELS"):
+    for name in ("REACH_M", "ON_TABLE_TOL_M", "ABOVE_TOL_M"):
         value = getattr(ground, name)
         assert re.search(rf"`{name}`[^\n|]*\|\s*`?{re.escape(repr(value))}`?", doc), f"{name} = {value} not in the doc's table"
     for name in ("PLATE_THICKNESS_M", "BUTTON_PROTRUSION_M"):
