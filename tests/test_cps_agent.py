@@ -112,3 +112,49 @@ def test_ctrl_c_leaves_a_consistent_run_directory(tmp_path):
 
 def _lines(path):
     return path.read_text().splitlines() if path.exists() else []
+
+
+@pytest.fixture(scope="module")
+def burner_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("burner")
+    return run_scenario(load("scenarios/burner.cps"), "needs_button", Options(seed=0), out), out
+
+
+def test_burner_is_solved_only_through_defocused_incubation_on_a_button(burner_run):
+    summary, out = burner_run
+    assert summary["solved"], summary["end"]
+    assert summary["failures"][0] == "cook"
+    records = [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]
+    learned = {r["action"]: r for r in records if r["type"] == "learned"}
+    (name,) = [a for a in summary["success_actions"] if learned[a]["mode"] == "defocused"]
+    assert name.endswith("_r_btn")  # the right button, found among all type-compatible entities
+    assert "powered(burner)" in learned[name]["eff"]  # the novel effect, observed, never assumed
+    revised = [r for r in records if r["type"] == "revised"]
+    assert any(r["action"] == "cook" and r["precondition"] == "powered(h)" for r in revised)
+
+
+def test_the_learned_burner_domain_plans_the_press_before_cook(burner_run, tmp_path):
+    summary, out = burner_run
+    domain = (out / "domain.learned.pddl").read_text()
+    cook = domain.split("(:action cook\n")[1].split("(:action")[0]
+    assert "(powered ?h)" in cook
+    steps = [s.name for s in plan(domain, (out / "problem.learned.pddl").read_text(), search="astar(lmcut())").steps]
+    press = [s for s in steps if s.endswith("_r_btn")]
+    assert press and steps.index(press[0]) < steps.index("cook")
+    again = run_scenario(load("scenarios/burner.cps"), "needs_button", Options(seed=3), tmp_path, knowledge=out)
+    assert again["solved"] and again["noe"] == 0 and again["variant_executions"] == 0
+
+
+def test_light_cover_is_solved_by_focused_incubation(tmp_path):
+    summary = run_scenario(load("scenarios/light_cover.cps"), "lighter", Options(seed=0), tmp_path)
+    assert summary["solved"], summary["end"]
+    assert summary["failures"][0] == "cover_obj"  # a_f is not the action at fault
+    assert any(a.startswith("push_") for a in summary["success_actions"])
+    records = [json.loads(line) for line in (tmp_path / "trace.jsonl").read_text().splitlines()]
+    assert not any(r["type"] == "aep" and r["mode"] == "defocused" for r in records)
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_heavy_cover_is_solved_for_every_seed_of_a_batch(seed, tmp_path):
+    summary = run_scenario(load(HEAVY), "heavier", Options(seed=seed), tmp_path)
+    assert summary["solved"] and summary["success_actions"]
