@@ -144,3 +144,36 @@ def test_uncover_sets_the_lid_down_beside_the_container(burner):
     assert Fact("reachable", ("cover",)) in facts and Fact("at", ("cover", "loc_a")) not in facts
     again = world.execute(model.action("uncover_obj"), ("cup", "cover", "loc_a"), {})
     assert again.ok and world.observe() == facts  # nothing rests on the cup: nothing to do
+
+
+def test_novelties_add_and_remove_bodies_and_scale_properties(tmp_path):
+    """Entities a novelty adds or removes exist, or not, in the world; the agent's model keeps the original."""
+    text = (ROOT / "scenarios" / "burner.cps").read_text().replace(
+        "novelty needs_button", """novelty rearranged "a third button appears, the left one is gone, the cover is heavier" {
+  add entity m_btn : button button(0.06) static at (0.32, 0.12) color yellow
+  remove l_btn
+  cover.mass *= 3
+}
+
+novelty needs_button""")
+    path = tmp_path / "rearranged.cps"
+    path.write_text(text)
+    model = load(str(path), (str(ROOT / "domains"),))
+    world_model = model.world("rearranged")
+    assert world_model.entity("cover").mass == pytest.approx(3 * model.entity("cover").mass)
+    world = World(world_model)
+    try:
+        atoms = world.observe()
+        names = {a for f in atoms for a in f.args}
+        assert "m_btn" in names and "l_btn" not in names
+        assert Fact("is_visible", ("m_btn",)) in atoms and Fact("reachable", ("m_btn",)) in atoms
+        assert p_mass(world, "cover") == pytest.approx(world_model.entity("cover").mass)
+    finally:
+        world.close()
+    assert {e.name for e in model.entities} >= {"l_btn"} and "m_btn" not in {e.name for e in model.entities}
+
+
+def p_mass(world, name):
+    import pybullet as p
+
+    return p.getDynamicsInfo(world.scene.bodies[name], -1, physicsClientId=world.client)[0]
