@@ -303,3 +303,15 @@ def test_printed_fixtures_are_solved_by_fast_downward(domain, problem, plan_leng
     assert proc.returncode == 0, proc.stdout[-2000:]
     steps = [line for line in (tmp_path / "plan").read_text().splitlines() if line.startswith("(")]
     assert len(steps) == plan_length
+
+
+def test_an_untyped_domain_prints_untyped_and_a_strict_parser_accepts_it(tmp_path):
+    from pddl import parse_domain
+
+    text = ("(define (domain u) (:requirements :strips) (:constants a b) (:predicates (p ?x) (q ?x ?y))"
+            " (:action go :parameters (?x ?y) :precondition (p ?x) :effect (q ?x ?y)))")
+    printed = render_domain(read_text(text))
+    assert " - " not in printed
+    (tmp_path / "u.pddl").write_text(printed)
+    assert {a.name for a in parse_domain(tmp_path / "u.pddl").actions} == {"go"}
+    assert read_text(printed) == read_text(text)

@@ -152,9 +152,10 @@ def sexpr(f) -> str:
     raise TypeError(f)
 
 
-def typed(pairs) -> str:
-    """`?a ?b - t` style typed list, keeping the given order."""
-    return " ".join(f"{n} - {t}" for n, t in pairs)
+def typed(pairs, typing: bool = True) -> str:
+    """`?a - t ?b - u` typed list, keeping the given order; bare names in an
+    untyped domain (strict parsers refuse `- object` without `:typing`)."""
+    return " ".join(f"{n} - {t}" if typing else n for n, t in pairs)
 
 
 def conjuncts(f: Formula | None) -> tuple[Formula, ...]:
