@@ -70,7 +70,6 @@ class Agent:
         self.contexts: list = []
         self.mode: str | None = None
         self.round = 1
-        self.last_plan = None
         self.last_failed_step = None
         self.end_reason = ""
         self.solved = False
@@ -100,11 +99,12 @@ class Agent:
         return all((Fact(g.predicate, g.args) in state) == g.positive for g in self.model.problem.goal)
 
     def run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact]):
+        """Execute one action in the world: (skill result, atoms after, the executor's verdict)."""
         base = self.kb.base_action(k)
         result = self.world.execute(base, k.base_args(base, args), k.setting())
         after = self.world.observe()
         effects = ground_literals(k.eff, tuple(p.name for p in k.params), args)
-        return result, after, judge(effects, before, after, result.ok, result.message), effects
+        return result, after, judge(effects, before, after, result.ok, result.message)
 
     # ---- planning ----------------------------------------------------------------------
     def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
@@ -120,19 +120,18 @@ class Agent:
         """A plan, forcing the first untried learned action that fits into one (Ψ)."""
         while self.untried:
             forced = self.untried.pop(0)
-            start = time.perf_counter()
             try:
-                p = self.make_plan(state, forced)
-                return p, forced
+                return self._timed_plan(state, forced), forced
             except PlannerError as e:
                 if e.kind != "unsolvable":
                     raise
                 self.trace.add("unplannable", episode=self.t.episodes, action=forced)
-            finally:
-                self.t.planning_wall_s += time.perf_counter() - start
+        return self._timed_plan(state, None), None
+
+    def _timed_plan(self, state, forced: str | None) -> Plan:
         start = time.perf_counter()
         try:
-            return self.make_plan(state, None), None
+            return self.make_plan(state, forced)
         finally:
             self.t.planning_wall_s += time.perf_counter() - start
 
@@ -171,7 +170,7 @@ class Agent:
             solved = self.goal_holds(state)
             if solved:
                 self.t.final_exec_sim_s += sim
-                self._learn_from_success(plan, forced, ep)
+                self._learn_from_success(plan, ep)
                 self.solved = True
                 self.end_reason = "solved"
                 return
@@ -180,7 +179,7 @@ class Agent:
             if failed_at is None:  # every action did its part, yet the goal does not hold
                 failed_at = len(plan.steps) - 1
             self.t.failures.append(plan.steps[failed_at].name)
-            self.last_plan, self.last_failed_step = plan, plan.steps[failed_at]
+            self.last_failed_step = plan.steps[failed_at]
             self._emit("failure", episode=ep, step=str(plan.steps[failed_at]))
             if not self.opt.incubate:
                 self.end_reason = "stopped after the first failed episode (incubation off)"
@@ -197,7 +196,7 @@ class Agent:
         for i, step in enumerate(plan.steps):
             tokens.append(self.world.save())
             k = self.kb[step.name]
-            result, after, verdict, _ = self.run_action(k, step.args, state)
+            result, after, verdict = self.run_action(k, step.args, state)
             sim += result.sim_s
             self.trace.add(
                 "action", episode=ep, index=i, name=step.name, args=list(step.args), params=k.setting(),
@@ -255,7 +254,7 @@ class Agent:
             settings = {**k.setting(), focus: value}
             before = self.restore_world(self.contexts[c.position])
             variant = replace(k, settings=tuple(settings.items()))
-            result, after, verdict, _ = self.run_action(variant, c.args, before)
+            result, after, verdict = self.run_action(variant, c.args, before)
             self.t.explore_sim_s += result.sim_s
             self.t.variant_executions += 1
             if c.mode == "focused":
@@ -300,7 +299,7 @@ class Agent:
             self._emit("learned", action=new.name, mode=c.mode)
 
     # ---- after success -----------------------------------------------------------------
-    def _learn_from_success(self, plan: Plan, forced: str | None, ep: int) -> None:
+    def _learn_from_success(self, plan: Plan, ep: int) -> None:
         """Make the lesson stick in Σ: prefer what worked, and revise a_f's preconditions."""
         used = [s.name for s in plan.steps if self.kb[s.name].learned]
         self.success_actions = sorted(set(used))

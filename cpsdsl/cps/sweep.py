@@ -58,7 +58,7 @@ def sweep(model: Model, novelty: str | None, action: str, param: str, points: in
     for value in values:
         before = agent.restore_world(tokens[pos])
         variant = replace(k, settings=tuple({**k.setting(), param: value}.items()))
-        result, _, verdict, _ = agent.run_action(variant, step.args, before)
+        result, _, verdict = agent.run_action(variant, step.args, before)
         rows.append(SweepRow(value, not verdict.missing, verdict.missing,
                              tuple(sorted(map(fact_text, verdict.unexpected.added))),
                              tuple(sorted(map(fact_text, verdict.unexpected.deleted))),
