@@ -243,7 +243,7 @@ def _natural(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .cps.incubate import STRATEGIES
+    from .cps.incubate import ACCEPT_RULES, GRIDS, IPS_SIGMA, STRATEGIES
 
     p = _Parser(prog="cpsdsl", description="Creative problem solving by behaviour babbling (Gizzi et al.), as a tool.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -273,11 +273,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print only the summary, as JSON")
     sp.add_argument("--strategy", default="paper", choices=sorted(STRATEGIES))
     sp.add_argument("--delta", type=_positive_int, default=3, help="Δn, the interval partition value (default 3)")
-    sp.add_argument("--grid", choices=("paper", "code"), default="paper",
+    sp.add_argument("--grid", choices=GRIDS, default="paper",
                     help="paper: Δn+1 points from lower to upper bound; code: the authors' Δn points")
-    sp.add_argument("--accept", choices=("novel", "paper", "code"), default="novel",
+    sp.add_argument("--accept", choices=ACCEPT_RULES, default="novel",
                     help="defocused acceptance rule (see README)")
-    sp.add_argument("--sigma", type=float, default=3.0, help="σ of the IPS half-normal, in plan steps (default 3)")
+    sp.add_argument("--sigma", type=float, default=IPS_SIGMA,
+                    help=f"σ of the IPS half-normal, in plan steps (default {IPS_SIGMA:g})")
     sp.add_argument("--max-episodes", type=_positive_int, default=60)
     sp.add_argument("--max-sim-s", type=float, default=20000.0, help="budget of simulated seconds (default 20000)")
     sp.add_argument("--run-through", action="store_true",
