@@ -104,7 +104,7 @@ def test_domain_module_checks_on_its_own():
     model = load(DOMAINS / "kitchen.cpsd")
     assert model.name == model.domain == "kitchen"
     assert model.entities == () and model.problem.goal == ()
-    assert len(model.predicates) == 10 and len(model.actions) == 7
+    assert len(model.predicates) == 11 and len(model.actions) == 7  # lid_of included
 
 
 # ---- types ----------------------------------------------------------------------------------------

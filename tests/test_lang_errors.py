@@ -907,7 +907,7 @@ def cli(*args, cwd=None, timeout=TIMEOUT_S) -> subprocess.CompletedProcess:
 def test_exit_0_on_a_clean_file():
     r = cli("check", str(ROOT / "scenarios" / "burner.cps"))
     assert r.returncode == 0, r.stderr
-    assert r.stdout.decode().endswith("ok (7 actions, 10 predicates, 5 entities, 1 novelty)\n")
+    assert r.stdout.decode().endswith("ok (7 actions, 11 predicates, 5 entities, 1 novelty)\n")
     assert r.stderr == b""
 
 

@@ -24,6 +24,7 @@
     (is_visible cup)
     (is_visible l_btn)
     (is_visible r_btn)
+    (lid_of cover cup)
     (powered burner)
     (reachable burner)
     (reachable cover)

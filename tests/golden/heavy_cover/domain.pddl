@@ -14,6 +14,7 @@
     (cooking ?c - container)
     (covered ?o - item)
     (is_visible ?o - item)
+    (lid_of ?k - lid ?c - container)
     (on_burner ?c - container ?h - heater)
     (powered ?h - heater)
     (prepped ?c - container)
@@ -34,6 +35,7 @@
   (:action cover_obj
     :parameters (?c - container ?k - lid ?h - heater)
     :precondition (and
+      (lid_of ?k ?c)
       (on_burner ?c ?h)
       (reachable ?k)
       (not (covered ?c)))
@@ -75,6 +77,7 @@
     :precondition (and
       (at ?c ?l)
       (covered ?c)
+      (lid_of ?k ?c)
       (not (at ?k ?l)))
     :effect (not (covered ?c))
   )

@@ -12,6 +12,7 @@
     (covered cup)
     (is_visible cover)
     (is_visible cup)
+    (lid_of cover cup)
     (reachable cover)
     (reachable cup)
   )

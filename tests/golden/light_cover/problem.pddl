@@ -16,6 +16,7 @@
     (is_visible burner)
     (is_visible cover)
     (is_visible cup)
+    (lid_of cover cup)
     (powered burner)
     (reachable burner)
     (reachable cover)
