@@ -139,7 +139,8 @@ def cmd_run(args) -> int:
     view = None if args.json else LiveView()
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
-                               knowledge=Path(args.knowledge) if args.knowledge else None, gui=args.gui)
+                               knowledge=Path(args.knowledge) if args.knowledge else None, gui=args.gui,
+                               emit=args.emit)
     except KeyboardInterrupt:
         print(f"cpsdsl: interrupted; what was learned so far is in {out}", file=sys.stderr)
         return 130
@@ -286,6 +287,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--no-incubation", action="store_true", help="stop after the first failed episode")
     sp.add_argument("--knowledge", metavar="RUN_DIR", help="start from a finished run's learned domain and controllers")
     sp.add_argument("--gui", action="store_true", help="open a PyBullet window (needs a display)")
+    sp.add_argument("--emit", choices=("informative", "all"), default="informative",
+                    help="learned actions in domain.learned.pddl: those that add something (default), or every "
+                         "accepted variant (controllers.yaml always has them all)")
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("sweep", help="run one plan action across a parameter's range from the state before it")

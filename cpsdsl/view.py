@@ -32,6 +32,11 @@ class LiveView:
             c.print(f"  {d['index'] + 1}. {d['step']:<34} {mark}{why}")
         elif event == "failure":
             c.print(f"  [red]a_f = {d['step']}[/red]")
+        elif event == "incubation":
+            again = "resuming" if d["resumed"] else "new failure:"
+            c.print(f"  [magenta]incubation {d['incubation']}, {again} {d['failure']}[/magenta]")
+        elif event == "resolved":
+            c.print(f"  [green]incubation {d['incubation']} resolved: {d['failure']}[/green]")
         elif event == "aeps":
             shown = ", ".join(d["aeps"][:8]) + (" ..." if len(d["aeps"]) > 8 else "")
             c.print(f"  [cyan]{d['mode']} incubation (round {d['round']}):[/cyan] {len(d['aeps'])} AEPs  {shown}")

@@ -97,16 +97,48 @@ def _push():
 
 
 def test_lifting_keeps_own_arguments_as_parameters_and_other_entities_as_constants():
-    k = _push()
+    k, model = _push(), load(BURNER)
+    objects = model.objects()
     expected = (Literal("at", ("r_btn", "loc_e"), False),)
     observed = frozenset({F("at", ("r_btn", "loc_e")), F("pressed", ("r_btn",)), F("powered", ("burner",))})
     change = Change(frozenset({F("pressed", ("r_btn",)), F("powered", ("burner",))}), frozenset())
-    effects, specialise = incubate.lift_effects(k, ("r_btn", "loc_e"), expected, observed, change)
+    params, effects, specialise = incubate.lift_effects(k, ("r_btn", "loc_e"), expected, observed, change, model, objects)
     assert set(effects) == {Literal("pressed", ("o",)), Literal("powered", ("burner",))}  # never the unmet push effect
     assert specialise
     own_only = Change(frozenset({F("pressed", ("r_btn",))}), frozenset())
-    effects, specialise = incubate.lift_effects(k, ("r_btn", "loc_e"), expected, observed, own_only)
+    params, effects, specialise = incubate.lift_effects(k, ("r_btn", "loc_e"), expected, observed, own_only, model,
+                                                        objects)
     assert effects == (Literal("pressed", ("o",)),) and not specialise
+    # the lifted parameter is a button, as the entity it was observed on: never `item`
+    assert params == (Param("o", "button"), Param("from", "location"))
+
+
+def test_a_repeated_argument_cannot_be_lifted_soundly():
+    model = load(BURNER)
+    k = KAction("cover_obj", "cover_obj", (Param("c", "item"), Param("k", "item"), Param("h", "location")), (),
+                (), ())
+    change = Change(frozenset({F("pressed", ("r_btn",))}), frozenset())
+    *_, specialise = incubate.lift_effects(k, ("r_btn", "r_btn", "loc_e"), (), frozenset(), change, model,
+                                           model.objects())
+    assert specialise
+
+
+def test_a_failure_is_judged_on_what_the_base_action_promises():
+    kb = _kb()
+    kb.add(KAction("push_rate_50", "push", kb["push"].params, kb["push"].pre, kb["push"].eff, (("rate", 50.0),),
+                   provenance=(("parent", "push"), ("param", "rate"), ("value", "50"), ("mode", "focused"))))
+    kb.add(KAction("shake_rate_1_r_btn", "shake", (), (), (Literal("shaken", ("r_btn",)), Literal("pressed", ("r_btn",))),
+                   (("rate", 1.0),), bound=(("o", "r_btn"),),
+                   provenance=(("parent", "shake"), ("param", "rate"), ("value", "1"), ("mode", "defocused"))))
+    a = incubate.diagnose(kb, Step("push", ("cover", "loc_a")), ("not at(cover, loc_a)",))
+    b = incubate.diagnose(kb, Step("push_rate_50", ("cover", "loc_a")), ("not at(cover, loc_a)",))
+    assert a == b == incubate.Failure("push", ("cover", "loc_a"), ("not at(cover, loc_a)",))  # one failure
+    assert incubate.diagnose(kb, Step("cook", ("cup", "burner")), ("cooking(cup)",)) != a
+    # a specialised variant is judged on its base arguments
+    c = incubate.diagnose(kb, Step("shake_rate_1_r_btn", ()), ("shaken(r_btn)",))
+    assert c == incubate.Failure("shake", ("r_btn",), ("shaken(r_btn)",))
+    # missing only what it was learned with beyond its parent: not a new failure
+    assert incubate.diagnose(kb, Step("shake_rate_1_r_btn", ()), ("pressed(r_btn)",)) is None
 
 
 def _kb():
@@ -126,17 +158,35 @@ def test_focused_list_holds_only_parameterisable_plan_actions_with_each_paramete
     assert {a.position for a in aeps} == {0, 2}
 
 
+def _button_state():
+    return frozenset({F("at", ("r_btn", "loc_e")), F("at", ("l_btn", "loc_d")), F("reachable", ("r_btn",)),
+                      F("reachable", ("l_btn",))})
+
+
 def test_defocused_list_enumerates_other_type_compatible_entities():
     kb = _kb()
-    state = frozenset({F("at", ("r_btn", "loc_e")), F("at", ("l_btn", "loc_d")), F("reachable", ("r_btn",)),
-                       F("reachable", ("l_btn",))})
-    aeps = incubate.defocused_aeps(PLAN, 6, kb, state, 3.0, np.random.default_rng(0))
+    aeps = incubate.defocused_aeps(PLAN, 6, kb, _button_state(), kb.model.objects(), 3.0, np.random.default_rng(0))
     bindings = {(a.action, a.args) for a in aeps}
     assert bindings == {("push", ("r_btn", "loc_e")), ("push", ("l_btn", "loc_d")), ("shake", ("r_btn",)),
                         ("shake", ("l_btn",))}
     assert all(a.mode == "defocused" for a in aeps) and len(aeps) == 12
     # no plan argument is ever substituted
     assert not any(set(a.args) & {"cup", "cover", "burner"} for a in aeps)
+
+
+def test_learned_steps_of_the_plan_contribute_their_base_action_to_defocused_incubation():
+    kb = _kb()
+    for name, base in (("push_orientation_180", "push"), ("shake_rate_1", "shake")):
+        kb.add(KAction(name, base, kb[base].params, kb[base].pre, kb[base].eff, (("rate", 1.0),),
+                       provenance=(("parent", base), ("param", "rate"), ("value", "1"), ("mode", "focused"))))
+    plan = [Step("push_orientation_180", ("cover", "loc_a")), *PLAN[1:2], Step("shake_rate_1", ("cup",)), *PLAN[3:]]
+    aeps = incubate.defocused_aeps(plan, 6, kb, _button_state(), kb.model.objects(), 3.0, np.random.default_rng(0))
+    assert {a.action for a in aeps} == {"push", "shake"} and len(aeps) == 12
+    # entities that a novelty adds are candidates too: the agent babbles over what it observes
+    objects = {**kb.model.objects(), "m_btn": "button"}
+    state = _button_state() | {F("reachable", ("m_btn",))}
+    aeps = incubate.defocused_aeps(plan, 6, kb, state, objects, 3.0, np.random.default_rng(0))
+    assert ("shake", ("m_btn",)) in {(a.action, a.args) for a in aeps}
 
 
 def test_the_same_seed_gives_the_same_lists():

@@ -9,11 +9,11 @@ from pathlib import Path
 
 from pddl import parse_domain, parse_problem
 
-from cpsdsl.cps.agent import precondition_lessons
+from cpsdsl.cps.agent import novel_effects, precondition_lessons
 from cpsdsl.cps.kb import KAction, KnowledgeBase, variant_name
 from cpsdsl.ground import Observer, nominal_snapshot
 from cpsdsl.lang import load
-from cpsdsl.model import Literal
+from cpsdsl.model import Literal, Param
 from cpsdsl.pddl import ir
 from cpsdsl.pddl.emit import problem_ir, render_domain, render_problem
 from cpsdsl.pddl.planner import plan
@@ -82,7 +82,7 @@ def test_a_preferred_variant_is_cheaper_than_its_parent():
 def test_precondition_revision_makes_the_learned_domain_plan_the_press_before_cook():
     model, world, facts, kb = _setup()
     kb.add(_press(kb))
-    lessons = precondition_lessons(kb[PRESS], kb["cook"], ("cup", "burner"))
+    lessons = precondition_lessons(novel_effects(kb, kb[PRESS], ()), kb["cook"], ("cup", "burner"))
     assert lessons == [Literal("powered", ("h",))]
     for lit in lessons:
         kb.add_precondition("cook", lit)
@@ -101,8 +101,58 @@ def test_precondition_revision_makes_the_learned_domain_plan_the_press_before_co
 
 def test_lessons_fall_back_to_grounded_effects_when_none_involves_a_f():
     model, world, facts, kb = _setup()
-    k = KAction("push_orientation_90_l_btn", "push", (), (), (Literal("pressed", ("l_btn",)),), ())
-    assert precondition_lessons(k, kb["cook"], ("cup", "burner")) == [Literal("pressed", ("l_btn",))]
+    novel = (Literal("pressed", ("l_btn",)),)
+    assert precondition_lessons(novel, kb["cook"], ("cup", "burner")) == [Literal("pressed", ("l_btn",))]
+
+
+def test_a_lifted_discovery_is_grounded_through_its_instance_never_by_parameter_name():
+    """Seed 1 of the burner once wrote `(pressed o)` into cook: the discovery was
+    lifted (pressed ?o) and the lesson copied the parameter name as a constant."""
+    model, world, facts, kb = _setup()
+    lifted = KAction("push_orientation_60_button", "push", (Param("o", "button"), Param("from", "location")),
+                     (Literal("at", ("o", "from")),), (Literal("pressed", ("o",)),),
+                     (("rate", 7.0), ("orientation", 60.0), ("movement_magnitude", 0.13)),
+                     provenance=(("parent", "push"), ("param", "orientation"), ("value", "60"), ("mode", "defocused")))
+    kb.add(lifted)
+    novel = novel_effects(kb, lifted, ("r_btn", "loc_e"))  # the step of the plan that worked
+    assert novel == (Literal("pressed", ("r_btn",)),)
+    for lit in precondition_lessons(novel, kb["cook"], ("cup", "burner")):
+        kb.add_precondition("cook", lit)
+    domain, problem, steps = _solve(kb, world, facts)
+    assert "(pressed r_btn)" in domain.split("(:action cook")[1].split("(:action")[0]
+    assert "(:constants" in domain and "r_btn - button" in domain
+    with tempfile.TemporaryDirectory() as tmp:
+        Path(tmp, "d.pddl").write_text(domain)
+        Path(tmp, "p.pddl").write_text(problem)
+        parse_domain(Path(tmp, "d.pddl"))
+        parse_problem(Path(tmp, "p.pddl"))
+    assert steps.index("push_orientation_60_button") < steps.index("cook")
+
+
+def test_the_learned_domain_leaves_out_variants_that_change_nothing():
+    model, world, facts, kb = _setup()
+    same = replace(kb["push"], name="push_rate_50", settings=(("rate", 50.0),),
+                   provenance=(("parent", "push"), ("param", "rate"), ("value", "50"), ("mode", "focused")))
+    kb.add(same)
+    kb.add(_press(kb))
+    assert not kb.informative(kb["push_rate_50"]) and kb.informative(kb[PRESS])
+    names = {a.name for a in kb.domain(emit="informative").actions}
+    assert PRESS in names and "push_rate_50" not in names and "push" in names
+    assert "push_rate_50" in {a.name for a in kb.domain(emit="all").actions}
+    kb.prefer("push_rate_50")  # part of a plan that worked: it stays
+    assert "push_rate_50" in {a.name for a in kb.domain(emit="informative").actions}
+
+
+def test_an_invalid_learned_domain_is_refused_before_it_is_written():
+    import pytest
+
+    from cpsdsl.pddl.validate import InvalidPDDL
+
+    model, world, facts, kb = _setup()
+    kb.add(_press(kb))
+    kb.add_precondition("cook", Literal("pressed", ("o",)))  # a bare parameter name of another action
+    with pytest.raises(InvalidPDDL, match="cook"):
+        kb.domain()
 
 
 def test_controllers_yaml_lists_every_action_and_learned_provenance():

@@ -101,6 +101,8 @@ def summarize(rows: list[dict]) -> dict:
             "tac_sim_s": describe([r["tac_sim_s"] for r in solved]),
             "wall_s": describe([r["wall_s"] for r in g if r["status"] == "ok"]),
             "success_actions": dict(sorted(Counter(a for r in solved for a in r["success_actions"]).items())),
+            "learned": describe([r["learned"] for r in solved if r.get("learned") is not None]),
+            "learned_emitted": describe([r["learned_emitted"] for r in solved if r.get("learned_emitted") is not None]),
             "paper": paper_numbers(scenario, delta),
         })
     return {"measured_on": "solved trials (NOE, TAC); finished trials (wall_s)",
@@ -150,7 +152,7 @@ def table(summary: dict):
     t = Table(title="Table IV: ours (solved trials; mean [95% bootstrap CI], median (IQR)) vs the paper",
               title_justify="left")
     for name in ("Exp", "scenario", "Δn", "trials (paper)", "solved", "aNOE [95% CI]", "NOE med (IQR)",
-                 "paper aNOE", "aTAC s [95% CI]", "TAC med (IQR)", "paper aTAC"):
+                 "paper aNOE", "aTAC s [95% CI]", "TAC med (IQR)", "paper aTAC", "learned: in M / in PDDL"):
         t.add_column(name, justify="left" if name == "scenario" else "right", no_wrap=True)
     for g in summary["groups"]:
         p = g["paper"]
@@ -160,8 +162,14 @@ def table(summary: dict):
                   f"{g['success_rate']:.0%}" + (f" ({trouble})" if trouble else ""),
                   _mean_ci(g["noe"], ".2f"), _median_iqr(g["noe"], "g"), f"{p['noe']:.2f}" if p else "-",
                   _mean_ci(g["tac_sim_s"], ".1f"), _median_iqr(g["tac_sim_s"], ".0f"),
-                  f"{p['tac_sim_s']:.1f}" if p else "-")
+                  f"{p['tac_sim_s']:.1f}" if p else "-", _learned(g))
     return t
+
+
+def _learned(g: dict) -> str:
+    """Mean accepted variants per trial, and how many of them domain.learned.pddl carries."""
+    m, e = g.get("learned", {}).get("mean"), g.get("learned_emitted", {}).get("mean")
+    return "-" if m is None else f"{m:.1f} / {'-' if e is None else f'{e:.1f}'}"
 
 
 def _pyplot():

@@ -37,9 +37,10 @@ from ..lang import InputError
 
 COLUMNS = ("scenario", "novelty", "delta", "trial", "seed", "jitter_seed", "strategy", "status", "error", "solved",
            "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
-           "success_actions", "planning_wall_s", "reset_wall_s", "wall_s")
+           "success_actions", "learned", "learned_emitted", "planning_wall_s", "reset_wall_s", "wall_s")
 SUMMARY_FIELDS = ("solved", "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s",
-                  "variant_executions", "success_actions", "planning_wall_s", "reset_wall_s", "wall_s")
+                  "variant_executions", "success_actions", "learned_emitted", "planning_wall_s", "reset_wall_s",
+                  "wall_s")
 STATUSES = ("ok", "timeout", "crashed")  # ok = the run finished, solved or not
 EXIT_OK, EXIT_TROUBLE, EXIT_INTERRUPTED = 0, 1, 130
 
@@ -101,6 +102,8 @@ def make_row(trial: Trial, strategy: str, status: str, summary: dict | None = No
            "seed": trial.seed, "jitter_seed": trial.jitter_seed, "strategy": strategy, "status": status,
            "error": error}
     row.update({k: (summary or {}).get(k) for k in SUMMARY_FIELDS})
+    learned = (summary or {}).get("learned_actions")
+    row["learned"] = None if learned is None else len(learned)  # accepted variants, all in M
     row["solved"] = bool(row["solved"])
     if wall_s is not None:
         row["wall_s"] = wall_s

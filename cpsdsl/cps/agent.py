@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..model import Fact, Literal, Model
+from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.emit import problem_ir, render_domain, render_problem
 from ..pddl.planner import Plan, PlannerError, plan as fast_downward
@@ -56,6 +56,7 @@ class Agent:
                  view=None):
         self.model = model  # the agent's knowledge: the original model
         self.world = world
+        self.objects = world.model.objects()  # the objects it observes, with their types
         self.opt = options
         self.trace = trace
         self.kb = kb or KnowledgeBase.from_model(model)
@@ -63,14 +64,10 @@ class Agent:
         self.strategy = incubate.STRATEGIES[options.strategy](options.sigma, options.delta, options.grid)
         self.view = view
         self.t = Tally()
-        self.untried: list[str] = []  # Ψ: learned actions not yet executed in a plan
+        self.incubations: dict[incubate.Failure, incubate.Incubation] = {}  # one per diagnosed failure
+        self.current: incubate.Incubation | None = None  # the incubation being served
+        self.found_in: dict[str, incubate.Incubation] = {}  # learned action -> the incubation that found it
         self.found_at: dict[str, int] = {}  # learned action -> variant executions when found
-        self.queue: list[incubate.AEP] = []
-        self.explored: set[tuple] = set()  # (action, args, params) already babbled
-        self.contexts: list = []
-        self.mode: str | None = None
-        self.round = 1
-        self.last_failed_step = None
         self.end_reason = ""
         self.solved = False
         self.success_actions: list[str] = []
@@ -95,8 +92,9 @@ class Agent:
         self.t.reset_wall_s += time.perf_counter() - start
         return self.world.observe()
 
-    def goal_holds(self, state: frozenset[Fact]) -> bool:
-        return all((Fact(g.predicate, g.args) in state) == g.positive for g in self.model.problem.goal)
+    def unmet_goal(self, state: frozenset[Fact]) -> tuple[str, ...]:
+        return tuple(literal_text(g) for g in self.model.problem.goal
+                     if (Fact(g.predicate, g.args) in state) != g.positive)
 
     def run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact]):
         """Execute one action in the world: (skill result, atoms after, the executor's verdict)."""
@@ -108,7 +106,7 @@ class Agent:
 
     # ---- planning ----------------------------------------------------------------------
     def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
-        domain = self.kb.domain(forced=forced, costs=True)
+        domain = self.kb.domain(forced=forced, costs=True, objects=self.objects)
         facts = state | frozenset(self.model.problem.init)
         world_model = self.world.model
         goal_extra = (ir.Atom(TRIED),) if forced else ()
@@ -117,9 +115,10 @@ class Agent:
         return fast_downward(render_domain(domain), render_problem(problem), timeout_s=self.opt.planner_timeout_s)
 
     def plan_episode(self, state):
-        """A plan, forcing the first untried learned action that fits into one (Ψ)."""
-        while self.untried:
-            forced = self.untried.pop(0)
+        """A plan, forcing the first untried learned action of the served incubation that fits into one (Ψ)."""
+        untried = self.current.untried if self.current else []
+        while untried:
+            forced = untried.pop(0)
             try:
                 return self._timed_plan(state, forced), forced
             except PlannerError as e:
@@ -166,9 +165,9 @@ class Agent:
             steps = [str(s) for s in plan.steps]
             self.trace.add("episode", episode=ep, plan=steps, forced=forced)
             self._emit("plan", episode=ep, steps=steps, forced=forced)
-            failed_at, tokens, state, sim = self.execute_plan(plan, state, ep)
-            solved = self.goal_holds(state)
-            if solved:
+            failed_at, missing, tokens, state, sim = self.execute_plan(plan, state, ep)
+            unmet = self.unmet_goal(state)
+            if not unmet:
                 self.t.final_exec_sim_s += sim
                 self._learn_from_success(plan, ep)
                 self.solved = True
@@ -177,22 +176,23 @@ class Agent:
             self.t.exec_sim_s += sim
             self.t.noe += 1
             if failed_at is None:  # every action did its part, yet the goal does not hold
-                failed_at = len(plan.steps) - 1
+                failed_at, missing = len(plan.steps) - 1, unmet
             self.t.failures.append(plan.steps[failed_at].name)
-            self.last_failed_step = plan.steps[failed_at]
             self._emit("failure", episode=ep, step=str(plan.steps[failed_at]))
             if not self.opt.incubate:
                 self.end_reason = "stopped after the first failed episode (incubation off)"
                 return
-            if self.untried:
-                continue  # Ψ ≠ ∅: the next episode tries the next new action
-            if not self._next_candidates(plan, failed_at, tokens):
+            self._resolve(plan.steps, failed_at, ep)
+            self.current = self._serve(self._diagnose(plan.steps, failed_at, missing, tokens, ep))
+            if self.current is None:
                 self.end_reason = "no candidates left to explore"
                 return
-            self._explore(self.queue.pop(0), ep)
+            if not self.current.untried:  # Ψ ≠ ∅: the next episode tries the next new action
+                self._explore(self.current, self.current.queue.pop(0), ep)
 
     def execute_plan(self, plan: Plan, state, ep: int):
-        failed_at, tokens, sim = None, [], 0.0
+        """Run the plan; (index of a_f or None, its missing effects, world tokens, final atoms, simulated s)."""
+        failed_at, missing, tokens, sim = None, (), [], 0.0
         for i, step in enumerate(plan.steps):
             tokens.append(self.world.save())
             k = self.kb[step.name]
@@ -209,50 +209,79 @@ class Agent:
                        message=verdict.message)
             state = after
             if not verdict.ok:
-                failed_at = i
+                failed_at, missing = i, verdict.missing or ("controller failure",)
                 if not self.opt.run_through:
                     break
-        return failed_at, tokens, state, sim
+        return failed_at, missing, tokens, state, sim
 
     # ---- incubation ----------------------------------------------------------------------
-    def _next_candidates(self, plan, failed_at, tokens) -> bool:
-        """Fill the AEP queue: focused first, then defocused, then further rounds."""
-        if self.queue:
+    def _diagnose(self, plan, failed_at: int, missing, tokens, ep: int) -> incubate.Incubation:
+        """The incubation this failed episode belongs to: a new one for a new failure."""
+        step = plan[failed_at]
+        failure = incubate.diagnose(self.kb, step, tuple(missing))
+        if failure is None and self.current is not None:
+            return self.current  # a variant that did not reproduce its discovery: same failure as before
+        if failure is None:
+            failure = incubate.Failure(self.kb.base_action(self.kb[step.name]).name, step.args, tuple(missing))
+        inc = self.incubations.get(failure)
+        if inc is None:
+            inc = incubate.Incubation(len(self.incubations) + 1, failure, step.name, step.args)
+            self.incubations[failure] = inc
+        inc.resolved = False
+        if inc is not self.current:
+            self.trace.add("incubation", episode=ep, incubation=inc.id, failure=str(failure), action=step.name,
+                           args=list(step.args), missing=list(failure.missing), resumed=bool(inc.plan))
+            self._emit("incubation", incubation=inc.id, failure=str(failure), resumed=bool(inc.plan))
+        inc.plan, inc.failed_at, inc.tokens = list(plan), failed_at, tokens
+        return inc
+
+    def _serve(self, inc: incubate.Incubation) -> incubate.Incubation | None:
+        """`inc` if it has work left (Ψ or AEPs), else the latest other incubation that has."""
+        others = sorted((i for i in self.incubations.values() if i is not inc and not i.resolved), key=lambda i: -i.id)
+        for candidate in (inc, *others):
+            if candidate.untried or self._next_candidates(candidate):
+                return candidate
+        return None
+
+    def _next_candidates(self, inc: incubate.Incubation) -> bool:
+        """Fill the incubation's AEP queue: focused first, then defocused, then further rounds."""
+        if inc.queue:
             return True
+        plan, failed_at = inc.plan, inc.failed_at
         for _ in range(3):  # focused, defocused, one further round: a non-empty list, or none exists
-            if self.mode is None:
-                self.mode = "focused"
-                aeps = self.strategy.focused(plan.steps, failed_at, self.kb, self.rng, self.round)
-            elif self.mode == "focused" and self.round == 1:
-                self.mode = "defocused"
-                state = self.restore_world(tokens[failed_at])
-                aeps = self.strategy.defocused(plan.steps, failed_at, self.kb, state, self.rng)
+            if inc.mode is None:
+                inc.mode = "focused"
+                aeps = self.strategy.focused(plan, failed_at, self.kb, self.rng, inc.round)
+            elif inc.mode == "focused" and inc.round == 1:
+                inc.mode = "defocused"
+                state = self.restore_world(inc.tokens[failed_at])
+                aeps = self.strategy.defocused(plan, failed_at, self.kb, state, self.objects, self.rng)
             else:
-                self.mode, self.round = "focused", self.round + 1
-                aeps = self.strategy.focused(plan.steps, failed_at, self.kb, self.rng, self.round)
-            aeps = [a for a in aeps if (a.action, a.args, a.params) not in self.explored]
-            self.trace.add("aep_list", episode=self.t.episodes, mode=self.mode, round=self.round,
+                inc.mode, inc.round = "focused", inc.round + 1
+                aeps = self.strategy.focused(plan, failed_at, self.kb, self.rng, inc.round)
+            aeps = [a for a in aeps if (a.action, a.args, a.params) not in inc.explored]
+            self.trace.add("aep_list", episode=self.t.episodes, incubation=inc.id, mode=inc.mode, round=inc.round,
                            aeps=[str(a) for a in aeps])
-            self._emit("aeps", mode=self.mode, round=self.round, aeps=[str(a) for a in aeps])
+            self._emit("aeps", mode=inc.mode, round=inc.round, aeps=[str(a) for a in aeps])
             if aeps:
-                self.queue, self.contexts = aeps, tokens
+                inc.queue, inc.contexts = aeps, inc.tokens
                 return True
         return False
 
-    def _explore(self, c: incubate.AEP, ep: int) -> None:
+    def _explore(self, inc: incubate.Incubation, c: incubate.AEP, ep: int) -> None:
         """Active incubation of one AEP: each variant from the failure context."""
-        self.explored.add((c.action, c.args, c.params))
+        inc.explored.add((c.action, c.args, c.params))
         k = self.kb[c.action]
         base = self.kb.base_action(k)
         focus = c.params[-1]
         spec = base.controller.spec(focus)
         values = self.strategy.variants(spec, k.setting()[focus], self.rng)
-        self.trace.add("aep", episode=ep, aep=str(c), mode=c.mode, values=values)
+        self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values)
         self._emit("aep", aep=str(c), mode=c.mode, n=len(values))
         parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
         for value in values:
             settings = {**k.setting(), focus: value}
-            before = self.restore_world(self.contexts[c.position])
+            before = self.restore_world(inc.contexts[c.position])
             variant = replace(k, settings=tuple(settings.items()))
             result, after, verdict = self.run_action(variant, c.args, before)
             self.t.explore_sim_s += result.sim_s
@@ -262,65 +291,91 @@ class Agent:
             else:
                 accepted = verdict.controller_ok and incubate.novelty(self.opt.accept, verdict.missing, verdict.unexpected)
             self.trace.add(
-                "variant", episode=ep, aep=str(c), param=focus, value=value, sim_s=result.sim_s,
+                "variant", episode=ep, incubation=inc.id, aep=str(c), param=focus, value=value, sim_s=result.sim_s,
                 missing=list(verdict.missing), novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
                 novel_deletes=sorted(map(fact_text, verdict.unexpected.deleted)), controller=verdict.message,
                 verdict="accepted" if accepted else "rejected")
             self._emit("variant", aep=str(c), param=focus, value=value, accepted=accepted)
             if accepted:
-                self._grow(k, c, settings, parent_eff, after, verdict, ep)
+                self._grow(inc, k, c, settings, parent_eff, after, verdict, ep)
 
-    def _grow(self, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep) -> None:
+    def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep) -> None:
         """Add the accepted variant to Σ and M, with exactly the effects observed."""
         varied = c.params
         parent = k.parent
         prov = (("parent", parent), ("param", "+".join(varied)),
                 ("value", "+".join(format_value(settings[p]) for p in varied)),
                 ("mode", c.mode), ("episode", str(ep)), ("seed", str(self.opt.seed)))
+        base_params = self.kb.base_action(k).params
+        suffix: tuple[str, ...] = tuple(obj for p, obj in k.bound if _type_of(base_params, p) != LOCATION_TYPE)
         if c.mode == "focused":
             new = replace(k, settings=tuple(settings.items()), provenance=prov, cost=COST_BASE)
         else:
-            effects, specialise = incubate.lift_effects(k, c.args, parent_eff, after, verdict.unexpected)
-            new = replace(k, eff=effects, settings=tuple(settings.items()), provenance=prov, cost=COST_BASE)
+            params, effects, specialise = incubate.lift_effects(k, c.args, parent_eff, after, verdict.unexpected,
+                                                                self.model, self.objects)
+            new = replace(k, params=params, eff=effects, settings=tuple(settings.items()), provenance=prov,
+                          cost=COST_BASE)
             if specialise:  # effects on other entities hold for this binding only
                 binding = dict(zip((p.name for p in k.params), c.args))
                 names, values = tuple(binding), tuple(binding.values())
                 new = replace(new, params=(), pre=ground_literals(k.pre, names, values),
                               eff=ground_literals(effects, names, values), bound=tuple(binding.items()) + k.bound)
-        types = {p.name: p.type for p in self.kb.base_action(k).params}
-        fixed = tuple(obj for p, obj in new.bound if types[p] != "location")  # named after the entities it is bound to
-        new = replace(new, name=variant_name(parent, settings, varied, fixed))
+                suffix = tuple(obj for p, obj in new.bound if _type_of(base_params, p) != LOCATION_TYPE)
+            else:  # named after the types it was narrowed to
+                suffix += tuple(p.type for p, q in zip(params, k.params) if p.type != q.type)
+        new = replace(new, name=variant_name(parent, settings, varied, suffix))
         if self.kb.add(new):
-            self.untried.append(new.name)
+            inc.untried.append(new.name)
+            self.found_in[new.name] = inc
             self.found_at[new.name] = self.t.variant_executions
-            self.trace.add("learned", episode=ep, action=new.name, mode=c.mode,
+            self.trace.add("learned", episode=ep, incubation=inc.id, action=new.name, mode=c.mode,
+                           params=[f"{p.name}: {p.type}" for p in new.params],
                            pre=[literal_text(x) for x in new.pre], eff=[literal_text(x) for x in new.eff],
                            settings=dict(new.settings))
             self._emit("learned", action=new.name, mode=c.mode)
 
     # ---- after success -----------------------------------------------------------------
     def _learn_from_success(self, plan: Plan, ep: int) -> None:
-        """Make the lesson stick in Σ: prefer what worked, and revise a_f's preconditions."""
-        used = [s.name for s in plan.steps if self.kb[s.name].learned]
-        self.success_actions = sorted(set(used))
+        """Make the lesson stick in Σ: prefer every learned action of the plan that worked,
+        and resolve the incubations whose failing action it carried out."""
+        self.success_actions = sorted({s.name for s in plan.steps if self.kb[s.name].learned})
         for name in self.success_actions:
             self.kb.prefer(name)
             found = self.found_at.get(name)
             if found is not None:
                 t = self.t.variant_executions_to_success
                 self.t.variant_executions_to_success = found if t is None else max(t, found)
-        if self.last_failed_step is None:
-            return
-        failed = self.last_failed_step
-        for name in self.success_actions:
-            k = self.kb[name]
-            if dict(k.provenance).get("mode") != "defocused":
+        self._resolve(plan.steps, len(plan.steps), ep)
+
+    def _resolve(self, steps, done: int, ep: int) -> None:
+        """Incubations whose failing action succeeded among the first `done` steps are resolved.
+
+        What they learned and used before that step is preferred from now on (a fix
+        is kept while a later failure is incubated), and each defocused discovery
+        among it teaches the failing action a precondition, grounded through the
+        discovery's step and lifted to the failing step's arguments."""
+        for inc in self.incubations.values():
+            at = next((j for j in range(done) if not inc.resolved
+                       and (inc.failure.action, inc.failure.args) == _base_call(self.kb, steps[j])), None)
+            if at is None:
                 continue
-            for lit in precondition_lessons(k, self.kb[failed.name], failed.args):
-                if self.kb.add_precondition(failed.name, lit):
-                    self.trace.add("revised", episode=ep, action=failed.name, precondition=literal_text(lit),
-                                   because=name)
-                    self._emit("revised", action=failed.name, precondition=literal_text(lit))
+            inc.resolved = True
+            fixes = [(i, s) for i, s in enumerate(steps[:at + 1]) if self.found_in.get(s.name) is inc]
+            for _, s in fixes:
+                self.kb.prefer(s.name)
+            self.trace.add("resolved", episode=ep, incubation=inc.id, failure=str(inc.failure),
+                           by=sorted({s.name for _, s in fixes}))
+            self._emit("resolved", incubation=inc.id, failure=str(inc.failure))
+            for i, s in fixes:
+                k = self.kb[s.name]
+                if dict(k.provenance).get("mode") != "defocused" or i == at:
+                    continue
+                for lit in precondition_lessons(novel_effects(self.kb, k, s.args), self.kb[steps[at].name],
+                                                steps[at].args):
+                    if self.kb.add_precondition(steps[at].name, lit):
+                        self.trace.add("revised", episode=ep, incubation=inc.id, action=steps[at].name,
+                                       precondition=literal_text(lit), because=s.name)
+                        self._emit("revised", action=steps[at].name, precondition=literal_text(lit))
 
     def summary(self) -> dict:
         t = self.t
@@ -351,15 +406,37 @@ class Agent:
         }
 
 
-def precondition_lessons(discovery: KAction, failed: KAction, failed_args: tuple[str, ...]) -> list[Literal]:
-    """Novel effects of a defocused discovery that a_f should require from now on.
+def _base_call(kb: KnowledgeBase, step) -> tuple[str, tuple[str, ...]]:
+    """A plan step as its base action on its base arguments (how failures are named)."""
+    k = kb[step.name]
+    base = kb.base_action(k)
+    return base.name, k.base_args(base, step.args)
 
-    Those that involve a_f's arguments are lifted to a_f's parameters (e.g.
-    `powered(?h)` for cook); if none does, all positive novel effects, grounded."""
+
+def _type_of(params, name: str) -> str:
+    return next(p.type for p in params if p.name == name)
+
+
+def novel_effects(kb: KnowledgeBase, k: KAction, args: tuple[str, ...]) -> tuple[Literal, ...]:
+    """What the learned action `k`, as the plan step `k(args)`, achieves beyond its
+    parent, grounded on the step's actual arguments."""
+    base = kb.base_action(k)
+    base_args = k.base_args(base, args)
+    own = ground_literals(k.eff, tuple(p.name for p in k.params), args)
+    parent = set(ground_literals(base.eff, tuple(p.name for p in base.params), base_args))
+    return tuple(e for e in own if e not in parent)
+
+
+def precondition_lessons(novel: tuple[Literal, ...], failed: KAction, failed_args: tuple[str, ...]) -> list[Literal]:
+    """Ground novel effects of a discovery that a_f, as the step `failed(failed_args)`,
+    should require from now on.
+
+    Those that mention a_f's arguments are lifted to a_f's parameters (e.g.
+    `powered(?h)` for cook); if none does, all positive novel effects, grounded
+    (constants of the domain, never a bare parameter name)."""
     to_param = {a: p.name for p, a in zip(failed.params, failed_args)}
-    gained = [e for e in discovery.eff if e.positive]
+    gained = [e for e in novel if e.positive]
     lifted = [Literal(e.predicate, tuple(to_param.get(a, a) for a in e.args)) for e in gained
               if any(a in to_param for a in e.args)]
     lifted = [lit for lit in lifted if lit not in failed.pre]
     return lifted or [e for e in gained if e not in failed.pre]
-

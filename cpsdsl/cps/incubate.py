@@ -9,12 +9,12 @@ Strategies live in a small registry so better ones can be added later.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import Fact, Literal, ParamSpec
-from .executor import Change, ground_literals
+from ..model import LOCATION_TYPE, Fact, Literal, Model, Param, ParamSpec
+from .executor import Change, ground_literals, literal_text
 from .kb import KAction, KnowledgeBase
 
 IPS_SIGMA = 3.0  # ORIGINAL.md: half-normal with sigma = 3 plan steps from the failure end
@@ -34,6 +34,60 @@ class AEP:
 
     def __str__(self) -> str:
         return f"{self.action}({', '.join(self.args)})[{self.params[-1]}]"
+
+
+@dataclass(frozen=True)
+class Failure:
+    """A diagnosed failure: the failing action, as its base action on its base
+    arguments (so every variant of `push` on the cover is the same action), and
+    the effects it promised that were not observed."""
+
+    action: str
+    args: tuple[str, ...]
+    missing: tuple[str, ...]
+
+    def __str__(self) -> str:
+        return f"{self.action}({', '.join(self.args)}) missing {', '.join(self.missing) or 'the goal'}"
+
+
+def diagnose(kb: KnowledgeBase, step, missing: tuple[str, ...]) -> Failure | None:
+    """The failure of a failed step, judged on what its base action promises.
+
+    None when the step is a learned variant that achieved all of its parent's
+    effects and missed only the extra effects it was learned with: the variant did
+    not reproduce its discovery, which is no new failure of the world."""
+    k = kb[step.name]
+    base = kb.base_action(k)
+    args = k.base_args(base, step.args)
+    promised = {literal_text(e) for e in ground_literals(base.eff, tuple(p.name for p in base.params), args)}
+    own = tuple(m for m in missing if m in promised)
+    if k.learned and missing and not own:
+        return None
+    return Failure(base.name, args, own or missing)
+
+
+@dataclass
+class Incubation:
+    """The incubation of one failure (Algorithm 1's inner loop, kept per failure).
+
+    Its schedule (focused, defocused, further rounds), the AEPs it has already
+    babbled and its Ψ are its own, so a second failure starts afresh while what
+    the first one learned stays in K, and a failure that comes back resumes."""
+
+    id: int
+    failure: Failure
+    step: str  # the failed step's action: precondition lessons go to it
+    args: tuple[str, ...]  # its arguments in the failed plan
+    plan: list = field(default_factory=list)  # the latest failed plan of this failure
+    failed_at: int = 0
+    tokens: list = field(default_factory=list)  # world states before each step of that plan
+    mode: str | None = None
+    round: int = 1
+    queue: list = field(default_factory=list)
+    contexts: list = field(default_factory=list)  # the tokens the queued AEPs' positions refer to
+    explored: set = field(default_factory=set)  # (action, args, params) already babbled here
+    untried: list[str] = field(default_factory=list)  # Ψ: its learned actions not yet executed in a plan
+    resolved: bool = False  # an episode got past the failing action
 
 
 # --------------------------------------------------------------------------
@@ -81,27 +135,31 @@ def _focus_params(kb: KnowledgeBase, k: KAction, round_: int, rng) -> list[tuple
     return [varied + (free[i],) if k.learned else (free[i],) for i in rng.permutation(len(free))]
 
 
-def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fact], sigma: float, rng) -> list[AEP]:
-    """The plan's actions applied to every type-compatible entity that is not one of
-    the plan's arguments; location parameters take a value that satisfies the
-    action's preconditions in the observed state."""
+def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fact], objects: dict[str, str],
+                   sigma: float, rng) -> list[AEP]:
+    """The prefix's parameterisable actions applied to every type-compatible entity
+    that is not one of the plan's arguments.
+
+    A learned variant in the plan contributes its base action (the controller it
+    varies), so a plan full of variants still has every skill babbled.  `objects`
+    are the objects the agent observes (name -> type).  A binding is kept only where
+    the action's preconditions hold in the failure context, which is how location
+    parameters get their value; a learned action whose preconditions did not hold
+    where it was found could never be planned."""
     model = kb.model
-    plan_args = {a for step in plan for a in step.args}
-    objects = model.objects()
-    entities = {n for n, t in objects.items() if t != "location"}
+    plan_args = {a for step in plan for a in _step_base_args(kb, step)}
     out, seen = [], set()
     for pos in prefix_order(failed_at, sigma, rng):
-        k = kb[plan[pos].name]
-        if k.learned or not kb.base_action(k).controller.params:
+        k = kb[kb.base_action(kb[plan[pos].name]).name]
+        if not kb.base_action(k).controller.params:
             continue
         choices = []
         for p in k.params:
-            pool = [o for o in model.objects_of(p.type) if o not in plan_args] if p.type != "location" \
-                else list(model.objects_of("location"))
-            choices.append(pool)
+            of_type = [o for o, t in objects.items() if model.is_subtype(t, p.type)]
+            choices.append(of_type if p.type == LOCATION_TYPE else [o for o in of_type if o not in plan_args])
         bindings = []
         for combo in itertools.product(*choices):
-            if not any(a in entities for a in combo) or (k.name, combo) in seen:
+            if (k.name, combo) in seen or not any(objects[a] != LOCATION_TYPE for a in combo):
                 continue
             pre = ground_literals(k.pre, tuple(p.name for p in k.params), combo)
             if all((Fact(lit.predicate, lit.args) in state) == lit.positive for lit in pre):
@@ -112,6 +170,12 @@ def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fac
             for params in _focus_params(kb, k, 1, rng):
                 out.append(AEP(k.name, combo, params, "defocused", pos))
     return out
+
+
+def _step_base_args(kb: KnowledgeBase, step) -> tuple[str, ...]:
+    """A plan step's arguments as its base action sees them (bound constants included)."""
+    k = kb[step.name]
+    return k.base_args(kb.base_action(k), step.args)
 
 
 # --------------------------------------------------------------------------
@@ -165,23 +229,33 @@ def novelty(rule: str, missing: tuple[str, ...], change: Change) -> bool:
 
 
 def lift_effects(k: KAction, args: tuple[str, ...], expected: tuple[Literal, ...], observed: frozenset[Fact],
-                 change: Change) -> tuple[tuple[Literal, ...], bool]:
-    """The learned action's effects: exactly what was observed.
+                 change: Change, model: Model, objects: dict[str, str]) -> tuple[tuple[Param, ...], tuple[Literal, ...], bool]:
+    """A defocused variant's parameters and effects: exactly what was observed, typed soundly.
 
-    Parent effects that held, plus every novel change; atoms over the action's own
-    arguments are lifted to its parameters.  The second value says whether some
-    effect names another entity, so the variant must be specialised to its binding."""
+    Parent effects that held, plus every novel change.  Atoms over the action's own
+    arguments are lifted to its parameters, and each lifted parameter takes the type
+    of the entity it was observed on (never the parent's broader type: pressing a
+    button says nothing about pushing a cup), checked against every predicate that
+    uses it.  The third value says the variant must be specialised to its binding:
+    some effect names another entity, an argument repeats, or no sound typing exists."""
     names = tuple(p.name for p in k.params)
     to_param = {a: n for n, a in zip(names, args)}
-    effects, other = [], False
+    params = tuple(Param(p.name, objects.get(a, p.type)) for p, a in zip(k.params, args))
+    specialise = len(set(args)) < len(args)
+    effects = []
     held = [e for e in expected if (Fact(e.predicate, e.args) in observed) == e.positive]
     novel = [Literal(f.predicate, f.args, True) for f in sorted(change.added, key=_key)]
     novel += [Literal(f.predicate, f.args, False) for f in sorted(change.deleted, key=_key)]
     for lit in held + novel:
         if any(a not in to_param for a in lit.args):
-            other = True
+            specialise = True
         effects.append(Literal(lit.predicate, tuple(to_param.get(a, a) for a in lit.args), lit.positive))
-    return tuple(dict.fromkeys(effects)), other
+    typed = {p.name: p.type for p in params}
+    for lit in [*k.pre, *effects]:
+        for a, slot in zip(lit.args, model.predicate(lit.predicate).params):
+            if a in typed and not model.is_subtype(typed[a], slot.type):
+                specialise = True
+    return params, tuple(dict.fromkeys(effects)), specialise
 
 
 def _key(f: Fact):
@@ -203,8 +277,8 @@ class PaperStrategy:
     def focused(self, plan, failed_at, kb, rng, round_=1):
         return focused_aeps(plan, failed_at, kb, self.sigma, rng, round_)
 
-    def defocused(self, plan, failed_at, kb, state, rng):
-        return defocused_aeps(plan, failed_at, kb, state, self.sigma, rng)
+    def defocused(self, plan, failed_at, kb, state, objects, rng):
+        return defocused_aeps(plan, failed_at, kb, state, objects, self.sigma, rng)
 
     def variants(self, spec: ParamSpec, current, rng):
         return variant_values(spec, self.delta, self.grid, current, rng)

@@ -15,6 +15,7 @@ import yaml
 from ..model import Action, Literal, Model, Param
 from ..pddl import ir
 from ..pddl.emit import domain_ir, literal_formula
+from ..pddl.validate import check_domain
 
 COST_BASE = 10  # every action of the original domain
 COST_PREFERRED = 1  # a variant that succeeded where its parent failed
@@ -113,11 +114,30 @@ class KnowledgeBase:
         self.actions[name] = replace(k, pre=k.pre + (lit,))
         return True
 
+    def informative(self, k: KAction) -> bool:
+        """Does the learned action `k` say something its parent does not: other effects,
+        or a part in a plan that worked (its lower cost)?  Focused variants keep their
+        parent's effects, so most of them are not."""
+        if not k.learned:
+            return True
+        if k.cost == COST_PREFERRED:
+            return True
+        parent = self.actions[k.parent]
+        names = {p.name: "?" + p.name for p in k.params}
+        binding = {**names, **dict(k.bound)}
+        own = {_ground(e, names) for e in k.eff}
+        return own != {_ground(e, binding) for e in parent.eff}
+
     # ---- PDDL ----------------------------------------------------------------------
-    def domain(self, forced: str | None = None, costs: bool = False) -> ir.DomainIR:
-        """Σ as PDDL; `forced` gets a `cps_tried` effect the goal will ask for."""
+    def domain(self, forced: str | None = None, costs: bool = False, objects: dict[str, str] | None = None,
+               emit: str = "all") -> ir.DomainIR:
+        """Σ as PDDL, checked valid; `forced` gets a `cps_tried` effect the goal will ask for.
+
+        emit="informative" leaves out learned actions that change nothing (they stay in M);
+        `objects` types the constants that learned actions name (default: the model's)."""
         actions = []
-        for k in sorted(self.actions.values(), key=lambda a: a.name):
+        kept = [k for k in self.actions.values() if emit == "all" or self.informative(k)]
+        for k in sorted(kept, key=lambda a: a.name):
             names = {p.name for p in k.params}
             eff = [literal_formula(e, names) for e in k.eff]
             if k.name == forced:
@@ -131,10 +151,26 @@ class KnowledgeBase:
                 ir.conjoin(eff),
                 comment=(provenance_comment(k),) if k.learned else (),
             ))
-        d = domain_ir(self.model, actions=actions, extra_functions=(("total-cost", ()),) if costs else ())
+        d = domain_ir(self.model, actions=actions, extra_functions=(("total-cost", ()),) if costs else (),
+                      objects=objects)
         if forced is not None:
             d = replace(d, predicates=d.predicates + ((TRIED, ()),))
-        return replace(d, requirements=ir.requirements(d))
+        d = replace(d, requirements=ir.requirements(d))
+        check_domain(d)
+        return d
+
+    def learned_header(self, emit: str) -> tuple[str, ...]:
+        """The comment that opens domain.learned.pddl: how to plan it, and what it leaves out."""
+        learned = self.learned()
+        left_out = [k for k in learned if not self.informative(k)]
+        lines = [f"learned by cpsdsl: {len(learned)} accepted variants of the original actions",
+                 "it relies on :action-costs to prefer what was discovered (a variant that worked costs "
+                 f"{COST_PREFERRED}, every other action {COST_BASE}):",
+                 "plan it cost-optimally with the metric of problem.learned.pddl, e.g. Fast Downward astar(lmcut())"]
+        if emit != "all" and left_out:
+            lines.append(f"{len(left_out)} variants whose effects equal their parent's are only in controllers.yaml "
+                         "(`cpsdsl run --emit all` writes them here too)")
+        return tuple(lines)
 
     def controllers_yaml(self) -> str:
         """M_Σ': every action's skill, roles and settings, learned variants included."""
@@ -153,6 +189,10 @@ class KnowledgeBase:
                 entry["provenance"] = dict(k.provenance)
             out[k.name] = entry
         return yaml.safe_dump({"controllers": out}, sort_keys=False)
+
+
+def _ground(lit: Literal, binding: dict[str, str]) -> Literal:
+    return Literal(lit.predicate, tuple(binding.get(a, a) for a in lit.args), lit.positive)
 
 
 def provenance_comment(k: KAction) -> str:

@@ -8,6 +8,7 @@ learned domains, the problems, controllers.yaml, trace.jsonl, summary.json.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -23,10 +24,12 @@ from .trace import Trace
 
 
 def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: Path | None,
-                 view=None, knowledge: Path | None = None, gui: bool = False, jitter_seed: int | None = None) -> dict:
+                 view=None, knowledge: Path | None = None, gui: bool = False, jitter_seed: int | None = None,
+                 emit: str = "informative") -> dict:
     """Run the CPS loop in the world of `novelty`; returns the summary (also written).
 
-    `jitter_seed` draws the scenario's declared `jitter` into the world (bench trials); None keeps it nominal."""
+    `jitter_seed` draws the scenario's declared `jitter` into the world (bench trials); None keeps it nominal.
+    `emit` is which learned actions domain.learned.pddl carries: "informative" or "all" (see `KnowledgeBase.domain`)."""
     World = import_world()
     start = time.perf_counter()
     trace = Trace(out_dir)
@@ -49,7 +52,7 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     summary["interrupted"] = interrupted
     if knowledge:
         summary["knowledge"] = str(knowledge)
-    write_outputs(trace, model, world.model, agent.kb, initial, summary)
+    write_outputs(trace, model, world.model, agent.kb, initial, summary, emit)
     if interrupted:
         raise KeyboardInterrupt
     return summary
@@ -79,16 +82,19 @@ def import_world():
     return World
 
 
-def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeBase, initial, summary: dict) -> None:
+def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeBase, initial, summary: dict,
+                  emit: str = "informative") -> None:
     d0 = domain_ir(model)
     trace.write("domain.pddl", render_domain(d0))
     facts = initial | frozenset(model.problem.init)
     trace.write("problem.pddl", render_problem(problem_ir(world_model, facts, constants=d0.constants)))
-    learned = kb.domain(costs=True)
+    learned = kb.domain(costs=True, objects=world_model.objects(), emit=emit)
+    learned = replace(learned, comment=learned.comment + kb.learned_header(emit))
     trace.write("domain.learned.pddl", render_domain(learned))
     trace.write("problem.learned.pddl", render_problem(problem_ir(
         world_model, facts, constants=learned.constants, metric="minimize (total-cost)",
         init_extra=(ir.InitNum(TOTAL_COST, 0.0),))))
+    summary["learned_emitted"] = sum(1 for a in learned.actions if a.comment)
     trace.write("controllers.yaml", kb.controllers_yaml())
     trace.write_json("summary.json", summary)
 

@@ -76,11 +76,13 @@ def action_ir(action, comment: tuple[str, ...] = ()) -> ir.ActionIR:
     )
 
 
-def domain_ir(model: Model, actions=None, extra_functions=()) -> ir.DomainIR:
-    """The domain of `model` (or of `actions` if given, e.g. a grown knowledge base)."""
+def domain_ir(model: Model, actions=None, extra_functions=(), objects: dict[str, str] | None = None) -> ir.DomainIR:
+    """The domain of `model` (or of `actions` if given, e.g. a grown knowledge base).
+
+    Names the actions use that are `objects` (default: the model's) become typed constants."""
     action_irs = tuple(action_ir(a) for a in model.actions) if actions is None else tuple(actions)
     types = [(t.name, t.parent) for t in model.types] + [(LOCATION_TYPE, ROOT_TYPE)]
-    objects = model.objects()
+    objects = model.objects() if objects is None else objects
     used = {arg for a in action_irs for f in ir.walk(a.pre) for arg in _atom_args(f)}
     used |= {arg for a in action_irs for f in ir.walk(a.eff) for arg in _atom_args(f)}
     constants = tuple((c, objects[c]) for c in sorted(used) if not c.startswith("?") and c in objects)
