@@ -1,0 +1,30 @@
+"""Every learned domain and problem any test produces is held to the strict `pddl`
+package and to cpsdsl's own validator, whichever test wrote it (issue 9: learned
+PDDL once came out with undeclared constants and mistyped parameters)."""
+
+from pathlib import Path
+
+import pytest
+
+_checked: set[Path] = set()
+
+
+@pytest.fixture(autouse=True)
+def learned_pddl_is_valid(tmp_path_factory):
+    yield
+    from pddl import parse_domain, parse_problem
+
+    from cpsdsl.pddl.read import read_file
+    from cpsdsl.pddl.validate import check_domain, check_problem
+
+    for domain in sorted(tmp_path_factory.getbasetemp().rglob("domain.learned.pddl")):
+        if domain in _checked:
+            continue
+        _checked.add(domain)
+        problem = domain.with_name("problem.learned.pddl")
+        parse_domain(domain)
+        d = read_file(domain)
+        check_domain(d)
+        if problem.exists():
+            parse_problem(problem)
+            check_problem(read_file(problem), d)
