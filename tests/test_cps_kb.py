@@ -164,3 +164,14 @@ def test_controllers_yaml_lists_every_action_and_learned_provenance():
     assert doc[PRESS]["settings"]["orientation"] == 90.0 and doc[PRESS]["bound"] == {"o": "r_btn", "from": "loc_e"}
     assert doc["push"]["settings"] == {"rate": 7.0, "orientation": 0.0, "movement_magnitude": 0.13}
     assert doc[PRESS]["provenance"]["mode"] == "defocused"
+
+
+def test_a_second_discovery_at_the_same_setting_gets_a_name_of_its_own():
+    model, world, facts, kb = _setup()
+    focused = replace(kb["push"], name="push_orientation_60", settings=(("orientation", 60.0),),
+                      provenance=(("parent", "push"), ("param", "orientation"), ("value", "60"), ("mode", "focused")))
+    kb.add(focused)
+    lifted = replace(focused, eff=(Literal("pressed", ("o",)),), params=(Param("o", "item"), Param("from", "location")))
+    named = kb.named(lifted, "push_orientation_60", "push_orientation_60_box")
+    assert named.name == "push_orientation_60_box"  # never silently dropped as a duplicate
+    assert kb.named(replace(focused, provenance=()), "push_orientation_60", "x").name == "push_orientation_60"

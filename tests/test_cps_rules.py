@@ -160,3 +160,21 @@ def test_emit_all_keeps_every_accepted_variant_and_the_default_only_what_adds_so
     assert set(summary["success_actions"]) <= kept and len(kept) == summary["learned_emitted"]
     if len(learned) > len(kept):
         assert "only in controllers.yaml" in (tmp_path / "informative" / "domain.learned.pddl").read_text()
+
+
+@pytest.mark.slow
+def test_burner_seed_1_writes_valid_lifted_lessons(tmp_path):
+    """The seed of issue 9: a press discovered on l_btn was lifted over `item`, planned
+    on r_btn, and cook learned `(pressed o)`, a constant that does not exist."""
+    out = tmp_path / "run"
+    summary = run_scenario(load("scenarios/burner.cps"), "needs_button", Options(seed=1), out)
+    assert summary["solved"], summary["end"]
+    recs = records(out)
+    for r in recs:
+        if r["type"] == "learned" and r["mode"] == "defocused":
+            assert all(not p.endswith(": item") for p in r["params"]), r  # typed by the entity observed
+    revised = [r for r in recs if r["type"] == "revised"]
+    assert revised and {r["action"] for r in revised} == {"cook"}
+    steps = assert_valid_run_directory(out)
+    assert steps[-1] == "cook"
+    assert_knowledge_replays("scenarios/burner.cps", "needs_button", out, tmp_path / "again", summary)

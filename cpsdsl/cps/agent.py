@@ -321,9 +321,11 @@ class Agent:
                 new = replace(new, params=(), pre=ground_literals(k.pre, names, values),
                               eff=ground_literals(effects, names, values), bound=tuple(binding.items()) + k.bound)
                 suffix = tuple(obj for p, obj in new.bound if _type_of(base_params, p) != LOCATION_TYPE)
-            else:  # named after the types it was narrowed to
-                suffix += tuple(p.type for p, q in zip(params, k.params) if p.type != q.type)
-        new = replace(new, name=variant_name(parent, settings, varied, suffix))
+            else:  # named after the types of the entities it was observed on
+                suffix += tuple(p.type for p in params if p.type != LOCATION_TYPE)
+        entities = tuple(a for a, p in zip(c.args, k.params) if p.type != LOCATION_TYPE)
+        new = self.kb.named(new, variant_name(parent, settings, varied, suffix),
+                            variant_name(parent, settings, varied, suffix + entities))
         if self.kb.add(new):
             inc.untried.append(new.name)
             self.found_in[new.name] = inc

@@ -48,6 +48,11 @@ class KAction:
     def setting(self) -> dict[str, float | str]:
         return dict(self.settings)
 
+    def same_as(self, other: "KAction") -> bool:
+        """The same PDDL action and controller, whatever its name, cost and provenance."""
+        keys = ("base", "params", "pre", "eff", "settings", "bound")
+        return all(getattr(self, key) == getattr(other, key) for key in keys)
+
     def base_args(self, base: Action, args: tuple[str, ...]) -> tuple[str, ...]:
         """Arguments for the base action, given this action's step arguments."""
         own = dict(zip((p.name for p in self.params), args))
@@ -102,6 +107,12 @@ class KnowledgeBase:
             return False
         self.actions[k.name] = k
         return True
+
+    def named(self, k: KAction, name: str, distinct: str) -> KAction:
+        """`k` named `name`, or `distinct` if another action (other effects, say, from
+        another entity at the same setting) already has that name."""
+        taken = name in self.actions and not self.actions[name].same_as(replace(k, name=name))
+        return replace(k, name=distinct if taken else name)
 
     def prefer(self, name: str) -> None:
         """The variant solved what its parent could not: make it the cheaper choice."""
