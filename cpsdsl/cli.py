@@ -213,8 +213,41 @@ def cmd_fmt_pddl(args) -> int:
 def cmd_bench(args) -> int:
     from .bench.trials import bench
 
-    return bench(args.files, args.trials, args.delta, args.workers, args.seed, args.out, resume=args.resume,
-                 strategy=args.strategy, timeout_s=args.timeout_s, search_path=tuple(args.path or ()))
+    return bench(_scenario_files(args.files), args.trials, args.delta, args.workers, args.seed, args.out,
+                 resume=args.resume, strategies=args.strategy, timeout_s=args.timeout_s,
+                 search_path=tuple(args.path or ()), backend=args.backend, address=args.address,
+                 cpus_per_trial=args.cpus_per_trial)
+
+
+def _scenario_files(patterns: list[str]) -> list[str]:
+    """Files, or quoted glob patterns (`'scenarios/*.cps'`) expanded in sorted order."""
+    import glob
+
+    files = []
+    for pattern in patterns:
+        matches = sorted(glob.glob(pattern)) if glob.has_magic(pattern) else [pattern]
+        if not matches:
+            raise InputError(f"{pattern}: no scenario matches")
+        files += [f for f in matches if f not in files]
+    return files
+
+
+def _strategy_list(text: str) -> tuple[str, ...]:
+    """`paper,informed` -> ('paper', 'informed'), each a registered strategy."""
+    from .cps.incubate import STRATEGIES
+
+    names = tuple(dict.fromkeys(t.strip() for t in text.split(",")))
+    unknown = [n for n in names if n not in STRATEGIES]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"unknown strategy {', '.join(unknown)} (known: {', '.join(sorted(STRATEGIES))})")
+    return names
+
+
+def _cpus(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError("must be more than 0")
+    return value
 
 
 def cmd_report(args) -> int:
@@ -319,7 +352,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_fmt_pddl)
 
     sp = sub.add_parser("bench", help="many seeded trials in parallel, resumable: Table IV and Figures 2-3")
-    sp.add_argument("files", nargs="+", metavar="FILE", help="scenarios (.cps); each runs in its first novelty")
+    sp.add_argument("files", nargs="+", metavar="FILE",
+                    help="scenarios (.cps) or quoted glob patterns; each runs in its first novelty")
     sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
     sp.add_argument("--trials", type=_positive_int, default=10, help="trials per scenario and Δn (default 10)")
     sp.add_argument("--delta", type=_delta_list, default=(3,), metavar="N[,N...]", help="Δn values (default 3)")
@@ -327,9 +361,15 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--seed", type=_natural, default=0, help="batch seed S; trial seeds derive from it (default 0)")
     sp.add_argument("--out", metavar="DIR", required=True, help="trials.jsonl, trials.csv, runs/, summary, plots")
     sp.add_argument("--resume", action="store_true", help="continue DIR: skip the trials it already holds")
-    sp.add_argument("--strategy", default="paper", choices=sorted(STRATEGIES))
+    sp.add_argument("--strategy", type=_strategy_list, default=("paper",), metavar="NAME[,NAME...]",
+                    help=f"incubation strategies, each on the same trial seeds (known: {', '.join(sorted(STRATEGIES))})")
     sp.add_argument("--timeout-s", type=float, default=3600.0,
                     help="wall seconds after which a trial is killed and recorded as a timeout (default 3600)")
+    sp.add_argument("--backend", choices=("local", "ray"), default="local",
+                    help="local worker processes (default), or a Ray cluster (pip install 'cpsdsl[ray]')")
+    sp.add_argument("--address", metavar="ADDR",
+                    help="Ray: an existing cluster (host:port, or `auto`); default: a local one started for the bench")
+    sp.add_argument("--cpus-per-trial", type=_cpus, default=1.0, metavar="N", help="Ray: CPUs each trial asks for (default 1)")
     sp.set_defaults(func=cmd_bench)
 
     sp = sub.add_parser("report", help="re-render a benchmark's table, summary.json and plots from its rows")

@@ -49,9 +49,16 @@ def test_trial_seeds_are_distinct():
 
 def test_plan_trials_is_index_major_and_keyed():
     trials = plan_trials([("a.cps", "a", "n"), ("b.cps", "b", None)], 2, (3, 5), seed=1)
-    assert [t.key for t in trials] == [("a", 3, 0), ("a", 5, 0), ("b", 3, 0), ("b", 5, 0),
-                                       ("a", 3, 1), ("a", 5, 1), ("b", 3, 1), ("b", 5, 1)]
-    assert trials[0].name == "a-d3-t0" and (trials[0].seed, trials[0].jitter_seed) == trial_seeds(1, "a", 3, 0)
+    assert [t.key for t in trials] == [("a", "paper", 3, 0), ("a", "paper", 5, 0), ("b", "paper", 3, 0),
+                                       ("b", "paper", 5, 0), ("a", "paper", 3, 1), ("a", "paper", 5, 1),
+                                       ("b", "paper", 3, 1), ("b", "paper", 5, 1)]
+    assert trials[0].name == "a-paper-d3-t0" and (trials[0].seed, trials[0].jitter_seed) == trial_seeds(1, "a", 3, 0)
+
+
+def test_strategies_of_a_grid_share_their_trial_seeds():
+    trials = plan_trials([("a.cps", "a", "n")], 2, (3,), seed=1, strategies=("paper", "other"))
+    assert [(t.strategy, t.index) for t in trials] == [("paper", 0), ("other", 0), ("paper", 1), ("other", 1)]
+    assert trials[0].seed == trials[1].seed and trials[0].key != trials[1].key  # paired, yet distinct trials
 
 
 # ---- rows on disk ---------------------------------------------------------------------------------------
@@ -62,7 +69,7 @@ def row(scenario="heavy_cover", delta=3, trial=0, status="ok", solved=True, noe=
                "episodes": noe + solved, "tac_sim_s": tac, "exec_sim_s": tac / 4, "explore_sim_s": tac * 3 / 4,
                "variant_executions": 3 * noe, "success_actions": list(actions) if solved else [],
                "planning_wall_s": 0.1, "reset_wall_s": 0.01, "wall_s": 2.0}
-    return make_row(t, "paper", status, summary if status == "ok" else None, wall_s=None if status == "ok" else 9.0,
+    return make_row(t, status, summary if status == "ok" else None, wall_s=None if status == "ok" else 9.0,
                     error="" if status == "ok" else "killed after 9 s")
 
 
@@ -85,7 +92,7 @@ def test_a_trial_that_raises_becomes_a_crashed_row(tmp_path):
     t = Trial(str(tmp_path / "missing.cps"), "missing", None, 3, 0, 1, 2)
     r = run_trial(t, Config(str(tmp_path)))
     assert r["status"] == "crashed" and "missing.cps" in r["error"] and not r["solved"] and r["noe"] is None
-    assert (tmp_path / "runs" / "missing-d3-t0" / "output.log").read_text().count("Traceback") == 1
+    assert (tmp_path / "runs" / "missing-paper-d3-t0" / "output.log").read_text().count("Traceback") == 1
 
 
 # ---- statistics --------------------------------------------------------------------------------------------
@@ -184,7 +191,7 @@ def resumed(tmp_path_factory):
     proc.communicate(timeout=60)
     assert workers and gone(workers)
     before = load_rows(out)
-    mtimes = {r["trial"]: (out / "runs" / f"heavy_cover-d3-t{r['trial']}" / "summary.json").stat().st_mtime_ns
+    mtimes = {r["trial"]: (out / "runs" / f"heavy_cover-paper-d3-t{r['trial']}" / "summary.json").stat().st_mtime_ns
               for r in before}
     done = bench("--trials", "4", "--workers", "1", "--out", str(out), "--resume", timeout=300)
     return out, proc.returncode, before, mtimes, done
@@ -199,7 +206,7 @@ def test_an_interrupted_bench_resumes_without_losing_or_redoing_trials(resumed):
     assert sorted(r["trial"] for r in rows) == [0, 1, 2, 3]
     assert rows[:len(before)] == before  # finished rows untouched ...
     for trial, mtime in mtimes.items():  # ... and their trials not run again
-        assert (out / "runs" / f"heavy_cover-d3-t{trial}" / "summary.json").stat().st_mtime_ns == mtime
+        assert (out / "runs" / f"heavy_cover-paper-d3-t{trial}" / "summary.json").stat().st_mtime_ns == mtime
     assert all(r["status"] == "ok" and r["solved"] for r in rows)
     assert len((out / "trials.csv").read_text().splitlines()) == 5
     assert (out / "summary.json").exists() and (out / rep.FIGURE_2).exists()
@@ -211,7 +218,7 @@ def test_workers_die_with_a_killed_parent(tmp_path):
     proc.kill()  # no chance to clean up: the workers must notice on their own
     proc.communicate(timeout=60)
     assert workers and gone(workers)  # else they would race a resumed bench for the same run directories
-    assert not (tmp_path / "runs" / "heavy_cover-d3-t1" / "summary.json").exists()  # stopped mid-trial
+    assert not (tmp_path / "runs" / "heavy_cover-paper-d3-t1" / "summary.json").exists()  # stopped mid-trial
 
 
 def test_a_bench_dir_is_not_mixed_up(resumed):

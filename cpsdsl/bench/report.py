@@ -18,7 +18,7 @@ import numpy as np
 
 from ..io import write_atomic
 from ..lang import InputError
-from .trials import load_rows
+from .trials import latest_rows, load_rows
 
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 0  # the report is a pure function of the rows
@@ -79,17 +79,18 @@ def _order(scenario: str) -> tuple:
 
 
 def summarize(rows: list[dict]) -> dict:
-    """The summary of a benchmark: one group per (scenario, Δn)."""
-    keys = sorted({(r["scenario"], r["delta"]) for r in rows}, key=lambda k: (_order(k[0]), k[1]))
+    """The summary of a benchmark: one group per (scenario, strategy, Δn)."""
+    keys = sorted({(r["scenario"], r["strategy"], r["delta"]) for r in rows}, key=lambda k: (_order(k[0]), k[1], k[2]))
     groups = []
-    for scenario, delta in keys:
-        g = [r for r in rows if (r["scenario"], r["delta"]) == (scenario, delta)]
+    for scenario, strategy, delta in keys:
+        g = [r for r in rows if (r["scenario"], r["strategy"], r["delta"]) == (scenario, strategy, delta)]
         solved = [r for r in g if r["status"] == "ok" and r["solved"]]
         status = Counter(r["status"] for r in g)
         groups.append({
             "scenario": scenario,
             "experiment": PAPER_TABLE_IV.get(scenario, (None,))[0],
             "novelty": g[0]["novelty"],
+            "strategy": strategy,
             "delta": delta,
             "trials": len(g),
             "finished": status["ok"],
@@ -114,7 +115,7 @@ def summarize(rows: list[dict]) -> dict:
 
 def report(out_dir: Path, console=None) -> dict:
     """Print the table, write DIR/summary.json and the two figures, from DIR/trials.jsonl alone."""
-    rows = load_rows(out_dir)
+    rows = latest_rows(load_rows(out_dir))
     if not rows:
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
     summary = summarize(rows)
@@ -126,7 +127,7 @@ def report(out_dir: Path, console=None) -> dict:
 
         from rich.console import Console
 
-        console = Console(width=None if sys.stdout.isatty() else 180)  # a file or pipe gets the whole table
+        console = Console(width=None if sys.stdout.isatty() else 260)  # a file or pipe gets the whole table
     console.print(table(summary))
     console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {FIGURE_2}, {FIGURE_3} in {out_dir}",
                   highlight=False)
@@ -151,13 +152,13 @@ def table(summary: dict):
 
     t = Table(title="Table IV: ours (solved trials; mean [95% bootstrap CI], median (IQR)) vs the paper",
               title_justify="left")
-    for name in ("Exp", "scenario", "Δn", "trials (paper)", "solved", "aNOE [95% CI]", "NOE med (IQR)",
-                 "paper aNOE", "aTAC s [95% CI]", "TAC med (IQR)", "paper aTAC", "learned: in M / in PDDL"):
-        t.add_column(name, justify="left" if name == "scenario" else "right", no_wrap=True)
+    for name in ("Exp", "scenario", "strategy", "Δn", "trials (paper)", "solved", "aNOE [95% CI]", "NOE med (IQR)",
+                 "paper aNOE", "aTAC s [95% CI]", "TAC med (IQR)", "paper aTAC", "learned M / PDDL"):
+        t.add_column(name, justify="left" if name in ("scenario", "strategy") else "right", no_wrap=True)
     for g in summary["groups"]:
         p = g["paper"]
         trouble = ", ".join(f"{g[k]} {k}" for k in ("timeouts", "crashed") if g[k])
-        t.add_row(str(g["experiment"] or "-"), g["scenario"], str(g["delta"]),
+        t.add_row(str(g["experiment"] or "-"), g["scenario"], g["strategy"], str(g["delta"]),
                   f"{g['trials']} ({p['trials'] if p else '-'})",
                   f"{g['success_rate']:.0%}" + (f" ({trouble})" if trouble else ""),
                   _mean_ci(g["noe"], ".2f"), _median_iqr(g["noe"], "g"), f"{p['noe']:.2f}" if p else "-",
@@ -186,25 +187,27 @@ def _scenarios(rows: list[dict]) -> list[str]:
 
 
 def plot_delta(rows: list[dict], path: Path) -> None:
-    """Figure 2: NOE and TAC of solved trials per Δn, box plots per scenario (the paper's sweep means as ×)."""
+    """Figure 2: NOE and TAC of solved trials per Δn (and strategy, when there are several),
+    box plots per scenario (the paper's sweep means as ×)."""
     plt = _pyplot()
     scenarios = _scenarios(rows)
+    several = len({r["strategy"] for r in rows}) > 1
     fig, axes = plt.subplots(len(scenarios), 2, figsize=(9, 3.2 * len(scenarios)), squeeze=False)
     for (ax_noe, ax_tac), scenario in zip(axes, scenarios):
-        deltas = sorted({r["delta"] for r in rows if r["scenario"] == scenario})
+        cells = sorted({(r["strategy"], r["delta"]) for r in rows if r["scenario"] == scenario})
         for ax, key, label in ((ax_noe, "noe", "NOE (failed episodes)"), (ax_tac, "tac_sim_s", "TAC (sim s)")):
-            data = [[r[key] for r in rows if (r["scenario"], r["delta"]) == (scenario, d)
-                     and r["status"] == "ok" and r["solved"]] for d in deltas]
+            data = [[r[key] for r in rows if (r["scenario"], r["strategy"], r["delta"]) == (scenario, *cell)
+                     and r["status"] == "ok" and r["solved"]] for cell in cells]
             shown = [i for i, v in enumerate(data) if v]
             if shown:
                 ax.boxplot([data[i] for i in shown], positions=shown, showmeans=True)
-            paper = [(i, paper_numbers(scenario, d)) for i, d in enumerate(deltas)]
+            paper = [(i, paper_numbers(scenario, d)) for i, (_, d) in enumerate(cells)]
             paper = [(i, p[key]) for i, p in paper if p]
             if paper:
                 ax.plot(*zip(*paper), "rx", markersize=9, label="paper mean")
                 ax.legend(loc="best", fontsize="small")
-            ax.set_xticks(range(len(deltas)), [f"Δn={d}" for d in deltas])
-            ax.set_xlim(-0.5, len(deltas) - 0.5)
+            ax.set_xticks(range(len(cells)), [f"{st} Δn={d}" if several else f"Δn={d}" for st, d in cells])
+            ax.set_xlim(-0.5, len(cells) - 0.5)
             ax.set_ylabel(label)
             ax.set_title(f"{scenario}" + ("" if shown else " (no solved trials)"))
     fig.tight_layout()

@@ -20,6 +20,7 @@ import multiprocessing as mp
 import os
 import shutil
 import signal
+import socket
 import sys
 import threading
 import time
@@ -37,7 +38,7 @@ from ..lang import InputError
 
 COLUMNS = ("scenario", "novelty", "delta", "trial", "seed", "jitter_seed", "strategy", "status", "error", "solved",
            "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
-           "success_actions", "learned", "learned_emitted", "planning_wall_s", "reset_wall_s", "wall_s")
+           "success_actions", "learned", "learned_emitted", "planning_wall_s", "reset_wall_s", "wall_s", "host")
 SUMMARY_FIELDS = ("solved", "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s",
                   "variant_executions", "success_actions", "learned_emitted", "planning_wall_s", "reset_wall_s",
                   "wall_s")
@@ -63,19 +64,25 @@ class Trial:
     index: int
     seed: int
     jitter_seed: int
+    strategy: str = "paper"
 
     @property
-    def key(self) -> tuple[str, int, int]:
-        return self.scenario, self.delta, self.index
+    def key(self) -> tuple[str, str, int, int]:
+        return self.scenario, self.strategy, self.delta, self.index
 
     @property
     def name(self) -> str:
-        return run_name(self.scenario, self.delta, self.index)
+        return run_name(self.scenario, self.strategy, self.delta, self.index)
 
 
-def run_name(scenario: str, delta: int, index: int) -> str:
+def row_key(row: dict) -> tuple[str, str, int, int]:
+    """A row's trial, as `Trial.key` (rows are matched to trials by it on --resume)."""
+    return row["scenario"], row["strategy"], row["delta"], row["trial"]
+
+
+def run_name(scenario: str, strategy: str, delta: int, index: int) -> str:
     """The trial's run directory under DIR/runs/, and its name in messages."""
-    return f"{scenario}-d{delta}-t{index}"
+    return f"{scenario}-{strategy}-d{delta}-t{index}"
 
 
 @dataclass(frozen=True)
@@ -83,24 +90,25 @@ class Config:
     """What every trial of a batch shares."""
 
     out: str
-    strategy: str = "paper"
     search_path: tuple[str, ...] = ()
 
 
 def plan_trials(scenarios: list[tuple[str, str, str | None]], trials: int, deltas: tuple[int, ...],
-                seed: int) -> list[Trial]:
-    """Every trial of (file, scenario, novelty) x Δn x index, ordered index-major so an
-    interrupted batch has covered every scenario and Δn about equally."""
-    return [Trial(file, name, novelty, d, i, *trial_seeds(seed, name, d, i))
-            for i in range(trials) for file, name, novelty in scenarios for d in deltas]
+                seed: int, strategies: tuple[str, ...] = ("paper",)) -> list[Trial]:
+    """Every trial of (file, scenario, novelty) x strategy x Δn x index, ordered index-major
+    so an interrupted batch has covered every cell about equally.  The seeds do not
+    depend on the strategy: strategies are compared on the same trials (paired)."""
+    return [Trial(file, name, novelty, d, i, *trial_seeds(seed, name, d, i), strategy)
+            for i in range(trials) for file, name, novelty in scenarios for strategy in strategies for d in deltas]
 
 
-def make_row(trial: Trial, strategy: str, status: str, summary: dict | None = None, error: str = "",
-             wall_s: float | None = None) -> dict:
-    """One trial's row; a timed-out or crashed trial has no measures (None)."""
+def make_row(trial: Trial, status: str, summary: dict | None = None, error: str = "",
+             wall_s: float | None = None, host: str | None = None) -> dict:
+    """One trial's row; a timed-out or crashed trial has no measures (None).  Apart from
+    wall times and `host`, a row depends only on the trial, never on where or when it ran."""
     row = {"scenario": trial.scenario, "novelty": trial.novelty, "delta": trial.delta, "trial": trial.index,
-           "seed": trial.seed, "jitter_seed": trial.jitter_seed, "strategy": strategy, "status": status,
-           "error": error}
+           "seed": trial.seed, "jitter_seed": trial.jitter_seed, "strategy": trial.strategy, "status": status,
+           "error": error, "host": host or socket.gethostname()}
     row.update({k: (summary or {}).get(k) for k in SUMMARY_FIELDS})
     learned = (summary or {}).get("learned_actions")
     row["learned"] = None if learned is None else len(learned)  # accepted variants, all in M
@@ -126,6 +134,15 @@ def load_rows(out: Path) -> list[dict]:
     return rows
 
 
+def latest_rows(rows: list[dict]) -> list[dict]:
+    """One row per trial, the last written (a crashed trial re-run on --resume has two)."""
+    by_trial = {}
+    for r in rows:
+        by_trial.pop(row_key(r), None)
+        by_trial[row_key(r)] = r
+    return list(by_trial.values())
+
+
 def csv_line(row: dict) -> str:
     buf = io.StringIO()
     csv.writer(buf, lineterminator="").writerow(
@@ -134,7 +151,7 @@ def csv_line(row: dict) -> str:
 
 
 def start_files(out: Path, rows: list[dict]) -> None:
-    """Cut a torn last line off trials.jsonl and make trials.csv hold exactly its rows
+    """Cut a torn last line off trials.jsonl and make trials.csv hold exactly `rows`
     (a kill mid-write, or between the two appends, leaves them out of step)."""
     jsonl = out / "trials.jsonl"
     text = jsonl.read_text(encoding="utf-8") if jsonl.exists() else ""
@@ -168,12 +185,12 @@ def run_trial(trial: Trial, cfg: Config) -> dict:
             if trial.file not in _models:
                 _models[trial.file] = load(trial.file, cfg.search_path)
             model = _models[trial.file]
-            opts = Options(seed=trial.seed, strategy=cfg.strategy, delta=trial.delta)
+            opts = Options(seed=trial.seed, strategy=trial.strategy, delta=trial.delta)
             summary = run_scenario(model, trial.novelty, opts, run_dir, jitter_seed=trial.jitter_seed)
-            return make_row(trial, cfg.strategy, "ok", summary)
+            return make_row(trial, "ok", summary)
         except Exception as e:
             traceback.print_exc(file=log)
-            return make_row(trial, cfg.strategy, "crashed", error=f"{type(e).__name__}: {e}",
+            return make_row(trial, "crashed", error=f"{type(e).__name__}: {e}",
                             wall_s=time.perf_counter() - start)
 
 
@@ -279,11 +296,11 @@ def run_batch(trials: list[Trial], cfg: Config, workers: int, timeout_s: float, 
                     else:
                         s.trial = None
                 if row is None and not s.process.is_alive():
-                    row = make_row(trial, cfg.strategy, "crashed", wall_s=elapsed,
+                    row = make_row(trial, "crashed", wall_s=elapsed,
                                    error=f"worker died (exit code {s.process.exitcode})")
                     pool.replace(s)
                 elif row is None and elapsed >= timeout_s:
-                    row = make_row(trial, cfg.strategy, "timeout", wall_s=elapsed,
+                    row = make_row(trial, "timeout", wall_s=elapsed,
                                    error=f"killed after {timeout_s:g} s")
                     pool.replace(s)
                 if row is not None:
@@ -292,10 +309,18 @@ def run_batch(trials: list[Trial], cfg: Config, workers: int, timeout_s: float, 
         pool.close()
 
 
+BACKENDS = ("local", "ray")
+
+
 def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int | None, seed: int, out: str,
-          resume: bool = False, strategy: str = "paper", timeout_s: float = 3600.0,
-          search_path: tuple[str, ...] = ()) -> int:
-    """`cpsdsl bench`: plan the trials, skip those DIR already holds, run the rest, report."""
+          resume: bool = False, strategies: tuple[str, ...] = ("paper",), timeout_s: float = 3600.0,
+          search_path: tuple[str, ...] = (), backend: str = "local", address: str | None = None,
+          cpus_per_trial: float = 1.0) -> int:
+    """`cpsdsl bench`: plan the trials, skip those DIR already holds, run the rest, report.
+
+    On --resume a trial whose last row is a crash (a worker or node that died) runs again;
+    its new row is appended and supersedes the old one.  Rows are written by this process
+    alone, as results arrive, whichever backend runs the trials."""
     from ..lang import load
     from ..sim.jitter import apply_jitter
     from . import report
@@ -312,21 +337,21 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
         if model.name in (s[1] for s in scenarios):
             raise InputError(f"{f}: another file is also scenario `{model.name}` (trials are keyed by its name)")
         scenarios.append((str(f), model.name, novelty))
-    planned = plan_trials(scenarios, trials, deltas, seed)
+    planned = plan_trials(scenarios, trials, deltas, seed, strategies)
     rows = load_rows(out_dir)
     if rows and not resume:
         raise InputError(f"{out_dir} already holds {len(rows)} trials: add --resume to continue it, "
                          f"or choose another --out")
-    done = {(r["scenario"], r["delta"], r["trial"]): r for r in rows}
+    done = {row_key(r): r for r in rows}
     for t in planned:
         r = done.get(t.key)
-        if r is not None and (r["seed"], r["strategy"]) != (t.seed, strategy):
-            raise InputError(f"{out_dir} was run with another --seed or --strategy (trial {t.name} has "
-                             f"seed {r['seed']}, strategy {r['strategy']})")
-    todo = [t for t in planned if t.key not in done]
+        if r is not None and r["seed"] != t.seed:
+            raise InputError(f"{out_dir} was run with another --seed (trial {t.name} has seed {r['seed']})")
+    todo = [t for t in planned if t.key not in done or done[t.key]["status"] == "crashed"]
     out_dir.mkdir(parents=True, exist_ok=True)
-    start_files(out_dir, rows)
-    cfg = Config(str(out_dir), strategy, tuple(search_path))
+    rerun = {t.key for t in todo}
+    start_files(out_dir, [r for r in latest_rows(rows) if row_key(r) not in rerun])  # the CSV: one row per trial
+    cfg = Config(str(out_dir), tuple(search_path))
     counts = dict.fromkeys(STATUSES, 0) | {"solved": 0}
     interrupted = False
     with _progress(len(todo), len(planned) - len(todo)) as (bar, task, console):
@@ -340,7 +365,13 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
 
         previous = signal.signal(signal.SIGTERM, _interrupt)  # `kill`, `timeout`: stop as on Ctrl-C
         try:
-            run_batch(todo, cfg, workers or os.cpu_count() or 1, timeout_s, on_row)
+            if backend == "ray":
+                from .ray_backend import run_batch_ray
+
+                run_batch_ray(todo, cfg, timeout_s, on_row, address=address, cpus_per_trial=cpus_per_trial,
+                              log=lambda text: console.print(text, highlight=False))
+            else:
+                run_batch(todo, cfg, workers or os.cpu_count() or 1, timeout_s, on_row)
         except KeyboardInterrupt:
             interrupted = True
         finally:
@@ -358,7 +389,7 @@ def _interrupt(signum, frame):
 
 
 def _row_line(row: dict) -> str:
-    name = run_name(row["scenario"], row["delta"], row["trial"])
+    name = run_name(*row_key(row))
     if row["status"] != "ok":
         return f"{name}: {row['status']} ({row['error']})"
     verdict = "solved" if row["solved"] else f"not solved ({row['end']})"
