@@ -1,6 +1,8 @@
-"""Every learned domain and problem any test produces is held to the strict `pddl`
-package and to cpsdsl's own validator, whichever test wrote it (issue 9: learned
-PDDL once came out with undeclared constants and mistyped parameters)."""
+"""Every learned domain and problem a run writes in any test is held to the strict
+`pddl` package and to cpsdsl's own validator, whichever test made the run (issue 9:
+learned PDDL once came out with undeclared constants and mistyped parameters).
+A run directory is one with a trace.jsonl; recorded fixtures copied into a test's
+folder (tests/data/pddl/runs, an old run among them) are not runs of this code."""
 
 from pathlib import Path
 
@@ -18,7 +20,7 @@ def learned_pddl_is_valid(tmp_path_factory):
     from cpsdsl.pddl.validate import check_domain, check_problem
 
     for domain in sorted(tmp_path_factory.getbasetemp().rglob("domain.learned.pddl")):
-        if domain in _checked:
+        if domain in _checked or not domain.with_name("trace.jsonl").exists():
             continue
         _checked.add(domain)
         problem = domain.with_name("problem.learned.pddl")

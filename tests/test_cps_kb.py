@@ -175,3 +175,11 @@ def test_a_second_discovery_at_the_same_setting_gets_a_name_of_its_own():
     named = kb.named(lifted, "push_orientation_60", "push_orientation_60_box")
     assert named.name == "push_orientation_60_box"  # never silently dropped as a duplicate
     assert kb.named(replace(focused, provenance=()), "push_orientation_60", "x").name == "push_orientation_60"
+
+
+def test_a_lesson_never_names_an_entity_spelt_like_a_parameter_of_the_action():
+    model, world, facts, kb = _setup()
+    # an entity called `h` would read as cook's parameter ?h once written into cook
+    assert precondition_lessons((Literal("pressed", ("h",)),), kb["cook"], ("cup", "burner")) == []
+    assert precondition_lessons((Literal("pressed", ("h",)), Literal("powered", ("burner",))), kb["cook"],
+                                ("cup", "burner")) == [Literal("powered", ("h",))]

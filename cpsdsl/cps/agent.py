@@ -435,9 +435,12 @@ def precondition_lessons(novel: tuple[Literal, ...], failed: KAction, failed_arg
 
     Those that mention a_f's arguments are lifted to a_f's parameters (e.g.
     `powered(?h)` for cook); if none does, all positive novel effects, grounded
-    (constants of the domain, never a bare parameter name)."""
+    (constants of the domain, never a bare parameter name).  An atom naming an
+    entity that is spelt like one of a_f's parameters cannot be written apart
+    from that parameter, so it teaches nothing."""
     to_param = {a: p.name for p, a in zip(failed.params, failed_args)}
-    gained = [e for e in novel if e.positive]
+    names = {p.name for p in failed.params}
+    gained = [e for e in novel if e.positive and not any(a in names and a not in to_param for a in e.args)]
     lifted = [Literal(e.predicate, tuple(to_param.get(a, a) for a in e.args)) for e in gained
               if any(a in to_param for a in e.args)]
     lifted = [lit for lit in lifted if lit not in failed.pre]
