@@ -70,6 +70,33 @@ class Snapshot:
     regions: dict[str, tuple[float, float, float, float]]  # name -> (x0, y0, x1, y1)
 
 
+WORKSPACE_M = 5.0  # no body of a sane simulation is farther than this from the arm's base (the table is < 1 m)
+
+
+class WorldDiverged(Exception):
+    """The world is no longer physical (a NaN pose, a body flung kilometres away):
+    nothing observed of it can be trusted, so nothing may be concluded from it."""
+
+
+def check_physical(snap: Snapshot) -> None:
+    """Raise WorldDiverged unless every pose and joint is finite and within the workspace.
+
+    Part of the Snapshot contract, checked by every backend on every observation:
+    a NaN world observes no atom at all, and a goal such as `not at(cover, loc_a)`
+    would then hold trivially."""
+    bx, by = snap.robot_base
+    for name, b in sorted(snap.bodies.items()):
+        values = (*b.pos, *b.lo, *b.hi)
+        if not all(math.isfinite(v) for v in values):
+            raise WorldDiverged(f"simulation diverged: {name} position is ({', '.join(f'{v:g}' for v in b.pos)})")
+        if max(abs(b.pos[0] - bx), abs(b.pos[1] - by), abs(b.pos[2])) > WORKSPACE_M:
+            raise WorldDiverged(f"simulation diverged: {name} is at ({b.pos[0]:.3g}, {b.pos[1]:.3g}, {b.pos[2]:.3g}), "
+                                f"more than {WORKSPACE_M:g} m from the arm")
+    for (name, joint), value in sorted(snap.joints.items()):
+        if not math.isfinite(value):
+            raise WorldDiverged(f"simulation diverged: joint {joint} of {name} is {value:g}")
+
+
 def nominal_snapshot(model: Model) -> Snapshot:
     """The world as the scenario text lays it out: for compiling without a simulator."""
     poses = nominal_poses(model)

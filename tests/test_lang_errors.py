@@ -506,14 +506,15 @@ CASES = [
     pytest.param(
         {'s.cps': W + 'goal cooking(cup)\nnovelty n "d" {\n  cover.mass = 0\n}\n'},
         [
-            's.cps:8:16: error: mass must be positive (kg)',
+            's.cps:8:16: error: mass after the novelty must be positive (kg)',
+            '  hint: a body that must not move is `static`',
         ],
         id='nov_mass0',
     ),
     pytest.param(
         {'s.cps': W + 'goal cooking(cup)\nnovelty n "d" {\n  cover.friction *= -2\n}\n'},
         [
-            's.cps:8:21: error: friction cannot be negative',
+            's.cps:8:21: error: a factor on friction must be positive',
         ],
         id='nov_friction_neg',
     ),

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..ground import WorldDiverged
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.emit import problem_ir, render_domain, render_problem
@@ -69,6 +70,7 @@ class Agent:
         self.found_in: dict[str, incubate.Incubation] = {}  # learned action -> the incubation that found it
         self.found_at: dict[str, int] = {}  # learned action -> variant executions when found
         self.end_reason = ""
+        self.diverged = False  # the world stopped being physical in this episode (or babbling step)
         self.solved = False
         self.success_actions: list[str] = []
 
@@ -82,12 +84,14 @@ class Agent:
 
     def reset_world(self) -> frozenset[Fact]:
         start = time.perf_counter()
+        self.diverged = False
         self.world.reset()
         self.t.reset_wall_s += time.perf_counter() - start
         return self.world.observe()
 
     def restore_world(self, token) -> frozenset[Fact]:
         start = time.perf_counter()
+        self.diverged = False
         self.world.restore(token)
         self.t.reset_wall_s += time.perf_counter() - start
         return self.world.observe()
@@ -100,7 +104,11 @@ class Agent:
         """Execute one action in the world: (skill result, atoms after, the executor's verdict)."""
         base = self.kb.base_action(k)
         result = self.world.execute(base, k.base_args(base, args), k.setting())
-        after = self.world.observe()
+        try:
+            after = self.world.observe()
+        except WorldDiverged as e:  # nothing can be observed, let alone concluded
+            self.diverged = True
+            after, result = frozenset(), replace(result, ok=False, message=str(e))
         effects = ground_literals(k.eff, tuple(p.name for p in k.params), args)
         return result, after, judge(effects, before, after, result.ok, result.message)
 
@@ -167,7 +175,7 @@ class Agent:
             self._emit("plan", episode=ep, steps=steps, forced=forced)
             failed_at, missing, tokens, state, sim = self.execute_plan(plan, state, ep)
             unmet = self.unmet_goal(state)
-            if not unmet:
+            if not unmet and not self.diverged:
                 self.t.final_exec_sim_s += sim
                 self._learn_from_success(plan, ep)
                 self.solved = True
@@ -175,7 +183,7 @@ class Agent:
                 return
             self.t.exec_sim_s += sim
             self.t.noe += 1
-            if failed_at is None:  # every action did its part, yet the goal does not hold
+            if failed_at is None:  # every action did its part, yet the goal does not hold (or was not observed)
                 failed_at, missing = len(plan.steps) - 1, unmet
             self.t.failures.append(plan.steps[failed_at].name)
             self._emit("failure", episode=ep, step=str(plan.steps[failed_at]))
@@ -210,7 +218,7 @@ class Agent:
             state = after
             if not verdict.ok:
                 failed_at, missing = i, verdict.missing or ("controller failure",)
-                if not self.opt.run_through:
+                if not self.opt.run_through or self.diverged:
                     break
         return failed_at, missing, tokens, state, sim
 

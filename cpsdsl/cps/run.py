@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ..ground import WorldDiverged
+from ..lang.diagnostics import InputError
 from ..model import Literal, Model, Param
 from ..pddl import ir
 from ..pddl.emit import domain_ir, problem_ir, render_domain, render_problem
@@ -37,7 +39,11 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     world_model = model.world(novelty)
     if jitter_seed is not None:
         world_model = apply_jitter(world_model, np.random.default_rng(jitter_seed))
-    world = World(world_model, gui=gui)
+    try:
+        world = World(world_model, gui=gui)
+    except WorldDiverged as e:
+        raise InputError(f"{model.source or model.name}: the world is not physical before any action ({e}); "
+                         f"check the masses, sizes and positions of the scenario and its novelty") from None
     agent = Agent(model, world, options, trace, kb=kb, view=view)
     initial = world.observe()
     interrupted = False

@@ -22,6 +22,11 @@ from .parse import parse_text
 MODULE_SUFFIX = ".cpsd"
 RESERVED_TYPES = (m.ROOT_TYPE, m.LOCATION_TYPE)
 ENTITY_PROPS = ("mass", "friction", "restitution")
+# Hard bounds that keep the simulation physical: beyond them PyBullet's state turns NaN,
+# or a skill's inverse kinematics chases a target it never reaches.
+PROPERTY_BOUNDS = {"mass": (0.0, 1000.0, "kg"), "friction": (0.0, 100.0, ""), "restitution": (0.0, 1.0, "")}
+WORKSPACE_M = 5.0  # every coordinate (robot, table, places, entities) within this many metres of the origin
+RESERVED = ("table", "robot", "floor")  # the world's own bodies: an entity of that name would clash with them
 JITTER_PROPS = ("x", "y", "mass", "friction")
 ROBOTS = ("panda",)
 # The dimension (in catalog.SKILLS) of a skill parameter that takes one of
@@ -173,6 +178,10 @@ class Checker:
     def declare(self, kind: str, name: ast.Name) -> bool:
         """Record a declaration; False (and an error) if the name is taken."""
         key = (kind, name.value)
+        if kind in ("entity", "object", "region") and name.value in RESERVED:
+            self.error(name.span, f"`{name.value}` is a body of the world itself and cannot name {_a(kind)}",
+                       hint=f"call it something else, e.g. `{name.value}_1`")
+            return False
         if key in self.first:
             f = self.first[key]
             self.error(name.span, f"duplicate {kind} `{name.value}`", hint=f"first declared at {f.file}:{f.line}:{f.col}")
@@ -663,7 +672,23 @@ class Checker:
         if len(coord) != 2:
             self.error(coord[0].span if coord else span, f"{what}, not {len(coord)}")
             return 0.0, 0.0
+        for c in coord:
+            if not abs(c.value) <= WORKSPACE_M:
+                self.error(c.span, f"{c.value:g} m is outside the workspace",
+                           expected=f"a coordinate within ±{WORKSPACE_M:g} m (the arm reaches 0.8 m)")
+                return 0.0, 0.0
         return coord[0].value, coord[1].value
+
+    def _property(self, span: m.Span, key: str, value: float, what: str = "") -> bool:
+        """Is `value` a physical `key` (mass, friction, restitution)?  An error if not."""
+        lo, hi, unit = PROPERTY_BOUNDS[key]
+        if key == "mass" and not value > lo:
+            self.error(span, f"mass{what} must be positive (kg)", hint="a body that must not move is `static`")
+        elif not lo <= value <= hi:
+            self.error(span, f"{key} of {value:g}{what} is not physical", expected=f"a value in [{lo:g}, {hi:g}]{' ' + unit if unit else ''}")
+        else:
+            return True
+        return False
 
     def _table(self, it: ast.TableA) -> m.Table:
         t = m.Table()
@@ -678,8 +703,11 @@ class Checker:
                     self.error(span, "the table's size must be positive")
             else:
                 values[key] = nums[0].value
-                if values[key] <= 0 and key == "height":
-                    self.error(span, "the table's height must be positive")
+                if key == "height" and not 0 < values[key] <= WORKSPACE_M:
+                    self.error(span, "the table's height must be positive" if values[key] <= 0 else
+                               f"a table {values[key]:g} m high is outside the workspace ({WORKSPACE_M:g} m)")
+                elif key == "friction":
+                    self._property(span, "friction", values[key], " of the table")
         x, y = values.get("at", (t.x, t.y))
         sx, sy = values.get("size", (t.sx, t.sy))
         return m.Table(x, y, sx, sy, values.get("height", t.height), values.get("friction", t.friction))
@@ -752,11 +780,7 @@ class Checker:
                     kw["color"] = tuple(vals) + ((1.0,) if len(vals) == 3 else ())
             else:
                 v = prop.value.value
-                if key == "mass" and v <= 0:
-                    self.error(prop.value.span, "mass must be positive (kg)", hint="a body that must not move is `static`")
-                elif v < 0:
-                    self.error(prop.value.span, f"{key} cannot be negative")
-                else:
+                if self._property(prop.value.span, key, v):
                     kw[key] = v
         if placement is None:
             self.error(it.name.span, f"entity `{it.name.value}` has no place",
@@ -814,11 +838,9 @@ class Checker:
                 elif ch.prop.value not in ENTITY_PROPS:
                     self.error(ch.prop.span, f"`{ch.prop.value}` is not a property a novelty can change",
                                expected=", ".join(f"`{p}`" for p in ENTITY_PROPS), hint=did_you_mean(ch.prop.value, ENTITY_PROPS))
-                elif ch.prop.value == "mass" and ch.value.value <= 0:
-                    self.error(ch.value.span, "a factor on mass must be positive" if ch.scale else "mass must be positive (kg)")
-                elif ch.value.value < 0:
-                    self.error(ch.value.span, f"{ch.prop.value} cannot be negative")
-                else:
+                elif ch.scale and not 0 < ch.value.value < float("inf"):
+                    self.error(ch.value.span, f"a factor on {ch.prop.value} must be positive")
+                elif self._property(ch.value.span, ch.prop.value, self._scaled(ch), " after the novelty"):
                     changes.append(m.SetProperty(ch.entity.value, ch.prop.value, ch.value.value, ch.scale))
             elif isinstance(ch, ast.AddEntityA):
                 name = ch.entity.name
@@ -851,9 +873,23 @@ class Checker:
                                hint=did_you_mean(ch.param.value, [p.name for p in a.controller.params]))
                 elif a.controller.spec(ch.param.value).kind != "continuous":
                     self.error(ch.param.span, f"`{ch.param.value}` is discrete; only numeric parameters can be changed")
+                elif ch.scale and not 0 < ch.value.value < float("inf"):
+                    self.error(ch.value.span, "a factor on a controller parameter must be positive",
+                               hint="the world clamps what it executes into the declared range")
+                elif not ch.scale and not (spec := a.controller.spec(ch.param.value)).lower <= ch.value.value <= spec.upper:
+                    self.error(ch.value.span, f"{ch.value.value:g} is outside the declared range of `{ch.action.value}.{ch.param.value}`",
+                               expected=f"a value in [{spec.lower:g}, {spec.upper:g}]{' ' + spec.unit if spec.unit else ''}",
+                               hint="a novelty changes how the world executes a controller, within what the controller can do")
                 else:
                     changes.append(m.ControllerChange(ch.action.value, ch.param.value, ch.value.value, ch.scale))
         return m.Novelty(it.name.value, it.description, tuple(changes), it.name.span)
+
+    def _scaled(self, ch: ast.SetPropA) -> float:
+        """The property's value once the novelty applies (`*=` scales the entity's own)."""
+        if not ch.scale:
+            return ch.value.value
+        e = self.entities.get(ch.entity.value)
+        return getattr(e, ch.prop.value) * ch.value.value if e else ch.value.value
 
     def _redefine(self, ch: ast.RedefineA, added: dict[str, m.Entity]) -> m.Redefine | None:
         pred = self.predicates.get(ch.name.value)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 import pybullet as p
 
 from ..catalog import UNITS
-from ..ground import Observer, Snapshot
+from ..ground import Observer, Snapshot, WorldDiverged, check_physical
 from ..model import Action, Fact, GLatched, GPred, Model
 from . import scene as scene_mod
 from .perceive import Perception
@@ -28,6 +28,7 @@ from .skills import SKILLS, Context, SkillFailure
 
 SETTLE_S = 1.0  # the scene settles this long before time zero (not counted)
 OBSERVE_EVERY = 8  # steps between latch observations during a skill (1/30 s; a press lasts ~0.5 s)
+SKILL_BUDGET_S = 120.0  # simulated seconds a skill (or the way home after it) may take; the slowest push takes ~35
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,7 @@ class World:
         self._steps = 0
         self._feeding = False
         self._skill_steps = 0  # steps into the running skill: the latch feed's phase, the same on every replay
+        self._budget = 0  # steps left to the running skill or way home; 0 = no skill running
         self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step)
         self.arm.set_home()
         for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
@@ -70,6 +72,7 @@ class World:
         self.observer = Observer(model)
         self._latching = Observer(_latching_model(model), latched=self.observer.latched)
         self._start = {n: b.pos for n, b in self.perception.bodies().items()}
+        self.snapshot()  # WorldDiverged here: the scene is not physical before any action
         self._zero = self.save()
 
     # -- clock -----------------------------------------------------------------
@@ -78,13 +81,20 @@ class World:
         self._steps += 1
         self._skill_steps += 1
         self.sim_time = self._steps * scene_mod.TIME_STEP
+        if self._budget:
+            self._budget -= 1
+            if not self._budget:
+                raise SkillFailure(f"the skill ran past its budget of {SKILL_BUDGET_S:g} simulated seconds")
         if self._feeding and self._skill_steps % OBSERVE_EVERY == 0 and self._latching.model.predicates:
             self._latching.observe(self.snapshot())
 
     # -- the agent's interface -----------------------------------------------------
     def snapshot(self) -> Snapshot:
-        """What perception reports now (for tools and tests; the agent sees only `observe`)."""
-        return self.perception.snapshot(self._start)
+        """What perception reports now (for tools and tests; the agent sees only `observe`);
+        WorldDiverged if the simulation is no longer physical."""
+        snap = self.perception.snapshot(self._start)
+        check_physical(snap)
+        return snap
 
     def observe(self) -> frozenset[Fact]:
         """Every ground atom that holds now (latched memory persists within the episode)."""
@@ -96,22 +106,33 @@ class World:
         values = {**ctrl.defaults(), **settings}
         for ch in self.model.controller_changes:
             if ch.action == action.name and ch.param in values:
-                values[ch.param] = values[ch.param] * ch.value if ch.scale else ch.value
+                spec = ctrl.spec(ch.param)  # a weakened controller still cannot leave its declared range
+                scaled = values[ch.param] * ch.value if ch.scale else ch.value
+                values[ch.param] = min(max(scaled, spec.lower), spec.upper)
         si = {name: _to_si(v, ctrl.spec(name).unit) for name, v in values.items()}
         names = [par.name for par in action.params]
         roles = {role: args[names.index(param)] for role, param in ctrl.roles}
         t0 = self.sim_time
         self._feeding = True
         self._skill_steps = 0
+        diverged = False
+        self._budget = round(SKILL_BUDGET_S * scene_mod.STEPS_PER_S)
         try:
             SKILLS[ctrl.skill](Context(self.arm, self.perception), roles, si)
             message, ok = "", True
         except SkillFailure as e:
             message, ok = str(e), False
+        except WorldDiverged as e:  # seen by the latch feed mid-skill: no point going home
+            message, ok, diverged = str(e), False, True
+        self._budget = round(SKILL_BUDGET_S * scene_mod.STEPS_PER_S)
         try:
-            self.arm.go_home(self.perception.table_top)
+            if not diverged:
+                self.arm.go_home(self.perception.table_top)
+        except (SkillFailure, WorldDiverged) as e:
+            message, ok = str(e), False
         finally:
             self._feeding = False
+            self._budget = 0
         return SkillResult(ok, self.sim_time - t0, message)
 
     # -- episodes ------------------------------------------------------------------
