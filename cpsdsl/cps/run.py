@@ -16,7 +16,8 @@ import yaml
 
 from ..ground import WorldDiverged
 from ..lang.diagnostics import InputError
-from ..model import Literal, Model, Param
+from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
+from ..pddl.validate import InvalidPDDL
 from ..pddl import ir
 from ..pddl.emit import domain_ir, problem_ir, render_domain, render_problem
 from ..sim.jitter import apply_jitter
@@ -106,25 +107,113 @@ def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeB
 
 
 def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
-    """K from a finished run: Σ' from its domain.learned.pddl, M' from controllers.yaml."""
-    from ..pddl.read import read_file
+    """K from a finished run: Σ' from its domain.learned.pddl, M' from controllers.yaml.
 
-    domain = read_file(run_dir / "domain.learned.pddl")
-    ctrl = yaml.safe_load((run_dir / "controllers.yaml").read_text())["controllers"]
+    Both files are checked against this scenario's domain before anything is used
+    (InputError, one line naming the file and what is wrong): knowledge from another
+    domain, a hand-edited file or a tampered one never runs as if it were sound."""
+    from ..pddl.read import PDDLError, read_file
+
+    domain_file, ctrl_file = run_dir / "domain.learned.pddl", run_dir / "controllers.yaml"
+    for f in (domain_file, ctrl_file):
+        if not f.is_file():
+            raise InputError(f"{f}: not a file (a --knowledge directory holds a finished run's outputs)")
+    try:
+        domain = read_file(domain_file)
+    except PDDLError as e:
+        raise InputError(e.render()) from None
+    if not isinstance(domain, ir.DomainIR) or domain.name != model.domain:
+        raise InputError(f"{domain_file}: knowledge of domain `{getattr(domain, 'name', '?')}`, "
+                         f"but this scenario's domain is `{model.domain}`")
+    ctrl = _controllers(ctrl_file)
+    types = {t.name for t in model.types} | {LOCATION_TYPE, ROOT_TYPE}
     kb = KnowledgeBase(model)
     for a in domain.actions:
-        entry = ctrl[a.name]
+        where = f"{domain_file}: action `{a.name}`"
+        entry = ctrl.get(a.name)
+        if not isinstance(entry, dict):
+            raise InputError(f"{ctrl_file}: no controller entry for action `{a.name}` of domain.learned.pddl")
+        base = entry.get("base")
+        if base not in {x.name for x in model.actions}:
+            raise InputError(f"{ctrl_file}: `{a.name}` runs base action `{base}`, which the domain does not have")
         params = tuple(Param(n.lstrip("?"), t) for n, t in a.params)
-        pre = tuple(_literal(f) for f in ir.conjuncts(a.pre))
-        eff = tuple(_literal(f) for f in ir.conjuncts(a.eff) if not isinstance(f, ir.Increase))
-        prov = tuple((k, str(v)) for k, v in entry.get("provenance", {}).items())
-        kb.actions[a.name] = KAction(a.name, entry["base"], params, pre, eff, tuple(entry["settings"].items()),
-                                     tuple(entry.get("bound", {}).items()), prov, int(entry["cost"]))
+        for prm in params:
+            if prm.type not in types:
+                raise InputError(f"{where}: unknown type `{prm.type}`")
+        pre = tuple(_literal(f, where) for f in ir.conjuncts(a.pre))
+        eff = tuple(_literal(f, where) for f in ir.conjuncts(a.eff) if not isinstance(f, ir.Increase))
+        kb.actions[a.name] = KAction(a.name, base, params, pre, eff, _settings(model.action(base), entry, ctrl_file, a.name),
+                                     _words(entry.get("bound", {}), ctrl_file, a.name, "bound"),
+                                     _words(entry.get("provenance", {}), ctrl_file, a.name, "provenance"),
+                                     _cost(entry.get("cost"), ctrl_file, a.name))
+        if kb.actions[a.name].bound and {p for p, _ in kb.actions[a.name].bound} | {p.name for p in params} \
+                != {p.name for p in model.action(base).params}:
+            raise InputError(f"{ctrl_file}: `{a.name}` does not bind every parameter of `{base}`")
+    missing = [x.name for x in model.actions if x.name not in kb.actions]
+    if missing:
+        raise InputError(f"{domain_file}: the domain's own action(s) {', '.join(missing)} are missing")
+    try:
+        kb.domain(costs=True)  # every literal of a declared predicate, of admissible types, over bound terms
+    except (InvalidPDDL, KeyError) as e:
+        raise InputError(f"{domain_file}: not this domain's knowledge: {' '.join(str(e).split())}") from None
     return kb
 
 
-def _literal(f) -> Literal:
+class _NoAliases(yaml.SafeLoader):
+    """YAML without anchors and aliases: cpsdsl never writes them, and an alias bomb
+    expands a small file into gigabytes."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            raise yaml.YAMLError("aliases are not allowed in controllers.yaml")
+        return super().compose_node(parent, index)
+
+
+def _controllers(path: Path) -> dict:
+    try:
+        doc = yaml.load(path.read_text(encoding="utf-8"), Loader=_NoAliases)  # safe: SafeLoader, no aliases
+    except (yaml.YAMLError, UnicodeDecodeError) as e:
+        raise InputError(f"{path}: not a controllers file ({' '.join(str(e).split())})") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("controllers"), dict):
+        raise InputError(f"{path}: expected a mapping `controllers:` of action name -> controller entry")
+    return doc["controllers"]
+
+
+def _settings(base, entry: dict, path: Path, name: str) -> tuple:
+    settings = entry.get("settings")
+    if not isinstance(settings, dict):
+        raise InputError(f"{path}: `{name}` has no `settings` mapping")
+    known = {sp.name: sp for sp in base.controller.params}
+    if set(settings) != set(known):
+        raise InputError(f"{path}: `{name}` sets {sorted(settings)}, but `{base.name}` has {sorted(known)}")
+    for key, value in settings.items():
+        sp = known[key]
+        if sp.kind == "discrete":
+            ok = value in sp.choices
+        else:
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool) and sp.lower <= value <= sp.upper
+        if not ok:
+            raise InputError(f"{path}: `{name}`'s {key} = {value!r} is not a value of `{base.name}.{key}`")
+    return tuple((k, float(v) if known[k].kind != "discrete" else v) for k, v in settings.items())
+
+
+def _words(mapping, path: Path, name: str, what: str) -> tuple:
+    if not isinstance(mapping, dict) or not all(isinstance(k, str) and isinstance(v, (str, int, float))
+                                                and "\n" not in str(v) and "\r" not in str(v)
+                                                for k, v in mapping.items()):
+        raise InputError(f"{path}: `{name}`'s {what} must map names to one-line words")
+    return tuple((k, str(v)) for k, v in mapping.items())
+
+
+def _cost(value, path: Path, name: str) -> int:
+    if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+        raise InputError(f"{path}: `{name}`'s cost must be a whole number >= 0, not {value!r}")
+    return value
+
+
+def _literal(f, where: str) -> Literal:
     positive = not isinstance(f, ir.Not)
     atom = f if positive else f.body
+    if not isinstance(atom, ir.Atom):
+        raise InputError(f"{where}: only conjunctions of literals can be learned, not {type(atom).__name__.lower()}")
     return Literal(atom.predicate, tuple(a.lstrip("?") for a in atom.args), positive)
-

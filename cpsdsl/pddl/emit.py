@@ -32,7 +32,14 @@ def _env() -> jinja2.Environment:
     env.filters["typed"] = ir.typed
     env.filters["sexpr"] = ir.sexpr
     env.filters["block"] = block
+    env.filters["comment"] = comment
     return env
+
+
+def comment(line: str) -> str:
+    """One `;` comment line whatever the text (a file name, a provenance value read back):
+    a line break in it would end the comment and let the rest be read as PDDL."""
+    return " ".join(str(line).splitlines())
 
 
 def block(f, indent: int) -> str:
