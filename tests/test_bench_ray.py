@@ -149,3 +149,22 @@ def test_a_grid_of_scenarios_strategies_and_deltas_in_one_command(tmp_path):
     bad = subprocess.run(CPSDSL + ["bench", HEAVY, "--strategy", "paper,nope", "--out", str(tmp_path / "x")],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "unknown strategy nope" in bad.stderr
+
+
+@pytest.mark.slow
+def test_an_existing_cluster_is_used_with_address_auto_and_its_cpus_per_trial(tmp_path):
+    ray_cli = Path(sys.executable).with_name("ray")
+    env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
+    subprocess.run([str(ray_cli), "start", "--head", "--num-cpus", "2", "--disable-usage-stats"], check=True,
+                   capture_output=True, timeout=120, env=env)
+    try:
+        done = bench(tmp_path, "--trials", "2", "--backend", "ray", "--address", "auto", "--cpus-per-trial", "2")
+        assert done.returncode == 0, done.stderr
+        assert "ray: auto with 2 CPUs" in done.stderr
+        assert [r["status"] for r in load_rows(tmp_path)] == ["ok", "ok"]
+        # with no --address the bench starts a cluster of its own, whatever else is running
+        own = bench(tmp_path / "own", "--trials", "1", "--backend", "ray")
+        assert own.returncode == 0, own.stderr
+        assert "ray: a local cluster" in own.stderr
+    finally:
+        subprocess.run([str(ray_cli), "stop", "--force"], capture_output=True, timeout=120, env=env)

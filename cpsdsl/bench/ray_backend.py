@@ -49,8 +49,8 @@ def run_batch_ray(trials: list[Trial], cfg: Config, timeout_s: float, on_row, ad
             if address:
                 ray.init(address=address, log_to_driver=False, configure_logging=False)
             else:
-                ray.init(num_cpus=os.cpu_count() or 1, include_dashboard=False, log_to_driver=False,
-                         configure_logging=False)
+                ray.init(address="local", num_cpus=os.cpu_count() or 1, include_dashboard=False,
+                         log_to_driver=False, configure_logging=False)  # its own, even if another is running
         except (ConnectionError, RuntimeError, ValueError) as e:
             raise InputError(f"ray: cannot reach a cluster at {address or 'a new local cluster'}: {e}") from None
         where = address or "a local cluster"
