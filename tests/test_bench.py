@@ -4,6 +4,7 @@ plots from rows alone, parallel trials end to end, and the per-trial jitter of t
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -296,3 +297,32 @@ def test_a_stacked_entity_cannot_move_on_its_own(heavy_world):
                                                 if e.name == "cup" else e for e in heavy_world.entities),
                     jitter=(Jitter("cup", "x", 0.01),))
     assert abs(apply_jitter(moved, np.random.default_rng(0)).entity("cup").placement.x - 0.4) <= 0.01
+
+
+def test_malformed_rows_are_reported_left_out_and_run_again(tmp_path, capsys):
+    good = [row(trial=0), row(trial=1)]
+    start_files(tmp_path, [])
+    record(tmp_path, good[0])
+    with open(tmp_path / "trials.jsonl", "a") as f:
+        for bad in ("{}", "null", "[1, 2]", json.dumps({**good[1], "noe": "lots"}),
+                    json.dumps({**good[1], "tac_sim_s": float("nan")}), json.dumps({**good[1], "status": "great"})):
+            f.write(bad + "\n")
+    record(tmp_path, good[1])
+    warnings = []
+    assert load_rows(tmp_path, warn=warnings.append) == good
+    assert len(warnings) == 6 and all("trials.jsonl:" in w and "left out" in w for w in warnings)
+    assert main(["report", str(tmp_path)]) == 0  # NaN never reaches the table
+    captured = capsys.readouterr()
+    assert "nan" not in captured.out and "not a finite number" in captured.err
+
+
+def test_one_bench_at_a_time_writes_a_directory(tmp_path):
+    (tmp_path / "bench.lock").write_text(f"{os.getpid()}\n")  # a live process holds it
+    busy = bench("--trials", "1", "--out", str(tmp_path))
+    assert busy.returncode == 2 and "another bench" in busy.stderr and not load_rows(tmp_path)
+    gone_pid = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                              text=True).stdout.strip()
+    (tmp_path / "bench.lock").write_text(gone_pid + "\n")  # left by a process that no longer runs
+    done = bench("--trials", "1", "--out", str(tmp_path), timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert len(load_rows(tmp_path)) == 1 and not (tmp_path / "bench.lock").exists()

@@ -11,6 +11,7 @@ timeout, crash) does not have; it counts against the success rate instead.
 from __future__ import annotations
 
 import json
+import sys
 from collections import Counter
 from pathlib import Path
 
@@ -115,7 +116,7 @@ def summarize(rows: list[dict]) -> dict:
 
 def report(out_dir: Path, console=None) -> dict:
     """Print the table, write DIR/summary.json and the two figures, from DIR/trials.jsonl alone."""
-    rows = latest_rows(load_rows(out_dir))
+    rows = latest_rows(load_rows(out_dir, warn=lambda text: print(f"cpsdsl: warning: {text}", file=sys.stderr)))
     if not rows:
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
     summary = summarize(rows)
@@ -123,8 +124,6 @@ def report(out_dir: Path, console=None) -> dict:
     plot_delta(rows, Path(out_dir) / FIGURE_2)
     plot_success_actions(rows, Path(out_dir) / FIGURE_3)
     if console is None:
-        import sys
-
         from rich.console import Console
 
         console = Console(width=None if sys.stdout.isatty() else 260)  # a file or pipe gets the whole table

@@ -16,6 +16,7 @@ import contextlib
 import csv
 import io
 import json
+import math
 import multiprocessing as mp
 import os
 import shutil
@@ -120,18 +121,49 @@ def make_row(trial: Trial, status: str, summary: dict | None = None, error: str 
 
 # ---- the rows on disk ----------------------------------------------------------------------------
 
-def load_rows(out: Path) -> list[dict]:
-    """The rows of DIR/trials.jsonl; a torn last line (a kill mid-write) is not a row."""
+def load_rows(out: Path, warn=None) -> list[dict]:
+    """The rows of DIR/trials.jsonl.  A torn last line (a kill mid-write) is not a row,
+    nor is a line that is not a well-formed row (`warn`, if given, hears of each): it
+    is left out of tables and its trial runs again on --resume."""
     path = Path(out) / "trials.jsonl"
     if not path.exists():
         return []
     rows = []
-    for line in path.read_text(encoding="utf-8").splitlines():
+    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    for number, line in enumerate(lines, 1):
         try:
-            rows.append(json.loads(line))
+            row = json.loads(line)
         except json.JSONDecodeError:
-            continue
+            row = None
+        problem = row_problem(row)
+        if problem is None:
+            rows.append(row)
+        elif warn is not None and not (number == len(lines) and row is None):
+            warn(f"{path}:{number}: not a trial row ({problem}); left out")
     return rows
+
+
+_ROW_TYPES = {"scenario": str, "strategy": str, "delta": int, "trial": int, "seed": int, "status": str}
+_MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions", "wall_s")
+
+
+def row_problem(row) -> str | None:
+    """Why `row` is not a trial row, or None: the keys a row is matched and counted by,
+    of their types, a known status, finite measures."""
+    if not isinstance(row, dict):
+        return "not an object"
+    for key, kind in _ROW_TYPES.items():
+        if not isinstance(row.get(key), kind) or isinstance(row.get(key), bool):
+            return f"`{key}` missing or not {kind.__name__}"
+    if row["status"] not in STATUSES:
+        return f"unknown status `{row['status']}`"
+    for key in _MEASURES:
+        v = row.get(key)
+        if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v)):
+            return f"`{key}` is {v!r}, not a finite number"
+    if row["status"] == "ok" and not isinstance(row.get("success_actions"), list):
+        return "`success_actions` is not a list"
+    return None
 
 
 def latest_rows(rows: list[dict]) -> list[dict]:
@@ -323,7 +355,6 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
     alone, as results arrive, whichever backend runs the trials."""
     from ..lang import load
     from ..sim.jitter import apply_jitter
-    from . import report
 
     out_dir = Path(out)
     scenarios = []
@@ -338,7 +369,55 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
             raise InputError(f"{f}: another file is also scenario `{model.name}` (trials are keyed by its name)")
         scenarios.append((str(f), model.name, novelty))
     planned = plan_trials(scenarios, trials, deltas, seed, strategies)
-    rows = load_rows(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with _lock(out_dir):
+        return _run_bench(out_dir, planned, resume, search_path, timeout_s, workers, backend, address, cpus_per_trial)
+
+
+@contextlib.contextmanager
+def _lock(out_dir: Path):
+    """DIR/bench.lock holds the pid of the one bench writing DIR (two would append the
+    same trials twice); a lock left by a process that no longer runs is taken over."""
+    path = out_dir / "bench.lock"
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                pid = int(path.read_text().strip() or 0)
+            except (OSError, ValueError):
+                pid = 0
+            if pid and _alive(pid):
+                raise InputError(f"{out_dir}: another bench (pid {pid}) is writing this directory") from None
+            path.unlink(missing_ok=True)  # stale
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(f"{os.getpid()}\n")
+        break
+    else:
+        raise InputError(f"{out_dir}: cannot take {path}")
+    try:
+        yield
+    finally:
+        path.unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, search_path, timeout_s, workers, backend, address,
+               cpus_per_trial) -> int:
+    """The locked part of `bench`: what DIR holds, the trials still to run, running them, the report."""
+    from . import report
+
+    rows = load_rows(out_dir, warn=lambda text: print(f"cpsdsl: warning: {text}", file=sys.stderr))
     if rows and not resume:
         raise InputError(f"{out_dir} already holds {len(rows)} trials: add --resume to continue it, "
                          f"or choose another --out")
@@ -348,7 +427,6 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
         if r is not None and r["seed"] != t.seed:
             raise InputError(f"{out_dir} was run with another --seed (trial {t.name} has seed {r['seed']})")
     todo = [t for t in planned if t.key not in done or done[t.key]["status"] == "crashed"]
-    out_dir.mkdir(parents=True, exist_ok=True)
     rerun = {t.key for t in todo}
     start_files(out_dir, [r for r in latest_rows(rows) if row_key(r) not in rerun])  # the CSV: one row per trial
     cfg = Config(str(out_dir), tuple(search_path))
