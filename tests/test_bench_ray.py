@@ -70,17 +70,29 @@ def test_a_bench_resumes_across_backends_running_exactly_the_missing_trials(thre
     assert rows_by_trial(tmp_path) == rows_by_trial(three_ways["w1"][0])
 
 
-def _ray_task_pids() -> list[int]:
-    """Ray workers running a trial (Ray names the process after the task)."""
-    pids = []
+def _ray_task_pids(root: int) -> list[int]:
+    """Ray workers running a trial (Ray names the process after the task) that descend
+    from process `root` (the bench: its local cluster is its own), never another run's."""
+    parents, tasks = {}, []
     for d in Path("/proc").iterdir():
         if d.name.isdigit():
             try:
+                parents[int(d.name)] = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
                 if (d / "cmdline").read_bytes().startswith(b"ray::_run"):
-                    pids.append(int(d.name))
-            except OSError:
+                    tasks.append(int(d.name))
+            except (OSError, IndexError, ValueError):
                 pass
-    return pids
+
+    def descends(pid: int) -> bool:
+        seen = set()
+        while pid and pid not in seen:
+            if pid == root:
+                return True
+            seen.add(pid)
+            pid = parents.get(pid, 0)
+        return False
+
+    return [pid for pid in tasks if descends(pid)]
 
 
 @pytest.mark.slow
@@ -89,9 +101,9 @@ def test_a_worker_that_dies_is_a_crashed_row_and_runs_again_on_resume(tmp_path):
                                       "--seed", "5", "--out", str(tmp_path)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
-    while not _ray_task_pids() and time.monotonic() < deadline:
+    while not _ray_task_pids(proc.pid) and time.monotonic() < deadline:
         time.sleep(0.2)
-    pids = _ray_task_pids()
+    pids = _ray_task_pids(proc.pid)
     assert pids, "no Ray worker ran the trial"
     time.sleep(1.0)
     for pid in pids:
@@ -121,8 +133,10 @@ def test_ctrl_c_cancels_the_ray_tasks_and_leaves_the_rows_consistent(tmp_path):
     proc = subprocess.Popen(CPSDSL + ["bench", HEAVY, "--trials", "6", "--backend", "ray", "--seed", "5", "--out",
                                       str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
-    while not load_rows(tmp_path) and time.monotonic() < deadline:
+    while not (load_rows(tmp_path) and _ray_task_pids(proc.pid)) and time.monotonic() < deadline:
         time.sleep(0.1)
+    running = _ray_task_pids(proc.pid)
+    assert running
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "Traceback" not in err and "--resume" in err
@@ -130,8 +144,10 @@ def test_ctrl_c_cancels_the_ray_tasks_and_leaves_the_rows_consistent(tmp_path):
     assert 1 <= len(rows) < 6 and all(r["status"] == "ok" for r in rows)
     text = (tmp_path / "trials.jsonl").read_text()
     assert text.endswith("\n") and len(text.splitlines()) == len(rows)
-    time.sleep(2.0)
-    assert not _ray_task_pids()  # nothing left running on the cluster
+    deadline = time.monotonic() + 20
+    while any(Path(f"/proc/{pid}").exists() for pid in running) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not any(Path(f"/proc/{pid}").exists() for pid in running)  # nothing left running on the cluster
 
 
 def test_a_grid_of_scenarios_strategies_and_deltas_in_one_command(tmp_path):
