@@ -1,9 +1,11 @@
 """Every learned domain and problem a run writes in any test is held to the strict
-`pddl` package and to cpsdsl's own validator, whichever test made the run (issue 9:
+`pddl` package and to cpsdsl's own validator, and Fast Downward plans it (a solved
+run's plan uses its success actions), whichever test made the run (issue 9:
 learned PDDL once came out with undeclared constants and mistyped parameters).
 A run directory is one with a trace.jsonl; recorded fixtures copied into a test's
 folder (tests/data/pddl/runs, an old run among them) are not runs of this code."""
 
+import json
 from pathlib import Path
 
 import pytest
@@ -16,6 +18,7 @@ def learned_pddl_is_valid(tmp_path_factory):
     yield
     from pddl import parse_domain, parse_problem
 
+    from cpsdsl.pddl.planner import plan
     from cpsdsl.pddl.read import read_file
     from cpsdsl.pddl.validate import check_domain, check_problem
 
@@ -30,3 +33,7 @@ def learned_pddl_is_valid(tmp_path_factory):
         if problem.exists():
             parse_problem(problem)
             check_problem(read_file(problem), d)
+            summary = domain.with_name("summary.json")
+            if summary.exists() and json.loads(summary.read_text()).get("solved"):
+                steps = {s.name for s in plan(domain.read_text(), problem.read_text(), search="astar(lmcut())").steps}
+                assert set(json.loads(summary.read_text())["success_actions"]) <= steps, (domain, steps)

@@ -5,6 +5,7 @@ re-run, timeouts, Ctrl-C; and a grid of scenarios x strategies x Δn in one comm
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -171,8 +172,11 @@ def test_a_grid_of_scenarios_strategies_and_deltas_in_one_command(tmp_path):
 def test_an_existing_cluster_is_used_with_address_auto_and_its_cpus_per_trial(tmp_path):
     ray_cli = Path(sys.executable).with_name("ray")
     env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0"}
-    subprocess.run([str(ray_cli), "start", "--head", "--num-cpus", "2", "--disable-usage-stats"], check=True,
-                   capture_output=True, timeout=120, env=env)
+    with socket.socket() as free:  # not Ray's default 6379: another cluster may hold it
+        free.bind(("127.0.0.1", 0))
+        port = free.getsockname()[1]
+    subprocess.run([str(ray_cli), "start", "--head", "--port", str(port), "--num-cpus", "2", "--disable-usage-stats"],
+                   check=True, capture_output=True, timeout=120, env=env)
     try:
         done = bench(tmp_path, "--trials", "2", "--backend", "ray", "--address", "auto", "--cpus-per-trial", "2")
         assert done.returncode == 0, done.stderr
