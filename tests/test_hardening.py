@@ -123,3 +123,13 @@ def test_cli_reports_unphysical_input_with_a_location_and_no_traceback(folder):
                           timeout=120)
     assert proc.returncode == 1 and "not physical" in proc.stderr and "Traceback" not in proc.stderr
     assert not proc.stdout.strip() or json.loads(proc.stdout)
+
+
+def test_an_init_fact_the_world_does_not_show_ends_the_run_with_a_reason(folder):
+    text = HEAVY.replace("goal not at(cover, loc_a)", "init shaken(cup)\ngoal shaken(cup)")
+    Path("s.cps").write_text(text)
+    proc = subprocess.run([sys.executable, "-m", "cpsdsl", "run", "s.cps", "--json", "--out", "run"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 1, proc.stderr
+    summary = json.loads(proc.stdout)
+    assert not summary["solved"] and "the plan is empty" in summary["end"] and summary["episodes"] == 1

@@ -183,6 +183,10 @@ class Agent:
                 return
             self.t.exec_sim_s += sim
             self.t.noe += 1
+            if not plan.steps:  # nothing to do, says the planner; the world disagrees: no action to incubate
+                self.end_reason = (f"the plan is empty but the goal does not hold ({', '.join(unmet)}): the agent "
+                                   f"believes what the world does not show (an `init` fact?)")
+                return
             if failed_at is None:  # every action did its part, yet the goal does not hold (or was not observed)
                 failed_at, missing = len(plan.steps) - 1, unmet
             self.t.failures.append(plan.steps[failed_at].name)
