@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+WORKSPACE_M = 5.0  # every coordinate a scenario declares (robot, table, places, entities) lies within this of the origin
+
 # Argument kinds of built-in relations:
 #   "entity"  an entity (or a variable bound to one)
 #   "place"   an entity or a named location

@@ -16,6 +16,7 @@ import itertools
 import math
 from dataclasses import dataclass, field
 
+from .catalog import WORKSPACE_M
 from .layout import aabb, nominal_poses
 from .model import (
     Const,
@@ -70,7 +71,9 @@ class Snapshot:
     regions: dict[str, tuple[float, float, float, float]]  # name -> (x0, y0, x1, y1)
 
 
-WORKSPACE_M = 5.0  # no body of a sane simulation is farther than this from the arm's base (the table is < 1 m)
+# No body of a sane simulation is farther than this from the arm's base: both lie within
+# catalog.WORKSPACE_M of the origin, and a body knocked off the table lands next to it.
+DIVERGED_M = 2 * WORKSPACE_M
 
 
 class WorldDiverged(Exception):
@@ -89,9 +92,9 @@ def check_physical(snap: Snapshot) -> None:
         values = (*b.pos, *b.lo, *b.hi)
         if not all(math.isfinite(v) for v in values):
             raise WorldDiverged(f"simulation diverged: {name} position is ({', '.join(f'{v:g}' for v in b.pos)})")
-        if max(abs(b.pos[0] - bx), abs(b.pos[1] - by), abs(b.pos[2])) > WORKSPACE_M:
+        if max(abs(b.pos[0] - bx), abs(b.pos[1] - by), abs(b.pos[2])) > DIVERGED_M:
             raise WorldDiverged(f"simulation diverged: {name} is at ({b.pos[0]:.3g}, {b.pos[1]:.3g}, {b.pos[2]:.3g}), "
-                                f"more than {WORKSPACE_M:g} m from the arm")
+                                f"more than {DIVERGED_M:g} m from the arm")
     for (name, joint), value in sorted(snap.joints.items()):
         if not math.isfinite(value):
             raise WorldDiverged(f"simulation diverged: joint {joint} of {name} is {value:g}")

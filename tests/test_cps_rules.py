@@ -78,6 +78,13 @@ def test_two_novelties_are_solved_one_incubation_after_the_other(two_run):
     assert any(learned[a]["incubation"] == second and learned[a]["mode"] == "defocused" for a in success)
     # every record of babbling says which failure it served
     assert all("incubation" in r for r in recs if r["type"] in ("aep_list", "aep", "variant", "learned"))
+    # the second incubation's plan pushes with a learned variant, whose base action is babbled on the buttons
+    (defocused,) = [r for r in recs if r["type"] == "aep_list" and r["incubation"] == second and r["mode"] == "defocused"]
+    plan = [r for r in recs if r["type"] == "episode" and r["episode"] <= defocused["episode"]][-1]["plan"]
+    assert not any(s.startswith("push(") for s in plan) and any(s.startswith("push_") for s in plan)
+    assert any(a.startswith("push(") and "btn" in a for a in defocused["aeps"])
+    # lifted discoveries are typed by the entity they were observed on, never the parent's `item`
+    assert all(not p.endswith(": item") for r in learned.values() if r["mode"] == "defocused" for p in r["params"])
 
 
 @pytest.mark.slow
@@ -178,3 +185,18 @@ def test_burner_seed_1_writes_valid_lifted_lessons(tmp_path):
     steps = assert_valid_run_directory(out)
     assert steps[-1] == "cook"
     assert_knowledge_replays("scenarios/burner.cps", "needs_button", out, tmp_path / "again", summary)
+
+
+@pytest.mark.slow
+def test_the_learned_domain_carries_only_what_adds_something_and_controllers_keep_all(two_run):
+    summary, out = two_run
+    import yaml
+
+    learned = set(summary["learned_actions"])
+    emitted = {a.name for a in read_file(out / "domain.learned.pddl").actions} & learned
+    assert set(summary["success_actions"]) <= emitted < learned  # something was left out, the discoveries kept
+    assert len(emitted) == summary["learned_emitted"]
+    left_out = len(learned) - len(emitted)
+    assert f"{left_out} variants whose effects equal their parent's are only in controllers.yaml" in \
+        (out / "domain.learned.pddl").read_text()
+    assert learned <= set(yaml.safe_load((out / "controllers.yaml").read_text())["controllers"])

@@ -74,7 +74,7 @@ def test_a_snapshot_with_nan_or_a_body_kilometres_away_is_not_physical():
     with pytest.raises(WorldDiverged, match="cover position is"):
         check_physical(nan)
     far = replace(snap, bodies={**snap.bodies, "cover": Body((1e4, 0, 0.7), (1e4, 0, 0.7), (1e4, 0, 0.7))})
-    with pytest.raises(WorldDiverged, match="more than 5 m from the arm"):
+    with pytest.raises(WorldDiverged, match="m from the arm"):
         check_physical(far)
     with pytest.raises(WorldDiverged, match="joint"):
         check_physical(replace(snap, joints={("cup", "hinge"): float("inf")}))

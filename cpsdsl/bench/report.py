@@ -19,7 +19,7 @@ import numpy as np
 
 from ..io import write_atomic
 from ..lang import InputError
-from .trials import latest_rows, load_rows
+from .trials import latest_rows, load_rows, warn
 
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 0  # the report is a pure function of the rows
@@ -116,7 +116,7 @@ def summarize(rows: list[dict]) -> dict:
 
 def report(out_dir: Path, console=None) -> dict:
     """Print the table, write DIR/summary.json and the two figures, from DIR/trials.jsonl alone."""
-    rows = latest_rows(load_rows(out_dir, warn=lambda text: print(f"cpsdsl: warning: {text}", file=sys.stderr)))
+    rows = latest_rows(load_rows(out_dir, warn=warn))
     if not rows:
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
     summary = summarize(rows)

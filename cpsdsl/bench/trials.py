@@ -143,6 +143,11 @@ def load_rows(out: Path, warn=None) -> list[dict]:
     return rows
 
 
+def warn(text: str) -> None:
+    """A warning on stderr (stdout carries tables)."""
+    print(f"cpsdsl: warning: {text}", file=sys.stderr)
+
+
 _ROW_TYPES = {"scenario": str, "strategy": str, "delta": int, "trial": int, "seed": int, "status": str}
 _MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions", "wall_s")
 
@@ -417,7 +422,7 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, search_path, t
     """The locked part of `bench`: what DIR holds, the trials still to run, running them, the report."""
     from . import report
 
-    rows = load_rows(out_dir, warn=lambda text: print(f"cpsdsl: warning: {text}", file=sys.stderr))
+    rows = load_rows(out_dir, warn=warn)
     if rows and not resume:
         raise InputError(f"{out_dir} already holds {len(rows)} trials: add --resume to continue it, "
                          f"or choose another --out")

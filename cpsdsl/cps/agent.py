@@ -233,11 +233,11 @@ class Agent:
         failure = incubate.diagnose(self.kb, step, tuple(missing))
         if failure is None and self.current is not None:
             return self.current  # a variant that did not reproduce its discovery: same failure as before
-        if failure is None:
-            failure = incubate.Failure(self.kb.base_action(self.kb[step.name]).name, step.args, tuple(missing))
+        if failure is None:  # ... and nothing incubated yet (a run from --knowledge): a failure all the same
+            failure = incubate.Failure(*self.kb.base_call(step), tuple(missing))
         inc = self.incubations.get(failure)
         if inc is None:
-            inc = incubate.Incubation(len(self.incubations) + 1, failure, step.name, step.args)
+            inc = incubate.Incubation(len(self.incubations) + 1, failure)
             self.incubations[failure] = inc
         inc.resolved = False
         if inc is not self.current:
@@ -369,9 +369,9 @@ class Agent:
         among it teaches the failing action a precondition, grounded through the
         discovery's step and lifted to the failing step's arguments."""
         for inc in self.incubations.values():
-            at = next((j for j in range(done) if not inc.resolved
-                       and (inc.failure.action, inc.failure.args) == _base_call(self.kb, steps[j])), None)
-            if at is None:
+            failing = (inc.failure.action, inc.failure.args)
+            at = next((j for j in range(done) if self.kb.base_call(steps[j]) == failing), None)
+            if inc.resolved or at is None:
                 continue
             inc.resolved = True
             fixes = [(i, s) for i, s in enumerate(steps[:at + 1]) if self.found_in.get(s.name) is inc]
@@ -418,13 +418,6 @@ class Agent:
             "planning_wall_s": t.planning_wall_s,
             "reset_wall_s": t.reset_wall_s,
         }
-
-
-def _base_call(kb: KnowledgeBase, step) -> tuple[str, tuple[str, ...]]:
-    """A plan step as its base action on its base arguments (how failures are named)."""
-    k = kb[step.name]
-    base = kb.base_action(k)
-    return base.name, k.base_args(base, step.args)
 
 
 def _type_of(params, name: str) -> str:

@@ -56,14 +56,13 @@ def diagnose(kb: KnowledgeBase, step, missing: tuple[str, ...]) -> Failure | Non
     None when the step is a learned variant that achieved all of its parent's
     effects and missed only the extra effects it was learned with: the variant did
     not reproduce its discovery, which is no new failure of the world."""
-    k = kb[step.name]
-    base = kb.base_action(k)
-    args = k.base_args(base, step.args)
+    name, args = kb.base_call(step)
+    base = kb.model.action(name)
     promised = {literal_text(e) for e in ground_literals(base.eff, tuple(p.name for p in base.params), args)}
     own = tuple(m for m in missing if m in promised)
-    if k.learned and missing and not own:
+    if kb[step.name].learned and missing and not own:
         return None
-    return Failure(base.name, args, own or missing)
+    return Failure(name, args, own or missing)
 
 
 @dataclass
@@ -76,8 +75,6 @@ class Incubation:
 
     id: int
     failure: Failure
-    step: str  # the failed step's action: precondition lessons go to it
-    args: tuple[str, ...]  # its arguments in the failed plan
     plan: list = field(default_factory=list)  # the latest failed plan of this failure
     failed_at: int = 0
     tokens: list = field(default_factory=list)  # world states before each step of that plan
@@ -147,7 +144,7 @@ def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fac
     parameters get their value; a learned action whose preconditions did not hold
     where it was found could never be planned."""
     model = kb.model
-    plan_args = {a for step in plan for a in _step_base_args(kb, step)}
+    plan_args = {a for step in plan for a in kb.base_call(step)[1]}
     out, seen = [], set()
     for pos in prefix_order(failed_at, sigma, rng):
         k = kb[kb.base_action(kb[plan[pos].name]).name]
@@ -170,12 +167,6 @@ def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fac
             for params in _focus_params(kb, k, 1, rng):
                 out.append(AEP(k.name, combo, params, "defocused", pos))
     return out
-
-
-def _step_base_args(kb: KnowledgeBase, step) -> tuple[str, ...]:
-    """A plan step's arguments as its base action sees them (bound constants included)."""
-    k = kb[step.name]
-    return k.base_args(kb.base_action(k), step.args)
 
 
 # --------------------------------------------------------------------------

@@ -98,6 +98,13 @@ class KnowledgeBase:
     def base_action(self, k: KAction) -> Action:
         return self.model.action(k.base)
 
+    def base_call(self, step) -> tuple[str, tuple[str, ...]]:
+        """A plan step as its base action on its base arguments (bound constants included):
+        how failures are named, and what a step does to which entities."""
+        k = self.actions[step.name]
+        base = self.base_action(k)
+        return base.name, k.base_args(base, step.args)
+
     def learned(self) -> list[KAction]:
         return [a for a in self.actions.values() if a.learned]
 

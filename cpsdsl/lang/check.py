@@ -25,7 +25,6 @@ ENTITY_PROPS = ("mass", "friction", "restitution")
 # Hard bounds that keep the simulation physical: beyond them PyBullet's state turns NaN,
 # or a skill's inverse kinematics chases a target it never reaches.
 PROPERTY_BOUNDS = {"mass": (0.0, 1000.0, "kg"), "friction": (0.0, 100.0, ""), "restitution": (0.0, 1.0, "")}
-WORKSPACE_M = 5.0  # every coordinate (robot, table, places, entities) within this many metres of the origin
 RESERVED = ("table", "robot", "floor")  # the world's own bodies: an entity of that name would clash with them
 JITTER_PROPS = ("x", "y", "mass", "friction")
 ROBOTS = ("panda",)
@@ -673,9 +672,9 @@ class Checker:
             self.error(coord[0].span if coord else span, f"{what}, not {len(coord)}")
             return 0.0, 0.0
         for c in coord:
-            if not abs(c.value) <= WORKSPACE_M:
+            if not abs(c.value) <= catalog.WORKSPACE_M:
                 self.error(c.span, f"{c.value:g} m is outside the workspace",
-                           expected=f"a coordinate within ±{WORKSPACE_M:g} m (the arm reaches 0.8 m)")
+                           expected=f"a coordinate within ±{catalog.WORKSPACE_M:g} m (the arm reaches 0.8 m)")
                 return 0.0, 0.0
         return coord[0].value, coord[1].value
 
@@ -703,9 +702,9 @@ class Checker:
                     self.error(span, "the table's size must be positive")
             else:
                 values[key] = nums[0].value
-                if key == "height" and not 0 < values[key] <= WORKSPACE_M:
+                if key == "height" and not 0 < values[key] <= catalog.WORKSPACE_M:
                     self.error(span, "the table's height must be positive" if values[key] <= 0 else
-                               f"a table {values[key]:g} m high is outside the workspace ({WORKSPACE_M:g} m)")
+                               f"a table {values[key]:g} m high is outside the workspace ({catalog.WORKSPACE_M:g} m)")
                 elif key == "friction":
                     self._property(span, "friction", values[key], " of the table")
         x, y = values.get("at", (t.x, t.y))

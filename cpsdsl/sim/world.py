@@ -29,6 +29,7 @@ from .skills import SKILLS, Context, SkillFailure
 SETTLE_S = 1.0  # the scene settles this long before time zero (not counted)
 OBSERVE_EVERY = 8  # steps between latch observations during a skill (1/30 s; a press lasts ~0.5 s)
 SKILL_BUDGET_S = 120.0  # simulated seconds a skill (or the way home after it) may take; the slowest push takes ~35
+SKILL_BUDGET_STEPS = round(SKILL_BUDGET_S * scene_mod.STEPS_PER_S)
 
 
 @dataclass(frozen=True)
@@ -116,7 +117,7 @@ class World:
         self._feeding = True
         self._skill_steps = 0
         diverged = False
-        self._budget = round(SKILL_BUDGET_S * scene_mod.STEPS_PER_S)
+        self._budget = SKILL_BUDGET_STEPS
         try:
             SKILLS[ctrl.skill](Context(self.arm, self.perception), roles, si)
             message, ok = "", True
@@ -124,7 +125,7 @@ class World:
             message, ok = str(e), False
         except WorldDiverged as e:  # seen by the latch feed mid-skill: no point going home
             message, ok, diverged = str(e), False, True
-        self._budget = round(SKILL_BUDGET_S * scene_mod.STEPS_PER_S)
+        self._budget = SKILL_BUDGET_STEPS
         try:
             if not diverged:
                 self.arm.go_home(self.perception.table_top)
