@@ -13,7 +13,7 @@ The agent never sees the second one; the simulator builds its scene from it.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Union
+from typing import Iterator, Union
 
 ROOT_TYPE = "object"
 LOCATION_TYPE = "location"
@@ -86,7 +86,7 @@ class GFalse:
 
 @dataclass(frozen=True)
 class GRel:
-    """A built-in relation of the language (see `ground.RELATIONS`)."""
+    """A built-in relation of the language (see `relations.RELATIONS`)."""
 
     name: str
     args: tuple[Term, ...]
@@ -147,6 +147,31 @@ class GLatched:
 Grounding = Union[GTrue, GFalse, GRel, GCompare, GPred, GNot, GAnd, GOr, GExists, GForall, GLatched]
 
 
+def children(g: Grounding) -> tuple[Grounding, ...]:
+    """The sub-formulas of a grounding node, in order; atoms and constants have none."""
+    if isinstance(g, (GAnd, GOr)):
+        return g.items
+    if isinstance(g, (GNot, GLatched, GExists, GForall)):
+        return (g.body,)
+    return ()
+
+
+def walk(g, children=children) -> Iterator:
+    """Every node of a formula, `g` first, depth-first in source order.
+
+    For code that only visits nodes (collects names, finds latches); code
+    that gives each kind its meaning, like `ground`'s evaluator, dispatches
+    on the type itself.  `children` says how to step into a node: the
+    default is for `Grounding`s, `lang.ast.children` for the scenario AST's
+    grounding nodes.
+    """
+    stack = [g]
+    while stack:
+        node = stack.pop()
+        yield node
+        stack.extend(reversed(children(node)))
+
+
 @dataclass(frozen=True)
 class Predicate:
     name: str
@@ -166,9 +191,6 @@ class Literal:
     predicate: str
     args: tuple[str, ...]
     positive: bool = True
-
-    def negate(self) -> "Literal":
-        return replace(self, positive=not self.positive)
 
 
 @dataclass(frozen=True)

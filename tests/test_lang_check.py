@@ -15,8 +15,8 @@ from cpsdsl import catalog
 from cpsdsl import model as m
 from cpsdsl.lang import LangError, load
 from cpsdsl.lang.check import search_dirs
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 DOMAINS = ROOT / "domains"
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.cps"))
 
@@ -580,21 +580,21 @@ def test_every_catalog_name_is_documented():
 
 
 def test_documented_thresholds_match_the_code():
-    from cpsdsl import ground, layout
+    from cpsdsl import relations
 
     doc = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
     for name in ("REACH_M", "ON_TABLE_TOL_M", "ABOVE_TOL_M"):
-        value = getattr(ground, name)
+        value = getattr(relations, name)
         assert re.search(rf"`{name}`[^\n|]*\|\s*`?{re.escape(repr(value))}`?", doc), f"{name} = {value} not in the doc's table"
     for name in ("PLATE_THICKNESS_M", "BUTTON_PROTRUSION_M"):
-        assert re.search(rf"`{name}`[^\n|]*\|\s*`?{re.escape(repr(getattr(layout, name)))}`?", doc), name
+        assert re.search(rf"`{name}`[^\n|]*\|\s*`?{re.escape(repr(getattr(catalog, name)))}`?", doc), name
     assert re.search(rf"`WAIT_S`[^\n|]*\|\s*{re.escape(repr(catalog.WAIT_S))} s", doc)
     for name in ("BUTTON_HOUSING_RATIO", "BUTTON_PLUNGER_RATIO"):
-        assert f"`{name}` = {getattr(layout, name)!r}" in doc, name
+        assert f"`{name}` = {getattr(catalog, name)!r}" in doc, name
 
 
 def test_the_docs_complete_example_works(tmp_path):
-    from cpsdsl.pddl.emit import compile_model
+    from cpsdsl.pddl.compile import compile_model
     from cpsdsl.pddl.planner import plan
 
     doc = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
@@ -620,3 +620,27 @@ def test_the_docs_examples_parse():
     for b in examples:
         _, diags = parse_text(b, "doc")
         assert diags == [], (b, [d.render(b) for d in diags])
+
+
+def test_reading_pddl_loads_no_scenario_language():
+    """The diagnostics are a leaf: the PDDL reader gets them without the checker or the scenario grammar."""
+    code = ("import sys, cpsdsl.pddl.read\n"
+            "loaded = sorted(m for m in sys.modules if m.startswith('cpsdsl.lang'))\n"
+            "assert not loaded, loaded")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
+
+
+def test_the_checker_runs_its_phases_in_order():
+    from cpsdsl.lang import check
+
+    names = [f"{p.__module__.rsplit('.', 1)[-1]}.{p.__name__}" for p in check.PHASES]
+    assert names == ["loader.check_modules", "types.check_types", "types.declare_predicates",
+                     "world.check_places", "world.check_entities", "groundings.check_groundings",
+                     "actions.check_actions", "world.check_problem", "novelties.check_novelties"]
+
+
+def test_walk_visits_a_grounding_in_source_order():
+    g = m.GAnd((m.GNot(m.GRel("a", ())), m.GExists(m.Param("x", "t"), m.GOr((m.GPred("b", ()), m.GLatched(m.GTrue()))))))
+    kinds = [type(n).__name__ for n in m.walk(g)]
+    assert kinds == ["GAnd", "GNot", "GRel", "GExists", "GOr", "GPred", "GLatched", "GTrue"]
+    assert m.children(m.GRel("a", ())) == ()

@@ -19,8 +19,8 @@ from pathlib import Path
 import pytest
 
 from cpsdsl.lang import LangError, load
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.cps"))
 TIMEOUT_S = 60
 

@@ -13,16 +13,15 @@ from __future__ import annotations
 
 import re
 import shutil
-from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cpsdsl.lang import LangError, load
-from cpsdsl.pddl.emit import compile_model
+from cpsdsl.pddl.compile import compile_model
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 SOURCES = {p.name: p.read_text(encoding="utf-8") for p in sorted((ROOT / "scenarios").glob("*.cps"))}
 SOURCES["kitchen.cpsd"] = (ROOT / "domains" / "kitchen.cpsd").read_text(encoding="utf-8")
 KITCHEN = SOURCES["kitchen.cpsd"]

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
 
 from cpsdsl.lang import ast
 from cpsdsl.lang.parse import MAX_NESTING, parse_text, split_items
 from cpsdsl.model import Span
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = sorted((ROOT / "scenarios").glob("*.cps")) + [ROOT / "domains" / "kitchen.cpsd"]
 
 

@@ -85,6 +85,20 @@ class GQuantA:
 GNode = Union[GConstA, GCallA, GCompareA, GNotA, GLatchedA, GAndA, GOrA, GQuantA]
 
 
+def children(g: GNode) -> tuple[GNode, ...]:
+    """The sub-nodes of a grounding node, in order, for `model.walk(g, children)`.
+
+    A comparison's one child is its call; calls and constants have none.
+    """
+    if isinstance(g, (GAndA, GOrA)):
+        return g.items
+    if isinstance(g, (GNotA, GLatchedA, GQuantA)):
+        return (g.body,)
+    if isinstance(g, GCompareA):
+        return (g.call,)
+    return ()
+
+
 # ---- declarations ----------------------------------------------------------
 @dataclass(frozen=True)
 class TypeDecl:

@@ -18,11 +18,10 @@ from importlib import resources
 import lark
 from lark import Transformer, v_args
 
+from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, or_list
 from ..model import Span
 from . import ast
-from .diagnostics import Diagnostic
 
-MAX_NESTING = 64  # parentheses and prefix operators; real groundings use < 10
 MAX_NAME = 128  # characters
 
 TOP_KEYWORDS = (
@@ -156,25 +155,6 @@ def _nesting_error(chunk: str, start_line: int, file: str) -> Diagnostic | None:
     return None
 
 
-def _accepted(e: lark.exceptions.UnexpectedInput, fallback) -> set[str]:
-    """The terminals the parser would really accept at the error.
-
-    The LALR tables merge look-ahead sets of states shared by several rules
-    (`number`, name lists, literals), so `expected` / `allowed` can name
-    terminals that no continuation accepts here; the interactive parser tries
-    each one through its reductions instead.
-    """
-    ip = getattr(e, "interactive_parser", None)
-    if ip is not None:
-        try:
-            accepts = ip.accepts()
-        except Exception:  # never let the nicety of a message hide the error itself
-            accepts = None
-        if accepts:
-            return set(accepts)
-    return set(fallback or ())
-
-
 def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str, next_piece=None) -> Diagnostic:
     """The diagnostic of one item's syntax error; `next_piece` is the item after it, if any."""
     line, col = getattr(e, "line", 1) or 1, getattr(e, "column", 1) or 1
@@ -186,13 +166,13 @@ def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str,
         elif ch == "\x00" or not ch.isprintable():
             hint = "this does not look like a cpsdsl text file"
         what = f"character `{ch}`" if ch.isprintable() else f"character {ch!r}"
-        return Diagnostic(file, line, col, f"unexpected {what}", expected=_expected(_accepted(e, e.allowed)), hint=hint)
+        return Diagnostic(file, line, col, f"unexpected {what}", expected=_expected(accepted(e, e.allowed)), hint=hint)
     token = getattr(e, "token", None)
     if token is None or token.type == "$END":
         # point just after the last token of the item (the $END token borrows its position)
         if token is not None:
             line, col = token.end_line or token.line or line, token.end_column or token.column or col
-        expected = _expected(_accepted(e, getattr(e, "expected", ())))
+        expected = _expected(accepted(e, getattr(e, "expected", ())))
         if next_piece is None:
             return Diagnostic(file, line, col, "unexpected end of file", expected=expected,
                               hint="the last item is incomplete")
@@ -202,7 +182,7 @@ def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str,
                           hint=f"line {n} starts a new item (`{keyword}`)")
     value = str(token)
     shown = value if len(value) <= 40 else value[:40] + "..."
-    expected = _accepted(e, e.expected)
+    expected = accepted(e, e.expected)
     hint = _hint_for(token, expected)
     return Diagnostic(file, token.line, token.column, f"unexpected `{shown}`", expected=_expected(expected), hint=hint)
 
@@ -231,22 +211,11 @@ def _literal(s: str) -> str:
 def _expected(names) -> str | None:
     if not names:
         return None
-    terms = {t.name: t for t in parser().terminals}
-    words = set()
-    keywords = set()
-    for n in names:
-        if n in _WORDS:
-            words.add(_WORDS[n])
-        elif n in terms and isinstance(terms[n].pattern, lark.lexer.PatternStr):
-            value = terms[n].pattern.value
-            (keywords if value.isalpha() else words).add(f"`{value}`")
-        else:
-            words.add(n.lower())
+    words, keywords = describe_terminals(names, _WORDS, {t.name: t for t in parser().terminals})
     if set(TOP_KEYWORDS) <= {k.strip("`") for k in keywords}:
         keywords = {k for k in keywords if k.strip("`") not in TOP_KEYWORDS}
         words.add("a new item (`" + "`, `".join(TOP_KEYWORDS[:6]) + "`, ...)")
-    out = sorted(words) + sorted(keywords)
-    return out[0] if len(out) == 1 else ", ".join(out[:-1]) + " or " + out[-1]
+    return or_list(sorted(words) + sorted(keywords))
 
 
 class _Refused(Exception):

@@ -26,11 +26,10 @@ from pathlib import Path
 import lark
 from lark import Token, Transformer, v_args
 
-from ..lang.diagnostics import Diagnostic, did_you_mean
+from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, did_you_mean, or_list, spelling
 from . import ir
 
 GRAMMAR = Path(__file__).with_name("pddl.lark")
-MAX_NESTING = 64  # parentheses; hand-written IPC domains stay below 15
 ROOT = "object"
 
 # How terminals without a fixed spelling read in "expected ..." lists.
@@ -175,7 +174,7 @@ class _Source:
         """A lark error, translated into words: what was found, what fits, and a hint."""
         at_end = isinstance(e, lark.exceptions.UnexpectedToken) and e.token.type == "$END"
         offset = len(self.text.rstrip()) if at_end else e.pos_in_stream
-        allowed = e.interactive_parser.accepts()  # exact; the lexer's `allowed` is an LALR over-approximation
+        allowed = accepted(e)  # exact; the lexer's `allowed` is an LALR over-approximation
         expected = _expected_words(allowed)
         stack, closed_at = self.open_parens(offset)
         if at_end and not self.text.strip():
@@ -202,17 +201,19 @@ class _Source:
         return self.error(offset, f"unexpected `{shown}`", hint=hint, expected=expected)
 
 
+@lru_cache(maxsize=1)
+def _terminals() -> dict:
+    return {t.name: t for t in parser().terminals}
+
+
 def _terminal_text(name: str) -> str | None:
     """The fixed spelling of a terminal (`:action`, `(`), None for patterns like NAME."""
-    if name in _WORDS:
-        return None
-    pattern = parser().get_terminal(name).pattern
-    return pattern.value if isinstance(pattern, lark.lexer.PatternStr) else None
+    return spelling(_terminals().get(name))
 
 
 def _expected_words(allowed) -> str:
-    words = sorted({_WORDS.get(t) or f"`{_terminal_text(t)}`" for t in allowed})
-    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
+    phrases, keywords = describe_terminals(allowed, _WORDS, _terminals())
+    return or_list(sorted(phrases | keywords))
 
 
 # --------------------------------------------------------------------------

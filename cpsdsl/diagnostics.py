@@ -1,0 +1,149 @@
+"""Diagnostics: `file:line:col: error: message`, the source line, a caret, a hint.
+
+A leaf module (it imports nothing of cpsdsl) because every reader of user
+text reports through it: the scenario language (`lang`) and the PDDL reader
+(`pddl.read`) alike, and the CLI, the bench and the runner catch its errors.
+Keeping it out of `lang` means reading PDDL never loads the scenario checker.
+
+Every stage of `lang` reports problems as `Diagnostic` values collected in a
+list, so one pass reports as many errors as it can find.  `LangError` carries
+them out of `load` to the CLI, which prints them and exits 1.
+
+Both readers parse with lark's LALR(1) parser, so the wording of a lark syntax
+error ("expected a name, `)` or `and`") and the nesting limit are shared here,
+so a message reads the same whichever reader wrote it.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+
+MAX_SHOWN_LINE = 200  # a 20,000-character line is cut around the caret
+# Deepest nesting either reader accepts (parentheses; in scenarios also stacked
+# prefix operators), refused before a tree is built so no recursion can
+# overflow.  Real groundings use < 10 levels, hand-written IPC domains < 15.
+MAX_NESTING = 64
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    file: str
+    line: int
+    col: int
+    message: str
+    expected: str | None = None
+    hint: str | None = None
+    severity: str = "error"
+
+    def render(self, source: str | None) -> str:
+        out = [f"{self.file}:{self.line}:{self.col}: {self.severity}: {self.message}"]
+        if source is not None and self.line >= 1:
+            lines = source.split("\n")  # as the parser counts lines (splitlines also cuts at \f, \x1c, ...)
+            if self.line <= len(lines):
+                text, caret = _excerpt(lines[self.line - 1].rstrip("\r"), self.col)
+                out.append("    " + text)
+                out.append("    " + " " * caret + "^")
+        if self.expected:
+            out.append(f"  expected {self.expected}")
+        if self.hint:
+            out.append(f"  hint: {self.hint}")
+        return "\n".join(out)
+
+
+def _excerpt(line: str, col: int) -> tuple[str, int]:
+    """The line, tabs expanded and cut to a window around the caret."""
+    line = "".join(ch if ch.isprintable() else " " for ch in line)  # tabs, NULs: one column each, shown as spaces
+    caret = max(col - 1, 0)
+    if len(line) <= MAX_SHOWN_LINE:
+        return line, caret
+    start = max(0, caret - MAX_SHOWN_LINE // 2)
+    piece = line[start : start + MAX_SHOWN_LINE]
+    prefix = "..." if start else ""
+    return prefix + piece + "...", caret - start + len(prefix)
+
+
+class LangError(Exception):
+    """Errors in the input; `sources` maps file names to their text for carets."""
+
+    def __init__(self, diagnostics: list[Diagnostic], sources: dict[str, str]):
+        super().__init__(f"{len(diagnostics)} error(s)")
+        self.diagnostics = sorted(diagnostics, key=lambda d: (d.file, d.line, d.col, d.message))
+        self.sources = sources
+
+    def render(self) -> str:
+        parts = [d.render(self.sources.get(d.file)) for d in self.diagnostics]
+        n = len(self.diagnostics)
+        parts.append(f"{n} error{'s' if n != 1 else ''}")
+        return "\n".join(parts)
+
+
+class InputError(Exception):
+    """Usage or I/O trouble (missing file, a directory, not UTF-8): exit code 2."""
+
+
+def did_you_mean(name: str, candidates) -> str | None:
+    """A hint naming the closest known name, if one is close enough."""
+    if len(name) > 64:
+        return None
+    close = difflib.get_close_matches(name, sorted(set(candidates)), n=1, cutoff=0.6)
+    return f"did you mean `{close[0]}`?" if close else None
+
+
+# --------------------------------------------------------------------------
+# Lark syntax errors in words
+
+
+def accepted(e, fallback=()) -> set[str]:
+    """The terminals the parser would really accept at the lark error `e`.
+
+    The LALR tables merge look-ahead sets of states shared by several rules,
+    so lark's `expected` / `allowed` can name terminals that no continuation
+    accepts here; the interactive parser tries each one through its
+    reductions instead.  `fallback` (lark's own set) is used if it cannot.
+    """
+    ip = getattr(e, "interactive_parser", None)
+    if ip is not None:
+        try:
+            accepts = ip.accepts()
+        except Exception:  # never let the nicety of a message hide the error itself
+            accepts = None
+        if accepts:
+            return set(accepts)
+    return set(fallback or ())
+
+
+def spelling(terminal) -> str | None:
+    """The fixed text of a lark terminal (`:action`, `(`), None for a pattern like NAME (or no terminal)."""
+    from lark.lexer import PatternStr
+
+    if terminal is None or not isinstance(terminal.pattern, PatternStr):
+        return None
+    return terminal.pattern.value
+
+
+def describe_terminals(names, words: dict[str, str], terminals: dict) -> tuple[set[str], set[str]]:
+    """How expected terminals read in a message, as (phrases, keywords).
+
+    A terminal in `words` reads as its word ("a name"); one with a fixed
+    spelling as that spelling in backticks, among the keywords if it is a
+    word (`and`), else among the phrases (`:=`); any other terminal by its
+    name in lower case.  `terminals` maps names to lark's TerminalDefs.
+    """
+    phrases: set[str] = set()
+    keywords: set[str] = set()
+    for n in names:
+        if n in words:
+            phrases.add(words[n])
+            continue
+        text = spelling(terminals.get(n))
+        if text is None:
+            phrases.add(n.lower())
+        else:
+            (keywords if text.isalpha() else phrases).add(f"`{text}`")
+    return phrases, keywords
+
+
+def or_list(items: list[str]) -> str:
+    """`a`, `a or b`, `a, b or c`."""
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1]

@@ -1,0 +1,67 @@
+"""AST -> Model: resolve names and `use` imports, check everything, collect diagnostics.
+
+One pass over all modules reports as many problems as it can find (unknown
+and duplicate names, arities, types, bounds, units, novelty targets, import
+cycles); a `Model` is built only when there are none.  Nothing in user text
+is ever evaluated as Python: groundings become `model` data, interpreted by
+`cpsdsl.ground`.
+
+The check runs as `PHASES`, in order, over one shared `Checker` (the names
+each phase resolves are what later phases look up):
+
+  loader      files, `use`, and what each file is (headers; only a scenario has a world)
+  types       the type tree; predicate names
+  world       locations and regions; entities
+  groundings  what each predicate means
+  actions     actions and their controllers
+  world       robot, table, init and goal
+  novelties   novelties and jitter
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ... import model as m
+from ...diagnostics import Diagnostic, LangError
+from .. import ast
+from . import actions, groundings, novelties, types, world
+from .context import Checker
+from .loader import MODULE_SUFFIX, Loaded, check_modules, load_modules, read_source, search_dirs
+
+PHASES = (
+    check_modules,
+    types.check_types,
+    types.declare_predicates,
+    world.check_places,  # the world before groundings: they may name entities, locations and regions
+    world.check_entities,
+    groundings.check_groundings,
+    actions.check_actions,
+    world.check_problem,
+    novelties.check_novelties,
+)
+
+__all__ = ["PHASES", "Checker", "Loaded", "MODULE_SUFFIX", "check", "load", "load_modules", "read_source", "search_dirs"]
+
+
+def check(modules: list[ast.Module], main_file: str, broken: set[str] = frozenset()) -> tuple[m.Model | None, list[Diagnostic]]:
+    """Run the phases over parsed modules (dependencies first, the main file last).
+
+    Returns the Model (None if anything was reported) and the diagnostics;
+    `broken` names files with syntax errors, where a missing item may be one
+    that did not parse."""
+    ck = Checker(modules, main_file, broken)
+    for phase in PHASES:
+        phase(ck)
+    return (None if ck.diags else ck.model()), ck.diags
+
+
+def load(path: str | Path, extra_path: tuple[str, ...] = ()) -> m.Model:
+    """The checked Model of a scenario (or a domain module); LangError on errors."""
+    path = Path(path)
+    loaded = load_modules(path, extra_path)
+    model, checker_diags = check(loaded.modules, str(path), loaded.broken)
+    diags = loaded.diags + checker_diags
+    if diags:
+        raise LangError(diags, loaded.sources)
+    return model

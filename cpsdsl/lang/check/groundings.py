@@ -1,0 +1,189 @@
+"""Phase: what each predicate means -- its grounding, checked and made `model` data.
+
+Runs once the world is declared (a grounding may name entities, locations and
+regions) and before actions and novelties, which use the checked predicates.
+Nothing in user text is ever evaluated as Python: a grounding becomes `model`
+formulas, interpreted by `cpsdsl.ground`.  A grounding may use other
+predicates, but not in a circle.
+"""
+
+from __future__ import annotations
+
+from ... import catalog
+from ... import model as m
+from ...diagnostics import did_you_mean
+from .. import ast
+from .context import Checker, an
+from .types import is_subtype, known_type, params
+
+
+def check_groundings(ck: Checker) -> None:
+    for it in ck.predicate_items:
+        if ck.pred_decls.get(it.name.value) is it:
+            ck.predicates[it.name.value] = _predicate(ck, it)
+    _predicate_cycles(ck, ck.predicate_items)
+
+
+def _predicate(ck: Checker, it: ast.PredicateDecl) -> m.Predicate:
+    env = params(ck, it.params, f"predicate `{it.name.value}`")
+    g = grounding(ck, it.grounding, env)
+    return m.Predicate(it.name.value, tuple(m.Param(k, v) for k, v in env.items()), g, it.name.span)
+
+
+def _predicate_cycles(ck: Checker, decls) -> None:
+    """Groundings may use other predicates, but not in a circle."""
+    uses = {d.name.value: {c.name.value for c in _calls(d.grounding) if c.name.value in ck.pred_decls}
+            for d in decls if ck.pred_decls.get(d.name.value) is d}
+    for d in decls:
+        name = d.name.value
+        stack, seen = [name], set()
+        while stack:
+            cur = stack.pop()
+            for nxt in uses.get(cur, ()):
+                if nxt == name:
+                    ck.error(d.name.span, f"the grounding of `{name}` depends on itself",
+                             hint="a grounding may use other predicates, but not recursively")
+                    stack = []
+                    break
+                if nxt not in seen:
+                    seen.add(nxt)
+                    stack.append(nxt)
+
+
+def grounding(ck: Checker, g: ast.GNode, env: dict[str, str]) -> m.Grounding:
+    if isinstance(g, ast.GConstA):
+        return m.GTrue() if g.value else m.GFalse()
+    if isinstance(g, ast.GNotA):
+        return m.GNot(grounding(ck, g.body, env))
+    if isinstance(g, ast.GLatchedA):
+        return m.GLatched(grounding(ck, g.body, env))
+    if isinstance(g, ast.GAndA):
+        return m.GAnd(tuple(grounding(ck, i, env) for i in g.items))
+    if isinstance(g, ast.GOrA):
+        return m.GOr(tuple(grounding(ck, i, env) for i in g.items))
+    if isinstance(g, ast.GQuantA):
+        var = g.var.name.value
+        if var in env:
+            ck.error(g.var.name.span, f"`{var}` is already bound here", hint="pick another variable name")
+        t = g.var.type.value if known_type(ck, g.var.type) else m.ROOT_TYPE
+        body = grounding(ck, g.body, {**env, var: t})
+        cls = m.GExists if g.kind == "exists" else m.GForall
+        return cls(m.Param(var, t), body)
+    if isinstance(g, ast.GCompareA):
+        name = g.call.name
+        if name.value not in catalog.MEASURES:
+            hint = did_you_mean(name.value, catalog.MEASURES)
+            if name.value in catalog.RELATIONS or name.value in ck.pred_decls:
+                hint = f"`{name.value}` is true or false, not a number; measures are " + ", ".join(catalog.MEASURES)
+            ck.error(name.span, f"unknown measure `{name.value}`", hint=hint)
+            return m.GFalse()
+        args = _relation_args(ck, name, g.call.args, catalog.MEASURES[name.value].args, env)
+        return m.GCompare(name.value, args, g.op, g.value.value)
+    if isinstance(g, ast.GCallA):
+        name = g.name
+        if name.value in catalog.RELATIONS:
+            sig = catalog.RELATIONS[name.value]
+            return m.GRel(name.value, _relation_args(ck, name, g.args, sig.args, env))
+        if name.value in ck.pred_decls:
+            return _pred_use(ck, g, env)
+        if name.value in catalog.MEASURES:
+            ck.error(name.span, f"`{name.value}` is a measure: compare it with a number",
+                     hint=f"for example `{catalog.MEASURES[name.value].example}`")
+            return m.GFalse()
+        ck.error(name.span, f"unknown relation or predicate `{name.value}`",
+                 hint=did_you_mean(name.value, list(catalog.RELATIONS) + list(ck.pred_decls)))
+        return m.GFalse()
+    raise TypeError(g)
+
+
+def _pred_use(ck: Checker, g: ast.GCallA, env) -> m.Grounding:
+    decl = ck.pred_decls[g.name.value]
+    if len(g.args) != len(decl.params):
+        ck.arity(g.name, len(decl.params), len(g.args), "predicate")
+        return m.GFalse()
+    terms = []
+    for arg, par in zip(g.args, decl.params):
+        if isinstance(arg, ast.Number):
+            ck.error(arg.span, f"`{g.name.value}` takes objects, not numbers", expected=an(f"`{par.type.value}`"))
+            return m.GFalse()
+        t = _term_type(ck, arg, env)
+        if t is None:
+            return m.GFalse()
+        if not is_subtype(ck, t, par.type.value) and not is_subtype(ck, par.type.value, t):
+            ck.type_mismatch(arg, t, g.name.value, par.type.value)
+        terms.append(m.Var(arg.value) if arg.value in env else m.Const(arg.value))
+    return m.GPred(g.name.value, tuple(terms))
+
+
+def _term_type(ck: Checker, arg: ast.Name, env) -> str | None:
+    if arg.value in env:
+        return env[arg.value]
+    if arg.value in ck.entities:
+        return _entity_type(ck, arg.value)
+    if arg.value in ck.locations:
+        return m.LOCATION_TYPE
+    if arg.value in ck.poisoned:
+        return None
+    ck.error(arg.span, f"unknown variable or object `{arg.value}`",
+             hint=did_you_mean(arg.value, list(env) + list(ck.entities) + list(ck.locations)))
+    return None
+
+
+def _entity_type(ck: Checker, name: str) -> str:
+    e = ck.entities.get(name)
+    return e.type if e is not None else ck.added_types.get(name, m.ROOT_TYPE)
+
+
+def _relation_args(ck: Checker, name: ast.Name, args, kinds, env) -> tuple[m.Term, ...]:
+    if len(args) != len(kinds):
+        ck.arity(name, len(kinds), len(args), "relation" if name.value in catalog.RELATIONS else "measure")
+        return tuple(m.Num(0.0) for _ in kinds)
+    out = []
+    for arg, kind in zip(args, kinds):
+        out.append(_relation_arg(ck, name.value, arg, kind, env))
+    return tuple(out)
+
+
+def _relation_arg(ck: Checker, rel: str, arg, kind: str, env) -> m.Term:
+    words = {"number": "a number", "entity": "an entity", "place": "an entity or a location",
+             "region": "a region or an entity", "support": "an entity, `table` or `floor`",
+             "other": "an entity or `robot`", "word": "a name (e.g. a joint)"}
+    if kind == "number":
+        if not isinstance(arg, ast.Number):
+            ck.error(arg.span, f"argument of `{rel}` must be a number", expected=words[kind])
+            return m.Num(0.0)
+        return m.Num(arg.value)
+    if isinstance(arg, ast.Number):
+        ck.error(arg.span, f"argument of `{rel}` must not be a number", expected=words[kind])
+        return m.Num(0.0)
+    if kind == "word":
+        return m.Str(arg.value)
+    v = arg.value
+    if v in env:
+        is_loc = env[v] == m.LOCATION_TYPE
+        if is_loc and kind not in ("place",):
+            ck.error(arg.span, f"`{v}` is a location; `{rel}` expects {words[kind]} here", expected=words[kind])
+        return m.Var(v)
+    if v in ck.entities:
+        return m.Const(v)
+    if v in ck.locations and kind == "place":
+        return m.Const(v)
+    if v in ck.regions and kind == "region":
+        return m.Const(v)
+    if v in catalog.SUPPORT_WORDS and kind == "support":
+        return m.Const(v)
+    if v == catalog.ROBOT_WORD and kind == "other":
+        return m.Const(v)
+    if v in ck.poisoned:
+        return m.Const(v)
+    known = list(env) + list(ck.entities)
+    known += {"place": list(ck.locations), "region": list(ck.regions),
+              "support": list(catalog.SUPPORT_WORDS), "other": [catalog.ROBOT_WORD]}.get(kind, [])
+    ck.error(arg.span, f"unknown variable or object `{v}` in `{rel}`", expected=words[kind],
+             hint=did_you_mean(v, known))
+    return m.Const(v)
+
+
+def _calls(g):
+    """Every GCallA inside a grounding AST (a comparison's call too)."""
+    return (n for n in m.walk(g, ast.children) if isinstance(n, ast.GCallA))

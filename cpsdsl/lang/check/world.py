@@ -1,0 +1,240 @@
+"""Phases: the world of a scenario -- places, entities, then robot, table, init and goal.
+
+Places and entities are checked before groundings, which may name them; an
+entity may stand on one declared after it, so all are declared first and
+placement cycles are looked for once all are known.  An entity declared with
+errors is "poisoned": already reported, so a later use of it is not reported
+as unknown again.  The robot, table and problem come after the actions.
+Entities are also checked here for the novelties that add them.
+"""
+
+from __future__ import annotations
+
+from ... import catalog
+from ... import model as m
+from ...diagnostics import did_you_mean
+from .. import ast
+from .actions import literal
+from .context import Checker
+from .types import known_type
+
+# Hard bounds that keep the simulation physical: beyond them PyBullet's state turns NaN,
+# or a skill's inverse kinematics chases a target it never reaches.
+PROPERTY_BOUNDS = {"mass": (0.0, 1000.0, "kg"), "friction": (0.0, 100.0, ""), "restitution": (0.0, 1.0, "")}
+ROBOTS = ("panda",)
+
+
+def check_places(ck: Checker) -> None:
+    for it in ck.world_items:
+        if isinstance(it, ast.LocationA):
+            _location(ck, it)
+        elif isinstance(it, ast.RegionA):
+            _region(ck, it)
+
+
+def check_entities(ck: Checker) -> None:
+    entity_decls = [it for it in ck.world_items if isinstance(it, ast.EntityDecl)]
+    for it in entity_decls:
+        if ck.declare("entity", it.name):
+            ck.entities[it.name.value] = None  # placeholder so placements may refer forward
+    for it in entity_decls:
+        if it.name.value in ck.entities and ck.entities[it.name.value] is None:
+            ck.entities[it.name.value] = entity(ck, it)
+    ck.poisoned = {k for k, v in ck.entities.items() if v is None}
+    ck.entities = {k: v for k, v in ck.entities.items() if v is not None}
+    _placement_cycles(ck)
+
+
+def check_problem(ck: Checker) -> None:
+    """The robot, the table, the initial facts and the one goal."""
+    for it in ck.world_items:
+        if isinstance(it, ast.RobotA):
+            ck.robot = _robot(ck, it)
+        elif isinstance(it, ast.TableA):
+            ck.table = _table(ck, it)
+        elif isinstance(it, ast.InitDecl):
+            ck.init.extend(_fact(ck, f) for f in it.facts)
+        elif isinstance(it, ast.GoalDecl):
+            if ck.goal is not None:
+                ck.error(it.literals[0].predicate.span, "a scenario has one goal", hint="join the goals with `and`")
+            ck.goal = tuple(literal(ck, lit, {}, "goal") for lit in it.literals)
+    header = ck.header
+    if ck.is_scenario and ck.goal is None and ck.main.file not in ck.broken:
+        ck.error(header.name.span, f"scenario `{header.name.value}` has no goal",
+                 expected="a `goal` item, e.g. `goal cooking(cup)`")
+
+
+def _location(ck: Checker, it: ast.LocationA) -> None:
+    if it.name.value in ck.regions:
+        ck.error(it.name.span, f"`{it.name.value}` is already a region")
+    elif ck.declare("object", it.name):
+        x, y = xy(ck, it.coord, it.span)
+        ck.locations[it.name.value] = m.Location(it.name.value, x, y)
+
+
+def _region(ck: Checker, it: ast.RegionA) -> None:
+    if it.name.value in ck.locations:
+        ck.error(it.name.span, f"`{it.name.value}` is already a location")
+    elif ck.declare("region", it.name):
+        (x0, y0), (x1, y1) = xy(ck, it.lo, it.span), xy(ck, it.hi, it.span)
+        if len(it.lo) == len(it.hi) == 2 and (x0 >= x1 or y0 >= y1):
+            ck.error(it.span, f"region `{it.name.value}` is empty or inverted", hint="write (x0, y0) .. (x1, y1) with x0 < x1, y0 < y1")
+        ck.regions[it.name.value] = m.Region(it.name.value, x0, y0, x1, y1)
+
+
+def entity(ck: Checker, it: ast.EntityDecl, extra_names=()) -> m.Entity | None:
+    if it.name.value in ck.locations:
+        ck.error(it.name.span, f"`{it.name.value}` is already a location")
+    elif it.name.value in ck.regions:
+        ck.error(it.name.span, f"`{it.name.value}` is already a region")
+    ok = True
+    if it.type.value == m.LOCATION_TYPE:
+        ck.error(it.type.span, "an entity cannot have the type `location`", hint="declare places with `location NAME = (x, y)`")
+        ok = False
+    elif not known_type(ck, it.type, allow_location=False):
+        ok = False
+    shape = _shape(ck, it.shape)
+    kw: dict = {}
+    placement = None
+    for prop in it.props:
+        key = prop.key
+        if key in ("at_location", "at_xy", "on"):
+            if placement is not None:
+                ck.error(prop.span, f"entity `{it.name.value}` is placed twice")
+            if key == "at_location":
+                if prop.value.value not in ck.locations:
+                    ck.unknown("location", prop.value, ck.locations)
+                placement = m.Placement("location", prop.value.value)
+            elif key == "at_xy":
+                x, y = xy(ck, prop.value, prop.span)
+                placement = m.Placement("xy", x=x, y=y)
+            else:
+                target = prop.value.value
+                if target == it.name.value:
+                    ck.error(prop.value.span, f"entity `{target}` cannot stand on itself")
+                elif target not in ck.entities and target not in extra_names:
+                    ck.unknown("entity", prop.value, ck.entities)
+                placement = m.Placement("on", target)
+            continue
+        name = {"color_name": "color", "color_rgb": "color"}.get(key, key)
+        if name in kw:
+            ck.error(prop.span, f"`{name}` of entity `{it.name.value}` given twice")
+        if key == "static":
+            kw["static"] = True
+        elif key == "color_name":
+            if prop.value.value not in catalog.COLORS:
+                ck.unknown("colour", prop.value, catalog.COLORS)
+            else:
+                kw["color"] = catalog.COLORS[prop.value.value]
+        elif key == "color_rgb":
+            vals = [n.value for n in prop.value]
+            if len(vals) not in (3, 4) or not all(0 <= v <= 1 for v in vals):
+                ck.error(prop.span, "a colour is (r, g, b) or (r, g, b, a) with values in [0, 1]")
+            else:
+                kw["color"] = tuple(vals) + ((1.0,) if len(vals) == 3 else ())
+        else:
+            v = prop.value.value
+            if physical(ck, prop.value.span, key, v):
+                kw[key] = v
+    if placement is None:
+        ck.error(it.name.span, f"entity `{it.name.value}` has no place",
+                 expected="`at LOCATION`, `at (x, y)` or `on ENTITY`")
+        ok = False
+    if not ok or shape is None:
+        return None
+    return m.Entity(it.name.value, it.type.value, shape, placement, span=it.name.span, **kw)
+
+
+def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
+    kind = s.kind.value
+    if kind not in catalog.SHAPES:
+        ck.unknown("shape", s.kind, catalog.SHAPES)
+        return None
+    names = catalog.SHAPES[kind].dims
+    if len(s.args) != len(names):
+        ck.error(s.kind.span, f"shape `{kind}` takes {len(names)} size{'s' if len(names) != 1 else ''} "
+                 f"({', '.join(names)}), not {len(s.args)}")
+        return None
+    dims = []
+    for (key, num), want in zip(s.args, names):
+        if key is not None and key.value != want:
+            ck.error(key.span, f"shape `{kind}` has no size `{key.value}` here", expected=f"`{want}`",
+                     hint=f"sizes of `{kind}` come in the order {', '.join(names)}")
+            return None
+        if num.value <= 0:
+            ck.error(num.span, "sizes must be positive (m)")
+            return None
+        dims.append((want, num.value))
+    return m.Shape(kind, tuple(dims))
+
+
+def _placement_cycles(ck: Checker) -> None:
+    for name, e in ck.entities.items():
+        seen, cur = [name], e
+        while cur is not None and cur.placement.kind == "on":
+            nxt = cur.placement.ref
+            if nxt in seen:
+                ck.error(e.span, f"entity `{name}` stands on itself through " + " on ".join(seen + [nxt]))
+                break
+            seen.append(nxt)
+            cur = ck.entities.get(nxt)
+
+
+def _robot(ck: Checker, it: ast.RobotA) -> m.Robot:
+    if it.name.value not in ROBOTS:
+        ck.error(it.name.span, f"unknown robot `{it.name.value}`", expected=" or ".join(f"`{r}`" for r in ROBOTS),
+                 hint=did_you_mean(it.name.value, ROBOTS))
+    x, y = xy(ck, it.at, it.name.span) if it.at else (0.0, 0.0)
+    return m.Robot(it.name.value, x, y)
+
+
+def _table(ck: Checker, it: ast.TableA) -> m.Table:
+    t = m.Table()
+    values = {}
+    for key, nums, span in it.props:
+        if key in values:
+            ck.error(span, f"table `{key}` given twice")
+        if key in ("at", "size"):
+            values[key] = xy(ck, nums, span, "the table's size has 2 values (sx, sy)" if key == "size"
+                             else "a position has 2 coordinates (x, y)")
+            if key == "size" and len(nums) == 2 and min(values[key]) <= 0:
+                ck.error(span, "the table's size must be positive")
+        else:
+            values[key] = nums[0].value
+            if key == "height" and not 0 < values[key] <= catalog.WORKSPACE_M:
+                ck.error(span, "the table's height must be positive" if values[key] <= 0 else
+                         f"a table {values[key]:g} m high is outside the workspace ({catalog.WORKSPACE_M:g} m)")
+            elif key == "friction":
+                physical(ck, span, "friction", values[key], " of the table")
+    x, y = values.get("at", (t.x, t.y))
+    sx, sy = values.get("size", (t.sx, t.sy))
+    return m.Table(x, y, sx, sy, values.get("height", t.height), values.get("friction", t.friction))
+
+
+def _fact(ck: Checker, lit: ast.LiteralA) -> m.Fact | None:
+    checked = literal(ck, lit, {}, "init")
+    return m.Fact(checked.predicate, checked.args) if checked else None
+
+
+def xy(ck: Checker, coord: tuple[ast.Number, ...], span: m.Span, what: str = "a position has 2 coordinates (x, y)") -> tuple[float, float]:
+    if len(coord) != 2:
+        ck.error(coord[0].span if coord else span, f"{what}, not {len(coord)}")
+        return 0.0, 0.0
+    for c in coord:
+        if not abs(c.value) <= catalog.WORKSPACE_M:
+            ck.error(c.span, f"{c.value:g} m is outside the workspace",
+                     expected=f"a coordinate within ±{catalog.WORKSPACE_M:g} m (the arm reaches 0.8 m)")
+            return 0.0, 0.0
+    return coord[0].value, coord[1].value
+
+
+def physical(ck: Checker, span: m.Span, key: str, value: float, what: str = "") -> bool:
+    """Is `value` a physical `key` (mass, friction, restitution)?  An error if not."""
+    lo, hi, unit = PROPERTY_BOUNDS[key]
+    if key == "mass" and not value > lo:
+        ck.error(span, f"mass{what} must be positive (kg)", hint="a body that must not move is `static`")
+    elif not lo <= value <= hi:
+        ck.error(span, f"{key} of {value:g}{what} is not physical", expected=f"a value in [{lo:g}, {hi:g}]{' ' + unit if unit else ''}")
+    else:
+        return True
+    return False
