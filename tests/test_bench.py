@@ -16,15 +16,15 @@ import numpy as np
 import pytest
 
 from cpsdsl.bench import report as rep
-from cpsdsl.bench.trials import (COLUMNS, Config, Trial, load_rows, make_row, plan_trials, record, run_trial,
-                                 start_files, trial_seeds)
+from cpsdsl.bench.rows import COLUMNS, load_rows, make_row, record, start_files
+from cpsdsl.bench.trials import Config, Trial, plan_trials, run_trial, trial_seeds
 from cpsdsl.cli import main
 from cpsdsl.lang import load
 from cpsdsl.layout import nominal_poses
 from cpsdsl.model import Jitter, Placement
 from cpsdsl.sim.jitter import apply_jitter
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 HEAVY = str(ROOT / "scenarios" / "heavy_cover.cps")
 CPSDSL = [sys.executable, "-m", "cpsdsl"]
 

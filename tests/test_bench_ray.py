@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from cpsdsl.bench.trials import latest_rows, load_rows
+from cpsdsl.bench.rows import latest_rows, load_rows
 
 pytest.importorskip("ray")
 

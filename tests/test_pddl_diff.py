@@ -20,9 +20,9 @@ from cpsdsl.pddl.diff import compare_domains, diff_command, fmt_command, groundi
 from cpsdsl.pddl.read import read_text
 
 from test_pddl_read import domains
+from conftest import ROOT
 
 DATA = Path(__file__).parent / "data" / "pddl"
-ROOT = Path(__file__).parent.parent
 DOMAINS = ["blocksworld", "gripper", "logistics", "briefcase", "kitchen", "kitchen.learned"]
 
 

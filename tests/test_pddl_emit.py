@@ -30,10 +30,10 @@ from pddl.logic.predicates import Predicate
 from cpsdsl.lang import load
 from cpsdsl.model import Fact
 from cpsdsl.pddl import planner
-from cpsdsl.pddl.emit import compile_model, domain_ir, initial_facts
+from cpsdsl.pddl.compile import compile_model, domain_ir, initial_facts
 from cpsdsl.pddl.planner import PlannerError, plan
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 GOLDEN = Path(__file__).resolve().parent / "golden"
 NAMES = ("heavy_cover", "light_cover", "burner")
 
@@ -258,7 +258,7 @@ def test_a_removed_entity_named_by_the_goal_is_still_declared(tmp_path):
 
 def _domain_of(tmp_path: Path, body: str) -> str:
     (tmp_path / "d.cpsd").write_text("domain d\ntype item\n" + body, encoding="utf-8")
-    from cpsdsl.pddl.emit import render_domain
+    from cpsdsl.pddl.render import render_domain
 
     return render_domain(domain_ir(load(tmp_path / "d.cpsd")))
 

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cpsdsl.pddl import ir
-from cpsdsl.pddl.emit import render_domain, render_problem
+from cpsdsl.pddl.render import render_domain, render_problem
 from cpsdsl.pddl.planner import fast_downward_script
 from cpsdsl.pddl.read import MAX_NESTING, SUBSET, PDDLError, read_file, read_text
 

@@ -12,11 +12,11 @@ from pddl import parse_domain
 from cpsdsl.cps.kb import KnowledgeBase
 from cpsdsl.lang import load
 from cpsdsl.pddl import ir
-from cpsdsl.pddl.emit import compile_model, domain_ir
+from cpsdsl.pddl.compile import compile_model, domain_ir
 from cpsdsl.pddl.read import read_file, read_text
 from cpsdsl.pddl.validate import InvalidPDDL, check_domain, check_problem, domain_problems, problem_problems
+from conftest import ROOT
 
-ROOT = Path(__file__).parent.parent
 DATA = Path(__file__).parent / "data" / "pddl"
 SCENARIOS = [ROOT / "scenarios" / f"{n}.cps" for n in ("burner", "heavy_cover", "light_cover")]
 

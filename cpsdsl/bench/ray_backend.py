@@ -23,8 +23,9 @@ import os
 import time
 from collections import deque
 
-from ..lang import InputError
-from .trials import Config, Trial, make_row, run_trial
+from ..diagnostics import InputError
+from .rows import make_row
+from .trials import Config, Trial, run_trial
 
 
 def _run(trial: Trial, cfg: Config) -> dict:

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from ..io import write_atomic
-from ..lang import InputError
-from .trials import latest_rows, load_rows, warn
+from ..diagnostics import InputError
+from .rows import latest_rows, load_rows, warn
 
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 0  # the report is a pure function of the rows

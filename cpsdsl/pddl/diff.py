@@ -21,7 +21,6 @@ import difflib
 import itertools
 import json
 import math
-import re
 import sys
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -29,11 +28,12 @@ from pathlib import Path
 from rich.console import Console
 from rich.text import Text
 
+from ..io import DOMAIN, LEARNED_DOMAIN
+from ..provenance import COMMENT_PREFIX, named_after, parse_comment
 from . import ir
-from .emit import render_domain, render_problem
+from .render import render_domain, render_problem
 from .read import PDDLError, read_file
 
-ORIGINAL, LEARNED = "domain.pddl", "domain.learned.pddl"
 
 DOMAIN_CATEGORIES = ("name", "requirements", "types", "constants", "predicates", "functions", "actions")
 PROBLEM_CATEGORIES = ("name", "domain", "objects", "init", "goal", "metric")
@@ -45,7 +45,6 @@ _REQUIREMENT_PARTS = {
     ":fluents": (":numeric-fluents", ":object-fluents"),
 }
 
-_PROVENANCE = re.compile(r"^learned:\s*(.*)$")
 TOTAL_COST = ir.Atom("total-cost")
 MAX_GROUNDINGS = 4096  # bindings tried for a variant that fixed arguments; beyond, it is compared by position
 
@@ -119,14 +118,6 @@ def rename(f, mapping: dict[str, str]):
         return ir.Atom(f.predicate, tuple(mapping.get(a, a) for a in f.args))
     if isinstance(f, ir.Eq):
         return ir.Eq(mapping.get(f.left, f.left), mapping.get(f.right, f.right))
-    if isinstance(f, ir.Not):
-        return ir.Not(rename(f.body, mapping))
-    if isinstance(f, (ir.And, ir.Or)):
-        return type(f)(tuple(rename(i, mapping) for i in f.items))
-    if isinstance(f, ir.Imply):
-        return ir.Imply(rename(f.left, mapping), rename(f.right, mapping))
-    if isinstance(f, ir.When):
-        return ir.When(rename(f.cond, mapping), rename(f.effect, mapping))
     if isinstance(f, ir.Increase):
         return ir.Increase(rename(f.fluent, mapping), rename(f.amount, mapping))
     if isinstance(f, (ir.Exists, ir.Forall)):
@@ -139,7 +130,7 @@ def rename(f, mapping: dict[str, str]):
             taken.add(inner.get(v, v))
             params.append((inner.get(v, v), t))
         return type(f)(tuple(params), rename(f.body, inner))
-    raise TypeError(f)
+    return ir.map_children(f, lambda c: rename(c, mapping))  # not, and, or, imply, when
 
 
 def _fresh(var: str, taken: set[str]) -> str:
@@ -155,15 +146,7 @@ def _alpha(f, depth: int = 0):
         names = {v: f"?#{depth}.{i}" for i, (v, _) in enumerate(f.params)}
         body = _alpha(rename(f.body, names), depth + 1)
         return type(f)(tuple((names[v], t) for v, t in f.params), body)
-    if isinstance(f, ir.Not):
-        return ir.Not(_alpha(f.body, depth))
-    if isinstance(f, (ir.And, ir.Or)):
-        return type(f)(tuple(_alpha(i, depth) for i in f.items))
-    if isinstance(f, ir.Imply):
-        return ir.Imply(_alpha(f.left, depth), _alpha(f.right, depth))
-    if isinstance(f, ir.When):
-        return ir.When(_alpha(f.cond, depth), _alpha(f.effect, depth))
-    return f
+    return ir.map_children(f, lambda c: _alpha(c, depth))
 
 
 def _param_map(a_params, b_params) -> dict[str, str]:
@@ -277,36 +260,19 @@ def _requirements(reqs) -> set[str]:
 
 def provenance(action: ir.ActionIR) -> dict[str, str]:
     """The `key=value` pairs of a `learned: ...` comment line, or {}."""
-    for line in action.comment:
-        m = _PROVENANCE.match(line.strip())
-        if m:
-            return dict(kv.split("=", 1) for kv in m.group(1).split() if "=" in kv)
-    return {}
+    return next((parse_comment(line) for line in action.comment if line.strip().startswith(COMMENT_PREFIX)), {})
 
 
 def parent_of(action: ir.ActionIR, names) -> str | None:
     """The action a learned variant was made from: from its provenance comment, else by its name.
 
-    The name rule is `<parent>_<param>_<value>[_<bound objects>]` with a
-    numeric value (`push_rate_76_5`, `push_rate_1_r_btn`), so ordinary names
-    such as `pick_up` are not taken for variants of `pick`.  The longest
-    matching parent wins.
+    The name rule is `provenance.named_after` (`push_rate_76_5`,
+    `push_rate_1_r_btn`; not `pick_up` for `pick`).  The longest matching parent wins.
     """
     parent = provenance(action).get("parent")
     if parent:
         return parent.lower()
-    for p in sorted(names, key=len, reverse=True):
-        if p != action.name and re.fullmatch(re.escape(p) + r"_[a-z][a-z0-9_\-]*?_(?:m|neg|-)?[0-9][0-9_]*(?:_[a-z][a-z0-9_\-]*)?", action.name):
-            return p
-    return None
-
-
-def _atoms(f):
-    for node in ir.walk(f):
-        if isinstance(node, ir.Atom):
-            yield node
-        elif isinstance(node, ir.Increase):
-            yield node.fluent
+    return next((p for p in sorted(names, key=len, reverse=True) if named_after(action.name, p)), None)
 
 
 def grounding(parent: ir.ActionIR, v: ir.ActionIR) -> dict[str, str]:
@@ -319,11 +285,11 @@ def grounding(parent: ir.ActionIR, v: ir.ActionIR) -> dict[str, str]:
     the parent's literals reappear in the variant.
     """
     where: dict[tuple[str, int], set[str]] = {}
-    for a in itertools.chain(_atoms(v.pre), _atoms(v.eff)):
+    for a in itertools.chain(ir.atoms(v.pre), ir.atoms(v.eff)):
         for i, t in enumerate(a.args):
             where.setdefault((a.predicate, i), set()).add(t)
     candidates = {p: set() for p, _ in parent.params}
-    for a in itertools.chain(_atoms(parent.pre), _atoms(parent.eff)):
+    for a in itertools.chain(ir.atoms(parent.pre), ir.atoms(parent.eff)):
         for i, t in enumerate(a.args):
             if t in candidates:
                 candidates[t] |= where.get((a.predicate, i), set())
@@ -484,8 +450,8 @@ def resolve(a: str, b: str | None) -> tuple[Path, Path]:
     if b is None:
         if not pa.is_dir():
             raise Trouble(f"{a}: give a second file to compare with, or a run directory")
-        return _in_run(pa, ORIGINAL), _in_run(pa, LEARNED)
-    return tuple(_in_run(p, LEARNED) if p.is_dir() else p for p in (pa, Path(b)))
+        return _in_run(pa, DOMAIN), _in_run(pa, LEARNED_DOMAIN)
+    return tuple(_in_run(p, LEARNED_DOMAIN) if p.is_dir() else p for p in (pa, Path(b)))
 
 
 def _in_run(run: Path, name: str) -> Path:

@@ -1,11 +1,13 @@
 """PDDL as plain immutable data, and its canonical order.
 
-Three producers share this one representation: the emitter (Model -> PDDL),
+Three producers share this one representation: the compiler (`pddl.compile`, Model -> PDDL),
 the learner (a grown knowledge base -> learned domain) and the reader (PDDL
 text written by anyone -> IR, for `diff` and `fmt-pddl`).  One printer
-(`pddl.emit.render_*`, jinja2 templates) writes it, after `canonical_*` has
+(`pddl.render.render_*`, jinja2 templates) writes it, after `canonical_*` has
 put every unordered collection in a stable order, so equal domains print as
-equal bytes and files diff cleanly.
+equal bytes and files diff cleanly.  `children` / `walk` / `map_children` are
+the one generic traversal of formulas: code that only visits, collects or
+rebuilds nodes goes through them, not through its own `isinstance` chain.
 """
 
 from __future__ import annotations
@@ -117,6 +119,80 @@ class InitNum:
 
 
 # --------------------------------------------------------------------------
+# Traversal: the sub-formulas of each node, by field
+
+# Node type -> the fields holding its sub-formulas (a tuple field holds several).
+# Terms are not sub-formulas: the arguments of an atom, the fluent and amount of
+# an `Increase` and the fluent of an `InitNum` are inside leaves of the walk.
+_SUBFORMULAS: dict[type, tuple[str, ...]] = {
+    Atom: (),
+    Eq: (),
+    Increase: (),
+    InitNum: (),
+    Not: ("body",),
+    And: ("items",),
+    Or: ("items",),
+    Imply: ("left", "right"),
+    Exists: ("body",),
+    Forall: ("body",),
+    When: ("cond", "effect"),
+}
+
+
+def _subformula_fields(f) -> tuple[str, ...]:
+    try:
+        return _SUBFORMULAS[type(f)]
+    except KeyError:
+        raise TypeError(f) from None
+
+
+def children(f) -> tuple:
+    """The direct sub-formulas of `f`, in field order; () for a leaf or None."""
+    if f is None:
+        return ()
+    out: list = []
+    for name in _subformula_fields(f):
+        value = getattr(f, name)
+        if isinstance(value, tuple):
+            out.extend(value)
+        else:
+            out.append(value)
+    return tuple(out)
+
+
+def walk(f):
+    """Every sub-formula of `f`, itself first (depth first, in field order)."""
+    if f is None:
+        return
+    yield f
+    for c in children(f):
+        yield from walk(c)
+
+
+def map_children(f, fn):
+    """`f` with each direct sub-formula `c` replaced by `fn(c)`; a leaf (or None) as it is."""
+    if f is None:
+        return None
+    fields = _subformula_fields(f)
+    if not fields:
+        return f
+    new = {}
+    for name in fields:
+        value = getattr(f, name)
+        new[name] = tuple(fn(c) for c in value) if isinstance(value, tuple) else fn(value)
+    return replace(f, **new)
+
+
+def atoms(f):
+    """The atoms of `f`, and the fluents of its `increase` effects, in walk order."""
+    for node in walk(f):
+        if isinstance(node, Atom):
+            yield node
+        elif isinstance(node, Increase):
+            yield node.fluent
+
+
+# --------------------------------------------------------------------------
 # S-expressions: one text form per formula, used for printing and ordering
 
 
@@ -192,23 +268,13 @@ def _literal_key(f) -> tuple:
 
 def canonical_formula(f):
     """Sort the commutative parts (and/or operands) of a formula, recursively."""
-    if f is None or isinstance(f, (Atom, Eq, Increase, InitNum)):
-        return f
-    if isinstance(f, Not):
-        return Not(canonical_formula(f.body))
     if isinstance(f, (And, Or)):
         flat = conjuncts(f) if isinstance(f, And) else f.items
         items = sorted({canonical_formula(i) for i in flat}, key=_literal_key)
         if isinstance(f, And):
             return conjoin(items)
         return Or(tuple(items))
-    if isinstance(f, Imply):
-        return Imply(canonical_formula(f.left), canonical_formula(f.right))
-    if isinstance(f, (Exists, Forall)):
-        return type(f)(f.params, canonical_formula(f.body))
-    if isinstance(f, When):
-        return When(canonical_formula(f.cond), canonical_formula(f.effect))
-    raise TypeError(f)
+    return map_children(f, canonical_formula)
 
 
 def canonical_domain(d: DomainIR) -> DomainIR:
@@ -239,26 +305,6 @@ def canonical_problem(p: ProblemIR) -> ProblemIR:
 
 # --------------------------------------------------------------------------
 # Requirements computed from what is used
-
-
-def walk(f):
-    """Every sub-formula of `f`, itself first."""
-    if f is None:
-        return
-    yield f
-    if isinstance(f, Not):
-        yield from walk(f.body)
-    elif isinstance(f, (And, Or)):
-        for i in f.items:
-            yield from walk(i)
-    elif isinstance(f, Imply):
-        yield from walk(f.left)
-        yield from walk(f.right)
-    elif isinstance(f, (Exists, Forall)):
-        yield from walk(f.body)
-    elif isinstance(f, When):
-        yield from walk(f.cond)
-        yield from walk(f.effect)
 
 
 def requirements(d: DomainIR) -> tuple[str, ...]:

@@ -163,19 +163,15 @@ def _formula(f, scope: dict[str, str], names: _Names, unbound, effect: bool) -> 
     if isinstance(f, ir.Increase):
         out = _atom(f.fluent, names.functions, "function", scope, names, unbound)
         return out + (_atom(f.amount, names.functions, "function", scope, names, unbound) if isinstance(f.amount, ir.Atom) else [])
-    if isinstance(f, ir.Not):
-        if effect and not isinstance(f.body, ir.Atom):
-            return [f"{ir.sexpr(f)}: an effect can only negate an atom"]
-        return _formula(f.body, scope, names, unbound, effect)
-    if isinstance(f, (ir.And, ir.Or)):
-        return [p for i in f.items for p in _formula(i, scope, names, unbound, effect)]
-    if isinstance(f, ir.Imply):
-        return _formula(f.left, scope, names, unbound, effect) + _formula(f.right, scope, names, unbound, effect)
+    if isinstance(f, ir.Not) and effect and not isinstance(f.body, ir.Atom):
+        return [f"{ir.sexpr(f)}: an effect can only negate an atom"]
     if isinstance(f, ir.When):
         return _formula(f.cond, scope, names, unbound, effect=False) + _formula(f.effect, scope, names, unbound, effect)
-    # Exists, Forall
-    out = [f"{ir.sexpr(f)}: {p}" for p in _variable_problems(f.params, names, "quantified variable")]
-    return out + _formula(f.body, {**scope, **dict(f.params)}, names, unbound, effect)
+    if isinstance(f, (ir.Exists, ir.Forall)):
+        out = [f"{ir.sexpr(f)}: {p}" for p in _variable_problems(f.params, names, "quantified variable")]
+        return out + _formula(f.body, {**scope, **dict(f.params)}, names, unbound, effect)
+    # not, and, or, imply: the problems of their parts, in order
+    return [p for c in ir.children(f) for p in _formula(c, scope, names, unbound, effect)]
 
 
 def _atom(a: ir.Atom, signatures, kind: str, scope: dict[str, str], names: _Names, unbound) -> list[str]:

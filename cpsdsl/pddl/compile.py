@@ -1,65 +1,20 @@
-"""Model -> PDDL domain and problem, through jinja2 templates, canonically.
+"""Model -> PDDL IR: the domain and problem of a scenario.
 
 `domain_ir` / `problem_ir` translate the model into the plain PDDL data of
-`pddl.ir`; `render_domain` / `render_problem` print any such data (emitted,
-learned or read back) with the one pair of templates, after sorting it into
-canonical order.  Same input, same bytes.
+`pddl.ir`; `initial_facts` grounds what the agent observes at time zero in the
+nominal layout (the one part that needs `cpsdsl.ground`); `compile_model`
+prints both with `pddl.render`.
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
-from functools import lru_cache
 from pathlib import Path
-
-import jinja2
 
 from ..ground import Observer, nominal_snapshot
 from ..model import LOCATION_TYPE, ROOT_TYPE, Fact, Literal, Model
 from . import ir
-
-TEMPLATES = Path(__file__).with_name("templates")
-
-
-@lru_cache(maxsize=1)
-def _env() -> jinja2.Environment:
-    env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
-        undefined=jinja2.StrictUndefined,
-        keep_trailing_newline=True,
-        autoescape=False,
-    )
-    env.filters["typed"] = ir.typed
-    env.filters["sexpr"] = ir.sexpr
-    env.filters["block"] = block
-    env.filters["comment"] = comment
-    return env
-
-
-def comment(line: str) -> str:
-    """One `;` comment line whatever the text (a file name, a provenance value read back):
-    a line break in it would end the comment and let the rest be read as PDDL."""
-    return " ".join(str(line).splitlines())
-
-
-def block(f, indent: int) -> str:
-    """A conjunction one conjunct per line; anything else on one line."""
-    if isinstance(f, ir.And) and len(f.items) > 1:
-        pad = " " * indent
-        return "(and\n" + "\n".join(pad + ir.sexpr(i) for i in f.items) + ")"
-    return ir.sexpr(f)
-
-
-def render_domain(d: ir.DomainIR) -> str:
-    return _env().get_template("domain.pddl.j2").render(d=ir.canonical_domain(d))
-
-
-def render_problem(p: ir.ProblemIR) -> str:
-    return _env().get_template("problem.pddl.j2").render(p=ir.canonical_problem(p))
-
-
-# --------------------------------------------------------------------------
-# Model -> IR
+from .render import render_domain, render_problem
 
 
 def _var(name: str) -> str:
@@ -90,8 +45,7 @@ def domain_ir(model: Model, actions=None, extra_functions=(), objects: dict[str,
     action_irs = tuple(action_ir(a) for a in model.actions) if actions is None else tuple(actions)
     types = [(t.name, t.parent) for t in model.types] + [(LOCATION_TYPE, ROOT_TYPE)]
     objects = model.objects() if objects is None else objects
-    used = {arg for a in action_irs for f in ir.walk(a.pre) for arg in _atom_args(f)}
-    used |= {arg for a in action_irs for f in ir.walk(a.eff) for arg in _atom_args(f)}
+    used = {arg for a in action_irs for f in (a.pre, a.eff) for atom in ir.atoms(f) for arg in atom.args}
     constants = tuple((c, objects[c]) for c in sorted(used) if not c.startswith("?") and c in objects)
     d = ir.DomainIR(
         name=model.domain,
@@ -106,14 +60,6 @@ def domain_ir(model: Model, actions=None, extra_functions=(), objects: dict[str,
     return replace(d, requirements=ir.requirements(d))
 
 
-def _atom_args(f) -> tuple[str, ...]:
-    if isinstance(f, ir.Atom):
-        return f.args
-    if isinstance(f, ir.Increase):
-        return f.fluent.args
-    return ()
-
-
 def initial_facts(model: Model, novelty: str | None) -> frozenset[Fact]:
     """What the agent would observe at time zero in the nominal layout of the world."""
     world = model.world(novelty)
@@ -121,12 +67,13 @@ def initial_facts(model: Model, novelty: str | None) -> frozenset[Fact]:
     return observed | frozenset(model.problem.init)
 
 
-def problem_ir(model: Model, facts: frozenset[Fact], constants=(), goal_extra=(), metric=None, init_extra=()) -> ir.ProblemIR:
-    """A problem over `facts`, the model's goal, and the model's objects minus domain constants."""
+def problem_ir(model: Model, facts: frozenset[Fact], constants=(), goal_extra=(), metric=None, init_extra=(),
+               objects: dict[str, str] | None = None) -> ir.ProblemIR:
+    """A problem over `facts`, the model's goal, and `objects` (default: the model's) minus domain constants."""
     const = {c for c, _ in constants}
     goal = [literal_formula(g, set()) for g in model.problem.goal] + list(goal_extra)
     init = tuple(ir.Atom(f.predicate, f.args) for f in facts) + tuple(init_extra)
-    objects = dict(model.objects())
+    objects = dict(model.objects() if objects is None else objects)
     objects.update(_missing_objects(model, objects, const, [*init, *(n for g in goal for n in ir.walk(g))]))
     return ir.ProblemIR(
         name=f"{model.name}-{model.novelty or 'original'}" if model.novelty else model.name,

@@ -1,0 +1,171 @@
+"""`cpsdsl bench`: plan the trials, skip those DIR already holds, run the rest, report.
+
+The driver of a batch: it alone writes DIR (trials.jsonl, trials.csv, under
+bench.lock), whichever executor runs the trials -- local worker processes
+(`trials.run_batch`) or a Ray cluster (`ray_backend.run_batch_ray`) -- and it
+shows progress and stops cleanly on Ctrl-C or SIGTERM.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..diagnostics import InputError
+from . import report
+from .rows import STATUSES, latest_rows, load_rows, record, row_key, start_files, warn
+from .trials import Config, Trial, plan_trials, run_batch, run_name
+
+EXIT_OK, EXIT_TROUBLE, EXIT_INTERRUPTED = 0, 1, 130
+
+BACKENDS = ("local", "ray")
+
+
+def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int | None, seed: int, out: str,
+          resume: bool = False, strategies: tuple[str, ...] = ("paper",), timeout_s: float = 3600.0,
+          search_path: tuple[str, ...] = (), backend: str = "local", address: str | None = None,
+          cpus_per_trial: float = 1.0) -> int:
+    """`cpsdsl bench`: plan the trials, skip those DIR already holds, run the rest, report.
+
+    On --resume a trial whose last row is a crash (a worker or node that died) runs again;
+    its new row is appended and supersedes the old one.  Rows are written by this process
+    alone, as results arrive, whichever backend runs the trials."""
+    from ..lang import load
+    from ..sim.jitter import apply_jitter
+
+    out_dir = Path(out)
+    scenarios = []
+    for f in files:
+        model = load(f, search_path)
+        novelty = model.default_novelty()
+        try:
+            apply_jitter(model.world(novelty), np.random.default_rng(0))  # a bad clause fails here, not per trial
+        except ValueError as e:
+            raise InputError(f"{f}: {e}") from None
+        if model.name in (s[1] for s in scenarios):
+            raise InputError(f"{f}: another file is also scenario `{model.name}` (trials are keyed by its name)")
+        scenarios.append((str(f), model.name, novelty))
+    planned = plan_trials(scenarios, trials, deltas, seed, strategies)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with _lock(out_dir):
+        return _run_bench(out_dir, planned, resume, search_path, timeout_s, workers, backend, address, cpus_per_trial)
+
+
+@contextlib.contextmanager
+def _lock(out_dir: Path):
+    """DIR/bench.lock holds the pid of the one bench writing DIR (two would append the
+    same trials twice); a lock left by a process that no longer runs is taken over."""
+    path = out_dir / "bench.lock"
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                pid = int(path.read_text().strip() or 0)
+            except (OSError, ValueError):
+                pid = 0
+            if pid and _alive(pid):
+                raise InputError(f"{out_dir}: another bench (pid {pid}) is writing this directory") from None
+            path.unlink(missing_ok=True)  # stale
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(f"{os.getpid()}\n")
+        break
+    else:
+        raise InputError(f"{out_dir}: cannot take {path}")
+    try:
+        yield
+    finally:
+        path.unlink(missing_ok=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, search_path, timeout_s, workers, backend, address,
+               cpus_per_trial) -> int:
+    """The locked part of `bench`: what DIR holds, the trials still to run, running them, the report."""
+    rows = load_rows(out_dir, warn=warn)
+    if rows and not resume:
+        raise InputError(f"{out_dir} already holds {len(rows)} trials: add --resume to continue it, "
+                         f"or choose another --out")
+    done = {row_key(r): r for r in rows}
+    for t in planned:
+        r = done.get(t.key)
+        if r is not None and r["seed"] != t.seed:
+            raise InputError(f"{out_dir} was run with another --seed (trial {t.name} has seed {r['seed']})")
+    todo = [t for t in planned if t.key not in done or done[t.key]["status"] == "crashed"]
+    rerun = {t.key for t in todo}
+    start_files(out_dir, [r for r in latest_rows(rows) if row_key(r) not in rerun])  # the CSV: one row per trial
+    cfg = Config(str(out_dir), tuple(search_path))
+    counts = dict.fromkeys(STATUSES, 0) | {"solved": 0}
+    interrupted = False
+    with _progress(len(todo), len(planned) - len(todo)) as (bar, task, console):
+        def on_row(row):
+            record(out_dir, row)
+            counts[row["status"]] += 1
+            counts["solved"] += row["solved"]
+            console.print(_row_line(row), highlight=False, soft_wrap=True)
+            bar.update(task, advance=1, status=f"solved {counts['solved']} · timeout {counts['timeout']} · "
+                                               f"crashed {counts['crashed']}")
+
+        previous = signal.signal(signal.SIGTERM, _interrupt)  # `kill`, `timeout`: stop as on Ctrl-C
+        try:
+            if backend == "ray":
+                from .ray_backend import run_batch_ray
+
+                run_batch_ray(todo, cfg, timeout_s, on_row, address=address, cpus_per_trial=cpus_per_trial,
+                              log=lambda text: console.print(text, highlight=False))
+            else:
+                run_batch(todo, cfg, workers or os.cpu_count() or 1, timeout_s, on_row)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+    if interrupted:
+        print(f"cpsdsl: interrupted; the finished trials are in {out_dir / 'trials.jsonl'}, "
+              f"continue with --resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    report.report(out_dir)
+    return EXIT_TROUBLE if counts["timeout"] or counts["crashed"] else EXIT_OK
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _row_line(row: dict) -> str:
+    name = run_name(*row_key(row))
+    if row["status"] != "ok":
+        return f"{name}: {row['status']} ({row['error']})"
+    verdict = "solved" if row["solved"] else f"not solved ({row['end']})"
+    return (f"{name}: {verdict}, NOE {row['noe']}, TAC {row['tac_sim_s']:.1f} sim s, "
+            f"{', '.join(row['success_actions']) or '-'} ({row['wall_s']:.1f} s)")
+
+
+@contextlib.contextmanager
+def _progress(total: int, already: int):
+    """A rich progress bar on stderr with elapsed time and ETA; yields (bar, task, console)."""
+    from rich.console import Console
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                               TimeRemainingColumn)
+
+    console = Console(stderr=True)
+    with Progress(TextColumn("[bold]bench"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  TextColumn("ETA"), TimeRemainingColumn(), TextColumn("{task.fields[status]}"),
+                  console=console) as bar:
+        if already:
+            console.print(f"{already} trials already done; {total} to run")
+        yield bar, bar.add_task("bench", total=total, status=""), console

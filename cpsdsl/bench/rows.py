@@ -1,0 +1,132 @@
+"""The rows of a benchmark: what a trial's row holds, and DIR/trials.jsonl and DIR/trials.csv on disk.
+
+One row per finished trial (`make_row`), appended to both files as it ends
+(`record`); `load_rows` reads them back, leaving out (and warning of) lines
+that are not well-formed rows (`row_problem`), and `latest_rows` keeps the
+last row of each trial.  Both the batch (`bench.batch`) and the report
+(`bench.report`) work from these rows alone.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import socket
+import sys
+from pathlib import Path
+
+from ..io import append_line, write_atomic
+
+COLUMNS = ("scenario", "novelty", "delta", "trial", "seed", "jitter_seed", "strategy", "status", "error", "solved",
+           "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
+           "success_actions", "learned", "learned_emitted", "planning_wall_s", "reset_wall_s", "wall_s", "host")
+SUMMARY_FIELDS = ("solved", "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s",
+                  "variant_executions", "success_actions", "learned_emitted", "planning_wall_s", "reset_wall_s",
+                  "wall_s")
+STATUSES = ("ok", "timeout", "crashed")  # ok = the run finished, solved or not
+
+
+def row_key(row: dict) -> tuple[str, str, int, int]:
+    """A row's trial, as `Trial.key` (rows are matched to trials by it on --resume)."""
+    return row["scenario"], row["strategy"], row["delta"], row["trial"]
+
+
+def make_row(trial, status: str, summary: dict | None = None, error: str = "",
+             wall_s: float | None = None, host: str | None = None) -> dict:
+    """One trial's row (`trial`: a `trials.Trial`); a timed-out or crashed trial has no measures (None).  Apart from
+    wall times and `host`, a row depends only on the trial, never on where or when it ran."""
+    row = {"scenario": trial.scenario, "novelty": trial.novelty, "delta": trial.delta, "trial": trial.index,
+           "seed": trial.seed, "jitter_seed": trial.jitter_seed, "strategy": trial.strategy, "status": status,
+           "error": error, "host": host or socket.gethostname()}
+    row.update({k: (summary or {}).get(k) for k in SUMMARY_FIELDS})
+    learned = (summary or {}).get("learned_actions")
+    row["learned"] = None if learned is None else len(learned)  # accepted variants, all in M
+    row["solved"] = bool(row["solved"])
+    if wall_s is not None:
+        row["wall_s"] = wall_s
+    return row
+
+
+# ---- the rows on disk ----------------------------------------------------------------------------
+
+def load_rows(out: Path, warn=None) -> list[dict]:
+    """The rows of DIR/trials.jsonl.  A torn last line (a kill mid-write) is not a row,
+    nor is a line that is not a well-formed row (`warn`, if given, hears of each): it
+    is left out of tables and its trial runs again on --resume."""
+    path = Path(out) / "trials.jsonl"
+    if not path.exists():
+        return []
+    rows = []
+    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    for number, line in enumerate(lines, 1):
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            row = None
+        problem = row_problem(row)
+        if problem is None:
+            rows.append(row)
+        elif warn is not None and not (number == len(lines) and row is None):
+            warn(f"{path}:{number}: not a trial row ({problem}); left out")
+    return rows
+
+
+def warn(text: str) -> None:
+    """A warning on stderr (stdout carries tables)."""
+    print(f"cpsdsl: warning: {text}", file=sys.stderr)
+
+
+_ROW_TYPES = {"scenario": str, "strategy": str, "delta": int, "trial": int, "seed": int, "status": str}
+_MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions", "wall_s")
+
+
+def row_problem(row) -> str | None:
+    """Why `row` is not a trial row, or None: the keys a row is matched and counted by,
+    of their types, a known status, finite measures."""
+    if not isinstance(row, dict):
+        return "not an object"
+    for key, kind in _ROW_TYPES.items():
+        if not isinstance(row.get(key), kind) or isinstance(row.get(key), bool):
+            return f"`{key}` missing or not {kind.__name__}"
+    if row["status"] not in STATUSES:
+        return f"unknown status `{row['status']}`"
+    for key in _MEASURES:
+        v = row.get(key)
+        if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v)):
+            return f"`{key}` is {v!r}, not a finite number"
+    if row["status"] == "ok" and not isinstance(row.get("success_actions"), list):
+        return "`success_actions` is not a list"
+    return None
+
+
+def latest_rows(rows: list[dict]) -> list[dict]:
+    """One row per trial, the last written (a crashed trial re-run on --resume has two)."""
+    by_trial = {}
+    for r in rows:
+        by_trial.pop(row_key(r), None)
+        by_trial[row_key(r)] = r
+    return list(by_trial.values())
+
+
+def csv_line(row: dict) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="").writerow(
+        [";".join(v) if isinstance(v, list) else ("" if v is None else v) for v in (row.get(c) for c in COLUMNS)])
+    return buf.getvalue()
+
+
+def start_files(out: Path, rows: list[dict]) -> None:
+    """Cut a torn last line off trials.jsonl and make trials.csv hold exactly `rows`
+    (a kill mid-write, or between the two appends, leaves them out of step)."""
+    jsonl = out / "trials.jsonl"
+    text = jsonl.read_text(encoding="utf-8") if jsonl.exists() else ""
+    if text and not text.endswith("\n"):
+        write_atomic(jsonl, text[:text.rfind("\n") + 1])
+    write_atomic(out / "trials.csv", ",".join(COLUMNS) + "\n" + "".join(csv_line(r) + "\n" for r in rows))
+
+
+def record(out: Path, row: dict) -> None:
+    append_line(out / "trials.jsonl", json.dumps(row, sort_keys=True))
+    append_line(out / "trials.csv", csv_line(row))
