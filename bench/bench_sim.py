@@ -19,9 +19,9 @@ from pathlib import Path
 import pybullet as p
 
 from cpsdsl.lang import load
-from cpsdsl.pddl.emit import compile_model
+from cpsdsl.pddl.compile import compile_model
 from cpsdsl.pddl.planner import plan
-from cpsdsl.sim.world import World
+from cpsdsl.sim.world import PyBulletWorld
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ("heavy_cover", "light_cover", "burner")
@@ -38,7 +38,7 @@ def original_plan(model) -> tuple:
 def bench(name: str) -> dict[str, float]:
     model = load(str(ROOT / "scenarios" / f"{name}.cps"))
     steps = original_plan(model)
-    world = World(model)
+    world = PyBulletWorld(model)
     stepping = [0.0]
     step = p.stepSimulation
 

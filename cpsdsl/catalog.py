@@ -1,111 +1,21 @@
 """What the language knows is built in: relations, measures, skills, shapes, units.
 
 Plain data, read by the checker (to validate user text), by `ground` (which
-evaluates relations) and by `sim.skills` (which implements the skills).  Keeping
-the signatures here lets `lang` validate without importing the simulator.
+evaluates relations) and by the backends (which implement the skills: each
+backend's skill table is checked against SKILLS when it is imported).  Keeping
+the signatures here lets `lang` validate without importing a simulator.
+Relations and measures are defined with their implementations in `relations`,
+shapes with their geometry here.  Built-ins import nothing else of the project.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
+
+from .relations import MEASURES, RELATIONS  # noqa: F401  (each one defined next to its implementation)
 
 WORKSPACE_M = 5.0  # every coordinate a scenario declares (robot, table, places, entities) lies within this of the origin
-
-# Argument kinds of built-in relations:
-#   "entity"  an entity (or a variable bound to one)
-#   "place"   an entity or a named location
-#   "region"  a named region or an entity (its footprint)
-#   "support" an entity, or the words `table` / `floor`
-#   "other"   an entity or the word `robot`
-#   "number"  a number (metres unless the relation says otherwise)
-#   "word"    a bare name, e.g. a joint name
-
-
-@dataclass(frozen=True)
-class RelationSig:
-    args: tuple[str, ...]
-    doc: str
-    example: str
-
-
-RELATIONS: dict[str, RelationSig] = {
-    "near": RelationSig(
-        ("entity", "place", "number"),
-        "horizontal distance between the entity's centre and the place is at most tol (m)",
-        "near(o, l, 0.05)",
-    ),
-    "resting_on": RelationSig(
-        ("entity", "support"),
-        "the entity is supported from below by the other body: they touch and the contact normal points up",
-        "resting_on(k, c)",
-    ),
-    "above": RelationSig(
-        ("entity", "entity"),
-        "the entity's bottom is at or above the other's top and its centre lies over the other's footprint",
-        "above(k, c)",
-    ),
-    "touching": RelationSig(
-        ("entity", "other"),
-        "the two bodies have at least one contact point (`robot` = any link of the arm)",
-        "touching(o, robot)",
-    ),
-    "inside": RelationSig(
-        ("entity", "region"),
-        "the entity's centre lies inside the region's rectangle (or the entity's footprint)",
-        "inside(o, workspace)",
-    ),
-    "within_reach": RelationSig(
-        ("entity",),
-        "the entity is on the table top (not fallen below it) and its centre is within REACH_M of the arm's base",
-        "within_reach(k)",
-    ),
-    "visible": RelationSig(
-        ("entity",),
-        "the entity's centre lies inside the head camera's view frustum and it has not fallen below the table top "
-        "(a geometric rule: a rendered mask would cost milliseconds per observation)",
-        "visible(o)",
-    ),
-    "lifted": RelationSig(
-        ("entity", "number"),
-        "the entity's centre is at least d (m) above where it was at the start of the episode",
-        "lifted(c, 0.03)",
-    ),
-    "moved": RelationSig(
-        ("entity", "number"),
-        "the entity's centre is at least d (m) away from where it was at the start of the episode",
-        "moved(o, 0.02)",
-    ),
-}
-
-
-@dataclass(frozen=True)
-class MeasureSig:
-    args: tuple[str, ...]
-    unit: str
-    doc: str
-    example: str
-
-
-MEASURES: dict[str, MeasureSig] = {
-    "joint": MeasureSig(
-        ("entity", "word"),
-        "m or rad",
-        "position of a joint of an articulated entity; a button's `plunger` is its travel down from rest",
-        "joint(b, plunger) >= 0.004",
-    ),
-    "distance": MeasureSig(
-        ("entity", "place"),
-        "m",
-        "3-D distance between the entity's centre and a place (locations lie on the table top)",
-        "distance(o, loc_a) > 0.2",
-    ),
-    "height": MeasureSig(
-        ("entity",),
-        "m",
-        "height of the entity's centre above the table top (negative once fallen off)",
-        "height(o) < 0",
-    ),
-}
 
 COMPARISONS = ("<", "<=", ">", ">=")
 
@@ -164,13 +74,37 @@ UNITS: dict[str, tuple[float, str]] = {
     "kg": (1.0, "mass"),
 }
 
-# Shapes of entities: dimension names (metres) in order.
-SHAPES: dict[str, tuple[str, ...]] = {
-    "box": ("sx", "sy", "sz"),
-    "cylinder": ("r", "h"),
-    "plate": ("sx", "sy"),
-    "button": ("s",),
+PLATE_THICKNESS_M = 0.01
+BUTTON_HOUSING_RATIO = 0.5  # housing height = s * ratio
+BUTTON_PLUNGER_RATIO = 0.25  # plunger radius = s * ratio
+BUTTON_PROTRUSION_M = 0.008  # plunger top above the housing at rest; closed Panda fingertips overhang the plunger
+# and stop on the housing rim, so a press travels about 1 mm less than this (4 mm gave 3 mm: never pressed)
+
+
+@dataclass(frozen=True)
+class ShapeKind:
+    """A shape of the language: its dimensions (metres, in the order the text gives them),
+    its full height and footprint, and the joints perception reports for it.  A backend
+    builds the body (PyBullet: `sim.scene.URDF`, checked against this table on import);
+    `layout` stacks bodies with the height and footprint."""
+
+    dims: tuple[str, ...]
+    height: Callable[[dict[str, float]], float]
+    footprint: Callable[[dict[str, float]], tuple[float, float]]
+    joints: tuple[str, ...] = ()
+    doc: str = ""
+
+
+SHAPES: dict[str, ShapeKind] = {
+    "box": ShapeKind(("sx", "sy", "sz"), lambda d: d["sz"], lambda d: (d["sx"], d["sy"]), doc="a cuboid"),
+    "cylinder": ShapeKind(("r", "h"), lambda d: d["h"], lambda d: (2 * d["r"], 2 * d["r"]), doc="an upright cylinder"),
+    "plate": ShapeKind(("sx", "sy"), lambda d: PLATE_THICKNESS_M, lambda d: (d["sx"], d["sy"]),
+                       doc="a thin static box, PLATE_THICKNESS_M thick"),
+    "button": ShapeKind(("s",), lambda d: d["s"] * BUTTON_HOUSING_RATIO + BUTTON_PROTRUSION_M,
+                        lambda d: (d["s"], d["s"]), joints=("plunger",),
+                        doc="a square housing with a spring-loaded plunger (joint `plunger`, its travel down)"),
 }
+
 
 # Named colours (RGBA).
 COLORS: dict[str, tuple[float, float, float, float]] = {

@@ -14,7 +14,7 @@ import os
 import sys
 from pathlib import Path
 
-from .lang import InputError, LangError
+from .diagnostics import InputError, LangError
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 
@@ -54,8 +54,8 @@ def cmd_check(args) -> int:
 
 
 def cmd_compile(args) -> int:
-    from .io import write_atomic
-    from .pddl.emit import compile_model
+    from .io import DOMAIN, PROBLEM, write_atomic
+    from .pddl.compile import compile_model
 
     if args.dump == "ast":
         return _dump_ast(args)
@@ -72,8 +72,8 @@ def cmd_compile(args) -> int:
         if args.out is None:
             return EXIT_OK
     out = Path(args.out)
-    write_atomic(out / "domain.pddl", domain)
-    write_atomic(out / "problem.pddl", problem)
+    write_atomic(out / DOMAIN, domain)
+    write_atomic(out / PROBLEM, problem)
     if args.dump != "pddl":
         print(f"wrote {out / 'domain.pddl'} and {out / 'problem.pddl'}")
     return EXIT_OK
@@ -126,12 +126,13 @@ def cmd_run(args) -> int:
 
     from .cps.agent import Options
     from .cps.run import run_scenario
+    from .io import LEARNED_DOMAIN
     from .view import LiveView
 
     model = _load(args)
     novelty = _world_choice(args, model)
     out = Path(args.out) if args.out else Path("runs") / f"{model.name}-{time.strftime('%Y%m%d-%H%M%S')}"
-    if args.knowledge and not Path(args.knowledge, "domain.learned.pddl").is_file():
+    if args.knowledge and not Path(args.knowledge, LEARNED_DOMAIN).is_file():
         raise InputError(f"{args.knowledge}: not a run directory (no domain.learned.pddl)")
     opts = Options(seed=args.seed, strategy=args.strategy, delta=args.delta, grid=args.grid, accept=args.accept,
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
@@ -139,8 +140,8 @@ def cmd_run(args) -> int:
     view = None if args.json else LiveView()
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
-                               knowledge=Path(args.knowledge) if args.knowledge else None, gui=args.gui,
-                               emit=args.emit)
+                               knowledge=Path(args.knowledge) if args.knowledge else None, emit=args.emit,
+                               backend=args.backend, world_options=_world_options(args))
     except KeyboardInterrupt:
         print(f"cpsdsl: interrupted; what was learned so far is in {out}", file=sys.stderr)
         return 130
@@ -152,12 +153,25 @@ def cmd_run(args) -> int:
     return EXIT_OK if summary["solved"] else EXIT_FAIL
 
 
+def _world_options(args) -> dict:
+    """The world backend's constructor options from `--gui` / `--rules`."""
+    if args.backend == "symbolic":
+        if getattr(args, "gui", False):
+            raise InputError("--gui needs the pybullet backend (the symbolic world has nothing to show)")
+        from .symbolic.rules import load_rules
+
+        return {"rules": load_rules(Path(args.rules))} if args.rules else {}
+    if args.rules:
+        raise InputError("--rules declares outcomes for the symbolic backend; add --backend symbolic")
+    return {"gui": True} if getattr(args, "gui", False) else {}
+
+
 def cmd_sweep(args) -> int:
     from rich.console import Console
     from rich.table import Table
 
-    from .cps.run import import_world
     from .cps.sweep import sweep
+    from .world import open_world
 
     model = _load(args)
     novelty = _world_choice(args, model)
@@ -167,7 +181,7 @@ def cmd_sweep(args) -> int:
     if args.param not in {p.name for p in action.controller.params}:
         known = ", ".join(p.name for p in action.controller.params) or "none"
         raise InputError(f"{args.file}: action `{args.action}` has no parameter `{args.param}` (it has: {known})")
-    world = import_world()(model.world(novelty))
+    world = open_world(args.backend, model.world(novelty), **_world_options(args))
     try:
         result = sweep(model, novelty, args.action, args.param, args.points, world, args.occurrence)
     except ValueError as e:
@@ -187,9 +201,9 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_render(args) -> int:
-    from .cps.run import import_world
+    from .world import backend_class
 
-    import_world()  # the simulator, quietly
+    backend_class("pybullet")  # the simulator, quietly
     from .sim.render import render
 
     model = _load(args)
@@ -211,7 +225,7 @@ def cmd_fmt_pddl(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench.trials import bench
+    from .bench.batch import bench
 
     return bench(_scenario_files(args.files), args.trials, args.delta, args.workers, args.seed, args.out,
                  resume=args.resume, strategies=args.strategy, timeout_s=args.timeout_s,
@@ -277,10 +291,20 @@ def _natural(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .cps.incubate import ACCEPT_RULES, GRIDS, IPS_SIGMA, STRATEGIES
+    from .cps.agent import Options
+    from .cps.incubate import ACCEPT_RULES, GRIDS, STRATEGIES
+    from .world import BACKENDS, DEFAULT_BACKEND
+
+    default = Options()
 
     p = _Parser(prog="cpsdsl", description="Creative problem solving by behaviour babbling (Gizzi et al.), as a tool.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    def backend_args(sp):
+        sp.add_argument("--backend", choices=sorted(BACKENDS), default=DEFAULT_BACKEND,
+                        help=f"the world's simulator (default {DEFAULT_BACKEND}; symbolic: kinematics and declared "
+                             f"rules, milliseconds per run)")
+        sp.add_argument("--rules", metavar="YAML", help="symbolic backend: the skills' declared outcome rules")
 
     def scenario_args(sp, worlds=True):
         sp.add_argument("file", help="a scenario (.cps) or domain module (.cpsd)")
@@ -302,24 +326,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("run", help="plan, execute, incubate and learn until the goal holds")
     scenario_args(sp)
-    sp.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
+    sp.add_argument("--seed", type=int, default=default.seed, help=f"seed of every random choice (default {default.seed})")
     sp.add_argument("--out", metavar="DIR", help="run directory (default runs/<scenario>-<timestamp>)")
     sp.add_argument("--json", action="store_true", help="print only the summary, as JSON")
-    sp.add_argument("--strategy", default="paper", choices=sorted(STRATEGIES))
-    sp.add_argument("--delta", type=_positive_int, default=3, help="Δn, the interval partition value (default 3)")
-    sp.add_argument("--grid", choices=GRIDS, default="paper",
+    sp.add_argument("--strategy", default=default.strategy, choices=sorted(STRATEGIES),
+                    help=f"incubation strategy (default {default.strategy})")
+    sp.add_argument("--delta", type=_positive_int, default=default.delta,
+                    help=f"Δn, the interval partition value (default {default.delta})")
+    sp.add_argument("--grid", choices=GRIDS, default=default.grid,
                     help="paper: Δn+1 points from lower to upper bound; code: the authors' Δn points")
-    sp.add_argument("--accept", choices=ACCEPT_RULES, default="novel",
+    sp.add_argument("--accept", choices=ACCEPT_RULES, default=default.accept,
                     help="defocused acceptance rule (see README)")
-    sp.add_argument("--sigma", type=float, default=IPS_SIGMA,
-                    help=f"σ of the IPS half-normal, in plan steps (default {IPS_SIGMA:g})")
-    sp.add_argument("--max-episodes", type=_positive_int, default=60)
-    sp.add_argument("--max-sim-s", type=float, default=20000.0, help="budget of simulated seconds (default 20000)")
+    sp.add_argument("--sigma", type=float, default=default.sigma,
+                    help=f"σ of the IPS half-normal, in plan steps (default {default.sigma:g})")
+    sp.add_argument("--max-episodes", type=_positive_int, default=default.max_episodes,
+                    help=f"budget of episodes (default {default.max_episodes})")
+    sp.add_argument("--max-sim-s", type=float, default=default.max_sim_s,
+                    help=f"budget of simulated seconds (default {default.max_sim_s:g})")
     sp.add_argument("--run-through", action="store_true",
                     help="execute the whole plan and take the last failed action as a_f (the authors' code)")
     sp.add_argument("--no-incubation", action="store_true", help="stop after the first failed episode")
     sp.add_argument("--knowledge", metavar="RUN_DIR", help="start from a finished run's learned domain and controllers")
     sp.add_argument("--gui", action="store_true", help="open a PyBullet window (needs a display)")
+    backend_args(sp)
     sp.add_argument("--emit", choices=("informative", "all"), default="informative",
                     help="learned actions in domain.learned.pddl: those that add something (default), or every "
                          "accepted variant (controllers.yaml always has them all)")
@@ -331,6 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--param", required=True, help="one of its controller parameters, e.g. rate")
     sp.add_argument("--points", type=_positive_int, default=7, help="evenly spaced values, both bounds included")
     sp.add_argument("--occurrence", type=int, default=0, help="which occurrence of the action in the plan (default 0)")
+    backend_args(sp)
     sp.set_defaults(func=cmd_sweep)
 
     sp = sub.add_parser("render", help="a picture of the scene from a fixed camera (PNG)")
@@ -356,12 +386,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="scenarios (.cps) or quoted glob patterns; each runs in its first novelty")
     sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
     sp.add_argument("--trials", type=_positive_int, default=10, help="trials per scenario and Δn (default 10)")
-    sp.add_argument("--delta", type=_delta_list, default=(3,), metavar="N[,N...]", help="Δn values (default 3)")
+    sp.add_argument("--delta", type=_delta_list, default=(default.delta,), metavar="N[,N...]",
+                    help=f"Δn values (default {default.delta})")
     sp.add_argument("--workers", type=_positive_int, help="parallel worker processes (default: all cores)")
     sp.add_argument("--seed", type=_natural, default=0, help="batch seed S; trial seeds derive from it (default 0)")
     sp.add_argument("--out", metavar="DIR", required=True, help="trials.jsonl, trials.csv, runs/, summary, plots")
     sp.add_argument("--resume", action="store_true", help="continue DIR: skip the trials it already holds")
-    sp.add_argument("--strategy", type=_strategy_list, default=("paper",), metavar="NAME[,NAME...]",
+    sp.add_argument("--strategy", type=_strategy_list, default=(default.strategy,), metavar="NAME[,NAME...]",
                     help=f"incubation strategies, each on the same trial seeds (known: {', '.join(sorted(STRATEGIES))})")
     sp.add_argument("--timeout-s", type=float, default=3600.0,
                     help="wall seconds after which a trial is killed and recorded as a timeout (default 3600)")

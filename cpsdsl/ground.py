@@ -7,7 +7,8 @@ model over every type-compatible tuple of objects and returns the set of
 atoms that hold -- what the agent sees, and all it sees.  It remembers which
 `latched` sub-formulas have held since the episode began.
 
-Thresholds are named constants here and documented in docs/language.md.
+The relations and measures, and their thresholds, are defined in `relations`
+and documented in docs/language.md.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from dataclasses import dataclass, field
 
 from .catalog import WORKSPACE_M
 from .layout import aabb, nominal_poses
+from .relations import MEASURES, RELATIONS
 from .model import (
     Const,
     Fact,
@@ -40,9 +42,6 @@ from .model import (
     Var,
 )
 
-REACH_M = 0.80  # PHYSICS-NOTES: "within reach" = on the table and <= 0.80 m from the arm base
-ON_TABLE_TOL_M = 0.02  # a body whose bottom is this far below the table top has fallen off
-ABOVE_TOL_M = 0.005  # slack for `above` (soft contacts penetrate a few mm)
 
 
 Vec3 = tuple[float, float, float]
@@ -120,10 +119,6 @@ def nominal_snapshot(model: Model) -> Snapshot:
         locations={loc.name: (loc.x, loc.y) for loc in model.locations},
         regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in model.regions},
     )
-
-
-class GroundingError(Exception):
-    """A grounding referred to something the snapshot does not have."""
 
 
 @dataclass
@@ -230,71 +225,13 @@ def _value(t: Term, env):
     return _name(t, env)
 
 
-def _place_xyz(snap: Snapshot, name: str) -> Vec3 | None:
-    if name in snap.bodies:
-        return snap.bodies[name].pos
-    if name in snap.locations:
-        x, y = snap.locations[name]
-        return (x, y, snap.table_top)
-    return None
-
-
 def _relation(name: str, args: list, snap: Snapshot) -> bool:
-    b = snap.bodies
-    a0 = args[0]
-    if a0 not in b:
+    body = snap.bodies.get(args[0])
+    if body is None:
         return False  # an entity that is gone satisfies no relation
-    body = b[a0]
-    if name == "near":
-        p = _place_xyz(snap, args[1])
-        return p is not None and math.hypot(body.pos[0] - p[0], body.pos[1] - p[1]) <= args[2]
-    if name == "resting_on":
-        return (a0, args[1]) in snap.supports
-    if name == "touching":
-        return frozenset((a0, args[1])) in snap.contacts
-    if name == "above":
-        other = b.get(args[1])
-        if other is None:
-            return False
-        return (
-            body.lo[2] >= other.hi[2] - ABOVE_TOL_M
-            and other.lo[0] <= body.pos[0] <= other.hi[0]
-            and other.lo[1] <= body.pos[1] <= other.hi[1]
-        )
-    if name == "inside":
-        r = snap.regions.get(args[1])
-        if r is None and args[1] in b:
-            o = b[args[1]]
-            r = (o.lo[0], o.lo[1], o.hi[0], o.hi[1])
-        if r is None:
-            return False
-        x0, y0, x1, y1 = r
-        return x0 <= body.pos[0] <= x1 and y0 <= body.pos[1] <= y1
-    if name == "within_reach":
-        on_table = body.lo[2] >= snap.table_top - ON_TABLE_TOL_M
-        rx, ry = snap.robot_base
-        return on_table and math.hypot(body.pos[0] - rx, body.pos[1] - ry) <= REACH_M
-    if name == "visible":
-        return a0 in snap.visible
-    if name == "lifted":
-        s = snap.start.get(a0)
-        return s is not None and body.pos[2] - s[2] >= args[1]
-    if name == "moved":
-        s = snap.start.get(a0)
-        return s is not None and math.dist(body.pos, s) >= args[1]
-    raise GroundingError(f"unknown relation {name}")
+    return RELATIONS[name].holds(body, args, snap)
 
 
 def _measure(name: str, args: list, snap: Snapshot) -> float | None:
-    if args[0] not in snap.bodies:
-        return None
-    body = snap.bodies[args[0]]
-    if name == "joint":
-        return snap.joints.get((args[0], args[1]), 0.0)
-    if name == "distance":
-        p = _place_xyz(snap, args[1])
-        return None if p is None else math.dist(body.pos, p)
-    if name == "height":
-        return body.pos[2] - snap.table_top
-    raise GroundingError(f"unknown measure {name}")
-
+    body = snap.bodies.get(args[0])
+    return None if body is None else MEASURES[name].value(body, args, snap)

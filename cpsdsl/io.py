@@ -1,10 +1,21 @@
-"""Writing outputs so that an interruption never leaves a half-written file."""
+"""Writing outputs so that an interruption never leaves a half-written file,
+and the names of the files a run directory holds (written by `cps.run`, read
+by `--knowledge`, `diff`, the bench and its validator)."""
 
 from __future__ import annotations
 
 import os
 import tempfile
 from pathlib import Path
+
+DOMAIN = "domain.pddl"  # the original domain, compiled from the scenario
+PROBLEM = "problem.pddl"  # the problem in the world the run saw at time zero
+LEARNED_DOMAIN = "domain.learned.pddl"  # Σ': the original actions and what was learned, with action costs
+LEARNED_PROBLEM = "problem.learned.pddl"  # the problem for it (the total-cost metric)
+CONTROLLERS = "controllers.yaml"  # M': every action's skill, base action, settings, cost, provenance
+TRACE = "trace.jsonl"  # one record per event of the loop
+SUMMARY = "summary.json"  # the run's measures
+RUN_FILES = (DOMAIN, PROBLEM, LEARNED_DOMAIN, LEARNED_PROBLEM, CONTROLLERS, TRACE, SUMMARY)
 
 
 def write_atomic(path: str | Path, text: str) -> None:

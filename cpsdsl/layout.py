@@ -9,37 +9,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .catalog import SHAPES
 from .model import Entity, Model, Shape
-
-PLATE_THICKNESS_M = 0.01
-BUTTON_HOUSING_RATIO = 0.5  # housing height = s * ratio
-BUTTON_PLUNGER_RATIO = 0.25  # plunger radius = s * ratio
-BUTTON_PROTRUSION_M = 0.008  # plunger top above the housing at rest; closed Panda fingertips overhang the plunger
-# and stop on the housing rim, so a press travels about 1 mm less than this (4 mm gave 3 mm: never pressed)
 
 
 def height(shape: Shape) -> float:
     """Full height of a shape (m), the plunger of a button included."""
-    if shape.kind == "box":
-        return shape.dim("sz")
-    if shape.kind == "cylinder":
-        return shape.dim("h")
-    if shape.kind == "plate":
-        return PLATE_THICKNESS_M
-    if shape.kind == "button":
-        return shape.dim("s") * BUTTON_HOUSING_RATIO + BUTTON_PROTRUSION_M
-    raise ValueError(shape.kind)
+    return SHAPES[shape.kind].height(dict(shape.dims))
 
 
 def footprint(shape: Shape) -> tuple[float, float]:
     """Width and depth (m) on the table."""
-    if shape.kind in ("box", "plate"):
-        return shape.dim("sx"), shape.dim("sy")
-    if shape.kind == "cylinder":
-        return 2 * shape.dim("r"), 2 * shape.dim("r")
-    if shape.kind == "button":
-        return shape.dim("s"), shape.dim("s")
-    raise ValueError(shape.kind)
+    return SHAPES[shape.kind].footprint(dict(shape.dims))
 
 
 @dataclass(frozen=True)

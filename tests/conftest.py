@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+ROOT = Path(__file__).resolve().parents[1]  # the checkout: scenarios/, domains/, docs/ (tests import it from here)
+
 _checked: set[Path] = set()
 
 

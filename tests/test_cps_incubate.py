@@ -8,6 +8,7 @@ import pytest
 from cpsdsl.cps import incubate
 from cpsdsl.cps.executor import Change, judge
 from cpsdsl.cps.kb import KAction, KnowledgeBase
+from cpsdsl.provenance import Provenance
 from cpsdsl.lang import load
 from cpsdsl.model import Fact, Literal, Param, ParamSpec
 from cpsdsl.pddl.planner import Step
@@ -126,10 +127,10 @@ def test_a_repeated_argument_cannot_be_lifted_soundly():
 def test_a_failure_is_judged_on_what_the_base_action_promises():
     kb = _kb()
     kb.add(KAction("push_rate_50", "push", kb["push"].params, kb["push"].pre, kb["push"].eff, (("rate", 50.0),),
-                   provenance=(("parent", "push"), ("param", "rate"), ("value", "50"), ("mode", "focused"))))
+                   provenance=Provenance("push", ("rate",), ("50",), "focused")))
     kb.add(KAction("shake_rate_1_r_btn", "shake", (), (), (Literal("shaken", ("r_btn",)), Literal("pressed", ("r_btn",))),
                    (("rate", 1.0),), bound=(("o", "r_btn"),),
-                   provenance=(("parent", "shake"), ("param", "rate"), ("value", "1"), ("mode", "defocused"))))
+                   provenance=Provenance("shake", ("rate",), ("1",), "defocused")))
     a = incubate.diagnose(kb, Step("push", ("cover", "loc_a")), ("not at(cover, loc_a)",))
     b = incubate.diagnose(kb, Step("push_rate_50", ("cover", "loc_a")), ("not at(cover, loc_a)",))
     assert a == b == incubate.Failure("push", ("cover", "loc_a"), ("not at(cover, loc_a)",))  # one failure
@@ -178,7 +179,7 @@ def test_learned_steps_of_the_plan_contribute_their_base_action_to_defocused_inc
     kb = _kb()
     for name, base in (("push_orientation_180", "push"), ("shake_rate_1", "shake")):
         kb.add(KAction(name, base, kb[base].params, kb[base].pre, kb[base].eff, (("rate", 1.0),),
-                       provenance=(("parent", base), ("param", "rate"), ("value", "1"), ("mode", "focused"))))
+                       provenance=Provenance(base, ("rate",), ("1",), "focused")))
     plan = [Step("push_orientation_180", ("cover", "loc_a")), *PLAN[1:2], Step("shake_rate_1", ("cup",)), *PLAN[3:]]
     aeps = incubate.defocused_aeps(plan, 6, kb, _button_state(), kb.model.objects(), 3.0, np.random.default_rng(0))
     assert {a.action for a in aeps} == {"push", "shake"} and len(aeps) == 12

@@ -10,13 +10,15 @@ from pathlib import Path
 from pddl import parse_domain, parse_problem
 
 from cpsdsl.cps.agent import novel_effects, precondition_lessons
-from cpsdsl.cps.kb import KAction, KnowledgeBase, variant_name
+from cpsdsl.cps.kb import KAction, KnowledgeBase
+from cpsdsl.provenance import Provenance, variant_name
 from cpsdsl.ground import Observer, nominal_snapshot
 from cpsdsl.lang import load
 from cpsdsl.model import Literal, Param
 from cpsdsl.pddl import ir
-from cpsdsl.pddl.emit import problem_ir, render_domain, render_problem
+from cpsdsl.pddl.compile import problem_ir
 from cpsdsl.pddl.planner import plan
+from cpsdsl.pddl.render import render_domain, render_problem
 
 BURNER = "scenarios/burner.cps"
 PRESS = "push_orientation_90_r_btn"
@@ -34,8 +36,7 @@ def _press(kb):
                    (Literal("pressed", ("r_btn",)), Literal("powered", ("burner",))),
                    (("rate", 7.0), ("orientation", 90.0), ("movement_magnitude", 0.13)),
                    bound=(("o", "r_btn"), ("from", "loc_e")),
-                   provenance=(("parent", "push"), ("param", "orientation"), ("value", "90"), ("mode", "defocused"),
-                               ("episode", "9"), ("seed", "0")))
+                   provenance=Provenance("push", ("orientation",), ("90",), "defocused", 9, 0))
 
 
 def _solve(kb, world, facts, forced=None, costs=True):
@@ -67,8 +68,7 @@ def test_a_preferred_variant_is_cheaper_than_its_parent():
     hkb = KnowledgeBase.from_model(heavy)
     hkb.add(replace(hkb["push"], name="push_orientation_180",
                     settings=(("rate", 7.0), ("orientation", 180.0), ("movement_magnitude", 0.13)),
-                    provenance=(("parent", "push"), ("param", "orientation"), ("value", "180"), ("mode", "focused"),
-                                ("episode", "3"), ("seed", "0"))))
+                    provenance=Provenance("push", ("orientation",), ("180",), "focused", 3, 0)))
     hworld = heavy.world("heavier")
     hfacts = Observer(hworld).observe(nominal_snapshot(hworld))
     hkb.prefer("push_orientation_180")
@@ -112,7 +112,7 @@ def test_a_lifted_discovery_is_grounded_through_its_instance_never_by_parameter_
     lifted = KAction("push_orientation_60_button", "push", (Param("o", "button"), Param("from", "location")),
                      (Literal("at", ("o", "from")),), (Literal("pressed", ("o",)),),
                      (("rate", 7.0), ("orientation", 60.0), ("movement_magnitude", 0.13)),
-                     provenance=(("parent", "push"), ("param", "orientation"), ("value", "60"), ("mode", "defocused")))
+                     provenance=Provenance("push", ("orientation",), ("60",), "defocused"))
     kb.add(lifted)
     novel = novel_effects(kb, lifted, ("r_btn", "loc_e"))  # the step of the plan that worked
     assert novel == (Literal("pressed", ("r_btn",)),)
@@ -132,7 +132,7 @@ def test_a_lifted_discovery_is_grounded_through_its_instance_never_by_parameter_
 def test_the_learned_domain_leaves_out_variants_that_change_nothing():
     model, world, facts, kb = _setup()
     same = replace(kb["push"], name="push_rate_50", settings=(("rate", 50.0),),
-                   provenance=(("parent", "push"), ("param", "rate"), ("value", "50"), ("mode", "focused")))
+                   provenance=Provenance("push", ("rate",), ("50",), "focused"))
     kb.add(same)
     kb.add(_press(kb))
     assert not kb.informative(kb["push_rate_50"]) and kb.informative(kb[PRESS])
@@ -169,12 +169,12 @@ def test_controllers_yaml_lists_every_action_and_learned_provenance():
 def test_a_second_discovery_at_the_same_setting_gets_a_name_of_its_own():
     model, world, facts, kb = _setup()
     focused = replace(kb["push"], name="push_orientation_60", settings=(("orientation", 60.0),),
-                      provenance=(("parent", "push"), ("param", "orientation"), ("value", "60"), ("mode", "focused")))
+                      provenance=Provenance("push", ("orientation",), ("60",), "focused"))
     kb.add(focused)
     lifted = replace(focused, eff=(Literal("pressed", ("o",)),), params=(Param("o", "item"), Param("from", "location")))
     named = kb.named(lifted, "push_orientation_60", "push_orientation_60_box")
     assert named.name == "push_orientation_60_box"  # never silently dropped as a duplicate
-    assert kb.named(replace(focused, provenance=()), "push_orientation_60", "x").name == "push_orientation_60"
+    assert kb.named(replace(focused, provenance=None), "push_orientation_60", "x").name == "push_orientation_60"
 
 
 def test_a_lesson_never_names_an_entity_spelt_like_a_parameter_of_the_action():

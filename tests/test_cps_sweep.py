@@ -3,14 +3,14 @@
 import subprocess
 import sys
 
-from cpsdsl.cps.run import import_world
+from cpsdsl.world import open_world
 from cpsdsl.cps.sweep import sweep
 from cpsdsl.lang import load
 
 
 def test_sweep_maps_where_the_heavy_cover_comes_off():
     model = load("scenarios/heavy_cover.cps")
-    world = import_world()(model.world("heavier"))
+    world = open_world("pybullet", model.world("heavier"))
     try:
         result = sweep(model, "heavier", "push", "orientation", 3, world)
     finally:

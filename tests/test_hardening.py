@@ -21,8 +21,8 @@ import pytest
 from cpsdsl.ground import Body, WorldDiverged, check_physical, nominal_snapshot
 from cpsdsl.lang import LangError, load
 from cpsdsl.model import ControllerChange, Novelty, SetProperty
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 HEAVY = (ROOT / "scenarios" / "heavy_cover.cps").read_text()
 
 
@@ -96,7 +96,7 @@ def test_a_world_that_is_not_physical_before_any_action_is_an_input_error(tmp_pa
 
 @pytest.mark.slow
 def test_a_skill_cannot_run_for_ever_and_a_controller_novelty_stays_in_range():
-    from cpsdsl.sim.world import SKILL_BUDGET_S, World
+    from cpsdsl.sim.world import SKILL_BUDGET_S, PyBulletWorld as World
 
     model = load(str(ROOT / "scenarios" / "heavy_cover.cps"))
     world = World(model.world("heavier"))

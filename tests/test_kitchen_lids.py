@@ -9,17 +9,16 @@ whose grasp then missed even in the original world.
 from __future__ import annotations
 
 import shutil
-from pathlib import Path
 
 import pytest
 from pddl import parse_domain, parse_problem
 
 from cpsdsl.lang import load
 from cpsdsl.model import Fact
-from cpsdsl.pddl.emit import compile_model, initial_facts
+from cpsdsl.pddl.compile import compile_model, initial_facts
 from cpsdsl.pddl.planner import plan
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 TWO_LIDS = ROOT / "scenarios" / "two_lids.cps"
 OTHER_LIDS = ("cap", "mug_lid")
 PLAN = [

@@ -9,15 +9,15 @@ parameter values or scenario names to decide an outcome.
 from __future__ import annotations
 
 from functools import cache
-from pathlib import Path
 
 import pytest
 
 from cpsdsl.lang import load
 from cpsdsl.model import Fact, Model
-from cpsdsl.sim.world import SkillResult, World
+from cpsdsl.sim.world import PyBulletWorld as World
+from cpsdsl.world import SkillResult
+from conftest import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 PUSH = ("push", ("cover", "loc_a"))
 PLAN_COOK = (
     PUSH,

@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 
 from cpsdsl.lang import load
 from cpsdsl.model import ControllerChange, Fact
 from cpsdsl.sim.render import render
-from cpsdsl.sim.world import World
-
-ROOT = Path(__file__).resolve().parents[1]
+from cpsdsl.sim.world import PyBulletWorld as World
+from conftest import ROOT
 
 
 def scenario(name: str):
@@ -98,7 +96,7 @@ def test_reset_starts_a_new_episode(burner):
     world.execute(model.action("push"), ("r_btn", "loc_a"), {"orientation": 90.0})
     assert Fact("pressed", ("r_btn",)) in world.observe()
     clock = world.sim_time
-    world.new_episode()
+    world.reset()
     assert world.observe() == initial
     assert world.sim_time == clock
 

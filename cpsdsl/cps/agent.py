@@ -1,8 +1,9 @@
 """Algorithm 1 of Gizzi et al.: plan, execute, detect a_f, incubate, grow K, replan.
 
-The agent knows the original model (its Σ and M) and sees the world only as
-ground atoms through `World.observe`; it acts only through `World.execute`.
-Every random choice comes from one seeded generator.
+The agent knows the original model (its Σ and M) and sees the world only
+through the `cpsdsl.world.World` interface: ground atoms from `observe`, the
+objects it shows from `objects`; it acts only through `execute`.  Every random
+choice comes from one seeded generator.
 """
 
 from __future__ import annotations
@@ -15,11 +16,13 @@ import numpy as np
 from ..ground import WorldDiverged
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
-from ..pddl.emit import problem_ir, render_domain, render_problem
+from ..pddl.compile import problem_ir
 from ..pddl.planner import Plan, PlannerError, plan as fast_downward
+from ..pddl.render import render_domain, render_problem
 from . import incubate
 from .executor import fact_text, ground_literals, judge, literal_text
-from .kb import COST_BASE, TOTAL_COST, TRIED, KAction, KnowledgeBase, format_value, variant_name
+from ..provenance import Provenance, format_value, variant_name
+from .kb import COST_BASE, TOTAL_COST, TRIED, KAction, KnowledgeBase
 from .trace import Trace
 
 
@@ -57,12 +60,12 @@ class Agent:
                  view=None):
         self.model = model  # the agent's knowledge: the original model
         self.world = world
-        self.objects = world.model.objects()  # the objects it observes, with their types
+        self.objects = world.objects()  # the objects it observes, with their types
         self.opt = options
         self.trace = trace
         self.kb = kb or KnowledgeBase.from_model(model)
         self.rng = np.random.default_rng(options.seed)
-        self.strategy = incubate.STRATEGIES[options.strategy](options.sigma, options.delta, options.grid)
+        self.strategy = incubate.STRATEGIES[options.strategy].from_options(options)
         self.view = view
         self.t = Tally()
         self.incubations: dict[incubate.Failure, incubate.Incubation] = {}  # one per diagnosed failure
@@ -73,6 +76,7 @@ class Agent:
         self.diverged = False  # the world stopped being physical in this episode (or babbling step)
         self.solved = False
         self.success_actions: list[str] = []
+        self._saved: list = []  # world tokens not yet discarded
 
     # ---- helpers ---------------------------------------------------------------------
     def _emit(self, event: str, **data) -> None:
@@ -116,10 +120,10 @@ class Agent:
     def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
         domain = self.kb.domain(forced=forced, costs=True, objects=self.objects)
         facts = state | frozenset(self.model.problem.init)
-        world_model = self.world.model
         goal_extra = (ir.Atom(TRIED),) if forced else ()
-        problem = problem_ir(world_model, facts, constants=domain.constants, goal_extra=goal_extra,
-                             metric="minimize (total-cost)", init_extra=(ir.InitNum(TOTAL_COST, 0.0),))
+        problem = problem_ir(self.model, facts, constants=domain.constants, goal_extra=goal_extra,
+                             metric="minimize (total-cost)", init_extra=(ir.InitNum(TOTAL_COST, 0.0),),
+                             objects=self.objects)
         return fast_downward(render_domain(domain), render_problem(problem), timeout_s=self.opt.planner_timeout_s)
 
     def plan_episode(self, state):
@@ -201,12 +205,27 @@ class Agent:
                 return
             if not self.current.untried:  # Ψ ≠ ∅: the next episode tries the next new action
                 self._explore(self.current, self.current.queue.pop(0), ep)
+            self._discard_unreachable()
+
+    def _discard_unreachable(self) -> None:
+        """Free the saved world states no incubation can restore any more (the contexts
+        of its latest failed plan and of its queued AEPs are kept), so a long run does not
+        hold every state of every episode."""
+        live = {id(t) for inc in self.incubations.values() for t in (*inc.tokens, *inc.contexts)}
+        keep = []
+        for token in self._saved:
+            if id(token) in live:
+                keep.append(token)
+            else:
+                self.world.discard(token)
+        self._saved = keep
 
     def execute_plan(self, plan: Plan, state, ep: int):
         """Run the plan; (index of a_f or None, its missing effects, world tokens, final atoms, simulated s)."""
         failed_at, missing, tokens, sim = None, (), [], 0.0
         for i, step in enumerate(plan.steps):
             tokens.append(self.world.save())
+            self._saved.append(tokens[-1])
             k = self.kb[step.name]
             result, after, verdict = self.run_action(k, step.args, state)
             sim += result.sim_s
@@ -256,21 +275,11 @@ class Agent:
         return None
 
     def _next_candidates(self, inc: incubate.Incubation) -> bool:
-        """Fill the incubation's AEP queue: focused first, then defocused, then further rounds."""
+        """Fill the incubation's AEP queue from the strategy's schedule."""
         if inc.queue:
             return True
-        plan, failed_at = inc.plan, inc.failed_at
-        for _ in range(3):  # focused, defocused, one further round: a non-empty list, or none exists
-            if inc.mode is None:
-                inc.mode = "focused"
-                aeps = self.strategy.focused(plan, failed_at, self.kb, self.rng, inc.round)
-            elif inc.mode == "focused" and inc.round == 1:
-                inc.mode = "defocused"
-                state = self.restore_world(inc.tokens[failed_at])
-                aeps = self.strategy.defocused(plan, failed_at, self.kb, state, self.objects, self.rng)
-            else:
-                inc.mode, inc.round = "focused", inc.round + 1
-                aeps = self.strategy.focused(plan, failed_at, self.kb, self.rng, inc.round)
+        failure_state = lambda: self.restore_world(inc.tokens[inc.failed_at])  # noqa: E731
+        for aeps in self.strategy.schedule(inc, self.kb, failure_state, self.objects, self.rng):
             aeps = [a for a in aeps if (a.action, a.args, a.params) not in inc.explored]
             self.trace.add("aep_list", episode=self.t.episodes, incubation=inc.id, mode=inc.mode, round=inc.round,
                            aeps=[str(a) for a in aeps])
@@ -298,10 +307,7 @@ class Agent:
             result, after, verdict = self.run_action(variant, c.args, before)
             self.t.explore_sim_s += result.sim_s
             self.t.variant_executions += 1
-            if c.mode == "focused":
-                accepted = verdict.controller_ok and incubate.inheritance(verdict.missing, verdict.unexpected, c.args)
-            else:
-                accepted = verdict.controller_ok and incubate.novelty(self.opt.accept, verdict.missing, verdict.unexpected)
+            accepted = self.strategy.accept(c, verdict)
             self.trace.add(
                 "variant", episode=ep, incubation=inc.id, aep=str(c), param=focus, value=value, sim_s=result.sim_s,
                 missing=list(verdict.missing), novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
@@ -315,9 +321,7 @@ class Agent:
         """Add the accepted variant to Σ and M, with exactly the effects observed."""
         varied = c.params
         parent = k.parent
-        prov = (("parent", parent), ("param", "+".join(varied)),
-                ("value", "+".join(format_value(settings[p]) for p in varied)),
-                ("mode", c.mode), ("episode", str(ep)), ("seed", str(self.opt.seed)))
+        prov = Provenance(parent, varied, tuple(format_value(settings[p]) for p in varied), c.mode, ep, self.opt.seed)
         base_params = self.kb.base_action(k).params
         suffix: tuple[str, ...] = tuple(obj for p, obj in k.bound if _type_of(base_params, p) != LOCATION_TYPE)
         if c.mode == "focused":
@@ -339,7 +343,8 @@ class Agent:
         new = self.kb.named(new, variant_name(parent, settings, varied, suffix),
                             variant_name(parent, settings, varied, suffix + entities))
         if self.kb.add(new):
-            inc.untried.append(new.name)
+            if self.strategy.promote(inc, new.name):
+                inc.untried.append(new.name)
             self.found_in[new.name] = inc
             self.found_at[new.name] = self.t.variant_executions
             self.trace.add("learned", episode=ep, incubation=inc.id, action=new.name, mode=c.mode,
@@ -382,7 +387,7 @@ class Agent:
             self._emit("resolved", incubation=inc.id, failure=str(inc.failure))
             for i, s in fixes:
                 k = self.kb[s.name]
-                if dict(k.provenance).get("mode") != "defocused" or i == at:
+                if k.provenance.mode != "defocused" or i == at:
                     continue
                 for lit in precondition_lessons(novel_effects(self.kb, k, s.args), self.kb[steps[at].name],
                                                 steps[at].args):
@@ -395,7 +400,6 @@ class Agent:
         t = self.t
         return {
             "scenario": self.model.name,
-            "novelty": self.world.model.novelty,
             "seed": self.opt.seed,
             "strategy": self.opt.strategy,
             "delta": self.opt.delta,

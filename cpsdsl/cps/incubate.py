@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
+from typing import Iterator, Protocol
 
 import numpy as np
 
@@ -127,7 +128,7 @@ def _focus_params(kb: KnowledgeBase, k: KAction, round_: int, rng) -> list[tuple
     specs = kb.base_action(k).controller.params
     if not specs or (k.learned != (round_ > 1)):
         return []
-    varied = tuple(dict(k.provenance).get("param", "").split("+")) if k.learned else ()
+    varied = k.provenance.params if k.learned else ()
     free = [s.name for s in specs if s.name not in varied]
     return [varied + (free[i],) if k.learned else (free[i],) for i in rng.permutation(len(free))]
 
@@ -254,25 +255,82 @@ def _key(f: Fact):
 
 
 # --------------------------------------------------------------------------
-# Strategy registry (as pyperplan registers its searches)
+# Strategies (a plain registry, as pyperplan registers its searches)
+
+
+class Strategy(Protocol):
+    """How an incubation babbles: everything of it that is a choice, and nothing else.
+
+    The agent loop runs what a strategy decides and holds no strategy-specific
+    logic: it executes variants from the failure context, judges them, grows K
+    and traces every step.  A new strategy is one class here (or in its own
+    module) and one line in STRATEGIES; `--strategy` and the bench's list come
+    from the registry."""
+
+    name: str
+
+    @classmethod
+    def from_options(cls, options) -> "Strategy":
+        """Built from the run's options (`cps.agent.Options`: sigma, delta, grid, accept, ...)."""
+
+    def schedule(self, inc: Incubation, kb: KnowledgeBase, failure_state, objects: dict[str, str],
+                 rng: np.random.Generator) -> Iterator[list[AEP]]:
+        """Candidate lists for `inc`, in order; the agent stops at the first one with AEPs it has
+        not babbled yet.  A list belongs to `inc.mode` / `inc.round` as the strategy sets them.
+        `failure_state()` restores the failure context and returns its atoms."""
+
+    def variants(self, spec: ParamSpec, current, rng: np.random.Generator) -> list:
+        """Values of the focus parameter to try."""
+
+    def accept(self, aep: AEP, verdict) -> bool:
+        """Whether a variant's outcome (`executor.Verdict`) is kept in K."""
+
+    def promote(self, inc: Incubation, name: str) -> bool:
+        """Whether a learned action goes to Ψ: the next episodes force it into a plan."""
 
 
 @dataclass(frozen=True)
 class PaperStrategy:
-    """Gizzi et al.: IPS focused incubation, then defocused, then further rounds."""
+    """Gizzi et al.: IPS focused incubation, then defocused, then further rounds of
+    focused incubation on learned variants; the inheritance condition for focused
+    candidates, the novelty condition (`accept` rule) for defocused ones; every
+    accepted variant is tried in a plan."""
 
     sigma: float = IPS_SIGMA
     delta: int = 3
     grid: str = "paper"
+    accept_rule: str = "novel"
+    name = "paper"
 
-    def focused(self, plan, failed_at, kb, rng, round_=1):
-        return focused_aeps(plan, failed_at, kb, self.sigma, rng, round_)
+    @classmethod
+    def from_options(cls, options) -> "PaperStrategy":
+        return cls(options.sigma, options.delta, options.grid, options.accept)
 
-    def defocused(self, plan, failed_at, kb, state, objects, rng):
-        return defocused_aeps(plan, failed_at, kb, state, objects, self.sigma, rng)
+    def schedule(self, inc, kb, failure_state, objects, rng):
+        plan, failed_at = inc.plan, inc.failed_at
+        for _ in range(3):  # focused, defocused, one further round: a non-empty list, or none exists
+            if inc.mode is None:
+                inc.mode = "focused"
+                yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round)
+            elif inc.mode == "focused" and inc.round == 1:
+                inc.mode = "defocused"
+                yield defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng)
+            else:
+                inc.mode, inc.round = "focused", inc.round + 1
+                yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round)
 
     def variants(self, spec: ParamSpec, current, rng):
         return variant_values(spec, self.delta, self.grid, current, rng)
 
+    def accept(self, aep: AEP, verdict) -> bool:
+        if not verdict.controller_ok:
+            return False
+        if aep.mode == "focused":
+            return inheritance(verdict.missing, verdict.unexpected, aep.args)
+        return novelty(self.accept_rule, verdict.missing, verdict.unexpected)
 
-STRATEGIES = {"paper": PaperStrategy}
+    def promote(self, inc: Incubation, name: str) -> bool:
+        return True
+
+
+STRATEGIES: dict[str, type[Strategy]] = {"paper": PaperStrategy}

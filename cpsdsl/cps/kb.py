@@ -13,8 +13,9 @@ from dataclasses import dataclass, field, replace
 import yaml
 
 from ..model import Action, Literal, Model, Param
+from ..provenance import Provenance
 from ..pddl import ir
-from ..pddl.emit import domain_ir, literal_formula
+from ..pddl.compile import domain_ir, literal_formula
 from ..pddl.validate import check_domain
 
 COST_BASE = 10  # every action of the original domain
@@ -34,16 +35,16 @@ class KAction:
     eff: tuple[Literal, ...]
     settings: tuple[tuple[str, float | str], ...]
     bound: tuple[tuple[str, str], ...] = ()  # base parameters fixed to constants (a specialised variant)
-    provenance: tuple[tuple[str, str], ...] = ()  # parent, param, value, mode, episode, seed
+    provenance: Provenance | None = None  # None: an action of the original domain
     cost: int = COST_BASE
 
     @property
     def learned(self) -> bool:
-        return bool(self.provenance)
+        return self.provenance is not None
 
     @property
     def parent(self) -> str:
-        return dict(self.provenance).get("parent", self.name)
+        return self.provenance.parent if self.provenance else self.name
 
     def setting(self) -> dict[str, float | str]:
         return dict(self.settings)
@@ -58,26 +59,6 @@ class KAction:
         own = dict(zip((p.name for p in self.params), args))
         own.update(self.bound)
         return tuple(own[p.name] for p in base.params)
-
-
-def variant_name(parent: str, settings: dict[str, float | str], varied: tuple[str, ...], suffix: tuple[str, ...] = ()) -> str:
-    """A PDDL-legal name from the parent and the varied settings: push_rate_76_5."""
-    parts = [parent]
-    for p in varied:
-        parts += [p, _value_word(settings[p])]
-    parts += list(suffix)
-    return "_".join(parts)
-
-
-def _value_word(v: float | str) -> str:
-    if isinstance(v, str):
-        return v
-    text = f"{v:.4f}".rstrip("0").rstrip(".")
-    return text.replace("-", "m").replace(".", "_")
-
-
-def format_value(v: float | str) -> str:
-    return v if isinstance(v, str) else f"{v:.4f}".rstrip("0").rstrip(".")
 
 
 @dataclass
@@ -167,7 +148,7 @@ class KnowledgeBase:
                 tuple(("?" + p.name, p.type) for p in k.params),
                 ir.conjoin(literal_formula(lit, names) for lit in k.pre),
                 ir.conjoin(eff),
-                comment=(provenance_comment(k),) if k.learned else (),
+                comment=(k.provenance.comment(),) if k.learned else (),
             ))
         d = domain_ir(self.model, actions=actions, extra_functions=(("total-cost", ()),) if costs else (),
                       objects=objects)
@@ -204,15 +185,10 @@ class KnowledgeBase:
             if k.bound:
                 entry["bound"] = dict(k.bound)
             if k.learned:
-                entry["provenance"] = dict(k.provenance)
+                entry["provenance"] = dict(k.provenance.pairs())
             out[k.name] = entry
         return yaml.safe_dump({"controllers": out}, sort_keys=False)
 
 
 def _ground(lit: Literal, binding: dict[str, str]) -> Literal:
     return Literal(lit.predicate, tuple(binding.get(a, a) for a in lit.args), lit.positive)
-
-
-def provenance_comment(k: KAction) -> str:
-    """One `;` line naming where a learned action came from (read back by `diff`)."""
-    return "learned: " + " ".join(f"{key}={value}" for key, value in k.provenance)

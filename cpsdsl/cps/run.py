@@ -15,25 +15,30 @@ import numpy as np
 import yaml
 
 from ..ground import WorldDiverged
-from ..lang.diagnostics import InputError
+from ..io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_PROBLEM, PROBLEM, SUMMARY
+from ..diagnostics import InputError
 from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
 from ..pddl.validate import InvalidPDDL
+from ..provenance import Provenance
 from ..pddl import ir
-from ..pddl.emit import domain_ir, problem_ir, render_domain, render_problem
+from ..pddl.compile import domain_ir, problem_ir
+from ..pddl.render import render_domain, render_problem
 from ..sim.jitter import apply_jitter
+from ..world import DEFAULT_BACKEND, backend_class
 from .agent import Agent, Options
 from .kb import TOTAL_COST, KAction, KnowledgeBase
 from .trace import Trace
 
 
 def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: Path | None,
-                 view=None, knowledge: Path | None = None, gui: bool = False, jitter_seed: int | None = None,
-                 emit: str = "informative") -> dict:
+                 view=None, knowledge: Path | None = None, jitter_seed: int | None = None,
+                 emit: str = "informative", backend: str = DEFAULT_BACKEND, world_options: dict | None = None) -> dict:
     """Run the CPS loop in the world of `novelty`; returns the summary (also written).
 
     `jitter_seed` draws the scenario's declared `jitter` into the world (bench trials); None keeps it nominal.
-    `emit` is which learned actions domain.learned.pddl carries: "informative" or "all" (see `KnowledgeBase.domain`)."""
-    World = import_world()
+    `emit` is which learned actions domain.learned.pddl carries: "informative" or "all" (see `KnowledgeBase.domain`).
+    `backend` names the world's simulator (`cpsdsl.world.BACKENDS`), `world_options` go to its constructor."""
+    World = backend_class(backend)
     start = time.perf_counter()
     trace = Trace(out_dir)
     kb = load_knowledge(model, knowledge) if knowledge else KnowledgeBase.from_model(model)
@@ -41,7 +46,7 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     if jitter_seed is not None:
         world_model = apply_jitter(world_model, np.random.default_rng(jitter_seed))
     try:
-        world = World(world_model, gui=gui)
+        world = World(world_model, **(world_options or {}))
     except WorldDiverged as e:
         raise InputError(f"{model.source or model.name}: the world is not physical before any action ({e}); "
                          f"check the masses, sizes and positions of the scenario and its novelty") from None
@@ -55,55 +60,32 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
         summary = agent.summary()
     finally:
         world.close()
+    summary["novelty"] = world_model.novelty
     summary["wall_s"] = time.perf_counter() - start
     summary["interrupted"] = interrupted
     if knowledge:
         summary["knowledge"] = str(knowledge)
-    write_outputs(trace, model, world.model, agent.kb, initial, summary, emit)
+    write_outputs(trace, model, world_model, agent.kb, initial, summary, emit)
     if interrupted:
         raise KeyboardInterrupt
     return summary
 
 
-def import_world():
-    """The simulator class, imported only when a world is needed, and without
-    pybullet's build banner (stdout must carry exactly the summary under --json)."""
-    import ctypes
-    import os
-    import sys
-
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 1)
-            os.dup2(null.fileno(), 2)
-            from ..sim.world import World
-
-            ctypes.CDLL(None).fflush(None)  # the banner sits in C's stdio buffer until flushed
-    finally:
-        for fd, copy in zip((1, 2), saved):
-            os.dup2(copy, fd)
-            os.close(copy)
-    return World
-
-
 def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeBase, initial, summary: dict,
                   emit: str = "informative") -> None:
     d0 = domain_ir(model)
-    trace.write("domain.pddl", render_domain(d0))
+    trace.write(DOMAIN, render_domain(d0))
     facts = initial | frozenset(model.problem.init)
-    trace.write("problem.pddl", render_problem(problem_ir(world_model, facts, constants=d0.constants)))
+    trace.write(PROBLEM, render_problem(problem_ir(world_model, facts, constants=d0.constants)))
     learned = kb.domain(costs=True, objects=world_model.objects(), emit=emit)
     learned = replace(learned, comment=learned.comment + kb.learned_header(emit))
-    trace.write("domain.learned.pddl", render_domain(learned))
-    trace.write("problem.learned.pddl", render_problem(problem_ir(
+    trace.write(LEARNED_DOMAIN, render_domain(learned))
+    trace.write(LEARNED_PROBLEM, render_problem(problem_ir(
         world_model, facts, constants=learned.constants, metric="minimize (total-cost)",
         init_extra=(ir.InitNum(TOTAL_COST, 0.0),))))
     summary["learned_emitted"] = sum(1 for a in learned.actions if a.comment)
-    trace.write("controllers.yaml", kb.controllers_yaml())
-    trace.write_json("summary.json", summary)
+    trace.write(CONTROLLERS, kb.controllers_yaml())
+    trace.write_json(SUMMARY, summary)
 
 
 def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
@@ -114,7 +96,7 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     domain, a hand-edited file or a tampered one never runs as if it were sound."""
     from ..pddl.read import PDDLError, read_file
 
-    domain_file, ctrl_file = run_dir / "domain.learned.pddl", run_dir / "controllers.yaml"
+    domain_file, ctrl_file = run_dir / LEARNED_DOMAIN, run_dir / CONTROLLERS
     for f in (domain_file, ctrl_file):
         if not f.is_file():
             raise InputError(f"{f}: not a file (a --knowledge directory holds a finished run's outputs)")
@@ -144,7 +126,7 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         eff = tuple(_literal(f, where) for f in ir.conjuncts(a.eff) if not isinstance(f, ir.Increase))
         kb.actions[a.name] = KAction(a.name, base, params, pre, eff, _settings(model.action(base), entry, ctrl_file, a.name),
                                      _words(entry.get("bound", {}), ctrl_file, a.name, "bound"),
-                                     _words(entry.get("provenance", {}), ctrl_file, a.name, "provenance"),
+                                     _provenance(entry, ctrl_file, a.name),
                                      _cost(entry.get("cost"), ctrl_file, a.name))
         if kb.actions[a.name].bound and {p for p, _ in kb.actions[a.name].bound} | {p.name for p in params} \
                 != {p.name for p in model.action(base).params}:
@@ -203,6 +185,15 @@ def _words(mapping, path: Path, name: str, what: str) -> tuple:
                                                 for k, v in mapping.items()):
         raise InputError(f"{path}: `{name}`'s {what} must map names to one-line words")
     return tuple((k, str(v)) for k, v in mapping.items())
+
+
+def _provenance(entry: dict, path: Path, name: str) -> Provenance | None:
+    if "provenance" not in entry:
+        return None
+    try:
+        return Provenance.from_pairs(dict(_words(entry["provenance"], path, name, "provenance")))
+    except ValueError as e:
+        raise InputError(f"{path}: `{name}`'s {e}") from None
 
 
 def _cost(value, path: Path, name: str) -> int:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..io import append_line, write_atomic
+from ..io import TRACE, append_line, write_atomic
 
 
 def _round(x):
@@ -32,13 +32,13 @@ class Trace:
         self.records: list[dict] = []
         if out_dir is not None:
             out_dir.mkdir(parents=True, exist_ok=True)
-            (out_dir / "trace.jsonl").write_text("")
+            (out_dir / TRACE).write_text("")
 
     def add(self, kind: str, **fields) -> dict:
         rec = _round({"type": kind, **fields})
         self.records.append(rec)
         if self.out_dir is not None:
-            append_line(self.out_dir / "trace.jsonl", json.dumps(rec, sort_keys=True))
+            append_line(self.out_dir / TRACE, json.dumps(rec, sort_keys=True))
         return rec
 
     def write(self, name: str, text: str) -> None:

@@ -20,7 +20,8 @@ import numpy as np
 import pybullet as p
 
 from .. import layout
-from ..ground import ON_TABLE_TOL_M, Body, Snapshot
+from ..ground import Body, Snapshot
+from ..relations import ON_TABLE_TOL_M
 from ..model import Model
 from .scene import Scene
 

@@ -10,7 +10,7 @@ import numpy as np
 import pybullet as p
 
 from ..model import Model
-from .world import World
+from .world import PyBulletWorld
 
 # The picture's camera: in front of the table, to the robot's left, looking at the workspace.
 CAMERA_TARGET_AHEAD_M = 0.30  # look-at point this far in front of the arm's base, above the table top
@@ -23,7 +23,7 @@ CAMERA_FOV_DEG = 50.0
 
 def render(model: Model, path_png: str | Path, width: int = 800, height: int = 600) -> Path:
     """Build the settled scene of a world model and write a PNG of it to `path_png`."""
-    world = World(model)
+    world = PyBulletWorld(model)
     try:
         target = (model.robot.x + CAMERA_TARGET_AHEAD_M, model.robot.y, model.table.height + CAMERA_TARGET_UP_M)
         view = p.computeViewMatrixFromYawPitchRoll(

@@ -19,6 +19,8 @@ import pybullet as p
 import pybullet_data
 
 from .. import layout
+from .. import catalog
+from ..catalog import SHAPES
 from ..model import Entity, Model
 
 STEPS_PER_S = 240  # fixed time step 1/240 s (PHYSICS-NOTES: the light-cover fact depends on it; frozen)
@@ -66,41 +68,51 @@ def _rgba(c) -> str:
     return " ".join(f"{v:g}" for v in c)
 
 
+def _box(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    text = _TEMPLATES.get_template("box.urdf.j2").render(
+        **common, sx=d["sx"], sy=d["sy"], sz=d["sz"], inertia=_box_inertia(common["mass"], d["sx"], d["sy"], d["sz"]))
+    return text, d["sz"] / 2
+
+
+def _plate(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    t = catalog.PLATE_THICKNESS_M
+    text = _TEMPLATES.get_template("plate.urdf.j2").render(
+        **common, sx=d["sx"], sy=d["sy"], sz=t, inertia=_box_inertia(common["mass"], d["sx"], d["sy"], t))
+    return text, t / 2
+
+
+def _cylinder(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    text = _TEMPLATES.get_template("cylinder.urdf.j2").render(
+        **common, r=d["r"], h=d["h"], inertia=_cylinder_inertia(common["mass"], d["r"], d["h"]))
+    return text, d["h"] / 2
+
+
+def _button(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    s, mass = d["s"], common["mass"]
+    hh = s * catalog.BUTTON_HOUSING_RATIO
+    r = s * catalog.BUTTON_PLUNGER_RATIO
+    length = hh  # the plunger reaches down into the housing (no self-collision within a body)
+    text = _TEMPLATES.get_template("button.urdf.j2").render(
+        name=e.name, s=s, housing_h=hh, housing_mass=mass,
+        housing_inertia=_box_inertia(mass, s, s, hh), rgba=common["rgba"],
+        plunger_r=r, plunger_len=length, plunger_z=hh / 2 + catalog.BUTTON_PROTRUSION_M - length / 2,
+        plunger_mass=BUTTON_PLUNGER_MASS, plunger_inertia=_cylinder_inertia(BUTTON_PLUNGER_MASS, r, length),
+        plunger_rgba=_rgba((0.85, 0.1, 0.1, 1.0)), travel=BUTTON_TRAVEL_M,
+    )
+    return text, hh / 2
+
+
+# shape kind -> (entity, dims, common template values) -> (URDF text, height of its base frame above its bottom);
+# the joints of a shape (`catalog.SHAPES[kind].joints`) are its URDF's movable joints, in order
+URDF = {"box": _box, "plate": _plate, "cylinder": _cylinder, "button": _button}
+if set(URDF) != set(SHAPES):  # every shape of the language can be built (as Scenic checks its simulators)
+    raise ImportError(f"sim.scene.URDF builds {sorted(URDF)}, but the shapes are {sorted(SHAPES)}")
+
+
 def urdf(e: Entity) -> tuple[str, float]:
     """URDF text of an entity, and the height of its base frame above its bottom."""
-    kind, d = e.shape.kind, dict(e.shape.dims)
     mass = 0.0 if e.static else e.mass
-    common = {"name": e.name, "mass": mass, "rgba": _rgba(e.color)}
-    if kind == "box":
-        text = _TEMPLATES.get_template("box.urdf.j2").render(
-            **common, sx=d["sx"], sy=d["sy"], sz=d["sz"], inertia=_box_inertia(mass, d["sx"], d["sy"], d["sz"])
-        )
-        return text, d["sz"] / 2
-    if kind == "plate":
-        t = layout.PLATE_THICKNESS_M
-        text = _TEMPLATES.get_template("plate.urdf.j2").render(
-            **common, sx=d["sx"], sy=d["sy"], sz=t, inertia=_box_inertia(mass, d["sx"], d["sy"], t)
-        )
-        return text, t / 2
-    if kind == "cylinder":
-        text = _TEMPLATES.get_template("cylinder.urdf.j2").render(
-            **common, r=d["r"], h=d["h"], inertia=_cylinder_inertia(mass, d["r"], d["h"])
-        )
-        return text, d["h"] / 2
-    if kind == "button":
-        s = d["s"]
-        hh = s * layout.BUTTON_HOUSING_RATIO
-        r = s * layout.BUTTON_PLUNGER_RATIO
-        length = hh  # the plunger reaches down into the housing (no self-collision within a body)
-        text = _TEMPLATES.get_template("button.urdf.j2").render(
-            name=e.name, s=s, housing_h=hh, housing_mass=mass,
-            housing_inertia=_box_inertia(mass, s, s, hh), rgba=_rgba(e.color),
-            plunger_r=r, plunger_len=length, plunger_z=hh / 2 + layout.BUTTON_PROTRUSION_M - length / 2,
-            plunger_mass=BUTTON_PLUNGER_MASS, plunger_inertia=_cylinder_inertia(BUTTON_PLUNGER_MASS, r, length),
-            plunger_rgba=_rgba((0.85, 0.1, 0.1, 1.0)), travel=BUTTON_TRAVEL_M,
-        )
-        return text, hh / 2
-    raise ValueError(f"unknown shape {kind}")
+    return URDF[e.shape.kind](e, dict(e.shape.dims), {"name": e.name, "mass": mass, "rgba": _rgba(e.color)})
 
 
 def build(model: Model, client: int) -> Scene:
@@ -144,10 +156,10 @@ def build(model: Model, client: int) -> Scene:
                 p.changeDynamics(
                     body, link, lateralFriction=e.friction, restitution=e.restitution, physicsClientId=client
                 )
-            if e.shape.kind == "button":
-                joints[(e.name, "plunger")] = 0
+            for index, joint in enumerate(SHAPES[e.shape.kind].joints):  # springs hold every joint at rest
+                joints[(e.name, joint)] = index
                 p.setJointMotorControl2(
-                    body, 0, p.POSITION_CONTROL, targetPosition=0.0, force=BUTTON_SPRING_N, physicsClientId=client
+                    body, index, p.POSITION_CONTROL, targetPosition=0.0, force=BUTTON_SPRING_N, physicsClientId=client
                 )
     names = {robot: "robot", table: "table", pedestal: "table", floor: "floor"}  # the pedestal is furniture
     names.update({b: n for n, b in bodies.items()})

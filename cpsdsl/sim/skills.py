@@ -21,6 +21,7 @@ import numpy as np
 
 from ..catalog import WAIT_S
 from ..ground import Body
+from ..world import check_skills
 from .perceive import Perception
 from .robot import APPROACH_SPEED, TIP_BELOW_TOOL_M, Arm, yaw_for_axis
 
@@ -214,3 +215,4 @@ SKILLS: dict[str, Skill] = {
     "uncover": uncover,
     "wait": wait,
 }
+check_skills("pybullet", SKILLS)

@@ -1,4 +1,5 @@
-"""The simulated world: one PyBullet client, its clock, observation and skills.
+"""The PyBullet backend of `cpsdsl.world.World`: one PyBullet client, its clock,
+observation and skills.
 
 Built from a *world* model (`Model.world(novelty)`: the novelty already
 applied -- the world never looks at novelty or scenario names).  The clock
@@ -18,9 +19,9 @@ from dataclasses import dataclass, replace
 
 import pybullet as p
 
-from ..catalog import UNITS
 from ..ground import Observer, Snapshot, WorldDiverged, check_physical
-from ..model import Action, Fact, GLatched, GPred, Model
+from ..model import Action, Fact, GLatched, GPred, Model, walk
+from ..world import SkillResult, controller_values, present_objects, roles
 from . import scene as scene_mod
 from .perceive import Perception
 from .robot import Arm
@@ -33,13 +34,6 @@ SKILL_BUDGET_STEPS = round(SKILL_BUDGET_S * scene_mod.STEPS_PER_S)
 
 
 @dataclass(frozen=True)
-class SkillResult:
-    ok: bool
-    sim_s: float
-    message: str = ""
-
-
-@dataclass(frozen=True)
 class Token:
     """A saved world: physics state, motor commands, latch memory, episode start."""
 
@@ -49,7 +43,7 @@ class Token:
     start: tuple
 
 
-class World:
+class PyBulletWorld:
     """A scene in its own PyBullet client, with a clock, perception and skills."""
 
     def __init__(self, model: Model, gui: bool = False):
@@ -101,25 +95,19 @@ class World:
         """Every ground atom that holds now (latched memory persists within the episode)."""
         return self.observer.observe(self.snapshot())
 
+    def objects(self) -> dict[str, str]:
+        return present_objects(self.model, self.snapshot())
+
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
         """Run the action's skill with `settings` (the action's units) on `args`."""
-        ctrl = action.controller
-        values = {**ctrl.defaults(), **settings}
-        for ch in self.model.controller_changes:
-            if ch.action == action.name and ch.param in values:
-                spec = ctrl.spec(ch.param)  # a weakened controller still cannot leave its declared range
-                scaled = values[ch.param] * ch.value if ch.scale else ch.value
-                values[ch.param] = min(max(scaled, spec.lower), spec.upper)
-        si = {name: _to_si(v, ctrl.spec(name).unit) for name, v in values.items()}
-        names = [par.name for par in action.params]
-        roles = {role: args[names.index(param)] for role, param in ctrl.roles}
+        si = controller_values(self.model, action, settings)
         t0 = self.sim_time
         self._feeding = True
         self._skill_steps = 0
         diverged = False
         self._budget = SKILL_BUDGET_STEPS
         try:
-            SKILLS[ctrl.skill](Context(self.arm, self.perception), roles, si)
+            SKILLS[action.controller.skill](Context(self.arm, self.perception), roles(action, args), si)
             message, ok = "", True
         except SkillFailure as e:
             message, ok = str(e), False
@@ -158,17 +146,9 @@ class World:
         """A new episode from time zero: latch memory cleared, start = time-zero poses."""
         self.restore(self._zero)
 
-    new_episode = reset
-
     def close(self) -> None:
         self.arm.close()
         p.disconnect(self.client)
-
-
-def _to_si(value: float | str, unit: str | None) -> float | str:
-    if isinstance(value, str) or unit is None:
-        return value
-    return value * UNITS[unit][0]
 
 
 def _latching_model(model: Model) -> Model:
@@ -178,20 +158,11 @@ def _latching_model(model: Model) -> Model:
     is remembered by its formula and bindings, whichever predicate reaches
     it) at a fraction of a full observation's cost.
     """
-    uses = {pr.name: {n.name for n in _nodes(pr.grounding) if isinstance(n, GPred)} for pr in model.predicates}
-    keep = {pr.name for pr in model.predicates if any(isinstance(n, GLatched) for n in _nodes(pr.grounding))}
+    uses = {pr.name: {n.name for n in walk(pr.grounding) if isinstance(n, GPred)} for pr in model.predicates}
+    keep = {pr.name for pr in model.predicates if any(isinstance(n, GLatched) for n in walk(pr.grounding))}
     frontier = set(keep)
     while frontier:  # what they use must be there to be looked up
         frontier = set().union(*(uses[n] for n in frontier)) - keep
         keep |= frontier
     return replace(model, predicates=tuple(pr for pr in model.predicates if pr.name in keep))
 
-
-def _nodes(g):
-    """Every node of a grounding formula."""
-    yield g
-    if hasattr(g, "body"):
-        yield from _nodes(g.body)
-    elif hasattr(g, "items"):
-        for item in g.items:
-            yield from _nodes(item)

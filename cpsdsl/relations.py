@@ -1,0 +1,163 @@
+"""The built-in relations and measures: each signature next to its implementation.
+
+A relation is true or false of a `ground.Snapshot`; a measure is a number
+compared in a grounding (`joint(b, plunger) >= 0.004`).  The checker reads the
+signatures (argument kinds, doc, example) through `catalog`; `ground` calls
+the implementations.  A new relation is one entry here (and a line in
+docs/language.md, which a test keeps honest); only a relation that needs
+something perception does not report yet also touches `ground.Snapshot` and
+the backends that fill it.
+
+A leaf module: it imports nothing of the project.
+
+Argument kinds:
+  "entity"  an entity (or a variable bound to one)
+  "place"   an entity or a named location
+  "region"  a named region or an entity (its footprint)
+  "support" an entity, or the words `table` / `floor`
+  "other"   an entity or the word `robot`
+  "number"  a number (metres unless the relation says otherwise)
+  "word"    a bare name, e.g. a joint name
+
+Every implementation gets the first argument's body (an entity that is gone
+satisfies no relation and has no measure), the argument values and the snapshot.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+REACH_M = 0.80  # PHYSICS-NOTES: "within reach" = on the table and <= 0.80 m from the arm base
+ON_TABLE_TOL_M = 0.02  # a body whose bottom is this far below the table top has fallen off
+ABOVE_TOL_M = 0.005  # slack for `above` (soft contacts penetrate a few mm)
+
+
+@dataclass(frozen=True)
+class Relation:
+    args: tuple[str, ...]
+    doc: str
+    example: str
+    holds: Callable  # (body, args, snapshot) -> bool
+
+
+@dataclass(frozen=True)
+class Measure:
+    args: tuple[str, ...]
+    unit: str
+    doc: str
+    example: str
+    value: Callable  # (body, args, snapshot) -> float | None
+
+
+def place_xyz(snap, name: str):
+    """A place's point: an entity's centre, or a location on the table top; None if unknown."""
+    if name in snap.bodies:
+        return snap.bodies[name].pos
+    if name in snap.locations:
+        x, y = snap.locations[name]
+        return (x, y, snap.table_top)
+    return None
+
+
+def _near(body, args, snap) -> bool:
+    p = place_xyz(snap, args[1])
+    return p is not None and math.hypot(body.pos[0] - p[0], body.pos[1] - p[1]) <= args[2]
+
+
+def _above(body, args, snap) -> bool:
+    other = snap.bodies.get(args[1])
+    if other is None:
+        return False
+    return (body.lo[2] >= other.hi[2] - ABOVE_TOL_M
+            and other.lo[0] <= body.pos[0] <= other.hi[0] and other.lo[1] <= body.pos[1] <= other.hi[1])
+
+
+def _inside(body, args, snap) -> bool:
+    r = snap.regions.get(args[1])
+    if r is None and args[1] in snap.bodies:
+        o = snap.bodies[args[1]]
+        r = (o.lo[0], o.lo[1], o.hi[0], o.hi[1])
+    if r is None:
+        return False
+    x0, y0, x1, y1 = r
+    return x0 <= body.pos[0] <= x1 and y0 <= body.pos[1] <= y1
+
+
+def _within_reach(body, args, snap) -> bool:
+    on_table = body.lo[2] >= snap.table_top - ON_TABLE_TOL_M
+    rx, ry = snap.robot_base
+    return on_table and math.hypot(body.pos[0] - rx, body.pos[1] - ry) <= REACH_M
+
+
+def _lifted(body, args, snap) -> bool:
+    s = snap.start.get(args[0])
+    return s is not None and body.pos[2] - s[2] >= args[1]
+
+
+def _moved(body, args, snap) -> bool:
+    s = snap.start.get(args[0])
+    return s is not None and math.dist(body.pos, s) >= args[1]
+
+
+RELATIONS: dict[str, Relation] = {
+    "near": Relation(
+        ("entity", "place", "number"),
+        "horizontal distance between the entity's centre and the place is at most tol (m)",
+        "near(o, l, 0.05)", _near),
+    "resting_on": Relation(
+        ("entity", "support"),
+        "the entity is supported from below by the other body: they touch and the contact normal points up",
+        "resting_on(k, c)", lambda body, args, snap: (args[0], args[1]) in snap.supports),
+    "above": Relation(
+        ("entity", "entity"),
+        "the entity's bottom is at or above the other's top and its centre lies over the other's footprint",
+        "above(k, c)", _above),
+    "touching": Relation(
+        ("entity", "other"),
+        "the two bodies have at least one contact point (`robot` = any link of the arm)",
+        "touching(o, robot)", lambda body, args, snap: frozenset((args[0], args[1])) in snap.contacts),
+    "inside": Relation(
+        ("entity", "region"),
+        "the entity's centre lies inside the region's rectangle (or the entity's footprint)",
+        "inside(o, workspace)", _inside),
+    "within_reach": Relation(
+        ("entity",),
+        "the entity is on the table top (not fallen below it) and its centre is within REACH_M of the arm's base",
+        "within_reach(k)", _within_reach),
+    "visible": Relation(
+        ("entity",),
+        "the entity's centre lies inside the head camera's view frustum and it has not fallen below the table top "
+        "(a geometric rule: a rendered mask would cost milliseconds per observation)",
+        "visible(o)", lambda body, args, snap: args[0] in snap.visible),
+    "lifted": Relation(
+        ("entity", "number"),
+        "the entity's centre is at least d (m) above where it was at the start of the episode",
+        "lifted(c, 0.03)", _lifted),
+    "moved": Relation(
+        ("entity", "number"),
+        "the entity's centre is at least d (m) away from where it was at the start of the episode",
+        "moved(o, 0.02)", _moved),
+}
+
+
+def _distance(body, args, snap) -> float | None:
+    p = place_xyz(snap, args[1])
+    return None if p is None else math.dist(body.pos, p)
+
+
+MEASURES: dict[str, Measure] = {
+    "joint": Measure(
+        ("entity", "word"), "m or rad",
+        "position of a joint of an articulated entity; a button's `plunger` is its travel down from rest",
+        "joint(b, plunger) >= 0.004", lambda body, args, snap: snap.joints.get((args[0], args[1]), 0.0)),
+    "distance": Measure(
+        ("entity", "place"), "m",
+        "3-D distance between the entity's centre and a place (locations lie on the table top)",
+        "distance(o, loc_a) > 0.2", _distance),
+    "height": Measure(
+        ("entity",), "m",
+        "height of the entity's centre above the table top (negative once fallen off)",
+        "height(o) < 0", lambda body, args, snap: body.pos[2] - snap.table_top),
+}

@@ -1,0 +1,151 @@
+"""Declared outcome rules of the symbolic backend: a small table per skill.
+
+The symbolic world moves bodies kinematically (`symbolic.world`); what contact
+physics would decide -- a cover too heavy for a slow push, a slippery one that
+flies off the table -- is declared instead, as rules of the scenario's world:
+
+    push:
+      - when: {target.mass: ">= 3", rate: "< 50 cm/s"}
+        then: stuck
+
+The first rule of the skill whose conditions all hold decides the outcome;
+no rule matching means the default kinematics.  A condition's subject is a
+controller parameter (compared in SI; the value may carry a unit of
+`catalog.UNITS`) or `<role>.<property>` of the entity bound to a role:
+mass, friction, restitution, static, shape, type (true for subtypes) or name.
+Rules read the world model (the novelty applied), so one table serves the
+original world and every novelty.  Written in YAML for the CLI (`--rules`)
+or built as `Rule` objects in Python tests.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from .. import catalog
+from ..diagnostics import InputError
+from ..model import Model
+
+# outcome -> what it does (the documentation of the table, and the check of a file)
+OUTCOMES: dict[str, str] = {
+    "default": "the skill's default kinematics",
+    "stuck": "the skill runs its course but nothing moves",
+    "fail": "a controller failure (a missed or lost grasp)",
+    "fall": "the entity of the skill's first role, with whatever rests on it, falls off to the floor",
+    "press": "the joints of the first role's entity are pressed for a moment (a button)",
+    "travel": "a push carries its target `factor` times as far",
+}
+PROPERTIES = ("mass", "friction", "restitution", "static", "shape", "type", "name")
+OPS = ("<=", ">=", "==", "!=", "<", ">")
+_COND = re.compile(r"^\s*(?P<op><=|>=|==|!=|<|>)?\s*(?:(?P<num>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
+                   r"\s*(?P<unit>[A-Za-z/]+)?|(?P<word>[A-Za-z_][\w-]*))\s*$")
+
+
+@dataclass(frozen=True)
+class Condition:
+    subject: str  # a controller parameter, or "<role>.<property>"
+    op: str
+    value: float | str | bool
+
+    def holds(self, model: Model, roles: dict[str, str], params: dict[str, float | str]) -> bool:
+        if "." in self.subject:
+            role, prop = self.subject.split(".", 1)
+            entity = next(e for e in model.entities if e.name == roles[role])
+            if prop == "type":
+                is_type = model.is_subtype(entity.type, str(self.value))
+                return is_type if self.op == "==" else not is_type
+            actual = entity.shape.kind if prop == "shape" else getattr(entity, prop)
+        else:
+            actual = params[self.subject]
+        if self.op in ("==", "!="):
+            return (actual == self.value) == (self.op == "==")
+        if isinstance(actual, str) or isinstance(self.value, str):
+            return False
+        return {"<": actual < self.value, "<=": actual <= self.value,
+                ">": actual > self.value, ">=": actual >= self.value}[self.op]
+
+
+@dataclass(frozen=True)
+class Rule:
+    skill: str
+    when: tuple[Condition, ...]
+    then: str = "default"
+    factor: float = 1.0  # for `travel`
+
+    def matches(self, model: Model, roles: dict[str, str], params: dict[str, float | str]) -> bool:
+        return all(c.holds(model, roles, params) for c in self.when)
+
+
+def outcome(rules: tuple[Rule, ...], skill: str, model: Model, roles: dict[str, str],
+            params: dict[str, float | str]) -> Rule | None:
+    """The first rule of `skill` whose conditions hold, or None (default kinematics)."""
+    return next((r for r in rules if r.skill == skill and r.matches(model, roles, params)), None)
+
+
+def load_rules(path: Path) -> tuple[Rule, ...]:
+    """Rules from a YAML file (see the module docstring); InputError naming the file and entry."""
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise InputError(f"{path}: not a rules file ({' '.join(str(e).split())})") from None
+    if not isinstance(doc, dict):
+        raise InputError(f"{path}: expected a mapping of skill name -> list of rules")
+    rules = []
+    for skill, entries in doc.items():
+        where = f"{path}: skill `{skill}`"
+        if skill not in catalog.SKILLS:
+            raise InputError(f"{where}: not a skill (skills: {', '.join(catalog.SKILLS)})")
+        if not isinstance(entries, list):
+            raise InputError(f"{where}: expected a list of rules")
+        for i, entry in enumerate(entries, 1):
+            rules.append(_rule(skill, entry, f"{where}, rule {i}"))
+    return tuple(rules)
+
+
+def _rule(skill: str, entry, where: str) -> Rule:
+    if not isinstance(entry, dict) or set(entry) - {"when", "then", "factor"} or "then" not in entry:
+        raise InputError(f"{where}: expected `when: {{...}}`, `then: <outcome>` and, for travel, `factor`")
+    then = entry["then"]
+    if then not in OUTCOMES:
+        raise InputError(f"{where}: unknown outcome {then!r} (outcomes: {', '.join(OUTCOMES)})")
+    factor = entry.get("factor", 1.0)
+    if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not 0 <= factor <= 100:
+        raise InputError(f"{where}: factor must be a number in [0, 100]")
+    when = entry.get("when") or {}
+    if not isinstance(when, dict):
+        raise InputError(f"{where}: `when` maps a subject to a condition, e.g. `target.mass: \">= 3\"`")
+    sig = catalog.SKILLS[skill]
+    return Rule(skill, tuple(_condition(str(k), v, sig, where) for k, v in when.items()), then, float(factor))
+
+
+def _condition(subject: str, text, sig: catalog.SkillSig, where: str) -> Condition:
+    if "." in subject:
+        role, prop = subject.split(".", 1)
+        if role not in sig.roles or prop not in PROPERTIES:
+            raise InputError(f"{where}: `{subject}` is not <role>.<property> (roles: {', '.join(sig.roles)}; "
+                             f"properties: {', '.join(PROPERTIES)})")
+    elif subject not in sig.params:
+        raise InputError(f"{where}: `{subject}` is neither a parameter of the skill "
+                         f"({', '.join(sig.params) or 'none'}) nor <role>.<property>")
+    if isinstance(text, bool):
+        return Condition(subject, "==", text)
+    if isinstance(text, (int, float)):
+        return Condition(subject, "==", float(text))
+    m = _COND.match(str(text))
+    if not m:
+        raise InputError(f"{where}: `{subject}: {text}` is not a condition such as \"< 0.5\" or \"== lid\"")
+    op, word, unit = m["op"] or "==", m["word"], m["unit"]
+    if word is not None:
+        if op not in ("==", "!="):
+            raise InputError(f"{where}: `{subject}: {text}` compares a word; use == or !=")
+        return Condition(subject, op, {"true": True, "false": False}.get(word, word))
+    number = float(m["num"])
+    if unit is not None:
+        if unit not in catalog.UNITS:
+            raise InputError(f"{where}: unknown unit `{unit}` (units: {', '.join(catalog.UNITS)})")
+        number *= catalog.UNITS[unit][0]
+    return Condition(subject, op, number)

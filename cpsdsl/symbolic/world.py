@@ -1,0 +1,345 @@
+"""The symbolic backend of `cpsdsl.world.World`: kinematics instead of contact physics.
+
+The state is what a `ground.Snapshot` is made of -- each entity's centre (its
+box keeps the size the layout gives it), what it rests on, joint positions --
+and the scenario's groundings are evaluated on it exactly as on PyBullet's.
+Each skill moves bodies by a plain kinematic rule; what physics would decide
+(too heavy to move, flung off the table) is declared in `symbolic.rules`.
+A run takes milliseconds, so the agent loop, strategies and lessons can be
+tested without a simulator; real-physics tests stay beside these.
+
+Default kinematics (u = horizontal direction from the arm's base to the
+target, theta = the approach angle as in `sim.skills`):
+
+* push: a static body with a joint (a button) is pressed when the approach is
+  steep (sin theta >= PRESS_SIN); a movable body and everything resting on it
+  slides movement_magnitude * cos theta along u, then drops onto whatever is
+  beneath its centre (another entity, the table, or the floor off the table).
+* shake: a movable body is lifted LIFT_M and put back where it was; a static
+  button is pressed from above as by push; another static body cannot be held.
+* pick_place: the object (and what rests on it) is set on top of `onto`.
+* uncover: whatever rests on the container goes to the table BESIDE_M from it.
+* wait: nothing moves.
+
+Bodies pass through each other (no collisions besides support), targets more
+than REACH_M from the arm's base or fallen below the table top cannot be
+reached (a controller failure), `visible` is "not fallen below the table top"
+(no camera frustum).  A skill takes SKILL_OVERHEAD_S plus its travel at its
+rate in simulated time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .. import catalog, layout
+from ..ground import Body, Observer, Snapshot, check_physical
+from ..model import Action, Fact, Model
+from ..world import SkillResult, check_skills, controller_values, present_objects, roles
+from ..relations import ON_TABLE_TOL_M, REACH_M
+from .rules import Rule, outcome
+
+PRESS_SIN = 0.7  # an approach at least this steep presses a button (about 45 deg from horizontal)
+PRESS_TRAVEL_M = 0.008  # a press moves a plunger this far down (the PyBullet button's soft stop is 0.010)
+LIFT_M = 0.10  # shake lifts its target this high
+BESIDE_M = 0.15  # uncover puts the removed body this far from the container's centre
+BESIDE_FREE_M = 0.10  # ... on a spot no other entity's centre is this close to
+SKILL_OVERHEAD_S = 2.0  # simulated seconds a skill takes besides its travel (approach, grasp, way home)
+APPROACH_SPEED = 0.10  # m/s for travel that no rate governs (as the arm's approach speed)
+SUPPORT_TOL_M = 0.005  # a body rests on one whose top is this close below its bottom
+
+
+class SkillFailure(Exception):
+    """A controller failure of the symbolic skills."""
+
+
+@dataclass(frozen=True)
+class Token:
+    pos: tuple
+    support: tuple
+    joints: tuple
+    latched: frozenset
+    start: tuple
+
+
+class SymbolicWorld:
+    """A world model's entities moved kinematically, observed through the groundings."""
+
+    def __init__(self, model: Model, rules: tuple[Rule, ...] = (), gui: bool = False):
+        if gui:
+            raise ValueError("the symbolic backend has no GUI")
+        self.model = model
+        self.rules = tuple(rules)
+        self.sim_time = 0.0
+        self.entities = {e.name: e for e in model.entities}
+        poses = layout.nominal_poses(model)
+        self.half: dict[str, tuple[float, float, float]] = {}
+        self.pos: dict[str, tuple[float, float, float]] = {}
+        self.support: dict[str, str] = {}
+        for name, e in self.entities.items():
+            lo, hi = layout.aabb(e, poses[name])
+            self.half[name] = tuple((h - low) / 2 for low, h in zip(lo, hi))
+            self.pos[name] = (poses[name].x, poses[name].y, poses[name].z)
+            self.support[name] = poses[name].support
+        self.joints = {(n, j): 0.0 for n, e in self.entities.items() for j in catalog.SHAPES[e.shape.kind].joints}
+        self._touching: frozenset[str] = frozenset()  # entities the gripper touches (only while a skill runs)
+        self.observer = Observer(model)
+        self._start = dict(self.pos)
+        self.snapshot()
+        self._zero = self.save()
+
+    # -- the World interface ---------------------------------------------------------
+    def snapshot(self) -> Snapshot:
+        bodies = {n: _body(p, self.half[n]) for n, p in self.pos.items()}
+        supports = frozenset(self.support.items())
+        contacts = {frozenset(s) for s in supports} | {frozenset((n, catalog.ROBOT_WORD)) for n in self._touching}
+        floor = self.model.table.height - ON_TABLE_TOL_M
+        snap = Snapshot(
+            bodies=bodies, contacts=frozenset(contacts), supports=supports, joints=dict(self.joints),
+            visible=frozenset(n for n, b in bodies.items() if b.pos[2] >= floor), start=dict(self._start),
+            robot_base=(self.model.robot.x, self.model.robot.y), table_top=self.model.table.height,
+            locations={loc.name: (loc.x, loc.y) for loc in self.model.locations},
+            regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in self.model.regions})
+        check_physical(snap)
+        return snap
+
+    def observe(self) -> frozenset[Fact]:
+        return self.observer.observe(self.snapshot())
+
+    def objects(self) -> dict[str, str]:
+        return present_objects(self.model, self.snapshot())
+
+    def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
+        si = controller_values(self.model, action, settings)
+        bound = roles(action, args)
+        skill = action.controller.skill
+        rule = outcome(self.rules, skill, self.model, bound, si)
+        try:
+            sim_s = SKILLS[skill](self, bound, si, rule)
+            ok, message = True, ""
+        except SkillFailure as e:
+            sim_s, ok, message = SKILL_OVERHEAD_S, False, str(e)
+        finally:
+            self._touching = frozenset()
+        self.sim_time += sim_s
+        return SkillResult(ok, sim_s, message)
+
+    def save(self) -> Token:
+        return Token(tuple(self.pos.items()), tuple(self.support.items()), tuple(self.joints.items()),
+                     frozenset(self.observer.latched), tuple(self._start.items()))
+
+    def restore(self, token: Token) -> None:
+        self.pos, self.support, self.joints = dict(token.pos), dict(token.support), dict(token.joints)
+        self.observer.latched.clear()
+        self.observer.latched.update(token.latched)
+        self._start = dict(token.start)
+
+    def discard(self, token: Token) -> None:
+        """Nothing to free: a token is plain data."""
+
+    def reset(self) -> None:
+        self.restore(self._zero)
+
+    def close(self) -> None:
+        """Nothing to close."""
+
+    # -- kinematics ------------------------------------------------------------------------
+    def feed(self) -> None:
+        """Let latch memory see the state in the middle of a skill (a press, a lift)."""
+        self.observer.observe(self.snapshot())
+
+    def stack(self, name: str) -> list[str]:
+        """`name` and everything resting on it, directly or not."""
+        out = [name]
+        for n in out:
+            out.extend(m for m, s in sorted(self.support.items()) if s == n and m not in out)
+        return out
+
+    def shift(self, names, dx: float, dy: float, dz: float) -> None:
+        for n in names:
+            x, y, z = self.pos[n]
+            self.pos[n] = (x + dx, y + dy, z + dz)
+
+    def top(self, name: str) -> float:
+        return self.pos[name][2] + self.half[name][2]
+
+    def bottom(self, name: str) -> float:
+        return self.pos[name][2] - self.half[name][2]
+
+    def over(self, name: str, x: float, y: float) -> bool:
+        (cx, cy, _), (hx, hy, _) = self.pos[name], self.half[name]
+        return abs(x - cx) <= hx and abs(y - cy) <= hy
+
+    def on_table(self, x: float, y: float) -> bool:
+        t = self.model.table
+        return abs(x - t.x) <= t.sx / 2 and abs(y - t.y) <= t.sy / 2
+
+    def drop(self, name: str) -> None:
+        """Let `name` (with its stack) come to rest on what is beneath its centre."""
+        x, y, _ = self.pos[name]
+        carried = self.stack(name)
+        below = [n for n in self.pos if n not in carried and self.over(n, x, y)
+                 and self.top(n) <= self.bottom(name) + SUPPORT_TOL_M]
+        if below:
+            support = max(below, key=lambda n: (self.top(n), n))
+            level = self.top(support)
+        elif self.on_table(x, y):
+            support, level = "table", self.model.table.height
+        else:
+            support, level = "floor", 0.0
+        self.support[name] = support
+        self.shift(carried, 0.0, 0.0, level - self.bottom(name))
+
+    def fall(self, name: str) -> None:
+        """`name` and its stack leave the table: onto the floor beside the table's edge."""
+        t = self.model.table
+        x, y, _ = self.pos[name]
+        ux, uy = _unit(x - t.x, y - t.y) if (x, y) != (t.x, t.y) else (1.0, 0.0)
+        edge = max(t.sx, t.sy) / 2 + max(self.half[name][:2])  # off the table along the way out from its centre
+        self.shift(self.stack(name), t.x + edge * ux - x, t.y + edge * uy - y, 0.0)
+        self.support[name] = "floor"
+        self.shift(self.stack(name), 0.0, 0.0, -self.bottom(name))
+
+    def reach(self, name: str) -> None:
+        """SkillFailure unless the arm can get to `name`."""
+        if name not in self.pos:
+            raise SkillFailure(f"{name} is not in the world")
+        x, y, _ = self.pos[name]
+        far = math.hypot(x - self.model.robot.x, y - self.model.robot.y) > REACH_M
+        if far or self.bottom(name) < self.model.table.height - ON_TABLE_TOL_M:
+            raise SkillFailure(f"{name} at ({x:.2f}, {y:.2f}) is out of reach")
+
+    def radial(self, name: str) -> tuple[float, float]:
+        x, y, _ = self.pos[name]
+        return _unit(x - self.model.robot.x, y - self.model.robot.y)
+
+    def press(self, name: str) -> None:
+        """Press every joint of `name` for a moment; the springs bring them back."""
+        pressed = [k for k in self.joints if k[0] == name]
+        for k in pressed:
+            self.joints[k] = PRESS_TRAVEL_M
+        self._touching = frozenset((name,))
+        self.feed()
+        for k in pressed:
+            self.joints[k] = 0.0
+        self._touching = frozenset()
+
+
+def _unit(dx: float, dy: float) -> tuple[float, float]:
+    n = math.hypot(dx, dy) or 1.0
+    return dx / n, dy / n
+
+
+def _body(pos, half) -> Body:
+    return Body(pos, tuple(p - h for p, h in zip(pos, half)), tuple(p + h for p, h in zip(pos, half)))
+
+
+# --------------------------------------------------------------------------
+# Skills: (world, roles, SI parameters, the matching rule or None) -> simulated seconds
+
+
+def _common(w: SymbolicWorld, name: str, rule: Rule | None) -> bool:
+    """Outcomes every skill shares; True when the rule has decided everything."""
+    if rule is None or rule.then in ("default", "travel"):
+        return False
+    if rule.then == "fail":
+        raise SkillFailure(f"{name}: the controller failed (declared rule)")
+    if rule.then == "fall":
+        w.fall(name)
+    elif rule.then == "press":
+        w.press(name)
+    return True  # stuck, fall, press
+
+
+def push(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    target = r["target"]
+    w.reach(target)
+    theta, magnitude, rate = q["orientation"], q["movement_magnitude"], q["rate"]
+    took = SKILL_OVERHEAD_S + magnitude / rate
+    w._touching = frozenset((target,))
+    if _common(w, target, rule):
+        return took
+    if w.entities[target].static:
+        if math.sin(theta) >= PRESS_SIN:
+            w.press(target)
+        return took
+    travel = magnitude * math.cos(theta) * (rule.factor if rule else 1.0)
+    ux, uy = w.radial(target)
+    w.shift(w.stack(target), travel * ux, travel * uy, 0.0)
+    w.feed()
+    w.drop(target)
+    return took
+
+
+def shake(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    target = r["target"]
+    w.reach(target)
+    took = SKILL_OVERHEAD_S + 2 * LIFT_M / APPROACH_SPEED + 4 * q["movement_magnitude"] / q["rate"]
+    w._touching = frozenset((target,))
+    if _common(w, target, rule):
+        return took
+    if w.entities[target].static:
+        if w.joints and any(k[0] == target for k in w.joints) and math.sin(q["orientation"]) >= PRESS_SIN:
+            w.press(target)
+            return took
+        raise SkillFailure(f"grasp of {target} missed: it is fixed in place")
+    carried = w.stack(target)
+    w.shift(carried, 0.0, 0.0, LIFT_M)
+    w.feed()
+    w.shift(carried, 0.0, 0.0, -LIFT_M)
+    return took
+
+
+def pick_place(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    obj, onto = r["object"], r["onto"]
+    w.reach(obj)
+    w.reach(onto)
+    took = SKILL_OVERHEAD_S + 2 * LIFT_M / APPROACH_SPEED
+    if _common(w, obj, rule):
+        return took
+    if w.entities[obj].static or onto in w.stack(obj):
+        raise SkillFailure(f"grasp of {obj} missed" if w.entities[obj].static else f"{obj} cannot go onto {onto}")
+    ox, oy, _ = w.pos[onto]
+    x, y, _ = w.pos[obj]
+    w.shift(w.stack(obj), ox - x, oy - y, w.top(onto) - w.bottom(obj))
+    w.support[obj] = onto
+    return took
+
+
+def uncover(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    container = r["container"]
+    w.reach(container)
+    took = SKILL_OVERHEAD_S
+    lids = [n for n, s in sorted(w.support.items()) if s == container]
+    if not lids or _common(w, lids[0], rule):
+        return took
+    for lid in lids:
+        x, y = _free_spot(w, container, lid)
+        cx, cy, _ = w.pos[lid]
+        w.shift(w.stack(lid), x - cx, y - cy, w.model.table.height - w.bottom(lid))
+        w.support[lid] = "table"
+        took += 2 * LIFT_M / APPROACH_SPEED
+    return took
+
+
+def _free_spot(w: SymbolicWorld, container: str, lid: str) -> tuple[float, float]:
+    """A spot on the table BESIDE_M from the container, clear of other entities: sideways first."""
+    cx, cy, _ = w.pos[container]
+    ux, uy = w.radial(container)
+    for dx, dy in ((-uy, ux), (uy, -ux), (-ux, -uy), (ux, uy)):
+        x, y = cx + BESIDE_M * dx, cy + BESIDE_M * dy
+        clear = all(math.hypot(x - p[0], y - p[1]) >= BESIDE_FREE_M for n, p in w.pos.items() if n != lid)
+        if clear and w.on_table(x, y):
+            return x, y
+    raise SkillFailure(f"no free spot beside {container} for {lid}")
+
+
+def wait(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    if rule is not None and rule.then == "fail":
+        raise SkillFailure("wait: the controller failed (declared rule)")
+    return catalog.WAIT_S
+
+
+SKILLS = {"push": push, "shake": shake, "pick_place": pick_place, "uncover": uncover, "wait": wait}
+check_skills("symbolic", SKILLS)

@@ -1,0 +1,215 @@
+"""The symbolic backend: the World contract without PyBullet, its kinematics and
+declared rules, and the agent's loop on it in well under a second per run.
+
+The agent tests mirror the real-physics ones (test_cps_rules, test_cps_agent):
+the same scenarios, with the outcomes physics decides there declared as rules
+(scenarios/*.rules.yaml, after PHYSICS-NOTES).  Every run directory they leave
+is strictly parsed, validated and planned by tests/conftest.py.
+"""
+
+import json
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from cpsdsl.cps.agent import Options
+from cpsdsl.cps.run import run_scenario
+from cpsdsl.diagnostics import InputError
+from cpsdsl.lang import load
+from cpsdsl.model import Fact
+from cpsdsl.symbolic.rules import Condition, Rule, load_rules
+from cpsdsl.symbolic.world import SymbolicWorld
+from cpsdsl.world import open_world
+from conftest import ROOT
+
+HEAVY_RULES = load_rules(ROOT / "scenarios/heavy_cover.rules.yaml")
+LIGHT_RULES = load_rules(ROOT / "scenarios/light_cover.rules.yaml")
+
+
+def scenario(name: str):
+    return load(ROOT / "scenarios" / f"{name}.cps")
+
+
+def world(name: str, novelty: str | None = None, rules=()) -> SymbolicWorld:
+    return open_world("symbolic", scenario(name).world(novelty), rules=rules)
+
+
+def run(name: str, out: Path, novelty: str | None = None, rules=(), **opts) -> dict:
+    model = scenario(name)
+    return run_scenario(model, novelty or model.novelties[0].name, Options(**opts), out, backend="symbolic",
+                        world_options={"rules": rules})
+
+
+def records(out: Path, kind: str) -> list[dict]:
+    return [r for r in map(json.loads, (out / "trace.jsonl").read_text().splitlines()) if r["type"] == kind]
+
+
+# ---- the World contract ---------------------------------------------------------------------------
+
+def test_time_zero_observation_is_the_layout():
+    w = world("burner")
+    atoms = w.observe()
+    assert Fact("covered", ("cup",)) in atoms and Fact("at", ("cup", "loc_a")) in atoms
+    assert Fact("lid_of", ("cover", "cup")) in atoms and Fact("pressed", ("r_btn",)) not in atoms
+    assert w.objects()["cover"] == "lid" and w.objects()["loc_a"] == "location"
+
+
+def test_restore_is_exact_reset_starts_an_episode_and_the_clock_never_rewinds():
+    model = scenario("burner")
+    w = world("burner", "needs_button")
+    zero = w.observe()
+    token = w.save()
+    push = model.action("push")
+    result = w.execute(push, ("r_btn", "loc_e"), {"orientation": 90.0})
+    assert result.ok and result.sim_s > 0
+    pressed = w.observe()
+    assert Fact("pressed", ("r_btn",)) in pressed and Fact("powered", ("burner",)) in pressed  # latched
+    assert w.snapshot().joints[("r_btn", "plunger")] == 0.0  # the spring brought it back
+    t = w.sim_time
+    w.restore(token)
+    assert w.observe() == zero and w.sim_time == t
+    w.execute(push, ("r_btn", "loc_e"), {"orientation": 90.0})
+    assert w.observe() == pressed  # the same action from the same state: the same atoms
+    w.reset()
+    assert w.observe() == zero
+    w.discard(token)
+    w.close()
+
+
+def test_a_horizontal_push_slides_the_cover_off_the_cup_onto_the_table():
+    w = world("heavy_cover")
+    w.execute(scenario("heavy_cover").action("push"), ("cover", "loc_a"), {})
+    snap = w.snapshot()
+    assert ("cover", "table") in snap.supports
+    assert snap.bodies["cover"].pos[0] == pytest.approx(0.50 + 0.13)
+    assert snap.bodies["cover"].lo[2] == pytest.approx(snap.table_top)
+    assert Fact("at", ("cover", "loc_a")) not in w.observe()
+
+
+def test_declared_rules_decide_what_physics_would():
+    model = scenario("heavy_cover")
+    push = model.action("push")
+    heavy = world("heavy_cover", "heavier", HEAVY_RULES)
+    heavy.execute(push, ("cover", "loc_a"), {})
+    assert Fact("covered", ("cup",)) in heavy.observe()  # stuck
+    heavy.execute(push, ("cover", "loc_a"), {"orientation": 180.0})
+    assert Fact("covered", ("cup",)) not in heavy.observe()  # toward the robot: off the cup
+    original = world("heavy_cover", None, HEAVY_RULES)  # the same rules: 0.5 kg is not heavy
+    original.execute(push, ("cover", "loc_a"), {})
+    assert Fact("covered", ("cup",)) not in original.observe()
+    light = world("light_cover", "lighter", LIGHT_RULES)
+    light.execute(push, ("cover", "loc_a"), {})
+    snap = light.snapshot()
+    assert ("cover", "floor") in snap.supports and Fact("reachable", ("cover",)) not in light.observe()
+
+
+def test_a_fail_rule_is_a_controller_failure_and_out_of_reach_is_one_too():
+    model = scenario("burner")
+    slippery = (Rule("shake", (Condition("target.type", "==", "container"), Condition("rate", "<", 0.5)), "fail"),)
+    w = world("burner", None, slippery)
+    uncover = model.action("uncover_obj")
+    assert w.execute(uncover, ("cup", "cover", "loc_a"), {}).ok
+    result = w.execute(model.action("shake"), ("cup",), {})
+    assert not result.ok and "declared rule" in result.message
+    assert w.execute(model.action("shake"), ("cup",), {"rate": 80.0}).ok
+    assert Fact("shaken", ("cup",)) in w.observe()
+    original = scenario("heavy_cover").world(None)
+    far = open_world("symbolic", replace(original, robot=replace(original.robot, x=-0.4)))  # the cup is 0.9 m away
+    result = far.execute(scenario("heavy_cover").action("push"), ("cover", "loc_a"), {})
+    assert not result.ok and "out of reach" in result.message
+
+
+def test_uncover_and_pick_place_restack_bodies():
+    model = scenario("burner")
+    w = world("burner")
+    assert w.execute(model.action("uncover_obj"), ("cup", "cover", "loc_a"), {}).ok
+    snap = w.snapshot()
+    assert ("cover", "table") in snap.supports and Fact("covered", ("cup",)) not in w.observe()
+    assert w.execute(model.action("put_on_burner"), ("cup", "burner"), {}).ok
+    assert w.execute(model.action("cover_obj"), ("cup", "cover", "burner"), {}).ok
+    atoms = w.observe()
+    assert Fact("on_burner", ("cup", "burner")) in atoms and Fact("covered", ("cup",)) in atoms
+
+
+def test_rules_files_are_checked_with_the_file_and_the_rule_named(tmp_path):
+    bad = {
+        "not_a_skill:\n  - then: stuck\n": "not a skill",
+        "push:\n  - when: {target.weight: '< 3'}\n    then: stuck\n": "target.weight",
+        "push:\n  - when: {rate: '< 3 furlongs'}\n    then: stuck\n": "unknown unit",
+        "push:\n  - when: {rate: '< 3'}\n    then: explode\n": "unknown outcome",
+        "push:\n  - when: {target.type: '< lid'}\n    then: stuck\n": "use == or !=",
+        "push: [1, 2]\n": "rule 1",
+        "[unclosed\n": "not a rules file",
+    }
+    for text, words in bad.items():
+        path = tmp_path / "r.yaml"
+        path.write_text(text)
+        with pytest.raises(InputError) as e:
+            load_rules(path)
+        assert str(path) in str(e.value) and words in str(e.value), (text, str(e.value))
+    proc = subprocess.run([sys.executable, "-m", "cpsdsl", "run", str(ROOT / "scenarios/heavy_cover.cps"),
+                           "--rules", str(ROOT / "scenarios/heavy_cover.rules.yaml"), "--out", str(tmp_path / "r")],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "--backend symbolic" in proc.stderr and "Traceback" not in proc.stderr
+
+
+# ---- the agent's loop, in milliseconds per episode ------------------------------------------------
+
+def test_heavy_cover_is_solved_by_focused_babbling(tmp_path):
+    s = run("heavy_cover", tmp_path, rules=HEAVY_RULES)
+    assert s["solved"] and s["noe"] >= 1 and s["failures"][0] == "push"
+    learned = records(tmp_path, "learned")
+    assert learned and all(r["mode"] == "focused" for r in learned)
+    assert any(r["settings"]["orientation"] > 90 for r in learned if r["action"] in s["success_actions"])
+
+
+def test_burner_needs_defocused_babbling_and_teaches_cook_a_precondition(tmp_path):
+    s = run("burner", tmp_path)
+    assert s["solved"]
+    found = [r for r in records(tmp_path, "learned") if r["action"] in s["success_actions"]]
+    assert found and all(r["mode"] == "defocused" for r in found)
+    assert any("r_btn" in r["action"] for r in found)  # the right button, not l_btn
+    revised = records(tmp_path, "revised")
+    assert [(r["action"], r["precondition"]) for r in revised] == [("cook", "powered(h)")]
+    assert "(powered ?h)" in (tmp_path / "domain.learned.pddl").read_text()
+
+
+def test_two_novelties_are_two_incubations_each_resolved_with_its_own_lesson(tmp_path):
+    s = run("two_novelties", tmp_path, rules=LIGHT_RULES)
+    assert s["solved"]
+    incubations = [r for r in records(tmp_path, "incubation") if not r["resumed"]]
+    assert [r["action"] for r in incubations][:2] == ["cover_obj", "cook"]  # as in physics: the fix exposes cook
+    learned = {r["action"]: r for r in records(tmp_path, "learned")}
+    by = {learned[a]["incubation"]: learned[a] for a in s["success_actions"]}
+    assert by[1]["action"].startswith("push_") and by[2]["mode"] == "defocused"
+    assert {r["incubation"] for r in records(tmp_path, "resolved")} == {1, 2}
+    assert [r["action"] for r in records(tmp_path, "revised")] == ["cook"]
+
+
+def test_an_unsolvable_world_ends_with_no_candidates_and_a_valid_run_directory(tmp_path):
+    s = run("dead_burner", tmp_path)
+    assert not s["solved"] and s["end"] == "no candidates left to explore"
+    assert (tmp_path / "domain.learned.pddl").is_file()
+
+
+def test_the_same_seed_gives_the_same_trace_and_byte_identical_learned_pddl(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    run("two_novelties", a, rules=LIGHT_RULES, seed=3)
+    run("two_novelties", b, rules=LIGHT_RULES, seed=3)
+    for name in ("domain.learned.pddl", "controllers.yaml"):
+        assert (a / name).read_bytes() == (b / name).read_bytes()
+    strip = [{k: v for k, v in r.items() if "wall" not in k} for r in records(a, "variant")]
+    assert strip == [{k: v for k, v in r.items() if "wall" not in k} for r in records(b, "variant")]
+
+
+def test_the_symbolic_backend_never_loads_pybullet(tmp_path):
+    code = ("import sys\nfrom cpsdsl.cli import main\n"
+            f"rc = main(['run', {str(ROOT / 'scenarios/heavy_cover.cps')!r}, '--backend', 'symbolic', '--json', "
+            f"'--out', {str(tmp_path / 'r')!r}])\n"
+            "assert not [m for m in sys.modules if 'pybullet' in m], 'pybullet loaded'\nsys.exit(rc)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["solved"]

@@ -1,0 +1,67 @@
+"""The written World interface (`cpsdsl.world`), held against every registered backend.
+
+The same assertions for PyBullet and the symbolic backend: what a new backend
+must pass before the agent may run on it (add its name to BACKENDS and it is
+tested here too).
+"""
+
+from dataclasses import replace
+
+import pytest
+
+from cpsdsl.ground import Snapshot
+from cpsdsl.lang import load
+from cpsdsl.model import ControllerChange, Fact
+from cpsdsl.world import BACKENDS, World, controller_values, open_world
+from conftest import ROOT
+
+BURNER = load(ROOT / "scenarios/burner.cps")
+
+
+@pytest.fixture(scope="module", params=sorted(BACKENDS))
+def world(request):
+    w = open_world(request.param, BURNER.world("needs_button"))
+    yield w
+    w.close()
+
+
+def test_a_backend_offers_every_method_of_the_interface(world):
+    assert isinstance(world, World)
+    assert isinstance(world.snapshot(), Snapshot)
+    assert world.objects() == BURNER.world("needs_button").objects()
+
+
+def test_observe_execute_save_restore_reset_discard_and_the_clock(world):
+    world.reset()
+    zero = world.observe()
+    assert Fact("covered", ("cup",)) in zero and Fact("powered", ("burner",)) not in zero
+    token = world.save()
+    t0 = world.sim_time
+    push = BURNER.action("push")
+    result = world.execute(push, ("r_btn", "loc_e"), {"orientation": 90.0})  # a press from above
+    assert result.ok and result.sim_s > 0 and world.sim_time == pytest.approx(t0 + result.sim_s)
+    pressed = world.observe()
+    assert Fact("pressed", ("r_btn",)) in pressed and Fact("powered", ("burner",)) in pressed
+    world.restore(token)  # exact, latch memory included; the clock does not rewind
+    assert world.observe() == zero and world.sim_time >= t0 + result.sim_s
+    world.execute(push, ("r_btn", "loc_e"), {"orientation": 90.0})
+    assert world.observe() == pressed
+    world.reset()
+    assert world.observe() == zero
+    world.discard(token)
+
+
+def test_a_controller_failure_is_a_result_not_an_exception(world):
+    world.reset()
+    result = world.execute(BURNER.action("shake"), ("burner",), {})  # a static plate cannot be lifted
+    assert not result.ok and result.message
+
+
+def test_controller_novelties_and_units_are_resolved_before_any_backend_sees_them():
+    push = BURNER.action("push")
+    weakened = replace(BURNER.world(None), controller_changes=(ControllerChange("push", "rate", 0.5, scale=True),
+                                                               ControllerChange("push", "orientation", 500.0)))
+    si = controller_values(weakened, push, {"rate": 10.0})
+    assert si["rate"] == pytest.approx(0.05)  # 10 cm/s halved, in m/s
+    assert si["orientation"] == pytest.approx(3.141592653589793)  # pinned, clamped to 180 deg, in rad
+    assert si["movement_magnitude"] == pytest.approx(0.13)
