@@ -227,10 +227,16 @@ def cmd_fmt_pddl(args) -> int:
 def cmd_bench(args) -> int:
     from .bench.batch import bench
 
+    if args.rules and args.world_backend != "symbolic":
+        raise InputError("--rules declares outcomes for the symbolic backend; add --world-backend symbolic")
+    options = tuple((k, getattr(args, k)) for k in BENCH_OPTIONS if getattr(args, k) is not None)
     return bench(_scenario_files(args.files), args.trials, args.delta, args.workers, args.seed, args.out,
                  resume=args.resume, strategies=args.strategy, timeout_s=args.timeout_s,
                  search_path=tuple(args.path or ()), backend=args.backend, address=args.address,
-                 cpus_per_trial=args.cpus_per_trial)
+                 cpus_per_trial=args.cpus_per_trial, world=args.world_backend, rules=args.rules, options=options)
+
+
+BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s")  # agent options a batch may set for every trial
 
 
 def _scenario_files(patterns: list[str]) -> list[str]:
@@ -257,11 +263,12 @@ def _strategy_list(text: str) -> tuple[str, ...]:
     return names
 
 
-def _cpus(text: str) -> float:
+def _positive_float(text: str) -> float:
     value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError("must be more than 0")
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError("must be a number more than 0")
     return value
+
 
 
 def cmd_report(args) -> int:
@@ -337,11 +344,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="paper: Δn+1 points from lower to upper bound; code: the authors' Δn points")
     sp.add_argument("--accept", choices=ACCEPT_RULES, default=default.accept,
                     help="defocused acceptance rule (see README)")
-    sp.add_argument("--sigma", type=float, default=default.sigma,
+    sp.add_argument("--sigma", type=_positive_float, default=default.sigma,
                     help=f"σ of the IPS half-normal, in plan steps (default {default.sigma:g})")
     sp.add_argument("--max-episodes", type=_positive_int, default=default.max_episodes,
                     help=f"budget of episodes (default {default.max_episodes})")
-    sp.add_argument("--max-sim-s", type=float, default=default.max_sim_s,
+    sp.add_argument("--max-sim-s", type=_positive_float, default=default.max_sim_s,
                     help=f"budget of simulated seconds (default {default.max_sim_s:g})")
     sp.add_argument("--run-through", action="store_true",
                     help="execute the whole plan and take the last failed action as a_f (the authors' code)")
@@ -394,13 +401,22 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--resume", action="store_true", help="continue DIR: skip the trials it already holds")
     sp.add_argument("--strategy", type=_strategy_list, default=(default.strategy,), metavar="NAME[,NAME...]",
                     help=f"incubation strategies, each on the same trial seeds (known: {', '.join(sorted(STRATEGIES))})")
-    sp.add_argument("--timeout-s", type=float, default=3600.0,
+    sp.add_argument("--timeout-s", type=_positive_float, default=3600.0,
                     help="wall seconds after which a trial is killed and recorded as a timeout (default 3600)")
     sp.add_argument("--backend", choices=("local", "ray"), default="local",
                     help="local worker processes (default), or a Ray cluster (pip install 'cpsdsl[ray]')")
     sp.add_argument("--address", metavar="ADDR",
                     help="Ray: an existing cluster (host:port, or `auto`); default: a local one started for the bench")
-    sp.add_argument("--cpus-per-trial", type=_cpus, default=1.0, metavar="N", help="Ray: CPUs each trial asks for (default 1)")
+    sp.add_argument("--cpus-per-trial", type=_positive_float, default=1.0, metavar="N", help="Ray: CPUs each trial asks for (default 1)")
+    sp.add_argument("--world-backend", choices=sorted(BACKENDS), default=DEFAULT_BACKEND,
+                    help=f"the trials' world (default {DEFAULT_BACKEND}); --rules for symbolic")
+    sp.add_argument("--rules", metavar="YAML", help="symbolic world: the skills' declared outcome rules")
+    g = sp.add_argument_group("agent options for every trial (default: as `cpsdsl run`; recorded in DIR/bench.json)")
+    g.add_argument("--grid", choices=GRIDS)
+    g.add_argument("--accept", choices=ACCEPT_RULES)
+    g.add_argument("--sigma", type=_positive_float)
+    g.add_argument("--max-episodes", type=_positive_int)
+    g.add_argument("--max-sim-s", type=_positive_float)
     sp.set_defaults(func=cmd_bench)
 
     sp = sub.add_parser("report", help="re-render a benchmark's table, summary.json and plots from its rows")

@@ -326,3 +326,24 @@ def test_one_bench_at_a_time_writes_a_directory(tmp_path):
     done = bench("--trials", "1", "--out", str(tmp_path), timeout=300)
     assert done.returncode == 0, done.stderr
     assert len(load_rows(tmp_path)) == 1 and not (tmp_path / "bench.lock").exists()
+
+
+# ---- the world backend and agent options of a batch -------------------------------------------------
+
+def test_a_symbolic_batch_with_agent_options_is_recorded_and_resumed_only_with_the_same_settings(tmp_path, capsys):
+    rules = str(ROOT / "scenarios" / "kitchen.rules.yaml")
+    args = ["bench", HEAVY, "--trials", "2", "--workers", "1", "--out", str(tmp_path), "--world-backend", "symbolic",
+            "--rules", rules, "--grid", "code", "--max-episodes", "9"]
+    assert main(args) == 0
+    rows = load_rows(tmp_path)
+    assert len(rows) == 2 and all(r["status"] == "ok" and r["solved"] for r in rows)
+    settings = json.loads((tmp_path / "bench.json").read_text())
+    assert settings == {"world": "symbolic", "rules": rules, "options": {"grid": "code", "max_episodes": 9}}
+    summary = json.loads((tmp_path / "runs" / "heavy_cover-paper-d3-t0" / "summary.json").read_text())
+    assert summary["grid"] == "code"  # the option reached the agent
+    capsys.readouterr()
+    assert main(args + ["--resume"]) == 0  # the same settings: nothing to redo
+    assert len(load_rows(tmp_path)) == 2
+    assert main(args[:-2] + ["--resume"]) == 2  # another budget: refused, nothing run
+    assert "was run with" in capsys.readouterr().err and len(load_rows(tmp_path)) == 2
+    assert main(["bench", HEAVY, "--out", str(tmp_path / "b"), "--rules", rules]) == 2  # rules need the symbolic world

@@ -3,7 +3,7 @@ declared rules, and the agent's loop on it in well under a second per run.
 
 The agent tests mirror the real-physics ones (test_cps_rules, test_cps_agent):
 the same scenarios, with the outcomes physics decides there declared as rules
-(scenarios/*.rules.yaml, after PHYSICS-NOTES).  Every run directory they leave
+(scenarios/kitchen.rules.yaml, after PHYSICS-NOTES).  Every run directory they leave
 is strictly parsed, validated and planned by tests/conftest.py.
 """
 
@@ -25,8 +25,7 @@ from cpsdsl.symbolic.world import SymbolicWorld
 from cpsdsl.world import open_world
 from conftest import ROOT
 
-HEAVY_RULES = load_rules(ROOT / "scenarios/heavy_cover.rules.yaml")
-LIGHT_RULES = load_rules(ROOT / "scenarios/light_cover.rules.yaml")
+RULES = load_rules(ROOT / "scenarios/kitchen.rules.yaml")  # PHYSICS-NOTES, facts 1 and 2
 
 
 def scenario(name: str):
@@ -92,15 +91,15 @@ def test_a_horizontal_push_slides_the_cover_off_the_cup_onto_the_table():
 def test_declared_rules_decide_what_physics_would():
     model = scenario("heavy_cover")
     push = model.action("push")
-    heavy = world("heavy_cover", "heavier", HEAVY_RULES)
+    heavy = world("heavy_cover", "heavier", RULES)
     heavy.execute(push, ("cover", "loc_a"), {})
     assert Fact("covered", ("cup",)) in heavy.observe()  # stuck
     heavy.execute(push, ("cover", "loc_a"), {"orientation": 180.0})
     assert Fact("covered", ("cup",)) not in heavy.observe()  # toward the robot: off the cup
-    original = world("heavy_cover", None, HEAVY_RULES)  # the same rules: 0.5 kg is not heavy
+    original = world("heavy_cover", None, RULES)  # the same rules: 0.5 kg is not heavy
     original.execute(push, ("cover", "loc_a"), {})
     assert Fact("covered", ("cup",)) not in original.observe()
-    light = world("light_cover", "lighter", LIGHT_RULES)
+    light = world("light_cover", "lighter", RULES)
     light.execute(push, ("cover", "loc_a"), {})
     snap = light.snapshot()
     assert ("cover", "floor") in snap.supports and Fact("reachable", ("cover",)) not in light.observe()
@@ -151,7 +150,7 @@ def test_rules_files_are_checked_with_the_file_and_the_rule_named(tmp_path):
             load_rules(path)
         assert str(path) in str(e.value) and words in str(e.value), (text, str(e.value))
     proc = subprocess.run([sys.executable, "-m", "cpsdsl", "run", str(ROOT / "scenarios/heavy_cover.cps"),
-                           "--rules", str(ROOT / "scenarios/heavy_cover.rules.yaml"), "--out", str(tmp_path / "r")],
+                           "--rules", str(ROOT / "scenarios/kitchen.rules.yaml"), "--out", str(tmp_path / "r")],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "--backend symbolic" in proc.stderr and "Traceback" not in proc.stderr
 
@@ -159,7 +158,7 @@ def test_rules_files_are_checked_with_the_file_and_the_rule_named(tmp_path):
 # ---- the agent's loop, in milliseconds per episode ------------------------------------------------
 
 def test_heavy_cover_is_solved_by_focused_babbling(tmp_path):
-    s = run("heavy_cover", tmp_path, rules=HEAVY_RULES)
+    s = run("heavy_cover", tmp_path, rules=RULES)
     assert s["solved"] and s["noe"] >= 1 and s["failures"][0] == "push"
     learned = records(tmp_path, "learned")
     assert learned and all(r["mode"] == "focused" for r in learned)
@@ -178,7 +177,7 @@ def test_burner_needs_defocused_babbling_and_teaches_cook_a_precondition(tmp_pat
 
 
 def test_two_novelties_are_two_incubations_each_resolved_with_its_own_lesson(tmp_path):
-    s = run("two_novelties", tmp_path, rules=LIGHT_RULES)
+    s = run("two_novelties", tmp_path, rules=RULES)
     assert s["solved"]
     incubations = [r for r in records(tmp_path, "incubation") if not r["resumed"]]
     assert [r["action"] for r in incubations][:2] == ["cover_obj", "cook"]  # as in physics: the fix exposes cook
@@ -197,8 +196,8 @@ def test_an_unsolvable_world_ends_with_no_candidates_and_a_valid_run_directory(t
 
 def test_the_same_seed_gives_the_same_trace_and_byte_identical_learned_pddl(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
-    run("two_novelties", a, rules=LIGHT_RULES, seed=3)
-    run("two_novelties", b, rules=LIGHT_RULES, seed=3)
+    run("two_novelties", a, rules=RULES, seed=3)
+    run("two_novelties", b, rules=RULES, seed=3)
     for name in ("domain.learned.pddl", "controllers.yaml"):
         assert (a / name).read_bytes() == (b / name).read_bytes()
     strip = [{k: v for k, v in r.items() if "wall" not in k} for r in records(a, "variant")]

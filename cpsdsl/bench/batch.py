@@ -9,6 +9,7 @@ shows progress and stops cleanly on Ctrl-C or SIGTERM.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import signal
 import sys
@@ -17,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..diagnostics import InputError
+from ..io import write_atomic
 from . import report
 from .rows import STATUSES, latest_rows, load_rows, record, row_key, start_files, warn
 from .trials import Config, Trial, plan_trials, run_batch, run_name
@@ -29,12 +31,15 @@ BACKENDS = ("local", "ray")
 def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int | None, seed: int, out: str,
           resume: bool = False, strategies: tuple[str, ...] = ("paper",), timeout_s: float = 3600.0,
           search_path: tuple[str, ...] = (), backend: str = "local", address: str | None = None,
-          cpus_per_trial: float = 1.0) -> int:
+          cpus_per_trial: float = 1.0, world: str = "pybullet", rules: str | None = None,
+          options: tuple[tuple[str, object], ...] = ()) -> int:
     """`cpsdsl bench`: plan the trials, skip those DIR already holds, run the rest, report.
 
     On --resume a trial whose last row is a crash (a worker or node that died) runs again;
     its new row is appended and supersedes the old one.  Rows are written by this process
-    alone, as results arrive, whichever backend runs the trials."""
+    alone, as results arrive, whichever backend runs the trials.  `world`, `rules` and
+    `options` (agent options every trial shares) are recorded in DIR/bench.json; a
+    --resume with other ones is refused."""
     from ..lang import load
     from ..sim.jitter import apply_jitter
 
@@ -50,10 +55,16 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
         if model.name in (s[1] for s in scenarios):
             raise InputError(f"{f}: another file is also scenario `{model.name}` (trials are keyed by its name)")
         scenarios.append((str(f), model.name, novelty))
+    if rules is not None:
+        from ..symbolic.rules import load_rules
+
+        load_rules(Path(rules))  # a bad file fails here, not per trial
+        rules = str(Path(rules).resolve())
     planned = plan_trials(scenarios, trials, deltas, seed, strategies)
+    cfg = Config(str(out_dir), tuple(search_path), world, rules, tuple(options))
     out_dir.mkdir(parents=True, exist_ok=True)
     with _lock(out_dir):
-        return _run_bench(out_dir, planned, resume, search_path, timeout_s, workers, backend, address, cpus_per_trial)
+        return _run_bench(out_dir, planned, resume, cfg, timeout_s, workers, backend, address, cpus_per_trial)
 
 
 @contextlib.contextmanager
@@ -94,13 +105,28 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, search_path, timeout_s, workers, backend, address,
+SETTINGS = "bench.json"
+_BEFORE_SETTINGS = {"world": "pybullet", "rules": None, "options": {}}  # a DIR from before bench.json existed
+
+
+def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, timeout_s, workers, backend, address,
                cpus_per_trial) -> int:
     """The locked part of `bench`: what DIR holds, the trials still to run, running them, the report."""
     rows = load_rows(out_dir, warn=warn)
     if rows and not resume:
         raise InputError(f"{out_dir} already holds {len(rows)} trials: add --resume to continue it, "
                          f"or choose another --out")
+    settings = out_dir / SETTINGS
+    if rows:
+        try:
+            held = json.loads(settings.read_text(encoding="utf-8")) if settings.exists() else _BEFORE_SETTINGS
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise InputError(f"{settings}: not a bench settings file ({e})") from None
+        if held != cfg.settings():
+            raise InputError(f"{out_dir} was run with {json.dumps(held, sort_keys=True)}, not "
+                             f"{json.dumps(cfg.settings(), sort_keys=True)}: resume it with the same "
+                             f"--world-backend, --rules and agent options, or choose another --out")
+    write_atomic(settings, json.dumps(cfg.settings(), indent=2, sort_keys=True) + "\n")
     done = {row_key(r): r for r in rows}
     for t in planned:
         r = done.get(t.key)
@@ -109,7 +135,6 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, search_path, t
     todo = [t for t in planned if t.key not in done or done[t.key]["status"] == "crashed"]
     rerun = {t.key for t in todo}
     start_files(out_dir, [r for r in latest_rows(rows) if row_key(r) not in rerun])  # the CSV: one row per trial
-    cfg = Config(str(out_dir), tuple(search_path))
     counts = dict.fromkeys(STATUSES, 0) | {"solved": 0}
     interrupted = False
     with _progress(len(todo), len(planned) - len(todo)) as (bar, task, console):

@@ -66,10 +66,19 @@ def run_name(scenario: str, strategy: str, delta: int, index: int) -> str:
 
 @dataclass(frozen=True)
 class Config:
-    """What every trial of a batch shares."""
+    """What every trial of a batch shares: where it writes, where `use`d modules are, the
+    world backend (`cpsdsl.world.BACKENDS`) and its rules file, and agent options beyond
+    the trial's own seed, strategy and Δn (e.g. grid, accept, sigma)."""
 
     out: str
     search_path: tuple[str, ...] = ()
+    world: str = "pybullet"
+    rules: str | None = None  # symbolic backend: a rules file
+    options: tuple[tuple[str, object], ...] = ()
+
+    def settings(self) -> dict:
+        """What DIR/bench.json records, so that --resume continues the same experiment."""
+        return {"world": self.world, "rules": self.rules, "options": dict(self.options)}
 
 
 def plan_trials(scenarios: list[tuple[str, str, str | None]], trials: int, deltas: tuple[int, ...],
@@ -84,6 +93,7 @@ def plan_trials(scenarios: list[tuple[str, str, str | None]], trials: int, delta
 # ---- one trial, in a worker process ----------------------------------------------------------------
 
 _models: dict = {}
+_rules: dict = {}
 
 
 def run_trial(trial: Trial, cfg: Config) -> dict:
@@ -101,13 +111,24 @@ def run_trial(trial: Trial, cfg: Config) -> dict:
             if trial.file not in _models:
                 _models[trial.file] = load(trial.file, cfg.search_path)
             model = _models[trial.file]
-            opts = Options(seed=trial.seed, strategy=trial.strategy, delta=trial.delta)
-            summary = run_scenario(model, trial.novelty, opts, run_dir, jitter_seed=trial.jitter_seed)
+            opts = Options(seed=trial.seed, strategy=trial.strategy, delta=trial.delta, **dict(cfg.options))
+            summary = run_scenario(model, trial.novelty, opts, run_dir, jitter_seed=trial.jitter_seed,
+                                   backend=cfg.world, world_options=_world_options(cfg))
             return make_row(trial, "ok", summary)
         except Exception as e:
             traceback.print_exc(file=log)
             return make_row(trial, "crashed", error=f"{type(e).__name__}: {e}",
                             wall_s=time.perf_counter() - start)
+
+
+def _world_options(cfg: Config) -> dict:
+    if cfg.rules is None:
+        return {}
+    if cfg.rules not in _rules:
+        from ..symbolic.rules import load_rules
+
+        _rules[cfg.rules] = load_rules(Path(cfg.rules))
+    return {"rules": _rules[cfg.rules]}
 
 
 @contextlib.contextmanager

@@ -34,10 +34,6 @@ from . import ir
 from .render import render_domain, render_problem
 from .read import PDDLError, read_file
 
-
-DOMAIN_CATEGORIES = ("name", "requirements", "types", "constants", "predicates", "functions", "actions")
-PROBLEM_CATEGORIES = ("name", "domain", "objects", "init", "goal", "metric")
-
 # Requirements that stand for several others (PDDL 1.2 and 3.1).
 _REQUIREMENT_PARTS = {
     ":adl": (":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions", ":equality", ":quantified-preconditions", ":conditional-effects"),
