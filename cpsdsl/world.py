@@ -36,7 +36,7 @@ from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 from .catalog import UNITS
-from .ground import Snapshot
+from .ground import Observer, Snapshot, check_physical
 from .model import Action, Fact, Model
 
 
@@ -70,6 +70,30 @@ class World(Protocol):
     def reset(self) -> None: ...
 
     def close(self) -> None: ...
+
+
+class Observed:
+    """What every backend shares (a base class, not part of the interface): observation is
+    the groundings evaluated on the backend's `perceive()`, which is checked physical first."""
+
+    model: Model
+    observer: Observer
+
+    def perceive(self) -> Snapshot:
+        raise NotImplementedError
+
+    def snapshot(self) -> Snapshot:
+        """What perception reports now; WorldDiverged if the world is no longer physical."""
+        snap = self.perceive()
+        check_physical(snap)
+        return snap
+
+    def observe(self) -> frozenset[Fact]:
+        """Every ground atom that holds now (latched memory persists within the episode)."""
+        return self.observer.observe(self.snapshot())
+
+    def objects(self) -> dict[str, str]:
+        return present_objects(self.model, self.snapshot())
 
 
 # name -> "module:class" (imported on first use: `symbolic` must not load pybullet)

@@ -19,9 +19,9 @@ from dataclasses import dataclass, replace
 
 import pybullet as p
 
-from ..ground import Observer, Snapshot, WorldDiverged, check_physical
-from ..model import Action, Fact, GLatched, GPred, Model, walk
-from ..world import SkillResult, controller_values, present_objects, roles
+from ..ground import Observer, Snapshot, WorldDiverged
+from ..model import Action, GLatched, GPred, Model, walk
+from ..world import Observed, SkillResult, controller_values, roles
 from . import scene as scene_mod
 from .perceive import Perception
 from .robot import Arm
@@ -43,7 +43,7 @@ class Token:
     start: tuple
 
 
-class PyBulletWorld:
+class PyBulletWorld(Observed):
     """A scene in its own PyBullet client, with a clock, perception and skills."""
 
     def __init__(self, model: Model, gui: bool = False):
@@ -84,19 +84,8 @@ class PyBulletWorld:
             self._latching.observe(self.snapshot())
 
     # -- the agent's interface -----------------------------------------------------
-    def snapshot(self) -> Snapshot:
-        """What perception reports now (for tools and tests; the agent sees only `observe`);
-        WorldDiverged if the simulation is no longer physical."""
-        snap = self.perception.snapshot(self._start)
-        check_physical(snap)
-        return snap
-
-    def observe(self) -> frozenset[Fact]:
-        """Every ground atom that holds now (latched memory persists within the episode)."""
-        return self.observer.observe(self.snapshot())
-
-    def objects(self) -> dict[str, str]:
-        return present_objects(self.model, self.snapshot())
+    def perceive(self) -> Snapshot:
+        return self.perception.snapshot(self._start)
 
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
         """Run the action's skill with `settings` (the action's units) on `args`."""

@@ -34,9 +34,9 @@ import math
 from dataclasses import dataclass
 
 from .. import catalog, layout
-from ..ground import Body, Observer, Snapshot, check_physical
-from ..model import Action, Fact, Model
-from ..world import SkillResult, check_skills, controller_values, present_objects, roles
+from ..ground import Body, Observer, Snapshot
+from ..model import Action, Model
+from ..world import Observed, SkillResult, check_skills, controller_values, roles
 from ..relations import ON_TABLE_TOL_M, REACH_M
 from .rules import Rule, outcome
 
@@ -63,7 +63,7 @@ class Token:
     start: tuple
 
 
-class SymbolicWorld:
+class SymbolicWorld(Observed):
     """A world model's entities moved kinematically, observed through the groundings."""
 
     def __init__(self, model: Model, rules: tuple[Rule, ...] = (), gui: bool = False):
@@ -90,25 +90,17 @@ class SymbolicWorld:
         self._zero = self.save()
 
     # -- the World interface ---------------------------------------------------------
-    def snapshot(self) -> Snapshot:
+    def perceive(self) -> Snapshot:
         bodies = {n: _body(p, self.half[n]) for n, p in self.pos.items()}
         supports = frozenset(self.support.items())
         contacts = {frozenset(s) for s in supports} | {frozenset((n, catalog.ROBOT_WORD)) for n in self._touching}
         floor = self.model.table.height - ON_TABLE_TOL_M
-        snap = Snapshot(
+        return Snapshot(
             bodies=bodies, contacts=frozenset(contacts), supports=supports, joints=dict(self.joints),
             visible=frozenset(n for n, b in bodies.items() if b.pos[2] >= floor), start=dict(self._start),
             robot_base=(self.model.robot.x, self.model.robot.y), table_top=self.model.table.height,
             locations={loc.name: (loc.x, loc.y) for loc in self.model.locations},
             regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in self.model.regions})
-        check_physical(snap)
-        return snap
-
-    def observe(self) -> frozenset[Fact]:
-        return self.observer.observe(self.snapshot())
-
-    def objects(self) -> dict[str, str]:
-        return present_objects(self.model, self.snapshot())
 
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
         si = controller_values(self.model, action, settings)
