@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from cpsdsl.bench.rows import latest_rows, load_rows
+from conftest import interruptible
 
 pytest.importorskip("ray")
 
@@ -132,7 +133,8 @@ def test_a_hung_trial_is_cancelled_on_ray_and_the_batch_goes_on(tmp_path):
 @pytest.mark.slow
 def test_ctrl_c_cancels_the_ray_tasks_and_leaves_the_rows_consistent(tmp_path):
     proc = subprocess.Popen(CPSDSL + ["bench", HEAVY, "--trials", "6", "--backend", "ray", "--seed", "5", "--out",
-                                      str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                                      str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=interruptible)
     deadline = time.monotonic() + 120
     while not (load_rows(tmp_path) and _ray_task_pids(proc.pid)) and time.monotonic() < deadline:
         time.sleep(0.1)

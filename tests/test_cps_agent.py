@@ -11,6 +11,7 @@ from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
 from cpsdsl.pddl.planner import plan
+from conftest import interruptible
 
 HEAVY = "scenarios/heavy_cover.cps"
 
@@ -94,7 +95,7 @@ def test_ctrl_c_leaves_a_consistent_run_directory(tmp_path):
 
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "cpsdsl", "run", "scenarios/burner.cps", "--out", str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=interruptible)
     deadline = time.time() + 120
     while time.time() < deadline and not any(
             '"type": "variant"' in line for line in _lines(out / "trace.jsonl")):
