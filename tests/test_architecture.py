@@ -14,6 +14,7 @@ import pytest
 
 from cpsdsl import catalog
 from cpsdsl.cps.agent import Options
+from cpsdsl.cps import incubate
 from cpsdsl.cps.incubate import STRATEGIES, Strategy
 from cpsdsl.world import BACKENDS, backend_class
 
@@ -72,8 +73,8 @@ def test_every_shape_of_the_language_can_be_built_in_pybullet():
 
 @pytest.mark.parametrize("name", sorted(STRATEGIES))
 def test_every_strategy_is_built_from_the_options_and_has_the_whole_interface(name):
-    strategy = STRATEGIES[name].from_options(Options())
-    for method in ("schedule", "variants", "accept", "promote"):
+    strategy = incubate.strategy(Options(strategy=name))
+    for method in ("schedule", "variants", "refine", "accept", "promote"):
         assert callable(getattr(strategy, method)), method
     assert strategy.name == name
     assert {m for m in dir(Strategy) if not m.startswith("_")} <= set(dir(strategy))

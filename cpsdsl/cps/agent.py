@@ -65,7 +65,7 @@ class Agent:
         self.trace = trace
         self.kb = kb or KnowledgeBase.from_model(model)
         self.rng = np.random.default_rng(options.seed)
-        self.strategy = incubate.STRATEGIES[options.strategy].from_options(options)
+        self.strategy = incubate.strategy(options)
         self.view = view
         self.t = Tally()
         self.incubations: dict[incubate.Failure, incubate.Incubation] = {}  # one per diagnosed failure
@@ -177,7 +177,8 @@ class Agent:
             steps = [str(s) for s in plan.steps]
             self.trace.add("episode", episode=ep, plan=steps, forced=forced)
             self._emit("plan", episode=ep, steps=steps, forced=forced)
-            failed_at, missing, tokens, state, sim = self.execute_plan(plan, state, ep)
+            run = self.execute_plan(plan, state, ep)
+            failed_at, missing, state, sim = run.failed_at, run.missing, run.state, run.sim_s
             unmet = self.unmet_goal(state)
             if not unmet and not self.diverged:
                 self.t.final_exec_sim_s += sim
@@ -199,13 +200,23 @@ class Agent:
                 self.end_reason = "stopped after the first failed episode (incubation off)"
                 return
             self._resolve(plan.steps, failed_at, ep)
-            self.current = self._serve(self._diagnose(plan.steps, failed_at, missing, tokens, ep))
+            self.current = self._serve(self._diagnose(plan.steps, failed_at, missing, run, ep))
             if self.current is None:
                 self.end_reason = "no candidates left to explore"
                 return
-            if not self.current.untried:  # Ψ ≠ ∅: the next episode tries the next new action
-                self._explore(self.current, self.current.queue.pop(0), ep)
+            self._incubate(self.current, ep)
             self._discard_unreachable()
+
+    def _incubate(self, inc: incubate.Incubation, ep: int) -> None:
+        """Babble in the failure context until Ψ ≠ ∅ (the next episode tries the next new action):
+        one AEP per failed episode, as Algorithm 1 does, or AEP after AEP if the strategy keeps
+        exploring (within the simulated-time budget)."""
+        while not inc.untried:
+            self._explore(inc, inc.queue.pop(0), ep)
+            if not self.strategy.keep_exploring or self._sim_spent() >= self.opt.max_sim_s:
+                return
+            if not inc.untried and not inc.queue and not self._next_candidates(inc):
+                return
 
     def _discard_unreachable(self) -> None:
         """Free the saved world states no incubation can restore any more (the contexts
@@ -220,9 +231,9 @@ class Agent:
                 self.world.discard(token)
         self._saved = keep
 
-    def execute_plan(self, plan: Plan, state, ep: int):
-        """Run the plan; (index of a_f or None, its missing effects, world tokens, final atoms, simulated s)."""
-        failed_at, missing, tokens, sim = None, (), [], 0.0
+    def execute_plan(self, plan: Plan, state, ep: int) -> "Execution":
+        """Run the plan from `state`, stopping at the first failure unless --run-through."""
+        failed_at, missing, tokens, trail, sim = None, (), [], [], 0.0
         for i, step in enumerate(plan.steps):
             tokens.append(self.world.save())
             self._saved.append(tokens[-1])
@@ -238,15 +249,16 @@ class Agent:
                 verdict="ok" if verdict.ok else "fail", message=verdict.message)
             self._emit("action", episode=ep, index=i, step=str(step), ok=verdict.ok, missing=verdict.missing,
                        message=verdict.message)
+            trail.append((state, after))
             state = after
             if not verdict.ok:
                 failed_at, missing = i, verdict.missing or ("controller failure",)
                 if not self.opt.run_through or self.diverged:
                     break
-        return failed_at, missing, tokens, state, sim
+        return Execution(failed_at, missing, tokens, trail, state, sim)
 
     # ---- incubation ----------------------------------------------------------------------
-    def _diagnose(self, plan, failed_at: int, missing, tokens, ep: int) -> incubate.Incubation:
+    def _diagnose(self, plan, failed_at: int, missing, run: "Execution", ep: int) -> incubate.Incubation:
         """The incubation this failed episode belongs to: a new one for a new failure."""
         step = plan[failed_at]
         failure = incubate.diagnose(self.kb, step, tuple(missing))
@@ -263,7 +275,7 @@ class Agent:
             self.trace.add("incubation", episode=ep, incubation=inc.id, failure=str(failure), action=step.name,
                            args=list(step.args), missing=list(failure.missing), resumed=bool(inc.plan))
             self._emit("incubation", incubation=inc.id, failure=str(failure), resumed=bool(inc.plan))
-        inc.plan, inc.failed_at, inc.tokens = list(plan), failed_at, tokens
+        inc.plan, inc.failed_at, inc.tokens, inc.trail = list(plan), failed_at, run.tokens, run.trail
         return inc
 
     def _serve(self, inc: incubate.Incubation) -> incubate.Incubation | None:
@@ -290,32 +302,43 @@ class Agent:
         return False
 
     def _explore(self, inc: incubate.Incubation, c: incubate.AEP, ep: int) -> None:
-        """Active incubation of one AEP: each variant from the failure context."""
+        """Active incubation of one AEP: each variant from the failure context, the strategy's
+        first values and then any it asks for on seeing their outcomes."""
         inc.explored.add((c.action, c.args, c.params))
         k = self.kb[c.action]
-        base = self.kb.base_action(k)
         focus = c.params[-1]
-        spec = base.controller.spec(focus)
-        values = self.strategy.variants(spec, k.setting()[focus], self.rng)
+        spec = self.kb.base_action(k).controller.spec(focus)
+        current = k.setting()[focus]
+        values = self.strategy.variants(spec, current, self.rng)
         self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values)
         self._emit("aep", aep=str(c), mode=c.mode, n=len(values))
-        parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
-        for value in values:
-            settings = {**k.setting(), focus: value}
-            before = self.restore_world(inc.contexts[c.position])
-            variant = replace(k, settings=tuple(settings.items()))
-            result, after, verdict = self.run_action(variant, c.args, before)
-            self.t.explore_sim_s += result.sim_s
-            self.t.variant_executions += 1
-            accepted = self.strategy.accept(c, verdict)
-            self.trace.add(
-                "variant", episode=ep, incubation=inc.id, aep=str(c), param=focus, value=value, sim_s=result.sim_s,
-                missing=list(verdict.missing), novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
-                novel_deletes=sorted(map(fact_text, verdict.unexpected.deleted)), controller=verdict.message,
-                verdict="accepted" if accepted else "rejected")
-            self._emit("variant", aep=str(c), param=focus, value=value, accepted=accepted)
-            if accepted:
-                self._grow(inc, k, c, settings, parent_eff, after, verdict, ep)
+        tried = []
+        while values:
+            for value in values:
+                tried.append((value, *self._variant(inc, k, c, focus, value, ep)))
+            values = self.strategy.refine(spec, current, tried, self.rng)
+            if values:
+                self.trace.add("refine", episode=ep, incubation=inc.id, aep=str(c), values=values)
+
+    def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: str, value, ep: int):
+        """Run one variant from the failure context: (its outcome, accepted)."""
+        settings = {**k.setting(), focus: value}
+        before = self.restore_world(inc.contexts[c.position])
+        variant = replace(k, settings=tuple(settings.items()))
+        result, after, verdict = self.run_action(variant, c.args, before)
+        self.t.explore_sim_s += result.sim_s
+        self.t.variant_executions += 1
+        accepted = self.strategy.accept(c, verdict)
+        self.trace.add(
+            "variant", episode=ep, incubation=inc.id, aep=str(c), param=focus, value=value, sim_s=result.sim_s,
+            missing=list(verdict.missing), novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
+            novel_deletes=sorted(map(fact_text, verdict.unexpected.deleted)), controller=verdict.message,
+            verdict="accepted" if accepted else "rejected")
+        self._emit("variant", aep=str(c), param=focus, value=value, accepted=accepted)
+        if accepted:
+            parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
+            self._grow(inc, k, c, settings, parent_eff, after, verdict, ep)
+        return (verdict.controller_ok, after), accepted
 
     def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep) -> None:
         """Add the accepted variant to Σ and M, with exactly the effects observed."""
@@ -343,7 +366,8 @@ class Agent:
         new = self.kb.named(new, variant_name(parent, settings, varied, suffix),
                             variant_name(parent, settings, varied, suffix + entities))
         if self.kb.add(new):
-            if self.strategy.promote(inc, new.name):
+            found = incubate.Discovery(c, new.name, after, lambda: self._look_ahead(inc, c, new, after, ep))
+            if self.strategy.promote(inc, found):
                 inc.untried.append(new.name)
             self.found_in[new.name] = inc
             self.found_at[new.name] = self.t.variant_executions
@@ -352,6 +376,24 @@ class Agent:
                            pre=[literal_text(x) for x in new.pre], eff=[literal_text(x) for x in new.eff],
                            settings=dict(new.settings))
             self._emit("learned", action=new.name, mode=c.mode)
+
+    def _look_ahead(self, inc: incubate.Incubation, c: incubate.AEP, new: KAction, after, ep: int) -> incubate.LookAhead:
+        """Run the rest of the failed plan on from a discovery's outcome (the world as its variant
+        left it): after the step it replaced (focused) or from the step before which it ran
+        (defocused).  Simulated time counts as exploration."""
+        start = c.position + 1 if c.mode == "focused" else c.position
+        state, failed_at, missing = after, None, ()
+        for i in range(start, len(inc.plan)):
+            step = inc.plan[i]
+            result, state_after, verdict = self.run_action(self.kb[step.name], step.args, state)
+            self.t.explore_sim_s += result.sim_s
+            state = state_after
+            if not verdict.ok:
+                failed_at, missing = i, verdict.missing or ("controller failure",)
+                break
+        self.trace.add("look_ahead", episode=ep, incubation=inc.id, action=new.name, failed_at=failed_at,
+                       missing=list(missing))
+        return incubate.LookAhead(failed_at, tuple(missing))
 
     # ---- after success -----------------------------------------------------------------
     def _learn_from_success(self, plan: Plan, ep: int) -> None:
@@ -422,6 +464,18 @@ class Agent:
             "planning_wall_s": t.planning_wall_s,
             "reset_wall_s": t.reset_wall_s,
         }
+
+
+@dataclass(frozen=True)
+class Execution:
+    """One execution of a plan."""
+
+    failed_at: int | None  # a_f, or None if every action did what it says
+    missing: tuple[str, ...]  # a_f's missing effects
+    tokens: list  # the world saved before each executed step
+    trail: list  # (atoms before, atoms after) of each executed step
+    state: frozenset  # the atoms at the end
+    sim_s: float
 
 
 def _type_of(params, name: str) -> str:

@@ -9,8 +9,9 @@ Strategies live in a small registry so better ones can be added later.
 from __future__ import annotations
 
 import itertools
+import importlib
 from dataclasses import dataclass, field
-from typing import Iterator, Protocol
+from typing import Callable, Iterator, Protocol
 
 import numpy as np
 
@@ -81,8 +82,10 @@ class Incubation:
     tokens: list = field(default_factory=list)  # world states before each step of that plan
     mode: str | None = None
     round: int = 1
+    stage: int = 0  # the strategy's own place in its schedule within a round
     queue: list = field(default_factory=list)
     contexts: list = field(default_factory=list)  # the tokens the queued AEPs' positions refer to
+    trail: list = field(default_factory=list)  # (atoms before, atoms after) of each executed step of that plan
     explored: set = field(default_factory=set)  # (action, args, params) already babbled here
     untried: list[str] = field(default_factory=list)  # Ψ: its learned actions not yet executed in a plan
     resolved: bool = False  # an episode got past the failing action
@@ -110,13 +113,15 @@ def prefix_order(failed_at: int, sigma: float, rng: np.random.Generator) -> list
     return [reversed_prefix[i] for i in ips_order(len(reversed_prefix), sigma, rng)]
 
 
-def focused_aeps(plan, failed_at: int, kb: KnowledgeBase, sigma: float, rng, round_: int = 1) -> list[AEP]:
+def focused_aeps(plan, failed_at: int, kb: KnowledgeBase, sigma: float, rng, round_: int = 1,
+                 order: list[int] | None = None) -> list[AEP]:
     """The failed plan's own actions and arguments, each parameter as the focus.
 
     Round 1 varies the actions of the original domain; later rounds vary a further
-    parameter of learned variants (the paper's two-parameter `push` discovery)."""
+    parameter of learned variants (the paper's two-parameter `push` discovery).
+    `order` is the plan positions to babble, in order (default: IPS over the prefix)."""
     out = []
-    for pos in prefix_order(failed_at, sigma, rng):
+    for pos in prefix_order(failed_at, sigma, rng) if order is None else order:
         step = plan[pos]
         k = kb[step.name]
         for params in _focus_params(kb, k, round_, rng):
@@ -134,7 +139,7 @@ def _focus_params(kb: KnowledgeBase, k: KAction, round_: int, rng) -> list[tuple
 
 
 def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fact], objects: dict[str, str],
-                   sigma: float, rng) -> list[AEP]:
+                   sigma: float, rng, order: list[int] | None = None) -> list[AEP]:
     """The prefix's parameterisable actions applied to every type-compatible entity
     that is not one of the plan's arguments.
 
@@ -147,7 +152,7 @@ def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fac
     model = kb.model
     plan_args = {a for step in plan for a in kb.base_call(step)[1]}
     out, seen = [], set()
-    for pos in prefix_order(failed_at, sigma, rng):
+    for pos in prefix_order(failed_at, sigma, rng) if order is None else order:
         k = kb[kb.base_action(kb[plan[pos].name]).name]
         if not kb.base_action(k).controller.params:
             continue
@@ -273,6 +278,8 @@ class Strategy(Protocol):
     def from_options(cls, options) -> "Strategy":
         """Built from the run's options (`cps.agent.Options`: sigma, delta, grid, accept, ...)."""
 
+    keep_exploring: bool  # after a failure, babble AEP after AEP until a variant is promoted (else one AEP)
+
     def schedule(self, inc: Incubation, kb: KnowledgeBase, failure_state, objects: dict[str, str],
                  rng: np.random.Generator) -> Iterator[list[AEP]]:
         """Candidate lists for `inc`, in order; the agent stops at the first one with AEPs it has
@@ -280,13 +287,36 @@ class Strategy(Protocol):
         `failure_state()` restores the failure context and returns its atoms."""
 
     def variants(self, spec: ParamSpec, current, rng: np.random.Generator) -> list:
-        """Values of the focus parameter to try."""
+        """Values of the focus parameter to try first."""
+
+    def refine(self, spec: ParamSpec, current, tried: list[tuple], rng: np.random.Generator) -> list:
+        """Further values once those are tried; `tried` is (value, outcome, accepted) of each value
+        so far, an outcome being (controller ok, atoms after).  [] ends the AEP."""
 
     def accept(self, aep: AEP, verdict) -> bool:
         """Whether a variant's outcome (`executor.Verdict`) is kept in K."""
 
-    def promote(self, inc: Incubation, name: str) -> bool:
+    def promote(self, inc: Incubation, found: "Discovery") -> bool:
         """Whether a learned action goes to Ψ: the next episodes force it into a plan."""
+
+
+@dataclass(frozen=True)
+class LookAhead:
+    """The rest of the failed plan run on from a discovery's outcome: where it failed
+    (None: it got through) and the effects missing there."""
+
+    failed_at: int | None
+    missing: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Discovery:
+    """An accepted variant just added to K, as its strategy sees it when deciding on Ψ."""
+
+    aep: AEP
+    name: str
+    after: frozenset  # the atoms its execution left, from the failure context
+    look_ahead: Callable[[], LookAhead]  # continue the failed plan from there (counted in TAC)
 
 
 @dataclass(frozen=True)
@@ -301,6 +331,7 @@ class PaperStrategy:
     grid: str = "paper"
     accept_rule: str = "novel"
     name = "paper"
+    keep_exploring = False
 
     @classmethod
     def from_options(cls, options) -> "PaperStrategy":
@@ -322,6 +353,9 @@ class PaperStrategy:
     def variants(self, spec: ParamSpec, current, rng):
         return variant_values(spec, self.delta, self.grid, current, rng)
 
+    def refine(self, spec: ParamSpec, current, tried, rng):
+        return []
+
     def accept(self, aep: AEP, verdict) -> bool:
         if not verdict.controller_ok:
             return False
@@ -329,8 +363,21 @@ class PaperStrategy:
             return inheritance(verdict.missing, verdict.unexpected, aep.args)
         return novelty(self.accept_rule, verdict.missing, verdict.unexpected)
 
-    def promote(self, inc: Incubation, name: str) -> bool:
+    def promote(self, inc: Incubation, found: Discovery) -> bool:
         return True
 
 
-STRATEGIES: dict[str, type[Strategy]] = {"paper": PaperStrategy}
+INFORMED_PARTS = ("explore", "credit", "prune", "lookahead", "refine")  # each one can be switched off: an ablation
+
+# name -> "module:class"; a class reads its variant from `options.strategy` (the informed ablations)
+STRATEGIES: dict[str, str] = {
+    "paper": "cpsdsl.cps.incubate:PaperStrategy",
+    "informed": "cpsdsl.cps.informed:InformedStrategy",
+    **{f"informed-no-{part}": "cpsdsl.cps.informed:InformedStrategy" for part in INFORMED_PARTS},
+}
+
+
+def strategy(options) -> Strategy:
+    """The strategy `options.strategy` names, built from the run's options."""
+    module, cls = STRATEGIES[options.strategy].split(":")
+    return getattr(importlib.import_module(module), cls).from_options(options)

@@ -47,7 +47,8 @@ def sweep(model: Model, novelty: str | None, action: str, param: str, points: in
     if len(positions) <= occurrence:
         names = ", ".join(dict.fromkeys(s.name for s in plan.steps))
         raise ValueError(f"the plan has no step `{action}` (it has: {names})")
-    failed_at, _, tokens, _, _ = agent.execute_plan(plan, state, 1)
+    run = agent.execute_plan(plan, state, 1)
+    failed_at, tokens = run.failed_at, run.tokens
     pos = positions[occurrence]
     step = plan.steps[pos]
     k = agent.kb[step.name]
