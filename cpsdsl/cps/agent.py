@@ -292,7 +292,7 @@ class Agent:
             return True
         failure_state = lambda: self.restore_world(inc.tokens[inc.failed_at])  # noqa: E731
         for aeps in self.strategy.schedule(inc, self.kb, failure_state, self.objects, self.rng):
-            aeps = [a for a in aeps if (a.action, a.args, a.params) not in inc.explored]
+            aeps = [a for a in aeps if a.key not in inc.explored]
             self.trace.add("aep_list", episode=self.t.episodes, incubation=inc.id, mode=inc.mode, round=inc.round,
                            aeps=[str(a) for a in aeps])
             self._emit("aeps", mode=inc.mode, round=inc.round, aeps=[str(a) for a in aeps])
@@ -304,19 +304,19 @@ class Agent:
     def _explore(self, inc: incubate.Incubation, c: incubate.AEP, ep: int) -> None:
         """Active incubation of one AEP: each variant from the failure context, the strategy's
         first values and then any it asks for on seeing their outcomes."""
-        inc.explored.add((c.action, c.args, c.params))
+        inc.explored.add(c.key)
         k = self.kb[c.action]
         focus = c.params[-1]
         spec = self.kb.base_action(k).controller.spec(focus)
         current = k.setting()[focus]
-        values = self.strategy.variants(spec, current, self.rng)
+        tried = inc.tried.setdefault(c.target, [])
+        values = self.strategy.variants(c, spec, current, list(tried), self.rng)
         self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values)
         self._emit("aep", aep=str(c), mode=c.mode, n=len(values))
-        tried = []
         while values:
             for value in values:
                 tried.append((value, *self._variant(inc, k, c, focus, value, ep)))
-            values = self.strategy.refine(spec, current, tried, self.rng)
+            values = self.strategy.refine(c, spec, current, list(tried), self.rng)
             if values:
                 self.trace.add("refine", episode=ep, incubation=inc.id, aep=str(c), values=values)
 

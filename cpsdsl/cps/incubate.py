@@ -33,9 +33,20 @@ class AEP:
     params: tuple[str, ...]  # the focus parameter, after any already varied on top of it
     mode: str  # "focused" | "defocused"
     position: int  # index of the plan step whose saved state is the failure context
+    sweep: int = 0  # a later pass over the same action, arguments and parameter (a finer search)
+
+    @property
+    def key(self) -> tuple:
+        """What an incubation babbles at most once."""
+        return self.action, self.args, self.params, self.sweep
+
+    @property
+    def target(self) -> tuple:
+        """The action, arguments and parameters, whichever pass: what its values are tried on."""
+        return self.action, self.args, self.params
 
     def __str__(self) -> str:
-        return f"{self.action}({', '.join(self.args)})[{self.params[-1]}]"
+        return f"{self.action}({', '.join(self.args)})[{self.params[-1]}]" + (f"#{self.sweep}" if self.sweep else "")
 
 
 @dataclass(frozen=True)
@@ -86,7 +97,8 @@ class Incubation:
     queue: list = field(default_factory=list)
     contexts: list = field(default_factory=list)  # the tokens the queued AEPs' positions refer to
     trail: list = field(default_factory=list)  # (atoms before, atoms after) of each executed step of that plan
-    explored: set = field(default_factory=set)  # (action, args, params) already babbled here
+    explored: set = field(default_factory=set)  # AEP keys already babbled here
+    tried: dict = field(default_factory=dict)  # AEP target -> [(value, outcome, accepted)] of every pass
     untried: list[str] = field(default_factory=list)  # Ψ: its learned actions not yet executed in a plan
     resolved: bool = False  # an episode got past the failing action
 
@@ -286,12 +298,14 @@ class Strategy(Protocol):
         not babbled yet.  A list belongs to `inc.mode` / `inc.round` as the strategy sets them.
         `failure_state()` restores the failure context and returns its atoms."""
 
-    def variants(self, spec: ParamSpec, current, rng: np.random.Generator) -> list:
-        """Values of the focus parameter to try first."""
+    def variants(self, aep: AEP, spec: ParamSpec, current, tried: list[tuple], rng: np.random.Generator) -> list:
+        """Values of the focus parameter to try first; `tried` is (value, outcome, accepted) of
+        every value this incubation already tried on the AEP's target (an outcome being
+        (controller ok, atoms after))."""
 
-    def refine(self, spec: ParamSpec, current, tried: list[tuple], rng: np.random.Generator) -> list:
-        """Further values once those are tried; `tried` is (value, outcome, accepted) of each value
-        so far, an outcome being (controller ok, atoms after).  [] ends the AEP."""
+    def refine(self, aep: AEP, spec: ParamSpec, current, tried: list[tuple], rng: np.random.Generator) -> list:
+        """Further values once those are tried (`tried` as for `variants`, this pass's values
+        included).  [] ends the AEP."""
 
     def accept(self, aep: AEP, verdict) -> bool:
         """Whether a variant's outcome (`executor.Verdict`) is kept in K."""
@@ -350,10 +364,10 @@ class PaperStrategy:
                 inc.mode, inc.round = "focused", inc.round + 1
                 yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round)
 
-    def variants(self, spec: ParamSpec, current, rng):
+    def variants(self, aep: AEP, spec: ParamSpec, current, tried, rng):
         return variant_values(spec, self.delta, self.grid, current, rng)
 
-    def refine(self, spec: ParamSpec, current, tried, rng):
+    def refine(self, aep: AEP, spec: ParamSpec, current, tried, rng):
         return []
 
     def accept(self, aep: AEP, verdict) -> bool:

@@ -11,9 +11,8 @@ explore    keep babbling in the failure context, AEP after AEP, until a variant
            is promoted (or the candidates run out); episodes are spent only to
            try a promoted variant or to reach a new failure.
 credit     babble first the step to blame: the latest step whose observed change
-           deleted a precondition of a_f that did not hold when a_f ran, or that
-           changed a_f's arguments unexpectedly; then a_f, then the rest in IPS
-           order.  With nobody to blame (every effect as expected, a hidden rule),
+           deleted a precondition of a_f that did not hold when a_f ran; then a_f,
+           then the rest in IPS order.  With nobody to blame (every effect as expected, a hidden rule),
            a_f's own parameters are babbled, then defocused candidates early,
            the entities with latent state first (see `latent_types`).
 prune      a focused variant whose outcome from the failure context equals the
@@ -22,17 +21,19 @@ prune      a focused variant whose outcome from the failure context equals the
 lookahead  before promoting, run the rest of the failed plan on from the
            variant's outcome (in simulation, counted in TAC); promote only a
            variant that gets past a_f or changes how the plan fails.
-refine     after the Δn grid, bisect every interval whose two end values gave
-           different outcomes (a boundary between behaviours), until a variant is
-           accepted, the intervals are narrower than MIN_STEP_FRACTION of the range,
-           or REFINE_BUDGET values were tried.  Guarantee: a success region of width
-           w >= MIN_STEP_FRACTION * range that borders a behaviour seen on the grid
-           (too little on one side, too much on the other: the usual case) is found,
-           since every bisection halves an interval that contains a boundary of it.
-           Not guaranteed: a region whose neighbours on both sides behave alike and
-           that falls between two grid values; that needs blind densification,
-           which costs the whole budget on every parameter that does not matter and
-           is not done.
+refine     a convergent search.  Within an AEP, after the Δn grid, bisect every
+           interval whose two end values gave different outcomes (a boundary between
+           behaviours).  Once round 1 is exhausted, DENSE_PASSES finer passes over the
+           first positions (a_f and the steps to blame) halve the grid spacing each
+           time, bisecting again.  It stops at an accepted variant, at intervals
+           narrower than MIN_STEP_FRACTION of the range, or after REFINE_BUDGET
+           values on one target.  Guarantee: a success region of width w on which
+           the outcome is constant is hit once the spacing is below w.  Densifying
+           reaches that after ceil(log2(grid spacing / w)) passes, so with three
+           passes any region wider than an eighth of the Δn grid's spacing is
+           found.  A region that borders a behaviour the grid saw is found down to
+           MIN_STEP_FRACTION of the range, since every bisection halves an interval
+           that holds one of its boundaries.
 
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
@@ -40,7 +41,7 @@ runs what it decides.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -50,7 +51,8 @@ from .incubate import (INFORMED_PARTS, IPS_SIGMA, Discovery, Incubation, LookAhe
                        focused_aeps, prefix_order)
 from .kb import KnowledgeBase
 
-REFINE_BUDGET = 16  # values of one AEP's parameter at most, the Δn grid included
+REFINE_BUDGET = 32  # values one incubation tries on one action, arguments and parameter, every pass included
+DENSE_PASSES = 3  # finer passes over the first positions once round 1 is exhausted: spacing / 2, / 4, / 8
 MIN_STEP_FRACTION = 1 / 256  # bisection stops below this fraction of the parameter's range
 
 
@@ -73,44 +75,54 @@ class InformedStrategy(PaperStrategy):
     def keep_exploring(self) -> bool:
         return "explore" in self.parts
 
-    # ---- the schedule: credit assignment ----------------------------------------------------
+    # ---- the schedule: credit assignment, then finer passes ------------------------------------
     def schedule(self, inc: Incubation, kb: KnowledgeBase, failure_state, objects, rng):
-        if "credit" not in self.parts:
-            yield from super().schedule(inc, kb, failure_state, objects, rng)
-            return
         plan, failed_at = inc.plan, inc.failed_at
-        blamed = blame(inc, kb)
-        rest = [p for p in prefix_order(failed_at, self.sigma, rng) if p not in blamed and p != failed_at]
-        stages = (["focused", "defocused", "rest"] if not blamed else ["focused", "rest", "defocused"])
-        first = [*blamed, failed_at] if blamed else [failed_at]
-        for _ in range(4):
-            if inc.mode is None:
-                inc.mode, inc.stage = "focused", 0
-                yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=first)
-            elif inc.round == 1 and inc.stage + 1 < len(stages):
+        if "credit" in self.parts:
+            blamed = blame(inc, kb)
+            first = [*blamed, failed_at]
+            rest = [p for p in prefix_order(failed_at, self.sigma, rng) if p not in first]
+            round1 = ([("focused", first), ("focused", rest), ("defocused", first + rest)] if blamed
+                      else [("focused", first), ("defocused", first + rest), ("focused", rest)])
+        else:
+            first = None  # IPS order, as the paper
+            round1 = [("focused", None), ("defocused", None)]
+        dense = [("dense", first or [failed_at])] * DENSE_PASSES if "refine" in self.parts else []
+        stages = round1 + dense
+        for _ in range(len(stages) + 1):
+            if inc.round == 1 and inc.stage < len(stages):
+                kind, order = stages[inc.stage]
                 inc.stage += 1
-                kind = stages[inc.stage]
                 if kind == "defocused":
                     inc.mode = "defocused"
-                    aeps = defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng,
-                                          order=[*first, *rest])
+                    aeps = defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng, order=order)
                     latent = latent_types(kb)
                     yield sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args))  # stable
                 else:
                     inc.mode = "focused"
-                    yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=rest)
+                    aeps = focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order)
+                    sweep = inc.stage - len(round1) if kind == "dense" else 0
+                    yield [replace(a, sweep=sweep) for a in aeps]
             else:
                 inc.mode, inc.round = "focused", inc.round + 1
-                yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=[*first, *rest])
+                yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=first and first + rest)
 
     # ---- values: a convergent search ------------------------------------------------------------
-    def refine(self, spec: ParamSpec, current, tried, rng):
-        if "refine" not in self.parts or any(accepted for _, _, accepted in tried) or len(tried) >= REFINE_BUDGET:
+    def variants(self, aep, spec: ParamSpec, current, tried, rng):
+        if not aep.sweep:
+            return super().variants(aep, spec, current, tried, rng)
+        if any(accepted for _, _, accepted in tried) or len(tried) >= REFINE_BUDGET:
             return []
         if spec.kind == "discrete":
             seen = {v for v, _, _ in tried}
             return [c for c in spec.choices if c not in seen and c != current][:REFINE_BUDGET - len(tried)]
-        return refine_values(spec, current, tried, REFINE_BUDGET - len(tried))
+        return densify(spec, current, tried, REFINE_BUDGET - len(tried))
+
+    def refine(self, aep, spec: ParamSpec, current, tried, rng):
+        if ("refine" not in self.parts or spec.kind == "discrete" or len(tried) >= REFINE_BUDGET
+                or any(accepted for _, _, accepted in tried)):
+            return []
+        return bisect(spec, current, tried, REFINE_BUDGET - len(tried))
 
     # ---- Ψ: pruning and look-ahead ----------------------------------------------------------------
     def promote(self, inc: Incubation, found: Discovery) -> bool:
@@ -131,9 +143,12 @@ def gets_further(ahead: LookAhead, inc: Incubation) -> bool:
 
 
 def blame(inc: Incubation, kb: KnowledgeBase) -> list[int]:
-    """Plan positions before a_f whose observed change explains its failure, latest first:
-    one that deleted (or added) a precondition of a_f that did not hold when a_f ran, or
-    whose unexpected change touched a_f's arguments."""
+    """Plan positions before a_f whose observed change broke a precondition of a_f that did
+    not hold when a_f ran (deleted it, or added what it requires absent), latest first.
+
+    Unexpected changes to a_f's arguments alone are not blamed: in a 7-step kitchen plan
+    nearly every step changes the cup (moving it, `prepped` after a shake), so blaming them
+    would put most of the prefix first and keep a hidden rule from defocused babbling."""
     plan, failed_at, trail = inc.plan, inc.failed_at, inc.trail
     if failed_at >= len(trail):
         return []
@@ -142,18 +157,13 @@ def blame(inc: Incubation, kb: KnowledgeBase) -> list[int]:
     pre = ground_literals(k.pre, tuple(p.name for p in k.params), step.args)
     before = trail[failed_at][0]
     unmet = [lit for lit in pre if (Fact(lit.predicate, lit.args) in before) != lit.positive]
-    args = set(kb.base_call(step)[1])
     out = []
     for j in range(failed_at - 1, -1, -1):
         b, a = trail[j]
         change = Change.between(b, a)
         broke = any((Fact(lit.predicate, lit.args) in change.deleted) if lit.positive
                     else (Fact(lit.predicate, lit.args) in change.added) for lit in unmet)
-        kj = kb[plan[j].name]
-        expected = {Fact(e.predicate, e.args) for e in ground_literals(kj.eff, tuple(p.name for p in kj.params),
-                                                                       plan[j].args)}
-        unexpected = Change(change.added - expected, change.deleted - expected)
-        if broke or unexpected.touches(args):
+        if broke:
             out.append(j)
     return out
 
@@ -178,17 +188,29 @@ def latent_types(kb: KnowledgeBase) -> set[str]:
     return out
 
 
-def refine_values(spec: ParamSpec, current, tried, budget: int) -> list:
+def _fresh(spec: ParamSpec, current, values, budget: int) -> list:
+    """`values` rounded, without the current setting, at most `budget` of them."""
+    out = []
+    for v in values:
+        v = round(float(v), 6)
+        if not (isinstance(current, (int, float)) and np.isclose(v, current)) and v not in out:
+            out.append(v)
+    return out[:budget]
+
+
+def bisect(spec: ParamSpec, current, tried, budget: int) -> list:
     """The midpoint of every interval between neighbouring tried values whose outcomes differ,
     unless the interval is already narrower than MIN_STEP_FRACTION of the range."""
     points = sorted({v: o for v, o, _ in tried}.items())
     min_step = (spec.upper - spec.lower) * MIN_STEP_FRACTION
-    out = []
-    for (va, oa), (vb, ob) in zip(points, points[1:]):
-        if oa == ob:
-            continue
-        mid = round((va + vb) / 2, 6)
-        if vb - va >= 2 * min_step and not np.isclose(mid, current if isinstance(current, (int, float)) else np.nan):
-            out.append(mid)
-    return out[:budget]
+    mids = [(va + vb) / 2 for (va, oa), (vb, ob) in zip(points, points[1:]) if oa != ob and vb - va >= 2 * min_step]
+    return _fresh(spec, current, mids, budget)
 
+
+def densify(spec: ParamSpec, current, tried, budget: int) -> list:
+    """The midpoint of every interval between neighbouring tried values and the bounds: the
+    grid spacing halved, coarse to fine, never below MIN_STEP_FRACTION of the range."""
+    points = sorted({spec.lower, spec.upper, *(v for v, _, _ in tried)})
+    min_step = (spec.upper - spec.lower) * MIN_STEP_FRACTION
+    mids = [(a + b) / 2 for a, b in zip(points, points[1:]) if b - a >= 2 * min_step]
+    return _fresh(spec, current, mids, budget)

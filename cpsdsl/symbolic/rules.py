@@ -12,7 +12,8 @@ The first rule of the skill whose conditions all hold decides the outcome;
 no rule matching means the default kinematics.  A condition's subject is a
 controller parameter (compared in SI; the value may carry a unit of
 `catalog.UNITS`) or `<role>.<property>` of the entity bound to a role:
-mass, friction, restitution, static, shape, type (true for subtypes) or name.
+mass, friction, restitution, static, shape, type (true for subtypes) or name;
+a list of conditions on one subject must all hold (`[">= 0.14 m", "<= 0.16 m"]`).
 Rules read the world model (the novelty applied), so one table serves the
 original world and every novelty.  Written in YAML for the CLI (`--rules`)
 or built as `Rule` objects in Python tests.
@@ -119,7 +120,9 @@ def _rule(skill: str, entry, where: str) -> Rule:
     if not isinstance(when, dict):
         raise InputError(f"{where}: `when` maps a subject to a condition, e.g. `target.mass: \">= 3\"`")
     sig = catalog.SKILLS[skill]
-    return Rule(skill, tuple(_condition(str(k), v, sig, where) for k, v in when.items()), then, float(factor))
+    conditions = [_condition(str(k), item, sig, where) for k, v in when.items()
+                  for item in (v if isinstance(v, list) else [v])]
+    return Rule(skill, tuple(conditions), then, float(factor))
 
 
 def _condition(subject: str, text, sig: catalog.SkillSig, where: str) -> Condition:

@@ -1,0 +1,165 @@
+"""The strategy interface and the informed strategy (issue 11), on the symbolic backend.
+
+The paper strategy is pinned: its traces for a few seeds are digested and must
+not change (they are the traces of the commit before the interface existed).
+The informed strategy's parts are each checked where they act: credit
+assignment orders the AEPs, pruning and look-ahead decide Ψ, bisection finds a
+narrow window, and the whole solves the paper's scenarios with fewer failed
+episodes than the paper strategy on the same seeds.
+"""
+
+import hashlib
+import json
+from pathlib import Path
+
+import pytest
+
+from cpsdsl.cps import incubate
+from cpsdsl.cps.agent import Options
+from cpsdsl.cps.informed import REFINE_BUDGET, InformedStrategy, bisect, blame, densify, latent_types
+from cpsdsl.cps.kb import KnowledgeBase
+from cpsdsl.cps.run import run_scenario
+from cpsdsl.lang import load
+from cpsdsl.model import ParamSpec
+from cpsdsl.symbolic.rules import load_rules
+from conftest import ROOT
+
+RULES = load_rules(ROOT / "scenarios" / "kitchen.rules.yaml")
+
+
+def run(name: str, out: Path, strategy: str = "paper", seed: int = 0, novelty: str | None = None) -> dict:
+    model = load(ROOT / "scenarios" / f"{name}.cps")
+    return run_scenario(model, novelty or model.novelties[0].name, Options(seed=seed, strategy=strategy), out,
+                        backend="symbolic", world_options={"rules": RULES})
+
+
+def records(out: Path, kind: str | None = None) -> list[dict]:
+    recs = [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]
+    return [r for r in recs if kind is None or r["type"] == kind]
+
+
+@pytest.mark.parametrize("name, seed, digest", [
+    ("heavy_cover", 0, "55add42bdf64d366"),
+    ("heavy_cover", 1, "eb59f54d04816fb1"),
+    ("light_cover", 2, "d0bce6c6f3a4c74a"),
+    ("burner", 0, "d476091b849ae0aa"),
+])
+def test_the_paper_strategy_is_pinned(name, seed, digest, tmp_path):
+    run(name, tmp_path, seed=seed)
+    text = "\n".join(json.dumps({k: v for k, v in r.items() if "wall" not in k}, sort_keys=True)
+                     for r in records(tmp_path))
+    assert hashlib.sha256(text.encode()).hexdigest()[:16] == digest
+
+
+def test_every_registered_strategy_runs_and_ablations_switch_one_part_off():
+    for name in incubate.STRATEGIES:
+        s = incubate.strategy(Options(strategy=name))
+        assert s.name == name
+    full = incubate.strategy(Options(strategy="informed"))
+    assert isinstance(full, InformedStrategy) and full.parts == frozenset(incubate.INFORMED_PARTS)
+    for part in incubate.INFORMED_PARTS:
+        s = incubate.strategy(Options(strategy=f"informed-no-{part}"))
+        assert s.parts == full.parts - {part}
+    assert not incubate.strategy(Options(strategy="informed-no-explore")).keep_exploring
+
+
+@pytest.mark.parametrize("name", ["heavy_cover", "light_cover", "burner"])
+def test_informed_needs_fewer_failed_episodes_than_the_paper_on_the_same_seeds(name, tmp_path):
+    for seed in (0, 1):
+        paper = run(name, tmp_path / f"p{seed}", "paper", seed)
+        informed = run(name, tmp_path / f"i{seed}", "informed", seed)
+        assert paper["solved"] and informed["solved"]
+        assert informed["noe"] <= min(paper["noe"], 2), (seed, paper["noe"], informed["noe"])
+
+
+def test_credit_assignment_blames_the_push_that_lost_the_cover(tmp_path):
+    """Light cover: cover_obj fails five steps after the push that threw the cover off the table."""
+    run("light_cover", tmp_path, "informed")
+    first = records(tmp_path, "aep_list")[0]
+    assert first["mode"] == "focused" and first["aeps"][0].startswith("push(cover")
+    inc = next(r for r in records(tmp_path, "incubation"))
+    assert inc["action"] == "cover_obj"
+
+
+def test_blame_and_latent_types_directly():
+    model = load(ROOT / "scenarios" / "light_cover.cps")
+    kb = KnowledgeBase.from_model(model)
+    from cpsdsl.model import Fact
+    from cpsdsl.pddl.planner import Step
+
+    plan = [Step("push", ("cover", "loc_a")), Step("shake", ("cup",)), Step("cover_obj", ("cup", "cover", "burner"))]
+    reach = Fact("reachable", ("cover",))
+    s0 = frozenset({reach, Fact("at", ("cover", "loc_a"))})
+    s1 = frozenset()  # the push lost `reachable(cover)`
+    inc = incubate.Incubation(1, incubate.Failure("cover_obj", ("cup", "cover", "burner"), ("covered(cup)",)),
+                              plan=plan, failed_at=2, trail=[(s0, s1), (s1, s1), (s1, s1)])
+    assert blame(inc, kb) == [0]
+    burner = KnowledgeBase.from_model(load(ROOT / "scenarios" / "burner.cps"))
+    assert latent_types(burner) == {"button"}  # `pressed` changes under no action, and no action takes a button
+
+
+def test_pruning_keeps_symbolically_idle_variants_out_of_psi(tmp_path):
+    run("light_cover", tmp_path, "informed")
+    learned = {r["action"] for r in records(tmp_path, "learned")}
+    forced = {r["forced"] for r in records(tmp_path, "episode") if r.get("forced")}
+    assert forced < learned  # some accepted variants stayed in M only
+    assert all(r["action"] in learned for r in records(tmp_path, "look_ahead"))
+
+
+def test_look_ahead_time_is_counted_as_exploration(tmp_path):
+    s = run("light_cover", tmp_path, "informed-no-prune")
+    variants = sum(r["sim_s"] for r in records(tmp_path, "variant"))
+    assert records(tmp_path, "look_ahead") and s["explore_sim_s"] > variants + 1e-9
+
+
+def test_one_failed_episode_babbles_aep_after_aep_only_when_exploring(tmp_path):
+    run("burner", tmp_path / "a", "informed")
+    run("burner", tmp_path / "b", "informed-no-explore")
+    per_episode = lambda out: max(  # noqa: E731
+        sum(1 for r in records(out, "aep") if r["episode"] == e) for e in {r["episode"] for r in records(out, "aep")})
+    assert per_episode(tmp_path / "a") > 1 and per_episode(tmp_path / "b") == 1
+
+
+def test_bisection_finds_a_window_the_grid_misses():
+    """A synthetic outcome: too little below 0.05, success in [0.05, 0.06], too much above."""
+    spec = ParamSpec("movement_magnitude", "continuous", 0.13, 0.01, 0.3, "m")
+
+    def outcome(v):
+        return "low" if v < 0.05 else ("ok" if v <= 0.06 else "high")
+
+    grid = incubate.variant_values(spec, 3, "paper", 0.13, None)
+    tried = [(v, outcome(v), outcome(v) == "ok") for v in grid]
+    assert not any(ok for _, _, ok in tried)  # the Δn = 3 grid misses it
+    while not any(ok for _, _, ok in tried) and len(tried) < REFINE_BUDGET:
+        more = bisect(spec, 0.13, tried, REFINE_BUDGET - len(tried))
+        assert more, tried
+        tried += [(v, outcome(v), outcome(v) == "ok") for v in more]
+    assert any(ok for _, _, ok in tried) and len(tried) <= REFINE_BUDGET
+    # where every value behaves alike there is no boundary to bisect: nothing more is tried
+    assert bisect(spec, 0.13, [(v, "same", False) for v in grid], 8) == []
+
+
+def test_finer_passes_find_a_window_whose_neighbours_behave_alike():
+    """Success only in [0.14, 0.16]: the Δn grid and everything around it say `falls`."""
+    spec = ParamSpec("movement_magnitude", "continuous", 0.13, 0.01, 0.3, "m")
+
+    def outcome(v):
+        return "ok" if 0.14 <= v <= 0.16 else "falls"
+
+    tried = [(v, outcome(v), outcome(v) == "ok") for v in incubate.variant_values(spec, 3, "paper", 0.13, None)]
+    assert bisect(spec, 0.13, tried, 8) == []  # no boundary on the grid
+    for _ in range(3):  # DENSE_PASSES
+        if any(ok for _, _, ok in tried):
+            break
+        tried += [(v, outcome(v), outcome(v) == "ok") for v in densify(spec, 0.13, tried, REFINE_BUDGET - len(tried))]
+    assert any(ok for _, _, ok in tried) and len(tried) <= REFINE_BUDGET
+
+
+def test_a_narrow_window_scenario_is_solved_by_informed_and_not_by_the_paper(tmp_path):
+    rules = load_rules(ROOT / "scenarios" / "narrow_window.rules.yaml")
+    model = load(ROOT / "scenarios" / "narrow_window.cps")
+    out = {}
+    for strategy in ("paper", "informed"):
+        out[strategy] = run_scenario(model, model.novelties[0].name, Options(seed=0, strategy=strategy),
+                                     tmp_path / strategy, backend="symbolic", world_options={"rules": rules})
+    assert not out["paper"]["solved"] and out["informed"]["solved"] and out["informed"]["noe"] <= 2
