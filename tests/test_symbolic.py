@@ -142,6 +142,9 @@ def test_rules_files_are_checked_with_the_file_and_the_rule_named(tmp_path):
         "push:\n  - when: {target.type: '< lid'}\n    then: stuck\n": "use == or !=",
         "push: [1, 2]\n": "rule 1",
         "[unclosed\n": "not a rules file",
+        "push:\n  - when: {target.mass: [\">= 3\", x]}\n    then: stuck\n": "is a number",
+        "push:\n  - when: {target.type: 3}\n    then: stuck\n": "not a number",
+        "push:\n  - when: {target.name: true}\n    then: stuck\n": "only `static`",
     }
     for text, words in bad.items():
         path = tmp_path / "r.yaml"

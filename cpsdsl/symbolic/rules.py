@@ -41,6 +41,7 @@ OUTCOMES: dict[str, str] = {
     "travel": "a push carries its target `factor` times as far",
 }
 PROPERTIES = ("mass", "friction", "restitution", "static", "shape", "type", "name")
+NUMERIC = ("mass", "friction", "restitution")  # compared with numbers; shape, type and name with words
 OPS = ("<=", ">=", "==", "!=", "<", ">")
 _COND = re.compile(r"^\s*(?P<op><=|>=|==|!=|<|>)?\s*(?:(?P<num>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
                    r"\s*(?P<unit>[A-Za-z/]+)?|(?P<word>[A-Za-z_][\w-]*))\s*$")
@@ -134,10 +135,13 @@ def _condition(subject: str, text, sig: catalog.SkillSig, where: str) -> Conditi
     elif subject not in sig.params:
         raise InputError(f"{where}: `{subject}` is neither a parameter of the skill "
                          f"({', '.join(sig.params) or 'none'}) nor <role>.<property>")
+    prop = subject.split(".", 1)[1] if "." in subject else None
     if isinstance(text, bool):
+        if prop != "static":
+            raise InputError(f"{where}: `{subject}: {text}`: only `static` is true or false")
         return Condition(subject, "==", text)
     if isinstance(text, (int, float)):
-        return Condition(subject, "==", float(text))
+        text = f"== {text}"
     m = _COND.match(str(text))
     if not m:
         raise InputError(f"{where}: `{subject}: {text}` is not a condition such as \"< 0.5\" or \"== lid\"")
@@ -145,7 +149,13 @@ def _condition(subject: str, text, sig: catalog.SkillSig, where: str) -> Conditi
     if word is not None:
         if op not in ("==", "!="):
             raise InputError(f"{where}: `{subject}: {text}` compares a word; use == or !=")
+        if prop in NUMERIC or (prop == "static") != (word in ("true", "false")):
+            raise InputError(f"{where}: `{subject}: {text}`: {subject} is "
+                             f"{'a number' if prop in NUMERIC else 'true or false' if prop == 'static' else 'a name'}")
         return Condition(subject, op, {"true": True, "false": False}.get(word, word))
+    if prop is not None and prop not in NUMERIC:
+        raise InputError(f"{where}: `{subject}: {text}`: {subject} is {'true or false' if prop == 'static' else 'a name'}, "
+                         f"not a number")
     number = float(m["num"])
     if unit is not None:
         if unit not in catalog.UNITS:
