@@ -21,10 +21,11 @@ from ..io import append_line, write_atomic
 
 COLUMNS = ("scenario", "novelty", "delta", "trial", "seed", "jitter_seed", "strategy", "status", "error", "solved",
            "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
-           "success_actions", "learned", "learned_emitted", "planning_wall_s", "reset_wall_s", "wall_s", "host")
+           "variant_executions_to_success", "success_actions", "learned", "learned_emitted", "planning_wall_s",
+           "reset_wall_s", "wall_s", "host")
 SUMMARY_FIELDS = ("solved", "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s",
-                  "variant_executions", "success_actions", "learned_emitted", "planning_wall_s", "reset_wall_s",
-                  "wall_s")
+                  "variant_executions", "variant_executions_to_success", "success_actions", "learned_emitted",
+                  "planning_wall_s", "reset_wall_s", "wall_s")
 STATUSES = ("ok", "timeout", "crashed")  # ok = the run finished, solved or not
 
 
@@ -79,7 +80,8 @@ def warn(text: str) -> None:
 
 
 _ROW_TYPES = {"scenario": str, "strategy": str, "delta": int, "trial": int, "seed": int, "status": str}
-_MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions", "wall_s")
+_MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
+             "variant_executions_to_success", "wall_s")
 
 
 def row_problem(row) -> str | None:
