@@ -13,6 +13,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]  # the checkout: scenarios/, domains/, docs/ (tests import it from here)
 
 
+def records(out: Path, kind: str | None = None) -> list[dict]:
+    """A run directory's trace records, all of them or those of one type."""
+    recs = [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]
+    return [r for r in recs if kind is None or r["type"] == kind]
+
+
 def interruptible() -> None:
     """`preexec_fn` for a child a test will Ctrl-C: SIGINT back to its default, since a shell
     starts background jobs with SIGINT ignored and a child would inherit that."""

@@ -23,13 +23,10 @@ from cpsdsl.lang import load
 from cpsdsl.pddl.planner import plan
 from cpsdsl.pddl.read import read_file
 from cpsdsl.pddl.validate import check_domain, check_problem
+from conftest import records
 
 RUN_FILES = ("domain.pddl", "problem.pddl", "domain.learned.pddl", "problem.learned.pddl", "controllers.yaml",
              "trace.jsonl", "summary.json")
-
-
-def records(out: Path) -> list[dict]:
-    return [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]
 
 
 def assert_valid_run_directory(out: Path) -> list[str]:

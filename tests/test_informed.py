@@ -10,6 +10,7 @@ episodes than the paper strategy on the same seeds.
 
 import hashlib
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -22,7 +23,7 @@ from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
 from cpsdsl.model import ParamSpec
 from cpsdsl.symbolic.rules import load_rules
-from conftest import ROOT
+from conftest import ROOT, records
 
 RULES = load_rules(ROOT / "scenarios" / "kitchen.rules.yaml")
 
@@ -31,11 +32,6 @@ def run(name: str, out: Path, strategy: str = "paper", seed: int = 0, novelty: s
     model = load(ROOT / "scenarios" / f"{name}.cps")
     return run_scenario(model, novelty or model.novelties[0].name, Options(seed=seed, strategy=strategy), out,
                         backend="symbolic", world_options={"rules": RULES})
-
-
-def records(out: Path, kind: str | None = None) -> list[dict]:
-    recs = [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]
-    return [r for r in recs if kind is None or r["type"] == kind]
 
 
 @pytest.mark.parametrize("name, seed, digest", [
@@ -163,3 +159,22 @@ def test_a_narrow_window_scenario_is_solved_by_informed_and_not_by_the_paper(tmp
         out[strategy] = run_scenario(model, model.novelties[0].name, Options(seed=0, strategy=strategy),
                                      tmp_path / strategy, backend="symbolic", world_options={"rules": rules})
     assert not out["paper"]["solved"] and out["informed"]["solved"] and out["informed"]["noe"] <= 2
+
+
+def test_informed_on_the_worlds_beyond_the_paper(tmp_path):
+    """The scenarios of issue 9, none tuned for this strategy: two novelties in one world
+    (two incubations, the lesson on cook), distractor lids (never in a plan), and the
+    unsolvable control (it ends, with a valid run directory).  conftest.py parses, validates
+    and plans every learned domain these runs leave."""
+    two = run("two_novelties", tmp_path / "two", "informed")
+    assert two["solved"] and two["noe"] <= 2
+    served = [r["action"] for r in records(tmp_path / "two", "incubation") if not r["resumed"]]
+    assert served[:2] == ["cover_obj", "cook"]
+    assert [(r["action"], r["precondition"]) for r in records(tmp_path / "two", "revised")] == [("cook", "powered(h)")]
+    lids = run("two_lids", tmp_path / "lids", "informed")
+    assert lids["solved"] and lids["noe"] <= 1
+    planned = {a for r in records(tmp_path / "lids", "episode") for step in r["plan"]
+               for a in re.findall(r"\w+", step.split("(", 1)[1])}
+    assert planned and not planned & {"mug", "mug_lid", "cap"}
+    dead = run("dead_burner", tmp_path / "dead", "informed")
+    assert not dead["solved"] and dead["end"] == "no candidates left to explore"

@@ -23,7 +23,7 @@ from cpsdsl.model import Fact
 from cpsdsl.symbolic.rules import Condition, Rule, load_rules
 from cpsdsl.symbolic.world import SymbolicWorld
 from cpsdsl.world import open_world
-from conftest import ROOT
+from conftest import ROOT, records
 
 RULES = load_rules(ROOT / "scenarios/kitchen.rules.yaml")  # PHYSICS-NOTES, facts 1 and 2
 
@@ -40,10 +40,6 @@ def run(name: str, out: Path, novelty: str | None = None, rules=(), **opts) -> d
     model = scenario(name)
     return run_scenario(model, novelty or model.novelties[0].name, Options(**opts), out, backend="symbolic",
                         world_options={"rules": rules})
-
-
-def records(out: Path, kind: str) -> list[dict]:
-    return [r for r in map(json.loads, (out / "trace.jsonl").read_text().splitlines()) if r["type"] == kind]
 
 
 # ---- the World contract ---------------------------------------------------------------------------

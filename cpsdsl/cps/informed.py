@@ -47,7 +47,7 @@ import numpy as np
 
 from ..model import Fact, ParamSpec
 from .executor import Change, ground_literals
-from .incubate import (INFORMED_PARTS, IPS_SIGMA, Discovery, Incubation, LookAhead, PaperStrategy, defocused_aeps,
+from .incubate import (INFORMED_PARTS, Discovery, Incubation, LookAhead, PaperStrategy, defocused_aeps,
                        focused_aeps, prefix_order)
 from .kb import KnowledgeBase
 
@@ -58,10 +58,8 @@ MIN_STEP_FRACTION = 1 / 256  # bisection stops below this fraction of the parame
 
 @dataclass(frozen=True)
 class InformedStrategy(PaperStrategy):
-    sigma: float = IPS_SIGMA
-    delta: int = 3
-    grid: str = "paper"
-    accept_rule: str = "novel"
+    """The paper's σ, Δn, grid and acceptance rule, and the parts switched on."""
+
     parts: frozenset = field(default_factory=lambda: frozenset(INFORMED_PARTS))
     name: str = "informed"
 
@@ -82,10 +80,11 @@ class InformedStrategy(PaperStrategy):
             blamed = blame(inc, kb)
             first = [*blamed, failed_at]
             rest = [p for p in prefix_order(failed_at, self.sigma, rng) if p not in first]
-            round1 = ([("focused", first), ("focused", rest), ("defocused", first + rest)] if blamed
-                      else [("focused", first), ("defocused", first + rest), ("focused", rest)])
+            every = first + rest
+            round1 = ([("focused", first), ("focused", rest), ("defocused", every)] if blamed
+                      else [("focused", first), ("defocused", every), ("focused", rest)])
         else:
-            first = None  # IPS order, as the paper
+            first = every = None  # IPS order, as the paper
             round1 = [("focused", None), ("defocused", None)]
         dense = [("dense", first or [failed_at])] * DENSE_PASSES if "refine" in self.parts else []
         stages = round1 + dense
@@ -105,13 +104,13 @@ class InformedStrategy(PaperStrategy):
                     yield [replace(a, sweep=sweep) for a in aeps]
             else:
                 inc.mode, inc.round = "focused", inc.round + 1
-                yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=first and first + rest)
+                yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=every)
 
     # ---- values: a convergent search ------------------------------------------------------------
     def variants(self, aep, spec: ParamSpec, current, tried, rng):
         if not aep.sweep:
             return super().variants(aep, spec, current, tried, rng)
-        if any(accepted for _, _, accepted in tried) or len(tried) >= REFINE_BUDGET:
+        if not _searching(tried):
             return []
         if spec.kind == "discrete":
             seen = {v for v, _, _ in tried}
@@ -119,8 +118,7 @@ class InformedStrategy(PaperStrategy):
         return densify(spec, current, tried, REFINE_BUDGET - len(tried))
 
     def refine(self, aep, spec: ParamSpec, current, tried, rng):
-        if ("refine" not in self.parts or spec.kind == "discrete" or len(tried) >= REFINE_BUDGET
-                or any(accepted for _, _, accepted in tried)):
+        if "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
             return []
         return bisect(spec, current, tried, REFINE_BUDGET - len(tried))
 
@@ -133,6 +131,11 @@ class InformedStrategy(PaperStrategy):
         if "lookahead" in self.parts:
             return gets_further(found.look_ahead(), inc)
         return True
+
+
+def _searching(tried) -> bool:
+    """Nothing accepted on this target yet, and budget left."""
+    return len(tried) < REFINE_BUDGET and not any(accepted for _, _, accepted in tried)
 
 
 def gets_further(ahead: LookAhead, inc: Incubation) -> bool:

@@ -272,7 +272,7 @@ def shake(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> fl
     if _common(w, target, rule):
         return took
     if w.entities[target].static:
-        if w.joints and any(k[0] == target for k in w.joints) and math.sin(q["orientation"]) >= PRESS_SIN:
+        if any(k[0] == target for k in w.joints) and math.sin(q["orientation"]) >= PRESS_SIN:
             w.press(target)
             return took
         raise SkillFailure(f"grasp of {target} missed: it is fixed in place")
