@@ -24,6 +24,10 @@ MAX_SHOWN_LINE = 200  # a 20,000-character line is cut around the caret
 # prefix operators), refused before a tree is built so no recursion can
 # overflow.  Real groundings use < 10 levels, hand-written IPC domains < 15.
 MAX_NESTING = 64
+# Errors shown with their source lines; the rest are counted ("... and 950 more").
+# A file with an error on every line is almost always the wrong file or one
+# early mistake: the first screenful is what a person reads.
+MAX_SHOWN_ERRORS = 50
 
 
 @dataclass(frozen=True)
@@ -36,10 +40,15 @@ class Diagnostic:
     hint: str | None = None
     severity: str = "error"
 
-    def render(self, source: str | None) -> str:
+    def render(self, source: str | list[str] | None) -> str:
+        """The message, the source line with a caret, expected and hint.
+
+        `source` is the file's text or, when many diagnostics of one file
+        are rendered, its lines already split (splitting once per
+        diagnostic made 16,000 errors take 10 s)."""
         out = [f"{self.file}:{self.line}:{self.col}: {self.severity}: {self.message}"]
         if source is not None and self.line >= 1:
-            lines = source.split("\n")  # as the parser counts lines (splitlines also cuts at \f, \x1c, ...)
+            lines = source_lines(source) if isinstance(source, str) else source
             if self.line <= len(lines):
                 text, caret = _excerpt(lines[self.line - 1].rstrip("\r"), self.col)
                 out.append("    " + text)
@@ -49,6 +58,11 @@ class Diagnostic:
         if self.hint:
             out.append(f"  hint: {self.hint}")
         return "\n".join(out)
+
+
+def source_lines(text: str) -> list[str]:
+    """Lines as the parsers count them (str.splitlines also cuts at \\f, \\x1c, ...)."""
+    return text.split("\n")
 
 
 def _excerpt(line: str, col: int) -> tuple[str, int]:
@@ -71,9 +85,18 @@ class LangError(Exception):
         self.diagnostics = sorted(diagnostics, key=lambda d: (d.file, d.line, d.col, d.message))
         self.sources = sources
 
-    def render(self) -> str:
-        parts = [d.render(self.sources.get(d.file)) for d in self.diagnostics]
-        n = len(self.diagnostics)
+    def render(self, limit: int | None = MAX_SHOWN_ERRORS) -> str:
+        """The first `limit` diagnostics in full (None: all), then a count of the rest."""
+        shown = self.diagnostics if limit is None else self.diagnostics[:limit]
+        lines: dict[str, list[str] | None] = {}
+        for d in shown:
+            if d.file not in lines:
+                text = self.sources.get(d.file)
+                lines[d.file] = None if text is None else source_lines(text)
+        parts = [d.render(lines[d.file]) for d in shown]
+        n, rest = len(self.diagnostics), len(self.diagnostics) - len(shown)
+        if rest:
+            parts.append(f"... and {rest} more error{'s' if rest != 1 else ''} not shown")
         parts.append(f"{n} error{'s' if n != 1 else ''}")
         return "\n".join(parts)
 
