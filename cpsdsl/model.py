@@ -147,6 +147,12 @@ class GLatched:
 Grounding = Union[GTrue, GFalse, GRel, GCompare, GPred, GNot, GAnd, GOr, GExists, GForall, GLatched]
 
 
+# Evaluations per observation `check` accepts (`Model.evaluations`): a few
+# seconds of the evaluator's time (about 3 us each), which a run spends after
+# every action.  The paper's scenarios need fewer than 100.
+MAX_EVALUATIONS = 1_000_000
+
+
 def children(g: Grounding) -> tuple[Grounding, ...]:
     """The sub-formulas of a grounding node, in order; atoms and constants have none."""
     if isinstance(g, (GAnd, GOr)):
@@ -456,6 +462,45 @@ class Model:
 
     def objects_of(self, type_name: str) -> tuple[str, ...]:
         return tuple(n for n, t in self.objects().items() if self.is_subtype(t, type_name))
+
+    def evaluations(self) -> dict[str, int]:
+        """Relation and measure evaluations one observation of this world makes, per predicate.
+
+        `ground`'s evaluator tries every predicate on every tuple of objects of
+        its parameter types and every quantifier on every object of its type,
+        with no short-circuit (so latches see every observation): the count is
+        the product of those domain sizes, exactly.  It grows as objects to
+        the power of the nesting depth, which is why `check` bounds it
+        (`MAX_EVALUATIONS`): 60 entities under 6 nested `exists` is 10^12."""
+        objs = self.objects()
+        sizes: dict[str, int] = {}
+
+        def n(type_name: str) -> int:
+            if type_name not in sizes:
+                sizes[type_name] = sum(1 for t in objs.values() if self.is_subtype(t, type_name))
+            return sizes[type_name]
+
+        preds = {p.name: p for p in self.predicates}
+        inner: dict[str, int] = {}  # one evaluation of a predicate's grounding, arguments bound
+
+        def cost(g: Grounding) -> int:
+            if isinstance(g, (GRel, GCompare)):
+                return 1
+            if isinstance(g, GPred):
+                if g.name not in inner:
+                    inner[g.name] = cost(preds[g.name].grounding)
+                return inner[g.name]
+            if isinstance(g, (GExists, GForall)):
+                return n(g.var.type) * cost(g.body)
+            return sum(cost(c) for c in children(g))
+
+        out = {}
+        for p in self.predicates:
+            tuples = 1
+            for par in p.params:
+                tuples *= n(par.type)
+            out[p.name] = tuples * cost(p.grounding)
+        return out
 
     # -- the world's view -------------------------------------------------
     def world(self, novelty: str | None) -> "Model":

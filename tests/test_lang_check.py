@@ -636,7 +636,8 @@ def test_the_checker_runs_its_phases_in_order():
     names = [f"{p.__module__.rsplit('.', 1)[-1]}.{p.__name__}" for p in check.PHASES]
     assert names == ["loader.check_modules", "types.check_types", "types.declare_predicates",
                      "world.check_places", "world.check_entities", "groundings.check_groundings",
-                     "actions.check_actions", "world.check_problem", "novelties.check_novelties"]
+                     "actions.check_actions", "world.check_problem", "novelties.check_novelties",
+                     "groundings.check_evaluation_cost"]
 
 
 def test_walk_visits_a_grounding_in_source_order():

@@ -16,6 +16,7 @@ each phase resolves are what later phases look up):
   actions     actions and their controllers
   world       robot, table, init and goal
   novelties   novelties and jitter
+  groundings  what one observation costs to evaluate, in every world
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ PHASES = (
     actions.check_actions,
     world.check_problem,
     novelties.check_novelties,
+    groundings.check_evaluation_cost,  # last: it needs the whole model, every novelty's world included
 )
 
 __all__ = ["PHASES", "Checker", "Loaded", "MODULE_SUFFIX", "check", "load", "load_modules", "read_source", "search_dirs"]

@@ -24,6 +24,29 @@ def check_groundings(ck: Checker) -> None:
     _predicate_cycles(ck, ck.predicate_items)
 
 
+def check_evaluation_cost(ck: Checker) -> None:
+    """Refuse a world whose groundings one observation could not evaluate in time.
+
+    The evaluator's work grows as objects to the power of quantifier depth
+    (`Model.evaluations`): a file that checks clean otherwise (60 entities,
+    6 nested `exists`) made `compile` run for days.  Counted once the model
+    is whole, in the original world and under every novelty (which may add
+    entities or redefine a predicate)."""
+    if ck.diags:
+        return
+    model = ck.model()
+    for novelty in (None, *(n.name for n in model.novelties)):
+        for name, count in model.world(novelty).evaluations().items():
+            if count > m.MAX_EVALUATIONS:
+                span = ck.predicates[name].span
+                where = f" under novelty `{novelty}`" if novelty else ""
+                ck.error(span, f"the grounding of `{name}` takes {count:.3g} relation checks per observation{where}, "
+                               f"more than the limit of {m.MAX_EVALUATIONS:,}",
+                         hint="every parameter and quantifier multiplies the work by the number of objects of its "
+                              "type: quantify over a narrower type, or name the objects")
+                return
+
+
 def _predicate(ck: Checker, it: ast.PredicateDecl) -> m.Predicate:
     env = params(ck, it.params, f"predicate `{it.name.value}`")
     g = grounding(ck, it.grounding, env)
