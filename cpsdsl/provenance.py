@@ -95,5 +95,9 @@ def named_after(name: str, parent: str) -> bool:
     """Does `name` follow the variant-name rule for `parent`: `<parent>_<param>_<value>[_<more>]`
     with a numeric value (so `pick_up` is not taken for a variant of `pick`)?  For
     domains without provenance comments."""
-    return name != parent and re.fullmatch(
-        re.escape(parent) + r"_[a-z][a-z0-9_\-]*?_(?:m|neg|-)?[0-9][0-9_]*(?:_[a-z][a-z0-9_\-]*)?", name) is not None
+    return name != parent and name.startswith(parent) and _VARIANT_TAIL.fullmatch(name, len(parent)) is not None
+
+
+# what follows the parent's name in a variant's (one pattern: a fresh one per pair of
+# names overflowed re's cache, and diffing 1,000 actions took minutes)
+_VARIANT_TAIL = re.compile(r"_[a-z][a-z0-9_\-]*?_(?:m|neg|-)?[0-9][0-9_]*(?:_[a-z][a-z0-9_\-]*)?")

@@ -263,12 +263,16 @@ def parent_of(action: ir.ActionIR, names) -> str | None:
     """The action a learned variant was made from: from its provenance comment, else by its name.
 
     The name rule is `provenance.named_after` (`push_rate_76_5`,
-    `push_rate_1_r_btn`; not `pick_up` for `pick`).  The longest matching parent wins.
+    `push_rate_1_r_btn`; not `pick_up` for `pick`).  The longest matching parent wins;
+    only the name's own prefixes are looked up in `names` (a set), so a
+    domain of n actions costs n lookups, not n^2 matches.
     """
     parent = provenance(action).get("parent")
     if parent:
         return parent.lower()
-    return next((p for p in sorted(names, key=len, reverse=True) if named_after(action.name, p)), None)
+    name = action.name
+    prefixes = (name[:i] for i in range(len(name) - 1, 0, -1) if name[i] == "_")  # longest first
+    return next((p for p in prefixes if p in names and named_after(name, p)), None)
 
 
 def grounding(parent: ir.ActionIR, v: ir.ActionIR) -> dict[str, str]:
