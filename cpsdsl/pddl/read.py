@@ -71,9 +71,17 @@ def parser() -> lark.Lark:
     return lark.Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="contextual", propagate_positions=True)
 
 
+# The largest PDDL text read (docs/diff.md, "Limits").  Reading costs about
+# 4.5 s and 100 MB per MB of text (lark's tree); a learned domain is a few KB
+# and 10,000 actions are 1.5 MB, while a 50 MB file took minutes and 3.7 GB.
+MAX_PDDL_BYTES = 8 * 2**20
+
+
 def read_file(path: str | Path) -> ir.DomainIR | ir.ProblemIR:
-    """Read a PDDL file; PDDLError if it is malformed or not UTF-8, OSError if unreadable."""
-    data = Path(path).read_bytes()
+    """Read a PDDL file; PDDLError if it is malformed, not UTF-8 or too large, OSError if unreadable."""
+    path = Path(path)
+    _check_size(path.stat().st_size, str(path))
+    data = path.read_bytes()
     try:
         text = data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is dropped
     except UnicodeDecodeError as e:
@@ -83,8 +91,16 @@ def read_file(path: str | Path) -> ir.DomainIR | ir.ProblemIR:
     return read_text(text, str(path))
 
 
+def _check_size(size: int, file: str) -> None:
+    if size > MAX_PDDL_BYTES:
+        raise PDDLError(Diagnostic(file, 1, 1, f"the file is {size / 2**20:.1f} MiB, more than the "
+                                               f"{MAX_PDDL_BYTES / 2**20:g} MiB cpsdsl reads",
+                                   hint="a domain cpsdsl learns is a few KB; is this the right file?"), None)
+
+
 def read_text(text: str, file: str = "<string>") -> ir.DomainIR | ir.ProblemIR:
     """Parse one domain or problem definition."""
+    _check_size(len(text), file)
     src = _Source(text, file)
     src.check_nesting()
     try:
