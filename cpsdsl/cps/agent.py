@@ -17,7 +17,7 @@ from ..ground import WorldDiverged
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.compile import problem_ir
-from ..pddl.planner import Plan, PlannerError, plan as fast_downward
+from ..pddl.planner import Plan, PlannerError, check_plan, plan as fast_downward
 from ..pddl.render import render_domain, render_problem
 from . import incubate
 from .executor import fact_text, ground_literals, judge, literal_text
@@ -124,7 +124,8 @@ class Agent:
         problem = problem_ir(self.model, facts, constants=domain.constants, goal_extra=goal_extra,
                              metric="minimize (total-cost)", init_extra=(ir.InitNum(TOTAL_COST, 0.0),),
                              objects=self.objects)
-        return fast_downward(render_domain(domain), render_problem(problem), timeout_s=self.opt.planner_timeout_s)
+        found = fast_downward(render_domain(domain), render_problem(problem), timeout_s=self.opt.planner_timeout_s)
+        return check_plan(found, domain, problem)
 
     def plan_episode(self, state):
         """A plan, forcing the first untried learned action of the served incubation that fits into one (Ψ)."""

@@ -9,12 +9,15 @@ from "the planner ran out of time" from "the planner is not installed".
 from __future__ import annotations
 
 import importlib.util
+import re
 import subprocess
 import sys
 import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from . import ir
 
 DEFAULT_SEARCH = "astar(lmcut())"  # optimal, respects action costs; the scenarios are small
 DEFAULT_TIMEOUT_S = 60.0
@@ -60,17 +63,44 @@ def fast_downward_script() -> Path:
     return script
 
 
+_STEP = re.compile(r"\(\s*([a-z][a-z0-9_\-]*)((?:\s+[a-z][a-z0-9_\-]*)*)\s*\)")
+_COST = re.compile(r";\s*cost\s*=\s*([0-9]+(?:\.[0-9]+)?)\b.*")
+_COST_WORD = re.compile(r";\s*cost\b")  # a cost line that is not `; cost = N` is no comment
+
+
 def parse_plan(text: str) -> tuple[tuple[Step, ...], float]:
-    """Steps and cost of a `sas_plan` file: `(name a b)` lines and a `; cost = N` comment."""
+    """Steps and cost of a `sas_plan` file: `(name a b)` lines and a `; cost = N` comment.
+
+    Anything else is the planner misbehaving, not a plan to act on:
+    PlannerError('error') naming the line, never a half-read plan."""
     steps, cost = [], 0.0
-    for line in text.splitlines():
-        line = line.strip()
-        if line.startswith("(") and line.endswith(")"):
-            words = line[1:-1].split()
-            steps.append(Step(words[0], tuple(words[1:])))
-        elif line.startswith("; cost ="):
-            cost = float(line.split("=")[1].split()[0])
+    for n, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip().lower()
+        step, total = _STEP.fullmatch(line), _COST.fullmatch(line)
+        if step:
+            steps.append(Step(step.group(1), tuple(step.group(2).split())))
+        elif total:
+            cost = float(total.group(1))
+        elif line and (not line.startswith(";") or _COST_WORD.match(line)):
+            raise PlannerError("error", f"the planner's plan is malformed at line {n}: {raw.strip()[:80]!r}")
     return tuple(steps), cost
+
+
+def check_plan(p: Plan, domain: ir.DomainIR, problem: ir.ProblemIR) -> Plan:
+    """`p` if every step is an action of `domain`, with its arity, on objects the problem
+    declares; PlannerError('error') otherwise, so a bad plan is never executed."""
+    arity = {a.name: len(a.params) for a in domain.actions}
+    objects = {name for name, _ in problem.objects} | {name for name, _ in domain.constants}
+    for i, step in enumerate(p.steps, start=1):
+        if step.name not in arity:
+            raise PlannerError("error", f"step {i} of the planner's plan is `{step}`: the domain has no action `{step.name}`")
+        if len(step.args) != arity[step.name]:
+            raise PlannerError("error", f"step {i} of the planner's plan is `{step}`: `{step.name}` takes "
+                                        f"{arity[step.name]} argument(s), not {len(step.args)}")
+        unknown = [a for a in step.args if a not in objects]
+        if unknown:
+            raise PlannerError("error", f"step {i} of the planner's plan is `{step}`: no object `{unknown[0]}`")
+    return p
 
 
 def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: float = DEFAULT_TIMEOUT_S) -> Plan:
