@@ -134,7 +134,7 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
             raise InputError(f"{out_dir} was run with another --seed (trial {t.name} has seed {r['seed']})")
     todo = [t for t in planned if t.key not in done or done[t.key]["status"] == "crashed"]
     rerun = {t.key for t in todo}
-    start_files(out_dir, [r for r in latest_rows(rows) if row_key(r) not in rerun])  # the CSV: one row per trial
+    start_files(out_dir, [r for r in latest_rows(rows, warn) if row_key(r) not in rerun])  # the CSV: one row per trial
     counts = dict.fromkeys(STATUSES, 0) | {"solved": 0}
     interrupted = False
     with _progress(len(todo), len(planned) - len(todo)) as (bar, task, console):

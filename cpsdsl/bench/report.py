@@ -116,7 +116,7 @@ def summarize(rows: list[dict]) -> dict:
 
 def report(out_dir: Path, console=None) -> dict:
     """Print the table, write DIR/summary.json and the two figures, from DIR/trials.jsonl alone."""
-    rows = latest_rows(load_rows(out_dir, warn=warn))
+    rows = latest_rows(load_rows(out_dir, warn=warn), warn)
     if not rows:
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
     summary = summarize(rows)

@@ -103,12 +103,23 @@ def row_problem(row) -> str | None:
     return None
 
 
-def latest_rows(rows: list[dict]) -> list[dict]:
-    """One row per trial, the last written (a crashed trial re-run on --resume has two)."""
-    by_trial = {}
+def latest_rows(rows: list[dict], warn=None) -> list[dict]:
+    """One row per trial, the last written (a crashed trial re-run on --resume has two).
+
+    Two `ok` rows of one trial mean it ran twice to the end (two benches on
+    one DIR before bench.lock, or a hand-merged file): it is counted once,
+    and `warn`, if given, hears of it."""
+    by_trial, finished = {}, {}
     for r in rows:
         by_trial.pop(row_key(r), None)
         by_trial[row_key(r)] = r
+        if r["status"] == "ok":
+            finished[row_key(r)] = finished.get(row_key(r), 0) + 1
+    twice = sorted(k for k, n in finished.items() if n > 1)
+    if twice and warn is not None:
+        scenario, strategy, delta, trial = twice[0]
+        warn(f"{len(twice)} trial{'s' if len(twice) != 1 else ''} finished more than once in trials.jsonl "
+             f"(e.g. {scenario} {strategy} Δn {delta} trial {trial}); the latest row of each is counted")
     return list(by_trial.values())
 
 
