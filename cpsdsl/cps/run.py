@@ -116,7 +116,7 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         if not isinstance(entry, dict):
             raise InputError(f"{ctrl_file}: no controller entry for action `{a.name}` of domain.learned.pddl")
         base = entry.get("base")
-        if base not in {x.name for x in model.actions}:
+        if not isinstance(base, str) or base not in {x.name for x in model.actions}:
             raise InputError(f"{ctrl_file}: `{a.name}` runs base action `{base}`, which the domain does not have")
         params = tuple(Param(n.lstrip("?"), t) for n, t in a.params)
         for prm in params:
@@ -166,8 +166,8 @@ def _settings(base, entry: dict, path: Path, name: str) -> tuple:
     if not isinstance(settings, dict):
         raise InputError(f"{path}: `{name}` has no `settings` mapping")
     known = {sp.name: sp for sp in base.controller.params}
-    if set(settings) != set(known):
-        raise InputError(f"{path}: `{name}` sets {sorted(settings)}, but `{base.name}` has {sorted(known)}")
+    if set(settings) != set(known):  # keys YAML read as numbers or bytes are no parameter names either
+        raise InputError(f"{path}: `{name}` sets {sorted(map(str, settings))}, but `{base.name}` has {sorted(known)}")
     for key, value in settings.items():
         sp = known[key]
         if sp.kind == "discrete":
