@@ -81,12 +81,18 @@ def warn(text: str) -> None:
 
 _ROW_TYPES = {"scenario": str, "strategy": str, "delta": int, "trial": int, "seed": int, "status": str}
 _MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
-             "variant_executions_to_success", "wall_s")
+             "variant_executions_to_success", "learned", "learned_emitted", "planning_wall_s", "reset_wall_s", "wall_s")
+_FINISHED = ("noe", "episodes", "tac_sim_s", "wall_s")  # what every table and figure reads of a finished trial
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def row_problem(row) -> str | None:
     """Why `row` is not a trial row, or None: the keys a row is matched and counted by,
-    of their types, a known status, finite measures."""
+    of their types, a known status, measures that are finite numbers (or absent), and
+    for a finished trial everything the report reads of it."""
     if not isinstance(row, dict):
         return "not an object"
     for key, kind in _ROW_TYPES.items():
@@ -94,12 +100,21 @@ def row_problem(row) -> str | None:
             return f"`{key}` missing or not {kind.__name__}"
     if row["status"] not in STATUSES:
         return f"unknown status `{row['status']}`"
+    if "novelty" not in row or not isinstance(row["novelty"], (str, type(None))):
+        return "`novelty` missing or not a name"
     for key in _MEASURES:
         v = row.get(key)
-        if v is not None and (not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v)):
+        if v is not None and not _number(v):
             return f"`{key}` is {v!r}, not a finite number"
-    if row["status"] == "ok" and not isinstance(row.get("success_actions"), list):
-        return "`success_actions` is not a list"
+    if row["status"] == "ok":
+        if not isinstance(row.get("solved"), bool):
+            return "`solved` missing or not true/false"
+        missing = [k for k in _FINISHED if row.get(k) is None]
+        if missing:
+            return f"a finished trial without `{missing[0]}`"
+        actions = row.get("success_actions")
+        if not isinstance(actions, list) or not all(isinstance(a, str) for a in actions):
+            return "`success_actions` is not a list of names"
     return None
 
 
