@@ -54,6 +54,14 @@ def errors(text: str) -> list[str]:
     ("entity cup ", "entity table ", "`table` is a body of the world itself and cannot name an entity"),
     ("location loc_a", "location floor", "`floor` is a body of the world itself and cannot name an object"),
     ("mass 0.5", "mass 0.5 restitution 1.5", "restitution of 1.5 is not physical"),
+    ("box(0.09, 0.07, 0.02)", "box(1e300, 1e300, 1e300)", "a size of 1e+300 m is not physical"),  # OverflowError
+    ("box(0.09, 0.07, 0.02)", "box(0.09, 1e-300, 0.02)", "a size of 1e-300 m is not physical"),
+    ("r=0.035", "r=3", "a size of 3 m is not physical"),
+    ("size (0.55, 0.9)", "size (0.55, 1e9)", "1e+09 m is outside the workspace"),
+    ("cover.friction = 0.7", "redefine covered(o: item) := covered(o)",  # RecursionError
+     "under novelty `heavier`, the grounding of `covered` depends on itself"),
+    ("cover.friction = 0.7", "redefine covered(o: item) := cooking(o)",  # through cooking, which uses covered
+     "under novelty `heavier`, the grounding of `covered` depends on itself"),
 ])
 def test_unphysical_values_are_located_errors(folder, old, new, message):
     assert old in HEAVY
@@ -63,7 +71,8 @@ def test_unphysical_values_are_located_errors(folder, old, new, message):
 
 
 def test_in_range_values_still_check_clean(folder):
-    Path("s.cps").write_text(HEAVY.replace("cover.mass = 6.0", "cover.mass = 6.0\n  controller push.rate *= 0.5"))
+    Path("s.cps").write_text(HEAVY.replace("cover.mass = 6.0", "cover.mass = 6.0\n  controller push.rate *= 0.5\n"
+                                           "  redefine cooking(c: container) := covered(c)"))  # no circle: covered is its own
     assert load("s.cps").novelties
 
 

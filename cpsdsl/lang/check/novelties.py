@@ -87,7 +87,31 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
                          hint="a novelty changes how the world executes a controller, within what the controller can do")
             else:
                 changes.append(m.ControllerChange(ch.action.value, ch.param.value, ch.value.value, ch.scale))
+    _no_rule_in_a_circle(ck, it, changes)
     return m.Novelty(it.name.value, it.description, tuple(changes), it.name.span)
+
+
+def _no_rule_in_a_circle(ck: Checker, it: ast.NoveltyDecl, changes) -> None:
+    """In the novelty's world, too, no grounding may depend on itself: a redefined
+    predicate that uses itself, directly or through others, would recurse for ever
+    (the declared groundings are checked in `groundings`, before novelties)."""
+    new = {c.predicate: c.grounding for c in changes if isinstance(c, m.Redefine)}
+    if not new:
+        return
+    uses = {name: {g.name for g in m.walk(new.get(name, p.grounding)) if isinstance(g, m.GPred)}
+            for name, p in ck.predicates.items()}
+    for ch in it.changes:
+        if isinstance(ch, ast.RedefineA) and ch.name.value in new:
+            name, stack, seen = ch.name.value, list(uses[ch.name.value]), set()
+            while stack:
+                cur = stack.pop()
+                if cur == name:
+                    ck.error(ch.name.span, f"under novelty `{it.name.value}`, the grounding of `{name}` depends on itself",
+                             hint="a hidden rule may use other predicates, but not the one it redefines")
+                    return
+                if cur not in seen:
+                    seen.add(cur)
+                    stack.extend(uses.get(cur, ()))
 
 
 def _scaled(ck: Checker, ch: ast.SetPropA) -> float:

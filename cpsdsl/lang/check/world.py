@@ -21,6 +21,7 @@ from .types import known_type
 # Hard bounds that keep the simulation physical: beyond them PyBullet's state turns NaN,
 # or a skill's inverse kinematics chases a target it never reaches.
 PROPERTY_BOUNDS = {"mass": (0.0, 1000.0, "kg"), "friction": (0.0, 100.0, ""), "restitution": (0.0, 1.0, "")}
+SIZE_BOUNDS_M = (0.001, 2.0)  # an entity's every dimension: from a coin's thickness to more than the arm spans
 ROBOTS = ("panda",)
 
 
@@ -164,6 +165,10 @@ def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
         if num.value <= 0:
             ck.error(num.span, "sizes must be positive (m)")
             return None
+        lo, hi = SIZE_BOUNDS_M
+        if not lo <= num.value <= hi:
+            ck.error(num.span, f"a size of {num.value:g} m is not physical", expected=f"a size in [{lo:g}, {hi:g}] m")
+            return None
         dims.append((want, num.value))
     return m.Shape(kind, tuple(dims))
 
@@ -194,11 +199,11 @@ def _table(ck: Checker, it: ast.TableA) -> m.Table:
     for key, nums, span in it.props:
         if key in values:
             ck.error(span, f"table `{key}` given twice")
-        if key in ("at", "size"):
+        if key == "size" and len(nums) == 2 and min(n.value for n in nums) <= 0:
+            ck.error(span, "the table's size must be positive")
+        elif key in ("at", "size"):  # a size, like a position, within the workspace
             values[key] = xy(ck, nums, span, "the table's size has 2 values (sx, sy)" if key == "size"
                              else "a position has 2 coordinates (x, y)")
-            if key == "size" and len(nums) == 2 and min(values[key]) <= 0:
-                ck.error(span, "the table's size must be positive")
         else:
             values[key] = nums[0].value
             if key == "height" and not 0 < values[key] <= catalog.WORKSPACE_M:
