@@ -136,7 +136,10 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         raise InputError(f"{domain_file}: the domain's own action(s) {', '.join(missing)} are missing")
     try:
         kb.domain(costs=True)  # every literal of a declared predicate, of admissible types, over bound terms
-    except (InvalidPDDL, KeyError) as e:
+    except InvalidPDDL as e:  # the first problem, and how many more (another scenario's knowledge has dozens)
+        more = f" (and {len(e.problems) - 1} more)" if len(e.problems) > 1 else ""
+        raise InputError(f"{domain_file}: not this domain's knowledge: {' '.join(e.problems[0].split())}{more}") from None
+    except KeyError as e:
         raise InputError(f"{domain_file}: not this domain's knowledge: {' '.join(str(e).split())}") from None
     return kb
 
