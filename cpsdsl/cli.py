@@ -17,6 +17,20 @@ from pathlib import Path
 from .diagnostics import InputError, LangError
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM, as shells report them
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (`timeout`, `kill`, a batch system's pre-emption) ends a command as Ctrl-C
+    does, so everything a run has done is saved; only the exit code differs."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
+def _interrupted(e: KeyboardInterrupt) -> int:
+    return EXIT_TERMINATED if isinstance(e, Terminated) else EXIT_INTERRUPTED
 
 
 class _Parser(argparse.ArgumentParser):
@@ -46,11 +60,25 @@ def _world_choice(args, model) -> str | None:
 
 
 def cmd_check(args) -> int:
-    model = _load(args)
-    n = len(model.novelties)
-    print(f"{args.file}: ok ({len(model.actions)} actions, {len(model.predicates)} predicates, "
-          f"{len(model.entities)} entities, {n} novelt{'y' if n == 1 else 'ies'})")
-    return EXIT_OK
+    """Each file in turn, as linters do: every file's diagnostics, exit 1 if any had errors."""
+    from .lang import load
+
+    status = EXIT_OK
+    for file in args.files:
+        try:
+            model = load(file, tuple(args.path or ()))
+        except LangError as e:
+            print(e.render(), file=sys.stderr)
+            status = max(status, EXIT_FAIL)
+            continue
+        except InputError as e:
+            print(f"cpsdsl: error: {e}", file=sys.stderr)
+            status = EXIT_USAGE
+            continue
+        n = len(model.novelties)
+        print(f"{file}: ok ({len(model.actions)} actions, {len(model.predicates)} predicates, "
+              f"{len(model.entities)} entities, {n} novelt{'y' if n == 1 else 'ies'})")
+    return status
 
 
 def cmd_compile(args) -> int:
@@ -142,11 +170,11 @@ def cmd_run(args) -> int:
         summary = run_scenario(model, novelty, opts, out, view=view,
                                knowledge=Path(args.knowledge) if args.knowledge else None, emit=args.emit,
                                backend=args.backend, world_options=_world_options(args))
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
         print(f"cpsdsl: interrupted; what was learned so far is in {out}", file=sys.stderr)
-        return 130
+        return _interrupted(e)
     if args.json:
-        print(json.dumps(summary, indent=2, sort_keys=True))
+        print(json.dumps({**summary, "run_dir": str(out)}, indent=2, sort_keys=True))
     else:
         view.done(summary)
         print(f"run directory: {out}", file=sys.stderr)
@@ -167,10 +195,10 @@ def _world_options(args) -> dict:
 
 
 def cmd_sweep(args) -> int:
-    from rich.console import Console
     from rich.table import Table
 
     from .cps.sweep import sweep
+    from .view import output_console
     from .world import open_world
 
     model = _load(args)
@@ -196,7 +224,7 @@ def cmd_sweep(args) -> int:
         side = ", ".join([f"+{a}" for a in r.side_adds] + [f"-{d}" for d in r.side_deletes]) or "-"
         met = "[green]met[/green]" if r.effects_met else "[red]missing " + ", ".join(r.missing) + "[/red]"
         table.add_row(str(r.value), met, side, r.controller or "ok", f"{r.sim_s:.2f}")
-    Console().print(table)
+    output_console().print(table)
     return EXIT_OK
 
 
@@ -207,7 +235,10 @@ def cmd_render(args) -> int:
     from .sim.render import render
 
     model = _load(args)
-    path = render(model.world(_world_choice(args, model)), args.out, args.width, args.height)
+    try:
+        path = render(model.world(_world_choice(args, model)), args.out, args.width, args.height)
+    except ValueError as e:
+        raise InputError(str(e)) from None
     print(f"wrote {path}")
     return EXIT_OK
 
@@ -274,8 +305,20 @@ def _positive_float(text: str) -> float:
 def cmd_report(args) -> int:
     from .bench.report import report
 
-    report(Path(args.dir))
+    if not Path(args.dir).is_dir():
+        raise InputError(f"{args.dir}: no such directory (a bench's --out DIR)")
+    report(Path(args.dir), figures=args.figures)
     return EXIT_OK
+
+
+def _figure_formats(text: str) -> tuple[str, ...]:
+    from .bench.report import FIGURE_FORMATS
+
+    names = tuple(dict.fromkeys(t.strip().lower().lstrip(".") for t in text.split(",")))
+    unknown = [n for n in names if n not in FIGURE_FORMATS]
+    if unknown:
+        raise argparse.ArgumentTypeError(f"unknown format {', '.join(unknown)} (known: {', '.join(FIGURE_FORMATS)})")
+    return names
 
 
 def _delta_list(text: str) -> tuple[int, ...]:
@@ -298,6 +341,7 @@ def _natural(text: str) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from . import __version__
     from .cps.agent import Options
     from .cps.incubate import ACCEPT_RULES, GRIDS, STRATEGIES
     from .world import BACKENDS, DEFAULT_BACKEND
@@ -305,6 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
     default = Options()
 
     p = _Parser(prog="cpsdsl", description="Creative problem solving by behaviour babbling (Gizzi et al.), as a tool.")
+    p.add_argument("--version", action="version", version=f"cpsdsl {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     def backend_args(sp):
@@ -321,8 +366,9 @@ def build_parser() -> argparse.ArgumentParser:
             g.add_argument("--original", action="store_true", help="the world without its novelty")
             g.add_argument("--novelty", metavar="NAME", help="the world with this novelty (default: the first)")
 
-    sp = sub.add_parser("check", help="validate a scenario or domain module")
-    scenario_args(sp, worlds=False)
+    sp = sub.add_parser("check", help="validate scenarios and domain modules")
+    sp.add_argument("files", nargs="+", metavar="file", help="scenarios (.cps) and domain modules (.cpsd)")
+    sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
     sp.set_defaults(func=cmd_check)
 
     sp = sub.add_parser("compile", help="compile a scenario to PDDL (domain.pddl, problem.pddl)")
@@ -370,9 +416,10 @@ def build_parser() -> argparse.ArgumentParser:
     backend_args(sp)
     sp.set_defaults(func=cmd_sweep)
 
-    sp = sub.add_parser("render", help="a picture of the scene from a fixed camera (PNG)")
+    sp = sub.add_parser("render", help="a picture of the scene from a fixed camera (PNG, JPEG, WebP, PDF, SVG)")
     scenario_args(sp)
-    sp.add_argument("--out", required=True, metavar="PNG")
+    sp.add_argument("--out", required=True, metavar="FILE", help="the picture; its suffix picks the format "
+                                                              "(.png, .jpg, .webp, .pdf, .svg); folders are created")
     sp.add_argument("--width", type=_positive_int, default=800)
     sp.add_argument("--height", type=_positive_int, default=600)
     sp.set_defaults(func=cmd_render)
@@ -421,13 +468,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("report", help="re-render a benchmark's table, summary.json and plots from its rows")
     sp.add_argument("dir", metavar="DIR")
+    sp.add_argument("--figures", type=_figure_formats, default=("png",), metavar="png,pdf,svg",
+                    help="the figures' formats (default png)")
     sp.set_defaults(func=cmd_report)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    import signal
+
     parser = build_parser()
     args = parser.parse_args(argv)
+    signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args)
     except LangError as e:
@@ -436,9 +488,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as e:
         print(f"cpsdsl: error: {e}", file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("cpsdsl: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as e:
+        print("cpsdsl: interrupted" if not isinstance(e, Terminated) else "cpsdsl: terminated", file=sys.stderr)
+        return _interrupted(e)
     except BrokenPipeError:
         return EXIT_OK
     except Exception as e:  # the last line of defence: a message, not a traceback

@@ -10,9 +10,21 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn
 
 
+PIPED_WIDTH = 260  # a table written to a file or a pipe is laid out this wide, not at 80 columns
+
+
+def output_console(stderr: bool = False) -> Console:
+    """A rich Console: colours and the terminal's width on a terminal; into a file or a
+    pipe, plain text whose lines are never wrapped (one event per line for logs and grep)."""
+    c = Console(stderr=stderr, highlight=False)
+    if c.is_terminal:
+        return c
+    return Console(stderr=stderr, highlight=False, soft_wrap=True, width=PIPED_WIDTH)
+
+
 class LiveView:
     def __init__(self, console: Console | None = None):
-        self.console = console or Console(stderr=True, highlight=False)
+        self.console = console or output_console(stderr=True)
         self.progress: Progress | None = None
         self.task = None
 

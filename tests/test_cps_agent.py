@@ -1,6 +1,7 @@
 """The CPS loop end to end: real PyBullet physics, real Fast Downward, real files."""
 
 import json
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -87,8 +88,9 @@ def test_cli_run_json_and_exit_codes(tmp_path):
     assert Path(tmp_path / "summary.json").read_text().strip().startswith("{")
 
 
-def test_ctrl_c_leaves_a_consistent_run_directory(tmp_path):
-    import signal
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_or_sigterm_leaves_a_consistent_run_directory(tmp_path, signum, code):
+    """Ctrl-C, and SIGTERM as `timeout` or a batch system sends it, save everything a run did."""
     import time
 
     from pddl import parse_domain
@@ -100,9 +102,9 @@ def test_ctrl_c_leaves_a_consistent_run_directory(tmp_path):
     while time.time() < deadline and not any(
             '"type": "variant"' in line for line in _lines(out / "trace.jsonl")):
         time.sleep(0.5)  # wait until it is babbling
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum)
     _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130 and "Traceback" not in err
+    assert proc.returncode == code and "Traceback" not in err
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] is True and summary["solved"] is False
     for line in _lines(out / "trace.jsonl"):

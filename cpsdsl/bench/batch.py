@@ -183,11 +183,12 @@ def _row_line(row: dict) -> str:
 @contextlib.contextmanager
 def _progress(total: int, already: int):
     """A rich progress bar on stderr with elapsed time and ETA; yields (bar, task, console)."""
-    from rich.console import Console
     from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
                                TimeRemainingColumn)
 
-    console = Console(stderr=True)
+    from ..view import output_console
+
+    console = output_console(stderr=True)
     with Progress(TextColumn("[bold]bench"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   TextColumn("ETA"), TimeRemainingColumn(), TextColumn("{task.fields[status]}"),
                   console=console) as bar:

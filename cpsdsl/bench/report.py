@@ -11,7 +11,6 @@ timeout, crash) does not have; it counts against the success rate instead.
 from __future__ import annotations
 
 import json
-import sys
 from collections import Counter
 from pathlib import Path
 
@@ -40,6 +39,8 @@ PAPER_DELTA_SWEEP = {
 }
 FIGURE_2 = "figure2_noe_tac_by_delta.png"
 FIGURE_3 = "figure3_success_actions.png"
+FIGURE_FORMATS = ("png", "pdf", "svg")  # PNG for a look, PDF and SVG for a paper
+_UNDATED = {"pdf": {"CreationDate": None}, "svg": {"Date": None}}  # the same rows, the same bytes
 
 
 # ---- statistics -------------------------------------------------------------------------------------
@@ -114,22 +115,23 @@ def summarize(rows: list[dict]) -> dict:
 
 # ---- rendering ----------------------------------------------------------------------------------------
 
-def report(out_dir: Path, console=None) -> dict:
-    """Print the table, write DIR/summary.json and the two figures, from DIR/trials.jsonl alone."""
+def report(out_dir: Path, console=None, figures: tuple[str, ...] = ("png",)) -> dict:
+    """Print the table, write DIR/summary.json and the two figures (in each of `figures`),
+    from DIR/trials.jsonl alone."""
     rows = latest_rows(load_rows(out_dir, warn=warn), warn)
     if not rows:
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
     summary = summarize(rows)
     write_atomic(Path(out_dir) / "summary.json", json.dumps(summary, indent=2) + "\n")
-    plot_delta(rows, Path(out_dir) / FIGURE_2)
-    plot_success_actions(rows, Path(out_dir) / FIGURE_3)
+    plot_delta(rows, [(Path(out_dir) / FIGURE_2).with_suffix("." + f) for f in figures])
+    plot_success_actions(rows, [(Path(out_dir) / FIGURE_3).with_suffix("." + f) for f in figures])
     if console is None:
-        from rich.console import Console
+        from ..view import output_console
 
-        console = Console(width=None if sys.stdout.isatty() else 260)  # a file or pipe gets the whole table
+        console = output_console()
     console.print(table(summary))
-    console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {FIGURE_2}, {FIGURE_3} in {out_dir}",
-                  highlight=False)
+    shown = ", ".join(Path(f).stem + "." + "/".join(figures) for f in (FIGURE_2, FIGURE_3))
+    console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {shown} in {out_dir}", highlight=False)
     return summary
 
 
@@ -176,6 +178,7 @@ def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")  # files only, never a window (and no display needed)
+    matplotlib.rcParams["svg.hashsalt"] = "cpsdsl"  # SVG element ids from a fixed salt, not a random one
     import matplotlib.pyplot as plt
 
     return plt
@@ -185,7 +188,12 @@ def _scenarios(rows: list[dict]) -> list[str]:
     return sorted({r["scenario"] for r in rows}, key=_order)
 
 
-def plot_delta(rows: list[dict], path: Path) -> None:
+def _save(fig, paths: list[Path]) -> None:
+    for path in paths:
+        fig.savefig(path, dpi=110, metadata=_UNDATED.get(path.suffix[1:]))
+
+
+def plot_delta(rows: list[dict], paths: list[Path]) -> None:
     """Figure 2: NOE and TAC of solved trials per Δn (and strategy, when there are several),
     box plots per scenario (the paper's sweep means as ×)."""
     plt = _pyplot()
@@ -210,11 +218,11 @@ def plot_delta(rows: list[dict], path: Path) -> None:
             ax.set_ylabel(label)
             ax.set_title(f"{scenario}" + ("" if shown else " (no solved trials)"))
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    _save(fig, paths)
     plt.close(fig)
 
 
-def plot_success_actions(rows: list[dict], path: Path) -> None:
+def plot_success_actions(rows: list[dict], paths: list[Path]) -> None:
     """Figure 3: how often each learned action was part of the successful plan, per scenario, stacked by Δn."""
     plt = _pyplot()
     scenarios = _scenarios(rows)
@@ -238,5 +246,5 @@ def plot_success_actions(rows: list[dict], path: Path) -> None:
         if actions:
             ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize="small")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    _save(fig, paths)
     plt.close(fig)

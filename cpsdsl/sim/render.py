@@ -19,10 +19,17 @@ CAMERA_DISTANCE_M = 1.45
 CAMERA_YAW_DEG = 50.0
 CAMERA_PITCH_DEG = -28.0
 CAMERA_FOV_DEG = 50.0
+# What a picture may be written as, by its file's suffix: PNG by cpsdsl's own encoder
+# (byte-stable), the rest through matplotlib (Pillow for JPEG and WebP).
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".pdf", ".svg")
 
 
-def render(model: Model, path_png: str | Path, width: int = 800, height: int = 600) -> Path:
-    """Build the settled scene of a world model and write a PNG of it to `path_png`."""
+def render(model: Model, path: str | Path, width: int = 800, height: int = 600) -> Path:
+    """Build the settled scene of a world model and write a picture of it to `path`,
+    in the format its suffix names (`IMAGE_SUFFIXES`; ValueError for another)."""
+    path = Path(path)
+    if path.suffix.lower() not in IMAGE_SUFFIXES:
+        raise ValueError(f"{path}: a picture is one of {', '.join(IMAGE_SUFFIXES)}, not `{path.suffix or 'no suffix'}`")
     world = PyBulletWorld(model)
     try:
         target = (model.robot.x + CAMERA_TARGET_AHEAD_M, model.robot.y, model.table.height + CAMERA_TARGET_UP_M)
@@ -36,8 +43,16 @@ def render(model: Model, path_png: str | Path, width: int = 800, height: int = 6
     finally:
         world.close()
     rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
-    path = Path(path_png)
-    path.write_bytes(_png(rgb))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix.lower() == ".png":
+        path.write_bytes(_png(rgb))
+    else:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        plt.imsave(path, rgb, format=path.suffix[1:].lower().replace("jpg", "jpeg"))
     return path
 
 
