@@ -24,6 +24,20 @@ CAMERA_FOV_DEG = 50.0
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".pdf", ".svg")
 
 
+def camera_image(world: PyBulletWorld, width: int = 800, height: int = 600) -> np.ndarray:
+    """What the fixed camera sees of `world` now, as an RGB array (height, width, 3)."""
+    model = world.model
+    target = (model.robot.x + CAMERA_TARGET_AHEAD_M, model.robot.y, model.table.height + CAMERA_TARGET_UP_M)
+    view = p.computeViewMatrixFromYawPitchRoll(
+        target, CAMERA_DISTANCE_M, CAMERA_YAW_DEG, CAMERA_PITCH_DEG, 0.0, 2, physicsClientId=world.client
+    )
+    proj = p.computeProjectionMatrixFOV(CAMERA_FOV_DEG, width / height, 0.05, 5.0, physicsClientId=world.client)
+    _, _, rgba, _, _ = p.getCameraImage(
+        width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=world.client
+    )
+    return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+
+
 def render(model: Model, path: str | Path, width: int = 800, height: int = 600) -> Path:
     """Build the settled scene of a world model and write a picture of it to `path`,
     in the format its suffix names (`IMAGE_SUFFIXES`; ValueError for another)."""
@@ -32,17 +46,9 @@ def render(model: Model, path: str | Path, width: int = 800, height: int = 600) 
         raise ValueError(f"{path}: a picture is one of {', '.join(IMAGE_SUFFIXES)}, not `{path.suffix or 'no suffix'}`")
     world = PyBulletWorld(model)
     try:
-        target = (model.robot.x + CAMERA_TARGET_AHEAD_M, model.robot.y, model.table.height + CAMERA_TARGET_UP_M)
-        view = p.computeViewMatrixFromYawPitchRoll(
-            target, CAMERA_DISTANCE_M, CAMERA_YAW_DEG, CAMERA_PITCH_DEG, 0.0, 2, physicsClientId=world.client
-        )
-        proj = p.computeProjectionMatrixFOV(CAMERA_FOV_DEG, width / height, 0.05, 5.0, physicsClientId=world.client)
-        _, _, rgba, _, _ = p.getCameraImage(
-            width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=world.client
-        )
+        rgb = camera_image(world, width, height)
     finally:
         world.close()
-    rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix.lower() == ".png":
         path.write_bytes(_png(rgb))
