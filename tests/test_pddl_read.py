@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 import time
@@ -15,7 +16,8 @@ from hypothesis import strategies as st
 from cpsdsl.pddl import ir
 from cpsdsl.pddl.render import render_domain, render_problem
 from cpsdsl.pddl.planner import fast_downward_script
-from cpsdsl.pddl.read import MAX_NESTING, SUBSET, PDDLError, read_file, read_text
+from cpsdsl.pddl.read import MAX_NESTING, MAX_NUMBER, SUBSET, PDDLError, read_file, read_text
+from conftest import ROOT
 
 DATA = Path(__file__).parent / "data" / "pddl"
 GOOD = sorted(DATA.glob("*.pddl")) + sorted(DATA.glob("runs/*/*.pddl"))
@@ -153,6 +155,162 @@ def test_errors_in_other_places():
         with pytest.raises(PDDLError) as e:
             read_text(text, "t.pddl")
         assert e.value.render().splitlines()[0] == "t.pddl:" + expected, text
+
+
+# What an exit-code sweep found read without a word: names declared twice, parameters
+# listed twice, a function's arity, a negative cost, a type cycle, an unknown requirement,
+# a number no float holds, raw NULs in a message.  (file:line:col message, hint)
+SWEEP = {
+    "(define (problem q) (:domain d) (:objects a b - t a - t) (:goal (and)))":
+        ("1:51: error: object `a` is declared twice", "the first declaration is at 1:43"),
+    "(define (domain d) (:types t) (:constants k j - t k) (:predicates (p)))":
+        ("1:51: error: constant `k` is declared twice", "the first declaration is at 1:43"),
+    "(define (domain d) (:types a b - object a))":
+        ("1:41: error: type `a` is declared twice", "the first declaration is at 1:28"),
+    "(define (domain d) (:functions (f) (g ?x) (f ?y)))":
+        ("1:44: error: function `f` is declared twice", "the first declaration is at 1:33"),
+    "(define (domain d) (:predicates (p ?x) (q) (P ?y)))":
+        ("1:45: error: predicate `p` is declared twice", "the first declaration is at 1:34"),
+    "(define (domain d) (:predicates (p ?x ?y ?x)))":
+        ("1:42: error: parameter `?x` is listed twice", "the first `?x` is at 1:36; give each its own name"),
+    "(define (domain d) (:predicates (p ?x)) (:action a :parameters (?x ?X) :effect (p ?x)))":
+        ("1:68: error: parameter `?x` is listed twice", "the first `?x` is at 1:65; give each its own name"),
+    "(define (domain d) (:predicates (p ?x)) (:action a :precondition (exists (?y ?y) (p ?y))))":
+        ("1:78: error: quantified variable `?y` is listed twice", "the first `?y` is at 1:75; give each its own name"),
+    "(define (domain d) (:predicates (p ?x)) (:action a :effect (forall (?y ?z ?y) (p ?y))))":
+        ("1:75: error: quantified variable `?y` is listed twice", "the first `?y` is at 1:69; give each its own name"),
+    "(define (domain d) (:predicates (p)) (:functions (total-cost)) (:action a :parameters (?x) :effect (increase (total-cost ?x) 1)))":
+        ("1:111: error: `total-cost` takes 0 argument(s), 1 given", "write `(total-cost)`"),
+    "(define (domain d) (:predicates (p)) (:functions (total-cost) (dist ?a ?b)) (:action a :parameters (?x) :effect (and (p) (increase (total-cost) (dist ?x)))))":
+        ("1:146: error: `dist` takes 2 argument(s), 1 given", None),
+    "(define (domain d) (:predicates (p)) (:functions (total-cost) (dist ?a)) (:action a :effect (increase (total-cost) (dist k))))":
+        ("1:122: error: unknown constant `k`", "declare it in `(:constants ...)`, or make it a parameter `?k`"),
+    "(define (domain d) (:predicates (p)) (:functions (total-cost)) (:action a :effect (increase (total-cost) -3)))":
+        ("1:106: error: a negative action cost `-3`: action costs must be non-negative",
+         "`:action-costs` allows only costs of 0 or more; a free action costs 0"),
+    "(define (domain d) (:types a - a))":
+        ("1:28: error: type `a` is declared as its own parent", "a type's parent is another type, or `object`"),
+    "(define (domain d) (:types x - object a - b b - c c - a))":
+        ("1:39: error: type `a` is its own ancestor: a - b - c - a",
+         "a type hierarchy cannot loop; make one of these a subtype of `object` or of another type"),
+    "(define (domain d) (:requirements :strips :typeing))":
+        ("1:43: error: unknown requirement `:typeing`", "did you mean `:typing`?"),
+    "(define (problem q) (:domain d) (:init (= (total-cost) " + "9" * 330 + ")) (:goal (and)))":
+        ("1:56: error: the number `" + "9" * 37 + "...` is too large",
+         "cpsdsl reads numbers up to 2^53 = 9007199254740992 in size, which print back exactly"),
+    "(define (problem q) (:domain d) (:init (= (f) 9007199254740993)) (:goal (and)))":  # would read as 2^53
+        ("1:47: error: the number `9007199254740993` is too large",
+         "cpsdsl reads numbers up to 2^53 = 9007199254740992 in size, which print back exactly"),
+    "(define (problem q) (:domain d) (:goal (and)) (:metric minimize (+ (total-cost) 1" + "0" * 400 + ")))":
+        ("1:81: error: the number `1" + "0" * 36 + "...` is too large",
+         "cpsdsl reads numbers up to 2^53 = 9007199254740992 in size, which print back exactly"),
+    "(define (domain d) (:predicates (p\x00\x07)))":
+        ("1:35: error: unexpected `\\x00\\x07`", "this does not look like a PDDL text file: it holds unprintable characters"),
+    "(define (domain d) (:predicates (p)) (:action a \x1b[31m))":
+        ("1:49: error: unexpected `\\x1b[31m`", "this does not look like a PDDL text file: it holds unprintable characters"),
+}
+
+
+@pytest.mark.parametrize("text", SWEEP, ids=range(len(SWEEP)))
+def test_what_the_sweep_found_is_a_located_error(text):
+    first_line, hint = SWEEP[text]
+    with pytest.raises(PDDLError) as e:
+        read_text(text, "t.pddl")
+    assert e.value.render().splitlines()[0] == "t.pddl:" + first_line
+    assert e.value.diagnostic.hint == hint
+
+
+def test_an_unknown_requirement_far_from_any_lists_the_known_ones():
+    with pytest.raises(PDDLError) as e:
+        read_text("(define (domain d) (:requirements :strips :teleportation) (:predicates (p)))", "t.pddl")
+    assert e.value.render().splitlines()[0] == "t.pddl:1:43: error: unknown requirement `:teleportation`"
+    assert e.value.diagnostic.hint.startswith("the known requirements are :strips :typing ")
+    assert ":action-costs" in e.value.diagnostic.hint
+
+
+def test_no_message_carries_a_raw_unprintable_character():
+    for text in ("(define (domain d) (:predicates (p\x00\x00)))", "(define (domain d)\n  (:predicates (p)) \x00",
+                 "(define (domain d) (:action\x01 a))", "(\x7f"):
+        with pytest.raises(PDDLError) as e:
+            read_text(text, "t.pddl")
+        lines = e.value.render().splitlines()
+        assert all(line.isprintable() for line in lines), lines  # the source line shows them as spaces
+        assert "\\x" in lines[0], lines[0]
+
+
+def test_what_the_sweep_refuses_stops_short_of_valid_pddl():
+    p = read_text(f"(define (problem q) (:domain d) (:init (= (f) {MAX_NUMBER}) (= (g) -2.5) (= (h) 0.000001)) (:goal (and)))")
+    assert [f.value for f in p.init] == [float(MAX_NUMBER), -2.5, 1e-6]
+    assert f"(= (f) {MAX_NUMBER})" in render_problem(p)  # the same digits back
+    d = read_text("(define (domain d) (:requirements :ADL :action-costs :non-deterministic) (:types c - b b - a a)"
+                  " (:predicates (p ?x - a)) (:functions (total-cost) - number)"
+                  " (:action free :parameters (?x - c) :precondition (forall (?y - a) (p ?y))"
+                  " :effect (and (p ?x) (increase (total-cost) 0))))")
+    assert dict(d.types) == {"a": "object", "b": "a", "c": "b"}
+    assert ir.Increase(ir.Atom("total-cost"), 0.0) in ir.conjuncts(d.actions[0].eff)
+
+
+SWEEP_FIXTURES = {
+    "duplicate-object.pddl": "4:17: error: object `a` is declared twice",
+    "duplicate-constant.pddl": "5:41: error: constant `table` is declared twice",
+    "duplicate-type.pddl": "4:39: error: type `block` is declared twice",
+    "duplicate-function.pddl": "5:38: error: function `total-cost` is declared twice",
+    "duplicate-parameter.pddl": "5:30: error: parameter `?x` is listed twice",
+    "duplicate-quantified-variable.pddl": "6:34: error: quantified variable `?x` is listed twice",
+    "function-arity.pddl": "7:70: error: `total-cost` takes 0 argument(s), 1 given",
+    "negative-cost.pddl": "6:69: error: a negative action cost `-1`: action costs must be non-negative",
+    "type-cycle.pddl": "4:11: error: type `a` is its own ancestor: a - b - a",
+    "type-own-parent.pddl": "4:11: error: type `block` is declared as its own parent",
+    "unknown-requirement.pddl": "3:26: error: unknown requirement `:teleportation`",
+    "overflow-number.pddl": "5:32: error: the number `" + "9" * 37 + "...` is too large",
+    "nul-bytes.pddl": "2:18: error: unexpected `\\x00\\x00`",
+}
+
+
+@pytest.mark.parametrize("name", SWEEP_FIXTURES)
+def test_the_sweep_fixtures_are_located_errors(name):
+    path = ROOT / "tests" / "data" / "bad" / "pddl" / name
+    with pytest.raises(PDDLError) as e:
+        read_file(path)
+    assert e.value.render().splitlines()[0] == f"{path}:{SWEEP_FIXTURES[name]}"
+
+
+def test_a_lone_cost_effect_is_printed_inside_and():
+    d = read_text("(define (domain d) (:requirements :action-costs) (:predicates (p)) (:functions (total-cost))"
+                  " (:action a :parameters () :precondition (p) :effect (and (increase (total-cost) 10))))")
+    text = render_domain(d)
+    assert "    :effect (and (increase (total-cost) 10))\n" in text
+    assert render_domain(read_text(text)) == text
+
+
+def test_an_action_without_eff_is_planned_in_the_learned_domain(tmp_path):
+    """A scenario action with `pre` and no `eff` gets only its cost in the learned domain:
+    `(increase (total-cost) 10)` alone, which Fast Downward's translator refused bare."""
+    from pddl import parse_domain, parse_problem
+
+    from cpsdsl.cps.kb import TOTAL_COST, KnowledgeBase
+    from cpsdsl.lang import load
+    from cpsdsl.pddl.compile import initial_facts, problem_ir
+    from cpsdsl.pddl.planner import plan
+
+    shutil.copytree(ROOT / "domains", tmp_path / "domains")
+    kitchen = tmp_path / "domains" / "kitchen.cpsd"
+    kitchen.write_text(kitchen.read_text() + "\naction look(o: item)\n  controller wait\n  pre reachable(o)\n")
+    (tmp_path / "s.cps").write_text((ROOT / "scenarios" / "heavy_cover.cps").read_text())
+    model = load(str(tmp_path / "s.cps"))
+    assert model.action("look").eff == ()
+    d = KnowledgeBase.from_model(model).domain(costs=True)
+    p = problem_ir(model, initial_facts(model, None), constants=d.constants, metric="minimize (total-cost)",
+                   init_extra=(ir.InitNum(TOTAL_COST, 0.0),))
+    domain_text, problem_text = render_domain(d), render_problem(p)
+    assert "  (:action look\n    :parameters (?o - item)\n    :precondition (reachable ?o)\n" \
+           "    :effect (and (increase (total-cost) 10))\n" in domain_text
+    (tmp_path / "domain.pddl").write_text(domain_text)
+    (tmp_path / "problem.pddl").write_text(problem_text)
+    assert "look" in {a.name for a in parse_domain(tmp_path / "domain.pddl").actions}
+    assert parse_problem(tmp_path / "problem.pddl").name == p.name
+    found = plan(domain_text, problem_text)
+    assert [s.name for s in found.steps] == ["push"] and found.cost == 10
 
 
 def test_deep_nesting_is_refused_not_a_recursion_error():

@@ -11,8 +11,11 @@ insensitive), comments are dropped except the comment block directly above
 `(define` and above each `(:action` (provenance), which is kept on the IR.
 
 Beyond syntax the reader checks what a typo usually breaks: undeclared types,
-predicates, constants and functions, wrong arities, and variables used
-outside the parameters or quantifiers that bind them.
+predicates, constants and functions, names declared twice, type cycles,
+unknown requirements, wrong arities, and variables used outside the
+parameters or quantifiers that bind them; and it refuses what no planner can
+take: negative action costs and numbers no float holds exactly.  Messages
+show unprintable characters escaped (`\\x00`), never raw.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from __future__ import annotations
 import bisect
 import re
 from dataclasses import dataclass
+from decimal import Decimal
 from functools import lru_cache
 from pathlib import Path
 
@@ -52,6 +56,22 @@ _UNSUPPORTED = {
     **dict.fromkeys(("<", ">", "<=", ">="), "numeric conditions"),
 }
 SUBSET = "cpsdsl reads STRIPS with typing, negative and disjunctive preconditions, equality, quantifiers, conditional effects, constants and action costs"
+
+# Every requirement of PDDL 3.1, with PDDL+'s `:time` and FOND's `:non-deterministic`: a
+# domain may declare any of them (what it then uses is checked construct by construct).
+REQUIREMENTS = (
+    ":strips", ":typing", ":negative-preconditions", ":disjunctive-preconditions", ":equality",
+    ":existential-preconditions", ":universal-preconditions", ":quantified-preconditions",
+    ":conditional-effects", ":fluents", ":numeric-fluents", ":object-fluents", ":adl",
+    ":durative-actions", ":duration-inequalities", ":continuous-effects", ":derived-predicates",
+    ":timed-initial-literals", ":preferences", ":constraints", ":action-costs", ":time",
+    ":non-deterministic",
+)
+
+# The largest magnitude of a number read: every integer up to 2^53 is exactly a float, so
+# it prints back as the same digits; beyond, digits would change silently (and a 330-digit
+# number would become `inf`, which is not PDDL).
+MAX_NUMBER = 2**53
 
 
 class PDDLError(Exception):
@@ -143,6 +163,7 @@ class _Source:
 
     def error(self, offset: int, message: str, hint: str | None = None, expected: str | None = None) -> PDDLError:
         line, col = self.where(offset)
+        message, hint, expected = (None if t is None else printable(t) for t in (message, hint, expected))
         return PDDLError(Diagnostic(self.file, line, col, message, expected=expected, hint=hint), self.text)
 
     def comments_above(self, line: int) -> tuple[str, ...]:
@@ -211,15 +232,24 @@ class _Source:
         if hint is None and "RPAR" in allowed and word == "(" and stack:
             line, col = self.where(stack[-1])
             hint = f"a `)` may be missing: `{self.snippet(stack[-1])}` at {line}:{col} is still open"
+        if hint is None and not word.isprintable():
+            hint = "this does not look like a PDDL text file: it holds unprintable characters"
         if hint is None:
             hint = did_you_mean(word.lower(), [_terminal_text(t) for t in allowed if _terminal_text(t)])
-        shown = word if len(word) <= 40 else word[:37] + "..."
-        return self.error(offset, f"unexpected `{shown}`", hint=hint, expected=expected)
+        return self.error(offset, f"unexpected `{_shown(word)}`", hint=hint, expected=expected)
 
 
 @lru_cache(maxsize=1)
 def _terminals() -> dict:
     return {t.name: t for t in parser().terminals}
+
+
+def printable(text: str) -> str:
+    """`text` with each unprintable character (NUL, a control character) written as its
+    Python escape, `\\x00`, so a message never puts raw bytes on a terminal."""
+    if text.isprintable():
+        return text
+    return "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii") for ch in text)
 
 
 def _terminal_text(name: str) -> str | None:
@@ -283,6 +313,10 @@ def _free_variables(f) -> set[str]:
     return _free_variables(f.cond) | _free_variables(f.effect)  # When
 
 
+def _shown(token) -> str:
+    return token if len(token) <= 40 else token[:37] + "..."
+
+
 def _metric_text(e) -> str:
     if isinstance(e, ir.Atom):
         return ir.sexpr(e)
@@ -296,7 +330,8 @@ class _ToIR(Transformer):
         super().__init__()
         self.src = src
         self.atoms: list[tuple[ir.Atom, Token, tuple[Token, ...]]] = []  # predicate uses, in source order
-        self.fluents: list[tuple[ir.Atom, Token]] = []  # function uses
+        self.fluents: list[tuple[ir.Atom, Token, tuple[Token, ...]]] = []  # function uses
+        self.last_number: Token | None = None  # the NUMBER of the latest `number`, for `increase`
         self.types_used: list[Token] = []
         self.terms: list[Token] = []  # every argument of an atom, function or `=`
 
@@ -337,13 +372,34 @@ class _ToIR(Transformer):
         for n, _ in typed:
             if n.type != "VARIABLE":
                 raise self.err(n, f"{what} `{n}` is not a variable", hint=f"write `?{n}`")
+        first: dict = {}
+        for n, _ in typed:
+            if n in first:
+                raise self.err(n, f"{what} `{n}` is listed twice", hint=f"the first `{n}` is at {first[n].line}:{first[n].column}; give each its own name")
+            first[n] = n
         return _pairs(typed)
 
     def _names(self, typed, what):
         for n, _ in typed:
             if n.type == "VARIABLE":
                 raise self.err(n, f"{what} `{n}` cannot be a variable", hint=f"write `{n[1:]}`")
+        self._once([n for n, _ in typed], what)
         return _pairs(typed)
+
+    def _once(self, names, what):
+        """Refuse a name declared twice, at the second declaration."""
+        first: dict = {}
+        for n in names:
+            if n in first:
+                raise self.err(n, f"{what} `{n}` is declared twice", hint=f"the first declaration is at {first[n].line}:{first[n].column}")
+            first[n] = n
+
+    def _float(self, tok) -> float:
+        """A NUMBER token as a float; one no float holds exactly is refused."""
+        if abs(Decimal(str(tok))) > MAX_NUMBER:  # exact: 2^53 + 1 would read as 2^53, 330 digits as `inf`
+            raise self.err(tok, f"the number `{_shown(tok)}` is too large",
+                           hint=f"cpsdsl reads numbers up to 2^53 = {MAX_NUMBER} in size, which print back exactly")
+        return float(tok)
 
     # ---- formulas
 
@@ -357,12 +413,13 @@ class _ToIR(Transformer):
     def fhead(self, children):
         name, *args = children
         f = ir.Atom(str(name), tuple(map(str, args)))
-        self.fluents.append((f, name))
+        self.fluents.append((f, name, args))
         self.terms += args
         return f
 
     def number(self, children):
-        return float(children[0])
+        self.last_number = children[0]
+        return self._float(children[0])
 
     def empty(self, children):
         return None
@@ -393,11 +450,22 @@ class _ToIR(Transformer):
         return ir.When(*children)
 
     def increase(self, children):
-        return ir.Increase(*children)
+        fluent, amount = children
+        if isinstance(amount, float) and amount < 0:  # the amount, transformed last, is `last_number`
+            raise self.err(self.last_number, f"a negative action cost `{_shown(self.last_number)}`: action costs must be non-negative",
+                           hint="`:action-costs` allows only costs of 0 or more; a free action costs 0")
+        return ir.Increase(fluent, amount)
 
     # ---- domain
 
-    requirements = _section("requirements", many=True)
+    @v_args(meta=True)
+    def requirements(self, meta, children):
+        for r in children:
+            if r not in REQUIREMENTS:
+                raise self.err(r, f"unknown requirement `{_shown(r)}`",
+                               hint=did_you_mean(str(r), REQUIREMENTS) or "the known requirements are " + " ".join(REQUIREMENTS))
+        return _Section("requirements", tuple(children), meta)
+
     types = _section("types")
     constants = _section("constants")
     predicates = _section("predicates", many=True)
@@ -424,6 +492,7 @@ class _ToIR(Transformer):
         name, *sections = children
         s, _, actions = self._sections(sections, "domain")
         types = self._names(s.get("types", []), "type")
+        self._check_type_cycles(s.get("types", []))
         declared = {t for t, _ in types} | {ROOT}
         types += tuple((p, ROOT) for p in sorted({p for _, p in types} - declared))
         d = ir.DomainIR(
@@ -454,12 +523,29 @@ class _ToIR(Transformer):
                 values[sec.kind], metas[sec.kind] = sec.value, sec.meta
         return values, metas, actions
 
+    def _check_type_cycles(self, typed) -> None:
+        """Refuse a type that is its own parent or ancestor (each type is declared once by now).
+
+        Each walk up the hierarchy stops at a type an earlier walk visited, so this is linear."""
+        parent = {n: p for n, p in typed if n != ROOT}
+        walk_of: dict = {}
+        for i, (start, _) in enumerate(typed):
+            path, t = [], start
+            while t in parent and t not in walk_of:
+                walk_of[t] = i
+                path.append(t)
+                t = parent[t]
+            if walk_of.get(t) != i or t not in parent:
+                continue  # a root, or a type whose ancestors an earlier walk checked
+            loop = path[path.index(t):]
+            name = next(n for n, _ in typed if n == loop[0])  # its declaration, for the position
+            if len(loop) == 1:
+                raise self.err(name, f"type `{name}` is declared as its own parent", hint="a type's parent is another type, or `object`")
+            chain = " - ".join(map(str, loop + [loop[0]]))
+            raise self.err(name, f"type `{name}` is its own ancestor: {chain}", hint="a type hierarchy cannot loop; make one of these a subtype of `object` or of another type")
+
     def _predicates(self, skeletons) -> tuple:
-        seen: dict = {}
-        for name, _ in skeletons:
-            if name in seen:
-                raise self.err(name, f"predicate `{name}` is declared twice", hint=f"the first declaration is at {seen[name].line}:{seen[name].column}")
-            seen[name] = name
+        self._once([name for name, _ in skeletons], "predicate")
         return tuple((str(n), params) for n, params in skeletons)
 
     def _functions(self, items) -> tuple:
@@ -470,8 +556,9 @@ class _ToIR(Transformer):
                 if item.type != "number":
                     raise self.err(item.type, f"functions of type `{item.type}` are not supported", hint="only numeric functions: `- number`")
             else:
-                out.append((str(item[0]), item[1]))
-        return tuple(out)
+                out.append(item)
+        self._once([name for name, _ in out], "function")
+        return tuple((str(name), params) for name, params in out)
 
     def _check_domain(self, d: ir.DomainIR, actions) -> None:
         """Typos a parser alone would let through: unknown names, arities, unbound variables."""
@@ -491,9 +578,15 @@ class _ToIR(Transformer):
                 if a.type == "NAME" and a not in constants:
                     raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
         functions = {name: len(params) for name, params in d.functions}
-        for f, name in self.fluents:
+        for f, name, args in self.fluents:
             if f.predicate not in functions:
                 raise self.err(name, f"unknown function `{name}`", hint=did_you_mean(str(name), functions) or "declare it in `(:functions ...)`")
+            if len(args) != functions[f.predicate]:
+                raise self.err(name, f"`{name}` takes {functions[f.predicate]} argument(s), {len(args)} given",
+                               hint="write `(total-cost)`" if f.predicate == "total-cost" else None)
+            for a in args:
+                if a.type == "NAME" and a not in constants:
+                    raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
         seen: dict = {}
         for sec in actions:
             a, name = sec.value
@@ -512,7 +605,7 @@ class _ToIR(Transformer):
 
     def init_num(self, children):
         fluent, value = children
-        return ir.InitNum(fluent, float(value))
+        return ir.InitNum(fluent, self._float(value))
 
     def total_time(self, children):
         return "total-time"

@@ -29,6 +29,7 @@ def _env() -> jinja2.Environment:
     env.filters["typed"] = ir.typed
     env.filters["sexpr"] = ir.sexpr
     env.filters["block"] = block
+    env.filters["effect"] = effect
     env.filters["comment"] = comment
     return env
 
@@ -45,6 +46,14 @@ def block(f, indent: int) -> str:
         pad = " " * indent
         return "(and\n" + "\n".join(pad + ir.sexpr(i) for i in f.items) + ")"
     return ir.sexpr(f)
+
+
+def effect(f, indent: int) -> str:
+    """An action's effect as `block` prints it, but a lone cost `(increase (total-cost) 10)`
+    inside `(and ...)`: Fast Downward's translator fails on a bare `increase` effect."""
+    if f is None:
+        return "(and)"
+    return block(ir.And((f,)) if isinstance(f, ir.Increase) else f, indent)
 
 
 def render_domain(d: ir.DomainIR) -> str:
