@@ -1,12 +1,15 @@
 """Writing outputs so that an interruption never leaves a half-written file,
-and the names of the files a run directory holds (written by `cps.run`, read
-by `--knowledge`, `diff`, the bench and its validator)."""
+reading the YAML files cpsdsl takes as input (`load_yaml`), and the names of
+the files a run directory holds (written by `cps.run`, read by `--knowledge`,
+`diff`, the bench and its validator)."""
 
 from __future__ import annotations
 
 import os
 import tempfile
 from pathlib import Path
+
+import yaml
 
 DOMAIN = "domain.pddl"  # the original domain, compiled from the scenario
 PROBLEM = "problem.pddl"  # the problem in the world the run saw at time zero
@@ -16,6 +19,12 @@ CONTROLLERS = "controllers.yaml"  # M': every action's skill, base action, setti
 TRACE = "trace.jsonl"  # one record per event of the loop
 SUMMARY = "summary.json"  # the run's measures
 RUN_FILES = (DOMAIN, PROBLEM, LEARNED_DOMAIN, LEARNED_PROBLEM, CONTROLLERS, TRACE, SUMMARY)
+PLANS = "plans"  # each episode's plan as the planner returned it, for VAL and other tools
+
+
+def plan_file(episode: int) -> str:
+    """The run directory's file for episode `episode`'s plan: `plans/episode-003.plan`."""
+    return f"{PLANS}/episode-{episode:03d}.plan"
 
 
 def write_atomic(path: str | Path, text: str) -> None:
@@ -53,3 +62,27 @@ def append_line(path: str | Path, line: str) -> None:
         f.write(line.rstrip("\n") + "\n")
         f.flush()
         os.fsync(f.fileno())
+
+
+class SafeNoAliasLoader(yaml.SafeLoader):
+    """YAML without anchors and aliases (and, as SafeLoader, no Python tags): cpsdsl
+    never writes them, and an alias bomb expands a file of a few hundred bytes into
+    gigabytes.  Refused where the alias stands, before anything is expanded."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.composer.ComposerError(None, None, "aliases are not allowed", event.start_mark)
+        return super().compose_node(parent, index)
+
+
+def load_yaml(path: str | Path):
+    """The plain data of a YAML input file (UTF-8), read with `SafeNoAliasLoader`.
+
+    Raises OSError, UnicodeDecodeError or yaml.YAMLError; YAML nested too deeply for
+    the recursive parser (thousands of `[`) is a yaml.YAMLError too, not a RecursionError."""
+    text = Path(path).read_text(encoding="utf-8")
+    try:
+        return yaml.load(text, Loader=SafeNoAliasLoader)  # safe: a SafeLoader, no aliases
+    except RecursionError:
+        raise yaml.YAMLError("nested too deeply") from None

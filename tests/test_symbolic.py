@@ -18,6 +18,7 @@ import pytest
 from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.diagnostics import InputError
+from cpsdsl.ground import WorldDiverged
 from cpsdsl.lang import load
 from cpsdsl.model import Fact
 from cpsdsl.symbolic.rules import Condition, Rule, load_rules
@@ -152,6 +153,94 @@ def test_rules_files_are_checked_with_the_file_and_the_rule_named(tmp_path):
                            "--rules", str(ROOT / "scenarios/kitchen.rules.yaml"), "--out", str(tmp_path / "r")],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "--backend symbolic" in proc.stderr and "Traceback" not in proc.stderr
+
+
+BOMB = "a: &a ['< 1', '< 1', '< 1', '< 1', '< 1', '< 1', '< 1', '< 1', '< 1']\n" + "".join(
+    f"{c}: &{c} [{', '.join(['*' + p] * 9)}]\n" for p, c in zip("abcdefgh", "bcdefghi"))  # 9^9 strings expanded
+
+
+@pytest.mark.parametrize("text, words", [
+    (BOMB + "push:\n  - when: {rate: *i}\n    then: stuck\n", "aliases are not allowed"),
+    ("push: " + "[" * 10_000 + "]" * 10_000 + "\n", "nested too deeply"),
+    ("push:\n  - then: " + "{a: " * 10_000 + "1" + "}" * 10_000 + "\n", "nested too deeply"),
+    ("push:\n  - when: {target.mass: '>= 3'}\n    then: [stuck]\n", "rule 1: unknown outcome ['stuck']"),
+    ("push:\n  - then: {stuck: 1}\n", "rule 1: unknown outcome"),
+    ("push:\n  - then: 3\n", "rule 1: unknown outcome 3"),
+    ("push:\n  - then: travel\n    factor: [2]\n", "rule 1: factor must be a number in [0, 100]"),
+    ("push:\n  - when: {3: '< 2'}\n    then: stuck\n", "`when` maps a subject to a condition"),
+    ("push:\n  - when: []\n    then: stuck\n", "`when` maps a subject to a condition"),
+    ("push:\n  - when: {rate: null}\n    then: stuck\n", "`rate: None`: a condition is a string"),
+    ("push:\n  - when: {rate: {lt: 3}}\n    then: stuck\n", "a condition is a string"),
+    ("push:\n  - when: {rate: [['< 3']]}\n    then: stuck\n", "a condition is a string"),
+    ("push:\n  - when: {rate: []}\n    then: stuck\n", "expected a condition or a list of conditions"),
+    ("push:\n  - when: {rate: .inf}\n    then: stuck\n", "not a finite number"),
+    ("push:\n  - when: {rate: '< 1e999'}\n    then: stuck\n", "not a finite number"),
+    ("push:\n  - when: {rate: '< 3 kg'}\n    then: stuck\n", "`kg` measures mass, but rate is a speed (units: m/s"),
+    ("push:\n  - when: {orientation: '< 3 cm'}\n    then: stuck\n", "`cm` measures length, but orientation is an angle"),
+    ("push:\n  - when: {target.mass: '< 3 cm/s'}\n    then: stuck\n", "`cm/s` measures speed, but target.mass is a mass"),
+    ("push:\n  - when: {target.friction: '< 0.1 kg'}\n    then: stuck\n", "target.friction is a plain number (no unit)"),
+    ("push:\n  - when: {rate: '== fast'}\n    then: stuck\n", "rate is a speed, a number"),
+    ("push:\n  - when: {movement_magnitude: '!= far'}\n    then: stuck\n", "movement_magnitude is a length, a number"),
+    ("shake:\n  - when: {rate: [\"< 3 cm/s\", nan]}\n    then: fail\n", "rate is a speed, a number"),
+])
+def test_a_rules_file_that_is_no_rules_table_is_refused_naming_the_file_and_the_rule(tmp_path, text, words):
+    path = tmp_path / "r.yaml"
+    path.write_text(text)
+    with pytest.raises(InputError) as e:
+        load_rules(path)
+    assert str(e.value).startswith(f"{path}: ") and words in str(e.value), str(e.value)
+    assert len(str(e.value)) < 400  # one line, whatever the file holds
+
+
+def test_units_of_the_right_dimension_are_converted_and_an_empty_when_always_matches(tmp_path):
+    path = tmp_path / "r.yaml"
+    path.write_text("push:\n  - when: {rate: '< 50 cm/s', orientation: '>= 90 deg', target.mass: '>= 3 kg',\n"
+                    "           target.friction: '< 0.5', movement_magnitude: [.1, '!= 20 cm']}\n    then: stuck\n"
+                    "  - when:\n    then: travel\n    factor: 100\n")
+    first, second = load_rules(path)
+    values = {c.subject: c.value for c in first.when}
+    assert values["rate"] == pytest.approx(0.5) and values["orientation"] == pytest.approx(3.141592653589793 / 2)
+    assert values["target.mass"] == 3.0 and values["target.friction"] == 0.5
+    assert [c.value for c in first.when if c.subject == "movement_magnitude"] == [0.1, pytest.approx(0.2)]
+    assert second.when == () and second.then == "travel" and second.factor == 100.0
+
+
+def test_the_knowledge_loader_shares_the_rules_loader_refusing_aliases_and_deep_nesting(tmp_path):
+    import cpsdsl.cps.run as run_module
+    from cpsdsl.io import SafeNoAliasLoader
+
+    assert not [v for v in vars(run_module).values()
+                if isinstance(v, type) and issubclass(v, SafeNoAliasLoader.__mro__[1])]  # no loader of its own
+    for text, words in ((BOMB + "controllers: {push: {settings: *i}}\n", "aliases are not allowed"),
+                        ("controllers: " + "[" * 10_000 + "]" * 10_000 + "\n", "nested too deeply")):
+        path = tmp_path / "controllers.yaml"
+        path.write_text(text)
+        with pytest.raises(InputError) as e:
+            run_module._controllers(path)
+        assert str(e.value).startswith(f"{path}: not a controllers file") and words in str(e.value), str(e.value)
+
+
+def test_a_body_flung_out_of_the_workspace_fails_the_action_and_the_run_ends_unsolved(tmp_path):
+    fling = (Rule("push", (), "travel", 100.0),)  # the default push (0.135 m along x) carries the cover 13.5 m
+    model = scenario("heavy_cover")
+    w = world("heavy_cover", None, fling)
+    token = w.save()
+    result = w.execute(model.action("push"), ("cover", "loc_a"), {})
+    assert not result.ok and "simulation diverged: cover is at (13.5" in result.message and result.sim_s > 0
+    with pytest.raises(WorldDiverged):
+        w.observe()  # as a diverged PyBullet world: nothing observed can be trusted
+    w.restore(token)
+    assert Fact("covered", ("cup",)) in w.observe()
+    s = run("heavy_cover", tmp_path / "run", rules=fling, max_episodes=3)
+    assert not s["solved"] and s["end"] == "episode budget (3) spent"
+    actions = [r for r in records(tmp_path / "run", "action") if "diverged" in r.get("message", "")]
+    assert [r["episode"] for r in actions] == [1, 2, 3]  # each episode's push diverged: never counted as solved
+    path = tmp_path / "fling.yaml"
+    path.write_text("push:\n  - then: travel\n    factor: 100\n")
+    proc = subprocess.run([sys.executable, "-m", "cpsdsl", "run", str(ROOT / "scenarios/heavy_cover.cps"),
+                           "--backend", "symbolic", "--rules", str(path), "--max-episodes", "2", "--json",
+                           "--out", str(tmp_path / "cli")], capture_output=True, text=True)
+    assert proc.returncode == 1 and not json.loads(proc.stdout)["solved"], proc.stderr
 
 
 # ---- the agent's loop, in milliseconds per episode ------------------------------------------------

@@ -14,6 +14,9 @@ controller parameter (compared in SI; the value may carry a unit of
 `catalog.UNITS`) or `<role>.<property>` of the entity bound to a role:
 mass, friction, restitution, static, shape, type (true for subtypes) or name;
 a list of conditions on one subject must all hold (`[">= 0.14 m", "<= 0.16 m"]`).
+A parameter is compared with numbers, in a unit of its dimension (`rate` in
+m/s, cm/s or mm/s; a bare number is SI), `mass` in kg or bare, `friction` and
+`restitution` bare; `static` is true or false; shape, type and name are words.
 Rules read the world model (the novelty applied), so one table serves the
 original world and every novelty.  Written in YAML for the CLI (`--rules`)
 or built as `Rule` objects in Python tests.
@@ -21,7 +24,9 @@ or built as `Rule` objects in Python tests.
 
 from __future__ import annotations
 
+import math
 import re
+import reprlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +34,7 @@ import yaml
 
 from .. import catalog
 from ..diagnostics import InputError
+from ..io import load_yaml
 from ..model import Model
 
 # outcome -> what it does (the documentation of the table, and the check of a file)
@@ -42,6 +48,8 @@ OUTCOMES: dict[str, str] = {
 }
 PROPERTIES = ("mass", "friction", "restitution", "static", "shape", "type", "name")
 NUMERIC = ("mass", "friction", "restitution")  # compared with numbers; shape, type and name with words
+PROPERTY_DIMENSIONS = {"mass": "mass", "friction": None, "restitution": None}  # None: a plain number, no unit
+CHOICE = "choice"  # the dimension of a skill parameter that takes words (as `lang.check.actions.CHOICE`)
 OPS = ("<=", ">=", "==", "!=", "<", ">")
 _COND = re.compile(r"^\s*(?P<op><=|>=|==|!=|<|>)?\s*(?:(?P<num>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)"
                    r"\s*(?P<unit>[A-Za-z/]+)?|(?P<word>[A-Za-z_][\w-]*))\s*$")
@@ -91,7 +99,7 @@ def outcome(rules: tuple[Rule, ...], skill: str, model: Model, roles: dict[str, 
 def load_rules(path: Path) -> tuple[Rule, ...]:
     """Rules from a YAML file (see the module docstring); InputError naming the file and entry."""
     try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+        doc = load_yaml(path)  # no Python tags, no aliases (an alias bomb), too deep nesting a YAMLError
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
         raise InputError(f"{path}: not a rules file ({' '.join(str(e).split())})") from None
     if not isinstance(doc, dict):
@@ -112,43 +120,66 @@ def _rule(skill: str, entry, where: str) -> Rule:
     if not isinstance(entry, dict) or set(entry) - {"when", "then", "factor"} or "then" not in entry:
         raise InputError(f"{where}: expected `when: {{...}}`, `then: <outcome>` and, for travel, `factor`")
     then = entry["then"]
-    if then not in OUTCOMES:
-        raise InputError(f"{where}: unknown outcome {then!r} (outcomes: {', '.join(OUTCOMES)})")
+    if not isinstance(then, str) or then not in OUTCOMES:
+        raise InputError(f"{where}: unknown outcome {_brief(then)}: `then` is one of {', '.join(OUTCOMES)}")
     factor = entry.get("factor", 1.0)
     if isinstance(factor, bool) or not isinstance(factor, (int, float)) or not 0 <= factor <= 100:
-        raise InputError(f"{where}: factor must be a number in [0, 100]")
-    when = entry.get("when") or {}
-    if not isinstance(when, dict):
+        raise InputError(f"{where}: factor must be a number in [0, 100], not {_brief(factor)}")
+    when = entry.get("when")
+    if when is None:
+        when = {}
+    if not isinstance(when, dict) or not all(isinstance(k, str) for k in when):
         raise InputError(f"{where}: `when` maps a subject to a condition, e.g. `target.mass: \">= 3\"`")
     sig = catalog.SKILLS[skill]
-    conditions = [_condition(str(k), item, sig, where) for k, v in when.items()
-                  for item in (v if isinstance(v, list) else [v])]
+    conditions = []
+    for subject, value in when.items():
+        items = value if isinstance(value, list) else [value]
+        if not items:
+            raise InputError(f"{where}: `{subject}: []`: expected a condition or a list of conditions")
+        for item in items:
+            if isinstance(item, (int, float, str)):  # bool is an int: true or false
+                conditions.append(_condition(subject, item, sig, where))
+            else:
+                raise InputError(f"{where}: `{subject}: {_brief(value)}`: a condition is a string such as "
+                                 f"\"< 0.5\", a number, true or false, or a list of those")
     return Rule(skill, tuple(conditions), then, float(factor))
 
 
-def _condition(subject: str, text, sig: catalog.SkillSig, where: str) -> Condition:
+def _brief(value) -> str:
+    """A value for a message: its repr, cut short (a file's list may be long, or deep)."""
+    return reprlib.repr(value)
+
+
+def _condition(subject: str, text: bool | int | float | str, sig: catalog.SkillSig, where: str) -> Condition:
     if "." in subject:
         role, prop = subject.split(".", 1)
         if role not in sig.roles or prop not in PROPERTIES:
             raise InputError(f"{where}: `{subject}` is not <role>.<property> (roles: {', '.join(sig.roles)}; "
                              f"properties: {', '.join(PROPERTIES)})")
+        dimension = PROPERTY_DIMENSIONS.get(prop, CHOICE)  # static, shape, type, name: no number
     elif subject not in sig.params:
         raise InputError(f"{where}: `{subject}` is neither a parameter of the skill "
                          f"({', '.join(sig.params) or 'none'}) nor <role>.<property>")
-    prop = subject.split(".", 1)[1] if "." in subject else None
+    else:
+        prop, dimension = None, sig.params[subject]
     if isinstance(text, bool):
         if prop != "static":
             raise InputError(f"{where}: `{subject}: {text}`: only `static` is true or false")
         return Condition(subject, "==", text)
     if isinstance(text, (int, float)):
-        text = f"== {text}"
-    m = _COND.match(str(text))
+        if not math.isfinite(text):
+            raise InputError(f"{where}: `{subject}: {text}`: not a finite number")
+        text = f"== {text!r}"
+    m = _COND.match(text)
     if not m:
-        raise InputError(f"{where}: `{subject}: {text}` is not a condition such as \"< 0.5\" or \"== lid\"")
+        raise InputError(f"{where}: `{subject}: {_brief(text)}` is not a condition such as \"< 0.5\" or \"== lid\"")
     op, word, unit = m["op"] or "==", m["word"], m["unit"]
     if word is not None:
         if op not in ("==", "!="):
             raise InputError(f"{where}: `{subject}: {text}` compares a word; use == or !=")
+        if prop is None and dimension != CHOICE:
+            raise InputError(f"{where}: `{subject}: {text}`: {subject} is {_an(dimension)}, a number "
+                             f"(e.g. `{subject}: \"< 3 {_unit_of(dimension)}\"`), not a word")
         if prop in NUMERIC or (prop == "static") != (word in ("true", "false")):
             raise InputError(f"{where}: `{subject}: {text}`: {subject} is "
                              f"{'a number' if prop in NUMERIC else 'true or false' if prop == 'static' else 'a name'}")
@@ -156,9 +187,31 @@ def _condition(subject: str, text, sig: catalog.SkillSig, where: str) -> Conditi
     if prop is not None and prop not in NUMERIC:
         raise InputError(f"{where}: `{subject}: {text}`: {subject} is {'true or false' if prop == 'static' else 'a name'}, "
                          f"not a number")
+    if dimension == CHOICE:
+        raise InputError(f"{where}: `{subject}: {text}`: {subject} is a choice of words, not a number")
     number = float(m["num"])
+    if not math.isfinite(number):
+        raise InputError(f"{where}: `{subject}: {text}`: not a finite number")
     if unit is not None:
         if unit not in catalog.UNITS:
             raise InputError(f"{where}: unknown unit `{unit}` (units: {', '.join(catalog.UNITS)})")
-        number *= catalog.UNITS[unit][0]
+        factor, measures = catalog.UNITS[unit]
+        if measures != dimension:  # as the scenario checker checks a controller parameter's unit
+            raise InputError(f"{where}: `{subject}: {text}`: `{unit}` measures {measures}, but {subject} is "
+                             + (f"{_an(dimension)} (units: {_units(dimension)})" if dimension
+                                else "a plain number (no unit)"))
+        number *= factor
     return Condition(subject, op, number)
+
+
+def _an(dimension: str) -> str:
+    return f"{'an' if dimension[:1] in 'aeiou' else 'a'} {dimension}"
+
+
+def _units(dimension: str) -> str:
+    return ", ".join(u for u, (_, dim) in catalog.UNITS.items() if dim == dimension)
+
+
+def _unit_of(dimension: str) -> str:
+    """The first catalogued unit of a dimension (for examples in messages)."""
+    return next((u for u, (_, dim) in catalog.UNITS.items() if dim == dimension), "")

@@ -25,7 +25,10 @@ Bodies pass through each other (no collisions besides support), targets more
 than REACH_M from the arm's base or fallen below the table top cannot be
 reached (a controller failure), `visible` is "not fallen below the table top"
 (no camera frustum).  A skill takes SKILL_OVERHEAD_S plus its travel at its
-rate in simulated time.
+rate in simulated time.  A body carried out of the workspace (a `travel` rule
+with a large factor) makes the world diverge (`ground.check_physical`) as a
+PyBullet world can: the skill fails with the reason, SKILL_OVERHEAD_S long,
+and every observation raises WorldDiverged until the world is restored.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ import math
 from dataclasses import dataclass
 
 from .. import catalog, layout
-from ..ground import Body, Observer, Snapshot
+from ..ground import Body, Observer, Snapshot, WorldDiverged
 from ..model import Action, Model
 from ..world import Observed, SkillResult, check_skills, controller_values, roles
 from ..relations import ON_TABLE_TOL_M, REACH_M
@@ -111,6 +114,10 @@ class SymbolicWorld(Observed):
             sim_s = SKILLS[skill](self, bound, si, rule)
             ok, message = True, ""
         except SkillFailure as e:
+            sim_s, ok, message = SKILL_OVERHEAD_S, False, str(e)
+        except WorldDiverged as e:  # seen by the latch feed mid-skill (a `travel` rule flung a body away):
+            # the action fails, as on PyBullet; the world stays diverged, so the agent's next observation
+            # raises too and nothing is concluded from it (the episode is never solved)
             sim_s, ok, message = SKILL_OVERHEAD_S, False, str(e)
         finally:
             self._touching = frozenset()
