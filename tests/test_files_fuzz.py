@@ -120,7 +120,7 @@ def test_the_mutations_reach_both_outcomes(learned):
         (k / CONTROLLERS).write_text(text + "\n")
         assert not isinstance(outcome(k, k / CONTROLLERS), str)
         (k / CONTROLLERS).write_text(text.replace("settings:", "settings: *a", 1))
-        assert "aliases are not allowed" in outcome(k, k / CONTROLLERS)
+        assert "aliases" in outcome(k, k / CONTROLLERS) and "not allowed" in outcome(k, k / CONTROLLERS)
 
 
 # ---- trials.jsonl ------------------------------------------------------------------------------
@@ -132,7 +132,8 @@ ROW = {"scenario": "heavy_cover", "novelty": "heavier", "delta": 3, "trial": 0, 
        "learned_emitted": 1, "planning_wall_s": 0.4, "reset_wall_s": 0.1, "wall_s": 12.0, "host": "h"}
 VALUES = st.one_of(st.none(), st.booleans(), st.integers(-2, 10**20), st.floats(allow_nan=True, allow_infinity=True),
                    st.text(max_size=5), st.lists(st.text(max_size=3), max_size=2), st.just({}))
-LINE_BITS = ["{", "}", "[", "]", ",", ":", '"', "NaN", "Infinity", "-Infinity", "null", "\x00", "\\", "1e999", "\n"]
+LINE_BITS = ["{", "}", "[", "]", ",", ":", '"', "NaN", "Infinity", "-Infinity", "null", "\x00", "\\", "1e999", "\n",
+             "\r", "\x1c", "\u2028", "[" * 5000, "9" * 5000]
 
 
 @st.composite
@@ -159,7 +160,7 @@ def rows_file(draw) -> tuple[str, int]:
 def well_formed(line: str) -> bool:
     try:
         return row_problem(json.loads(line)) is None
-    except ValueError:
+    except (ValueError, RecursionError):
         return False
 
 
@@ -171,10 +172,11 @@ def test_bench_rows_are_kept_exactly_when_well_formed(tmp_path_factory, case):
     (out / "trials.jsonl").write_text(text, encoding="utf-8")
     heard = []
     rows = load_rows(out, warn=heard.append)
-    lines = text.splitlines()
+    lines = text.split("\n")[:-1] if text.endswith("\n") else text.split("\n")  # numbered as an editor does
     assert len(rows) == sum(well_formed(line) for line in lines)
     bad = [n for n, line in enumerate(lines, 1) if not well_formed(line)]
-    torn_last = bad and bad[-1] == len(lines) and _parsed(lines[-1]) is None  # a kill mid-write: not warned of
+    torn_last = (bad and bad[-1] == len(lines) and _parsed(lines[-1]) is None  # a kill mid-write: not warned of
+                 and not text.endswith("\n"))
     assert [int(h.split(":")[1]) for h in heard if "not a trial row" in h] == (bad[:-1] if torn_last else bad)
     if rows:
         for group in summarize(latest_rows(rows))["groups"]:
@@ -185,7 +187,7 @@ def test_bench_rows_are_kept_exactly_when_well_formed(tmp_path_factory, case):
 def _parsed(line: str):
     try:
         return json.loads(line)
-    except ValueError:
+    except (ValueError, RecursionError):
         return None
 
 

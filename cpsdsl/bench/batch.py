@@ -120,8 +120,8 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
     if rows:
         try:
             held = json.loads(settings.read_text(encoding="utf-8")) if settings.exists() else _BEFORE_SETTINGS
-        except (json.JSONDecodeError, UnicodeDecodeError) as e:
-            raise InputError(f"{settings}: not a bench settings file ({e})") from None
+        except (ValueError, RecursionError, OSError) as e:  # not JSON (or too deep), not UTF-8, a directory
+            raise InputError(f"{settings}: not a bench settings file ({type(e).__name__}: {e})") from None
         if held != cfg.settings():
             raise InputError(f"{out_dir} was run with {json.dumps(held, sort_keys=True)}, not "
                              f"{json.dumps(cfg.settings(), sort_keys=True)}: resume it with the same "

@@ -17,6 +17,7 @@ import socket
 import sys
 from pathlib import Path
 
+from ..diagnostics import InputError
 from ..io import append_line, write_atomic
 
 COLUMNS = ("scenario", "novelty", "delta", "trial", "seed", "jitter_seed", "strategy", "status", "error", "solved",
@@ -59,19 +60,32 @@ def load_rows(out: Path, warn=None) -> list[dict]:
     path = Path(out) / "trials.jsonl"
     if not path.exists():
         return []
+    if not path.is_file():
+        raise InputError(f"{path}: not a file (a bench writes its rows there)")
     rows = []
-    lines = path.read_text(encoding="utf-8", errors="replace").splitlines()
+    text = _read(path)
+    lines = text.split("\n")  # line numbers as an editor counts them
+    if lines and lines[-1] == "":
+        lines.pop()
+    torn = not text.endswith("\n")  # a row is written with its newline: without one, the last line was cut
     for number, line in enumerate(lines, 1):
         try:
             row = json.loads(line)
-        except json.JSONDecodeError:
+        except (ValueError, RecursionError):  # not JSON, a 5,000-digit number, 10,000 nested brackets
             row = None
         problem = row_problem(row)
         if problem is None:
             rows.append(row)
-        elif warn is not None and not (number == len(lines) and row is None):
+        elif warn is not None and not (torn and number == len(lines) and row is None):
             warn(f"{path}:{number}: not a trial row ({problem}); left out")
     return rows
+
+
+def _read(path: Path) -> str:
+    """The file's text as written: no newline translation (a \\r is no line end, and
+    cutting a torn line must not rewrite the others), undecodable bytes replaced."""
+    with open(path, encoding="utf-8", errors="replace", newline="") as f:
+        return f.read()
 
 
 def warn(text: str) -> None:
@@ -149,7 +163,7 @@ def start_files(out: Path, rows: list[dict]) -> None:
     """Cut a torn last line off trials.jsonl and make trials.csv hold exactly `rows`
     (a kill mid-write, or between the two appends, leaves them out of step)."""
     jsonl = out / "trials.jsonl"
-    text = jsonl.read_text(encoding="utf-8") if jsonl.exists() else ""
+    text = _read(jsonl) if jsonl.exists() else ""
     if text and not text.endswith("\n"):
         write_atomic(jsonl, text[:text.rfind("\n") + 1])
     write_atomic(out / "trials.csv", ",".join(COLUMNS) + "\n" + "".join(csv_line(r) + "\n" for r in rows))

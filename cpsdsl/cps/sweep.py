@@ -44,9 +44,12 @@ def sweep(model: Model, novelty: str | None, action: str, param: str, points: in
     state = agent.reset_world()
     plan, _ = agent.plan_episode(state)
     positions = [i for i, s in enumerate(plan.steps) if s.name == action]
-    if len(positions) <= occurrence:
+    if not positions:
         names = ", ".join(dict.fromkeys(s.name for s in plan.steps))
         raise ValueError(f"the plan has no step `{action}` (it has: {names})")
+    if not 0 <= occurrence < len(positions):
+        raise ValueError(f"the plan has {len(positions)} `{action}` step(s): --occurrence is 0 to {len(positions) - 1}, "
+                         f"not {occurrence}")
     run = agent.execute_plan(plan, state, 1)
     failed_at, tokens = run.failed_at, run.tokens
     pos = positions[occurrence]

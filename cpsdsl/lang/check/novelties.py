@@ -8,6 +8,7 @@ jitter perturbs must be something `sim.jitter` can perturb at run time.
 
 from __future__ import annotations
 
+from ... import catalog
 from ... import model as m
 from ...diagnostics import did_you_mean
 from .. import ast
@@ -161,6 +162,10 @@ def _jitter(ck: Checker, it: ast.JitterDecl) -> m.Jitter | None:
     if it.prop.value in ("x", "y") and e is not None and e.placement.kind == "on":
         ck.error(it.prop.span, f"cannot jitter `{it.entity.value}.{it.prop.value}`: it stands on `{e.placement.ref}`",
                  hint=f"jitter its support instead (`{e.placement.ref}.{it.prop.value}`)")
+        return None
+    if it.prop.value in ("x", "y") and amount > catalog.WORKSPACE_M:
+        ck.error(it.amount.span, f"a jitter of {amount:g} m moves `{it.entity.value}` out of the workspace",
+                 expected=f"at most {catalog.WORKSPACE_M:g} m")
         return None
     if it.prop.value in ("mass", "friction") and amount >= 1:
         ck.error(it.amount.span, f"a jitter of {it.prop.value} is relative and must stay below 100%",

@@ -13,7 +13,7 @@ from ... import model as m
 from .. import ast
 from .context import Checker
 
-RESERVED_TYPES = (m.ROOT_TYPE, m.LOCATION_TYPE)
+RESERVED_TYPES = (m.ROOT_TYPE, m.LOCATION_TYPE, "number")  # `number` is PDDL's type of numeric fluents
 
 
 def check_types(ck: Checker) -> None:
