@@ -1,0 +1,6 @@
+; action costs are never negative (:action-costs)
+(define (domain broken)
+  (:requirements :strips :action-costs)
+  (:predicates (p))
+  (:functions (total-cost) - number)
+  (:action a :parameters () :effect (and (p) (increase (total-cost) -1))))

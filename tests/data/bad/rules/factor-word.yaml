@@ -1,0 +1,4 @@
+# a factor that is not a number
+push:
+  - then: travel
+    factor: lots

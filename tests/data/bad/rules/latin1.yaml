@@ -1,0 +1,3 @@
+# café: Latin-1, not UTF-8
+push:
+  - then: stuck

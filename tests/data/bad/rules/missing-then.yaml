@@ -1,0 +1,3 @@
+# a rule with no outcome
+push:
+  - when: {target.mass: ">= 3"}

@@ -1,0 +1,4 @@
+# static is true or false
+push:
+  - when: {target.static: "== maybe"}
+    then: stuck

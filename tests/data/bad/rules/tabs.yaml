@@ -1,0 +1,3 @@
+# YAML does not indent with tabs
+push:
+	- then: stuck

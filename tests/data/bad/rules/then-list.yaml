@@ -1,0 +1,4 @@
+# the outcome is a list, not one word
+push:
+  - when: {target.mass: ">= 3"}
+    then: [stuck]

@@ -1,0 +1,3 @@
+# a list where a mapping of skill -> rules is expected
+- push
+- shake

@@ -1,0 +1,4 @@
+# push has no parameter `speed`
+push:
+  - when: {speed: "< 3 cm/s"}
+    then: stuck
