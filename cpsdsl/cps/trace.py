@@ -11,7 +11,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..io import TRACE, append_line, write_atomic
+from ..io import PLANS, TRACE, append_line, write_atomic
+
+# The run directory's format, written as summary.json's `format`; what bumps it: docs/run-directory.md.
+FORMAT = 1
 
 
 def _round(x):
@@ -25,7 +28,8 @@ def _round(x):
 
 
 class Trace:
-    """Appends records to `<dir>/trace.jsonl`; None as dir keeps them in memory only."""
+    """Appends records to `<dir>/trace.jsonl`; None as dir keeps them in memory only.
+    A run into a folder that held one starts both the trace and plans/ afresh."""
 
     def __init__(self, out_dir: Path | None):
         self.out_dir = out_dir
@@ -33,6 +37,8 @@ class Trace:
         if out_dir is not None:
             out_dir.mkdir(parents=True, exist_ok=True)
             (out_dir / TRACE).write_text("")
+            for stale in (out_dir / PLANS).glob("episode-*.plan"):  # a run again into the same folder
+                stale.unlink()
 
     def add(self, kind: str, **fields) -> dict:
         rec = _round({"type": kind, **fields})

@@ -58,10 +58,12 @@ def check(modules: list[ast.Module], main_file: str, broken: set[str] = frozense
     return (None if ck.diags else ck.model()), ck.diags
 
 
-def load(path: str | Path, extra_path: tuple[str, ...] = ()) -> m.Model:
-    """The checked Model of a scenario (or a domain module); LangError on errors."""
+def load(path: str | Path, extra_path: tuple[str, ...] = (), text: str | None = None) -> m.Model:
+    """The checked Model of a scenario (or a domain module); LangError on errors.
+
+    With `text`, that is the file's content and `path` names it (see `load_modules`)."""
     path = Path(path)
-    loaded = load_modules(path, extra_path)
+    loaded = load_modules(path, extra_path, text)
     model, checker_diags = check(loaded.modules, str(path), loaded.broken)
     diags = loaded.diags + checker_diags
     if diags:

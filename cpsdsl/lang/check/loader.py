@@ -64,13 +64,16 @@ class Loaded:
     broken: set[str] = field(default_factory=set)  # files with syntax errors (some items did not parse)
 
 
-def load_modules(path: Path, extra_path: tuple[str, ...] = ()) -> Loaded:
-    """Parse `path` and everything it `use`s, in dependency order."""
+def load_modules(path: Path, extra_path: tuple[str, ...] = (), text: str | None = None) -> Loaded:
+    """Parse `path` and everything it `use`s, in dependency order.
+
+    `text` is the main file's content when it is not on disk (`cpsdsl.loads`):
+    `path` then only names it in diagnostics and anchors the `use` search."""
     out = Loaded()
     done: set[Path] = set()
 
-    def visit(p: Path, stack: list[Path], file_label: str) -> None:
-        text = read_source(p, file_label)
+    def visit(p: Path, stack: list[Path], file_label: str, text: str | None = None) -> None:
+        text = read_source(p, file_label) if text is None else text
         out.sources[file_label] = text
         module, diags = parse_text(text, file_label)
         out.diags.extend(diags)
@@ -99,7 +102,7 @@ def load_modules(path: Path, extra_path: tuple[str, ...] = ()) -> Loaded:
         out.modules.append(module)
 
     main = path.resolve()
-    visit(main, [main], str(path))
+    visit(main, [main], str(path), text)
     return out
 
 
