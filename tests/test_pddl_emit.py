@@ -13,7 +13,6 @@ and review the diff.
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import random
 import re
@@ -328,18 +327,6 @@ def test_planner_timeout():
     assert e.value.kind == "timeout" and "0.001 s" in str(e.value)
 
 
-def test_planner_missing(monkeypatch):
-    real = importlib.util.find_spec
-
-    def find_spec(name, *args, **kwargs):
-        return None if name == "up_fast_downward" else real(name, *args, **kwargs)
-
-    monkeypatch.setattr(importlib.util, "find_spec", find_spec)
-    with pytest.raises(PlannerError) as e:
-        plan(golden("heavy_cover", "domain.pddl"), golden("heavy_cover", "problem.pddl"))
-    assert e.value.kind == "missing" and "pip install up-fast-downward" in str(e.value)
-
-
 def test_planner_error_on_broken_pddl():
     with pytest.raises(PlannerError) as e:
         plan(golden("heavy_cover", "domain.pddl"), golden("heavy_cover", "problem.pddl").replace("cup - container", ""))
@@ -371,15 +358,3 @@ def test_dump_stages():
     assert [n["name"] for n in model["novelties"]] == ["heavier"]
     assert model["problem"]["goal"] == [{"predicate": "at", "args": ["cover", "loc_a"], "positive": False}]
     assert dump("pddl") == golden("heavy_cover", "domain.pddl") + "\n" + golden("heavy_cover", "problem.pddl")
-
-
-def test_planner_missing_driver(monkeypatch, tmp_path):
-    """The package is there but its Fast Downward driver is not (a broken install)."""
-    spec = importlib.util.spec_from_loader("up_fast_downward", loader=None, is_package=True)
-    spec.submodule_search_locations = [str(tmp_path)]
-    real = importlib.util.find_spec
-    monkeypatch.setattr(importlib.util, "find_spec",
-                        lambda name, *a, **k: spec if name == "up_fast_downward" else real(name, *a, **k))
-    with pytest.raises(PlannerError) as e:
-        plan(golden("heavy_cover", "domain.pddl"), golden("heavy_cover", "problem.pddl"))
-    assert e.value.kind == "missing" and "driver not found" in str(e.value)

@@ -68,7 +68,7 @@ def run_name(scenario: str, strategy: str, delta: int, index: int) -> str:
 class Config:
     """What every trial of a batch shares: where it writes, where `use`d modules are, the
     world backend (`cpsdsl.world.BACKENDS`) and its rules file, and agent options beyond
-    the trial's own seed, strategy and Δn (e.g. grid, accept, sigma)."""
+    the trial's own seed, strategy and Δn (e.g. grid, accept, sigma, planner)."""
 
     out: str
     search_path: tuple[str, ...] = ()

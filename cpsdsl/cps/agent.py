@@ -14,11 +14,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..ground import WorldDiverged
+from ..io import plan_file
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.compile import problem_ir
-from ..pddl.planner import Plan, PlannerError, check_plan, plan as fast_downward
-from ..pddl.render import render_domain, render_problem
+from ..pddl.planner import DEFAULT_PLANNER, Plan, PlannerError, resolve
 from . import incubate
 from .executor import fact_text, ground_literals, judge, literal_text
 from ..provenance import Provenance, format_value, variant_name
@@ -39,6 +39,8 @@ class Options:
     run_through: bool = False
     incubate: bool = True  # False: stop after the first failed episode
     planner_timeout_s: float = 60.0
+    planner: str = DEFAULT_PLANNER  # a name of `pddl.planner.PLANNERS`; it must read action costs
+    validate: bool = False  # VAL checks every plan before it runs
 
 
 @dataclass
@@ -66,6 +68,7 @@ class Agent:
         self.kb = kb or KnowledgeBase.from_model(model)
         self.rng = np.random.default_rng(options.seed)
         self.strategy = incubate.strategy(options)
+        self.planner = resolve(options.planner, costs=True)
         self.view = view
         self.t = Tally()
         self.incubations: dict[incubate.Failure, incubate.Incubation] = {}  # one per diagnosed failure
@@ -124,8 +127,7 @@ class Agent:
         problem = problem_ir(self.model, facts, constants=domain.constants, goal_extra=goal_extra,
                              metric="minimize (total-cost)", init_extra=(ir.InitNum(TOTAL_COST, 0.0),),
                              objects=self.objects)
-        found = fast_downward(render_domain(domain), render_problem(problem), timeout_s=self.opt.planner_timeout_s)
-        return check_plan(found, domain, problem)
+        return self.planner.solve(domain, problem, timeout_s=self.opt.planner_timeout_s, validate=self.opt.validate)
 
     def plan_episode(self, state):
         """A plan, forcing the first untried learned action of the served incubation that fits into one (Ψ)."""
@@ -177,6 +179,7 @@ class Agent:
                 return
             steps = [str(s) for s in plan.steps]
             self.trace.add("episode", episode=ep, plan=steps, forced=forced)
+            self.trace.write(plan_file(ep), plan.text())
             self._emit("plan", episode=ep, steps=steps, forced=forced)
             run = self.execute_plan(plan, state, ep)
             failed_at, missing, state, sim = run.failed_at, run.missing, run.state, run.sim_s
@@ -448,6 +451,7 @@ class Agent:
             "delta": self.opt.delta,
             "grid": self.opt.grid,
             "accept": self.opt.accept,
+            "planner": self.opt.planner,
             "solved": self.solved,
             "end": self.end_reason,
             "noe": t.noe,

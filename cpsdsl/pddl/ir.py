@@ -12,6 +12,7 @@ rebuilds nodes goes through them, not through its own `isinstance` chain.
 
 from __future__ import annotations
 
+import heapq
 from dataclasses import dataclass, replace
 from typing import Union
 
@@ -277,11 +278,37 @@ def canonical_formula(f):
     return map_children(f, canonical_formula)
 
 
+def parents_first(types) -> tuple[tuple[str, str], ...]:
+    """(type, parent) pairs with each type after its parent, ties alphabetical (Kahn's order
+    on a heap): tarski and other one-pass readers refuse a parent named before it is
+    declared.  Pairs in a cycle, which no order can satisfy, come last, sorted."""
+    pairs = sorted(set(types))
+    declared = {t for t, _ in pairs}
+    children: dict[str, list[tuple[str, str]]] = {}
+    ready = []
+    for t, parent in pairs:
+        if parent in declared and parent != t:
+            children.setdefault(parent, []).append((t, parent))
+        else:
+            ready.append((t, parent))
+    heapq.heapify(ready)
+    out, placed = [], set()
+    while ready:
+        pair = heapq.heappop(ready)
+        out.append(pair)
+        if pair[0] not in placed:
+            placed.add(pair[0])
+            for child in children.get(pair[0], ()):
+                heapq.heappush(ready, child)
+    seen = set(out)
+    return tuple(out) + tuple(p for p in pairs if p not in seen)
+
+
 def canonical_domain(d: DomainIR) -> DomainIR:
     return replace(
         d,
         requirements=tuple(sorted(set(d.requirements))),
-        types=tuple(sorted(set(d.types))),
+        types=parents_first(d.types),
         constants=tuple(sorted(set(d.constants))),
         predicates=tuple(sorted(set(d.predicates))),
         functions=tuple(sorted(set(d.functions))),

@@ -2,10 +2,10 @@
 (define (domain kitchen)
   (:requirements :negative-preconditions :strips :typing)
   (:types
+    item - object
     button - item
     container - item
     heater - item
-    item - object
     lid - item
     location - object
   )
