@@ -93,18 +93,81 @@ def cmd_compile(args) -> int:
 
         print(yaml.safe_dump(_plain(model), sort_keys=False, width=120), end="")
         return EXIT_OK
+    planner = _planner(args.planner, costs=False) if args.plan else None
+    if args.validate and not args.plan:
+        raise InputError("--validate checks the plan of --plan; add --plan")
+    if args.validate:
+        _val()
     domain, problem = compile_model(model, _world_choice(args, model))
-    if args.dump == "pddl" or args.out is None:
+    if args.dialect != "costs":
+        domain, problem = _in_dialect(domain, problem, args.dialect)
+    if args.dump == "pddl" or (args.out is None and planner is None):
         print(domain)
         print(problem, end="")
-        if args.out is None:
-            return EXIT_OK
-    out = Path(args.out)
-    write_atomic(out / DOMAIN, domain)
-    write_atomic(out / PROBLEM, problem)
-    if args.dump != "pddl":
-        print(f"wrote {out / 'domain.pddl'} and {out / 'problem.pddl'}")
+    if args.out is not None:
+        out = Path(args.out)
+        write_atomic(out / DOMAIN, domain)
+        write_atomic(out / PROBLEM, problem)
+        if args.dump != "pddl":  # on stderr when stdout is for the plan
+            print(f"wrote {out / 'domain.pddl'} and {out / 'problem.pddl'}", file=sys.stderr if planner else sys.stdout)
+    return _print_plan(planner, domain, problem, args) if planner else EXIT_OK
+
+
+def _in_dialect(domain: str, problem: str, dialect: str) -> tuple[str, str]:
+    """Compiled domain and problem texts in `dialect` (`pddl.dialect`)."""
+    from .pddl.dialect import DialectError, in_dialect
+    from .pddl.read import read_text
+    from .pddl.render import render_domain, render_problem
+
+    d, p = read_text(domain), read_text(problem)
+    try:
+        return render_domain(in_dialect(d, dialect)), render_problem(in_dialect(p, dialect, d))
+    except DialectError as e:
+        raise InputError(str(e)) from None
+
+
+def _print_plan(planner, domain: str, problem: str, args) -> int:
+    """`compile --plan`: the plan on stdout in the standard form; 1 when there is none."""
+    from .pddl.planner import PlannerError
+    from .pddl.read import read_text
+
+    try:
+        found = planner.solve(read_text(domain), read_text(problem), validate=args.validate)
+    except PlannerError as e:
+        hint = " (--dialect strips has no negative preconditions)" if e.kind == "unsupported" and \
+            args.dialect == "costs" else ""
+        if e.kind in ("missing", "unknown", "unsupported"):
+            raise InputError(f"{e}{hint}") from None
+        print(f"cpsdsl: no plan: {e}", file=sys.stderr)
+        return EXIT_FAIL
+    print(found.text(), end="")
     return EXIT_OK
+
+
+def _planner(name: str, costs: bool):
+    """The planner `name`, refused before any work (exit 2) if it is not installed, unknown,
+    cannot run, or (`costs`: for the agent) ignores action costs; a warning if it may not
+    return cost-optimal plans."""
+    from .pddl.planner import PlannerError, resolve
+
+    try:
+        p = resolve(name, costs=costs)
+        p.probe()
+    except PlannerError as e:
+        raise InputError(str(e)) from None
+    if costs and p.warning():
+        print(f"cpsdsl: warning: {p.warning()}", file=sys.stderr)
+    return p
+
+
+def _val() -> None:
+    """--validate needs VAL (exit 2 naming the extra if it is not installed)."""
+    from .pddl.planner import PlannerError, val_command
+
+    try:
+        val_command()
+    except PlannerError as e:
+        raise InputError(f"--validate: {e}") from None
 
 
 def _dump_ast(args) -> int:
@@ -162,9 +225,13 @@ def cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / f"{model.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     if args.knowledge and not Path(args.knowledge, LEARNED_DOMAIN).is_file():
         raise InputError(f"{args.knowledge}: not a run directory (no domain.learned.pddl)")
+    _planner(args.planner, costs=True)
+    if args.validate:
+        _val()
     opts = Options(seed=args.seed, strategy=args.strategy, delta=args.delta, grid=args.grid, accept=args.accept,
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
-                   run_through=args.run_through, incubate=not args.no_incubation)
+                   run_through=args.run_through, incubate=not args.no_incubation, planner=args.planner,
+                   validate=args.validate)
     view = None if args.json else LiveView()
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
@@ -250,9 +317,50 @@ def cmd_diff(args) -> int:
 
 
 def cmd_fmt_pddl(args) -> int:
-    from .pddl.diff import fmt_command
+    from .pddl.diff import Trouble, fmt_command, load
+    from .pddl.read import PDDLError
 
-    return fmt_command(args.file)
+    if args.dialect == "costs" and args.domain is None:
+        return fmt_command(args.file)
+    if args.dialect == "costs":
+        raise InputError("--domain: only a problem in --dialect strips needs its domain")
+    from .pddl import ir
+    from .pddl.dialect import DialectError, in_dialect
+    from .pddl.render import render_domain, render_problem
+
+    try:
+        x = load(Path(args.file))
+        domain = load(Path(args.domain)) if args.domain else None
+        if domain is not None and not isinstance(domain, ir.DomainIR):
+            raise InputError(f"--domain {args.domain}: not a domain")
+        if isinstance(x, ir.DomainIR) and domain is not None:
+            raise InputError(f"{args.file} is a domain; --domain is for a problem")
+        if isinstance(x, ir.ProblemIR) and domain is None:
+            raise InputError(f"{args.file} is a problem: --dialect strips needs its domain too (--domain FILE)")
+        text = render_domain(in_dialect(x, args.dialect)) if isinstance(x, ir.DomainIR) else \
+            render_problem(in_dialect(x, args.dialect, domain))
+    except PDDLError as e:
+        print(e.render(), file=sys.stderr)
+        return EXIT_USAGE
+    except (Trouble, DialectError) as e:
+        raise InputError(str(e)) from None
+    sys.stdout.write(text)
+    return EXIT_OK
+
+
+def cmd_fmt(args) -> int:
+    from .lang.fmt import fmt_command
+
+    return fmt_command(args.files, check=args.check, diff=args.diff)
+
+
+def cmd_lsp(args) -> int:
+    try:
+        from .lsp import serve
+    except ImportError as e:
+        raise InputError(f"the language server needs pygls ({e}); pip install 'cpsdsl[lsp]'") from None
+    serve()
+    return EXIT_OK
 
 
 def cmd_bench(args) -> int:
@@ -260,6 +368,8 @@ def cmd_bench(args) -> int:
 
     if args.rules and args.world_backend != "symbolic":
         raise InputError("--rules declares outcomes for the symbolic backend; add --world-backend symbolic")
+    if args.planner is not None:
+        _planner(args.planner, costs=True)
     options = tuple((k, getattr(args, k)) for k in BENCH_OPTIONS if getattr(args, k) is not None)
     return bench(_scenario_files(args.files), args.trials, args.delta, args.workers, args.seed, args.out,
                  resume=args.resume, strategies=args.strategy, timeout_s=args.timeout_s,
@@ -267,7 +377,8 @@ def cmd_bench(args) -> int:
                  cpus_per_trial=args.cpus_per_trial, world=args.world_backend, rules=args.rules, options=options)
 
 
-BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s")  # agent options a batch may set for every trial
+# agent options a batch may set for every trial
+BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s", "planner")
 
 
 def _scenario_files(patterns: list[str]) -> list[str]:
@@ -306,7 +417,8 @@ def cmd_report(args) -> int:
     from .bench.report import report
 
     if not Path(args.dir).is_dir():
-        raise InputError(f"{args.dir}: no such directory (a bench's --out DIR)")
+        what = "not a directory" if Path(args.dir).exists() else "no such directory"
+        raise InputError(f"{args.dir}: {what} (a bench's --out DIR)")
     report(Path(args.dir), figures=args.figures)
     return EXIT_OK
 
@@ -326,15 +438,32 @@ def _delta_list(text: str) -> tuple[int, ...]:
     return tuple(dict.fromkeys(_positive_int(t) for t in text.split(",")))
 
 
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+
+
 def _positive_int(text: str) -> int:
-    value = int(text)
+    value = _int(text)
     if value < 1:
         raise argparse.ArgumentTypeError("must be at least 1")
     return value
 
 
+MAX_PIXELS = 8192  # a side of a picture; 50,000 x 50,000 made the renderer abort (std::bad_alloc)
+
+
+def _pixels(text: str) -> int:
+    value = _positive_int(text)
+    if value > MAX_PIXELS:
+        raise argparse.ArgumentTypeError(f"must be at most {MAX_PIXELS}")
+    return value
+
+
 def _natural(text: str) -> int:
-    value = int(text)
+    value = _int(text)
     if value < 0:
         raise argparse.ArgumentTypeError("must be 0 or more")
     return value
@@ -344,9 +473,18 @@ def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     from .cps.agent import Options
     from .cps.incubate import ACCEPT_RULES, GRIDS, STRATEGIES
+    from .pddl.dialect import DIALECTS
+    from .pddl.planner import DEFAULT_PLANNER
     from .world import BACKENDS, DEFAULT_BACKEND
 
     default = Options()
+
+    def planner_args(sp, what):
+        sp.add_argument("--planner", metavar="NAME", default=DEFAULT_PLANNER,
+                        help=f"{what}: fd:ALIAS or fd:SEARCH (Fast Downward), up:ENGINE (Unified Planning, "
+                             f"pip install 'cpsdsl[planners]'); default {DEFAULT_PLANNER}")
+        sp.add_argument("--validate", action="store_true",
+                        help="check every plan with VAL before it is used (pip install 'cpsdsl[planners]')")
 
     p = _Parser(prog="cpsdsl", description="Creative problem solving by behaviour babbling (Gizzi et al.), as a tool.")
     p.add_argument("--version", action="version", version=f"cpsdsl {__version__}")
@@ -375,11 +513,16 @@ def build_parser() -> argparse.ArgumentParser:
     scenario_args(sp)
     sp.add_argument("--out", metavar="DIR", help="write domain.pddl and problem.pddl here (default: print them)")
     sp.add_argument("--dump", choices=("ast", "model", "pddl"), help="show one stage of the compilation")
+    sp.add_argument("--dialect", choices=DIALECTS, default="costs",
+                    help="costs: PDDL as cpsdsl writes it (default); strips: no action costs, no negative "
+                         "preconditions, for pyperplan, PDDLGym and other STRIPS tools (see docs/planners.md)")
+    sp.add_argument("--plan", action="store_true", help="plan the compiled problem and print the plan")
+    planner_args(sp, "--plan's planner")
     sp.set_defaults(func=cmd_compile)
 
     sp = sub.add_parser("run", help="plan, execute, incubate and learn until the goal holds")
     scenario_args(sp)
-    sp.add_argument("--seed", type=int, default=default.seed, help=f"seed of every random choice (default {default.seed})")
+    sp.add_argument("--seed", type=_natural, default=default.seed, help=f"seed of every random choice (default {default.seed})")
     sp.add_argument("--out", metavar="DIR", help="run directory (default runs/<scenario>-<timestamp>)")
     sp.add_argument("--json", action="store_true", help="print only the summary, as JSON")
     sp.add_argument("--strategy", default=default.strategy, choices=sorted(STRATEGIES),
@@ -405,6 +548,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--emit", choices=("informative", "all"), default="informative",
                     help="learned actions in domain.learned.pddl: those that add something (default), or every "
                          "accepted variant (controllers.yaml always has them all)")
+    planner_args(sp, "the agent's planner; it must read action costs")
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("sweep", help="run one plan action across a parameter's range from the state before it")
@@ -412,7 +556,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--action", required=True, help="an action of the plan, e.g. push")
     sp.add_argument("--param", required=True, help="one of its controller parameters, e.g. rate")
     sp.add_argument("--points", type=_positive_int, default=7, help="evenly spaced values, both bounds included")
-    sp.add_argument("--occurrence", type=int, default=0, help="which occurrence of the action in the plan (default 0)")
+    sp.add_argument("--occurrence", type=_natural, default=0, help="which occurrence of the action in the plan (default 0)")
     backend_args(sp)
     sp.set_defaults(func=cmd_sweep)
 
@@ -420,8 +564,8 @@ def build_parser() -> argparse.ArgumentParser:
     scenario_args(sp)
     sp.add_argument("--out", required=True, metavar="FILE", help="the picture; its suffix picks the format "
                                                               "(.png, .jpg, .webp, .pdf, .svg); folders are created")
-    sp.add_argument("--width", type=_positive_int, default=800)
-    sp.add_argument("--height", type=_positive_int, default=600)
+    sp.add_argument("--width", type=_pixels, default=800, help=f"pixels, at most {MAX_PIXELS} (default 800)")
+    sp.add_argument("--height", type=_pixels, default=600, help=f"pixels, at most {MAX_PIXELS} (default 600)")
     sp.set_defaults(func=cmd_render)
 
     sp = sub.add_parser("diff", help="semantic diff of two PDDL domains or problems (or run directories)")
@@ -433,7 +577,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("fmt-pddl", help="print a PDDL file in cpsdsl's canonical form")
     sp.add_argument("file")
+    sp.add_argument("--dialect", choices=DIALECTS, default="costs",
+                    help="strips: without action costs and negative preconditions (see docs/planners.md)")
+    sp.add_argument("--domain", metavar="FILE", help="--dialect strips of a problem: the problem's domain")
     sp.set_defaults(func=cmd_fmt_pddl)
+
+    sp = sub.add_parser("fmt", help="rewrite scenarios and domain modules in the canonical layout")
+    sp.add_argument("files", nargs="+", metavar="FILE", help="scenarios (.cps) and domain modules (.cpsd)")
+    sp.add_argument("--check", action="store_true", help="write nothing; exit 1 if a file would change")
+    sp.add_argument("--diff", action="store_true", help="write nothing; print what would change as a unified diff")
+    sp.set_defaults(func=cmd_fmt)
+
+    sp = sub.add_parser("lsp", help="the language server, on stdin/stdout (pip install 'cpsdsl[lsp]')")
+    sp.add_argument("--stdio", action="store_true", help="accepted for editor clients that pass it; stdio is the only transport")
+    sp.set_defaults(func=cmd_lsp)
 
     sp = sub.add_parser("bench", help="many seeded trials in parallel, resumable: Table IV and Figures 2-3")
     sp.add_argument("files", nargs="+", metavar="FILE",
@@ -464,6 +621,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--sigma", type=_positive_float)
     g.add_argument("--max-episodes", type=_positive_int)
     g.add_argument("--max-sim-s", type=_positive_float)
+    g.add_argument("--planner", metavar="NAME", help=f"as `cpsdsl run --planner` (default {DEFAULT_PLANNER})")
     sp.set_defaults(func=cmd_bench)
 
     sp = sub.add_parser("report", help="re-render a benchmark's table, summary.json and plots from its rows")
@@ -493,6 +651,10 @@ def main(argv: list[str] | None = None) -> int:
         return _interrupted(e)
     except BrokenPipeError:
         return EXIT_OK
+    except OSError as e:  # I/O trouble the stages did not name: an --out that is a file, a full disk, ...
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"cpsdsl: error: {where}{e.strerror or e}", file=sys.stderr)
+        return EXIT_USAGE
     except Exception as e:  # the last line of defence: a message, not a traceback
         if os.environ.get("CPSDSL_DEBUG"):
             raise

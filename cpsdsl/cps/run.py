@@ -15,7 +15,7 @@ import numpy as np
 import yaml
 
 from ..ground import WorldDiverged
-from ..io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_PROBLEM, PROBLEM, SUMMARY
+from ..io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_PROBLEM, PROBLEM, SUMMARY, load_yaml
 from ..diagnostics import InputError
 from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
 from ..pddl.validate import InvalidPDDL
@@ -27,7 +27,7 @@ from ..sim.jitter import apply_jitter
 from ..world import DEFAULT_BACKEND, backend_class
 from .agent import Agent, Options
 from .kb import TOTAL_COST, KAction, KnowledgeBase
-from .trace import Trace
+from .trace import FORMAT, Trace
 
 
 def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: Path | None,
@@ -52,22 +52,22 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
                          f"check the masses, sizes and positions of the scenario and its novelty") from None
     agent = Agent(model, world, options, trace, kb=kb, view=view)
     initial = world.observe()
-    interrupted = False
+    interrupted: KeyboardInterrupt | None = None  # Ctrl-C, or SIGTERM as the CLI's `Terminated`
     try:
         summary = agent.run()
-    except KeyboardInterrupt:
-        interrupted = True
+    except KeyboardInterrupt as e:
+        interrupted = e
         summary = agent.summary()
     finally:
         world.close()
     summary["novelty"] = world_model.novelty
     summary["wall_s"] = time.perf_counter() - start
-    summary["interrupted"] = interrupted
+    summary["interrupted"] = interrupted is not None
     if knowledge:
         summary["knowledge"] = str(knowledge)
     write_outputs(trace, model, world_model, agent.kb, initial, summary, emit)
-    if interrupted:
-        raise KeyboardInterrupt
+    if interrupted is not None:
+        raise interrupted  # the same one: the CLI's exit code tells SIGTERM from Ctrl-C
     return summary
 
 
@@ -84,6 +84,7 @@ def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeB
         world_model, facts, constants=learned.constants, metric="minimize (total-cost)",
         init_extra=(ir.InitNum(TOTAL_COST, 0.0),))))
     summary["learned_emitted"] = sum(1 for a in learned.actions if a.comment)
+    summary["format"] = FORMAT
     trace.write(CONTROLLERS, kb.controllers_yaml())
     trace.write_json(SUMMARY, summary)
 
@@ -104,11 +105,14 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         domain = read_file(domain_file)
     except PDDLError as e:
         raise InputError(e.render()) from None
-    if not isinstance(domain, ir.DomainIR) or domain.name != model.domain:
+    if not isinstance(domain, ir.DomainIR):
+        raise InputError(f"{domain_file}: a problem (`{domain.name}`), not a domain")
+    if domain.name != model.domain:
         raise InputError(f"{domain_file}: knowledge of domain `{getattr(domain, 'name', '?')}`, "
                          f"but this scenario's domain is `{model.domain}`")
     ctrl = _controllers(ctrl_file)
     types = {t.name for t in model.types} | {LOCATION_TYPE, ROOT_TYPE}
+    objects = {o for n in (None, *(x.name for x in model.novelties)) for o in model.world(n).objects()}  # any world's
     kb = KnowledgeBase(model)
     for a in domain.actions:
         where = f"{domain_file}: action `{a.name}`"
@@ -131,6 +135,9 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         if kb.actions[a.name].bound and {p for p, _ in kb.actions[a.name].bound} | {p.name for p in params} \
                 != {p.name for p in model.action(base).params}:
             raise InputError(f"{ctrl_file}: `{a.name}` does not bind every parameter of `{base}`")
+        strangers = [o for _, o in kb.actions[a.name].bound if o not in objects]
+        if strangers:
+            raise InputError(f"{ctrl_file}: `{a.name}` binds `{strangers[0]}`, which is no object of this scenario")
     missing = [x.name for x in model.actions if x.name not in kb.actions]
     if missing:
         raise InputError(f"{domain_file}: the domain's own action(s) {', '.join(missing)} are missing")
@@ -144,19 +151,9 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     return kb
 
 
-class _NoAliases(yaml.SafeLoader):
-    """YAML without anchors and aliases: cpsdsl never writes them, and an alias bomb
-    expands a small file into gigabytes."""
-
-    def compose_node(self, parent, index):
-        if self.check_event(yaml.AliasEvent):
-            raise yaml.YAMLError("aliases are not allowed in controllers.yaml")
-        return super().compose_node(parent, index)
-
-
 def _controllers(path: Path) -> dict:
     try:
-        doc = yaml.load(path.read_text(encoding="utf-8"), Loader=_NoAliases)  # safe: SafeLoader, no aliases
+        doc = load_yaml(path)  # safe: no Python tags, no aliases, a RecursionError is a YAMLError
     except (yaml.YAMLError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: not a controllers file ({' '.join(str(e).split())})") from None
     if not isinstance(doc, dict) or not isinstance(doc.get("controllers"), dict):
@@ -199,9 +196,12 @@ def _provenance(entry: dict, path: Path, name: str) -> Provenance | None:
         raise InputError(f"{path}: `{name}`'s {e}") from None
 
 
+MAX_COST = 1_000_000  # cpsdsl writes 1 and 10; Fast Downward refuses costs beyond a 32-bit int
+
+
 def _cost(value, path: Path, name: str) -> int:
-    if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-        raise InputError(f"{path}: `{name}`'s cost must be a whole number >= 0, not {value!r}")
+    if not isinstance(value, int) or isinstance(value, bool) or not 0 <= value <= MAX_COST:
+        raise InputError(f"{path}: `{name}`'s cost must be a whole number in [0, {MAX_COST:,}], not {value!r}")
     return value
 
 
