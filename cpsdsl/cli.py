@@ -396,7 +396,7 @@ def _scenario_files(patterns: list[str]) -> list[str]:
 
 def _strategy_list(text: str) -> tuple[str, ...]:
     """`paper,informed` -> ('paper', 'informed'), each a registered strategy."""
-    from .cps.incubate import STRATEGIES
+    from .cps.options import STRATEGIES
 
     names = tuple(dict.fromkeys(t.strip() for t in text.split(",")))
     unknown = [n for n in names if n not in STRATEGIES]
@@ -471,8 +471,7 @@ def _natural(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
-    from .cps.agent import Options
-    from .cps.incubate import ACCEPT_RULES, GRIDS, STRATEGIES
+    from .cps.options import ACCEPT_RULES, GRIDS, STRATEGIES, Options
     from .pddl.dialect import DIALECTS
     from .pddl.planner import DEFAULT_PLANNER
     from .world import BACKENDS, DEFAULT_BACKEND

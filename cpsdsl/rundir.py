@@ -83,7 +83,7 @@ class RunDir:
 def read_run(path: str | Path) -> RunDir:
     """The run directory at `path`; InputError, naming the file, when it is not a
     finished run of a format this cpsdsl reads (a missing file, a malformed line)."""
-    from .cps.run import _controllers  # the loader --knowledge uses: no YAML aliases, a `controllers:` mapping
+    from .cps.run import read_controllers  # the loader --knowledge uses: no YAML aliases, a `controllers:` mapping
 
     path = Path(path)
     if not path.exists():
@@ -97,7 +97,7 @@ def read_run(path: str | Path) -> RunDir:
                          f"which `cpsdsl.rundir.read_events` reads)")
     summary = _summary(path / SUMMARY)
     return RunDir(path, _format(summary, path / SUMMARY), summary, read_events(path / TRACE),
-                  _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), _controllers(path / CONTROLLERS))
+                  _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), read_controllers(path / CONTROLLERS))
 
 
 def read_events(path: str | Path) -> tuple[Event, ...]:

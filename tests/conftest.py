@@ -26,6 +26,20 @@ def interruptible() -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
+
+
+@pytest.fixture
+def folder(tmp_path, monkeypatch):
+    """A working folder laid out like the repository: `domains/` beside the files a test
+    writes (so `use kitchen` resolves), diagnostics labelled relative to it."""
+    import shutil
+
+    shutil.copytree(ROOT / "domains", tmp_path / "domains")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("CPSDSL_PATH", raising=False)
+    return tmp_path
+
+
 _checked: set[Path] = set()
 
 

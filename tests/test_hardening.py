@@ -10,7 +10,6 @@ outside its declared range.
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 import sys
 from dataclasses import replace
@@ -24,13 +23,6 @@ from cpsdsl.model import ControllerChange, Novelty, SetProperty
 from conftest import ROOT
 
 HEAVY = (ROOT / "scenarios" / "heavy_cover.cps").read_text()
-
-
-@pytest.fixture
-def folder(tmp_path, monkeypatch):
-    shutil.copytree(ROOT / "domains", tmp_path / "domains")
-    monkeypatch.chdir(tmp_path)
-    return tmp_path
 
 
 def errors(text: str) -> list[str]:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import os
 import random
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -31,15 +30,6 @@ location loc_a = (0.5, 0.0)
 entity cup : container cylinder(r=0.035, h=0.08) mass 1.0 at loc_a
 entity cover : lid box(0.09, 0.09, 0.02) on cup
 """
-
-
-@pytest.fixture
-def folder(tmp_path, monkeypatch):
-    """A working folder with domains/ beside the files; labels in diagnostics are relative to it."""
-    shutil.copytree(ROOT / "domains", tmp_path / "domains")
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.delenv("CPSDSL_PATH", raising=False)
-    return tmp_path
 
 
 def diagnose(files: dict[str, str]) -> LangError:

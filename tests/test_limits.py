@@ -8,7 +8,6 @@ count of what was not shown) and by the work it counts, never by a clock.
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -31,13 +30,6 @@ from cpsdsl.provenance import named_after
 from conftest import ROOT
 
 HEAVY = (ROOT / "scenarios" / "heavy_cover.cps").read_text()
-
-
-@pytest.fixture
-def folder(tmp_path, monkeypatch):
-    shutil.copytree(ROOT / "domains", tmp_path / "domains")
-    monkeypatch.chdir(tmp_path)
-    return tmp_path
 
 
 def cli(*args: str) -> subprocess.CompletedProcess:

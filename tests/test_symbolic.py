@@ -216,7 +216,7 @@ def test_the_knowledge_loader_shares_the_rules_loader_refusing_aliases_and_deep_
         path = tmp_path / "controllers.yaml"
         path.write_text(text)
         with pytest.raises(InputError) as e:
-            run_module._controllers(path)
+            run_module.read_controllers(path)
         assert str(e.value).startswith(f"{path}: not a controllers file") and words in str(e.value), str(e.value)
 
 

@@ -18,29 +18,13 @@ from ..io import plan_file
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.compile import problem_ir
-from ..pddl.planner import DEFAULT_PLANNER, Plan, PlannerError, resolve
+from ..pddl.planner import Plan, PlannerError, resolve
 from . import incubate
+from .options import Options  # noqa: F401  (re-exported: `cps.agent.Options` is where callers have found it)
 from .executor import fact_text, ground_literals, judge, literal_text
 from ..provenance import Provenance, format_value, variant_name
 from .kb import COST_BASE, TOTAL_COST, TRIED, KAction, KnowledgeBase
 from .trace import Trace
-
-
-@dataclass
-class Options:
-    seed: int = 0
-    strategy: str = "paper"
-    delta: int = 3
-    grid: str = "paper"
-    accept: str = "novel"
-    sigma: float = incubate.IPS_SIGMA
-    max_episodes: int = 60
-    max_sim_s: float = 20000.0
-    run_through: bool = False
-    incubate: bool = True  # False: stop after the first failed episode
-    planner_timeout_s: float = 60.0
-    planner: str = DEFAULT_PLANNER  # a name of `pddl.planner.PLANNERS`; it must read action costs
-    validate: bool = False  # VAL checks every plan before it runs
 
 
 @dataclass

@@ -19,9 +19,7 @@ from ..model import LOCATION_TYPE, Fact, Literal, Model, Param, ParamSpec
 from .executor import Change, ground_literals, literal_text
 from .kb import KAction, KnowledgeBase
 
-IPS_SIGMA = 3.0  # ORIGINAL.md: half-normal with sigma = 3 plan steps from the failure end
-ACCEPT_RULES = ("novel", "paper", "code")
-GRIDS = ("paper", "code")
+from .options import ACCEPT_RULES, GRIDS, INFORMED_PARTS, IPS_SIGMA, STRATEGIES  # noqa: F401  (the registries' home)
 
 
 @dataclass(frozen=True)
@@ -379,16 +377,6 @@ class PaperStrategy:
 
     def promote(self, inc: Incubation, found: Discovery) -> bool:
         return True
-
-
-INFORMED_PARTS = ("explore", "credit", "prune", "lookahead", "refine")  # each one can be switched off: an ablation
-
-# name -> "module:class"; a class reads its variant from `options.strategy` (the informed ablations)
-STRATEGIES: dict[str, str] = {
-    "paper": "cpsdsl.cps.incubate:PaperStrategy",
-    "informed": "cpsdsl.cps.informed:InformedStrategy",
-    **{f"informed-no-{part}": "cpsdsl.cps.informed:InformedStrategy" for part in INFORMED_PARTS},
-}
 
 
 def strategy(options) -> Strategy:

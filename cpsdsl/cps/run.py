@@ -110,7 +110,7 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     if domain.name != model.domain:
         raise InputError(f"{domain_file}: knowledge of domain `{getattr(domain, 'name', '?')}`, "
                          f"but this scenario's domain is `{model.domain}`")
-    ctrl = _controllers(ctrl_file)
+    ctrl = read_controllers(ctrl_file)
     types = {t.name for t in model.types} | {LOCATION_TYPE, ROOT_TYPE}
     objects = {o for n in (None, *(x.name for x in model.novelties)) for o in model.world(n).objects()}  # any world's
     kb = KnowledgeBase(model)
@@ -151,7 +151,9 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     return kb
 
 
-def _controllers(path: Path) -> dict:
+def read_controllers(path: Path) -> dict:
+    """The `controllers:` mapping of a controllers.yaml (for --knowledge and `cpsdsl.read_run`);
+    InputError naming the file if it is not one."""
     try:
         doc = load_yaml(path)  # safe: no Python tags, no aliases, a RecursionError is a YAMLError
     except (yaml.YAMLError, UnicodeDecodeError) as e:

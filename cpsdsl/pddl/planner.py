@@ -17,7 +17,6 @@ No other module knows a planner: the agent, the CLI and the bench name one.
 
 from __future__ import annotations
 
-import importlib.metadata
 import importlib.util
 import math
 import re
@@ -146,6 +145,8 @@ def fast_downward_script() -> Path:
     The wheel has no public function that returns it (its UP engine class builds the command
     in a private method, and importing the package needs unified-planning), so the driver
     is found in the installation's own file list, wherever the package lives."""
+    import importlib.metadata  # here, not at the top: 50 ms every `cpsdsl` command would pay
+
     try:
         dist = importlib.metadata.distribution("up-fast-downward")
     except importlib.metadata.PackageNotFoundError:
