@@ -158,28 +158,22 @@ def _novelty(model: Model, novelty: str | None) -> str | None:
     """`novelty` if the scenario declares it (None is the original world), else InputError."""
     from .diagnostics import InputError
 
-    known = [n.name for n in model.novelties]
-    if novelty is not None and novelty not in known:
-        raise InputError(f"{model.source or model.name}: no novelty `{novelty}`"
-                         + (f" (it has: {', '.join(known)})" if known else " (it has none)"))
-    return novelty
+    try:
+        return None if novelty is None else model.check_novelty(novelty)
+    except ValueError as e:
+        raise InputError(str(e)) from None
 
 
 def _world_options(backend: str, rules: str | Path | None, gui: bool) -> dict[str, Any]:
     """The backend's constructor options, refusing those it does not take."""
     from .diagnostics import InputError
-    from .world import BACKENDS
+    from .world import BACKENDS, world_options
 
     _check_choice("backend", backend, BACKENDS)
-    if rules is not None and backend != "symbolic":
-        raise InputError("rules declare outcomes for the symbolic backend; pass backend=\"symbolic\"")
-    if gui and backend != "pybullet":
-        raise InputError("gui needs the pybullet backend (the symbolic world has nothing to show)")
-    if rules is not None:
-        from .symbolic.rules import load_rules
-
-        return {"rules": load_rules(Path(rules))}
-    return {"gui": True} if gui else {}
+    try:
+        return world_options(backend, rules, gui)
+    except ValueError as e:
+        raise InputError(str(e)) from None
 
 
 def _check_choice(what: str, value: object, known: Iterable[str]) -> None:

@@ -53,10 +53,10 @@ def _world_choice(args, model) -> str | None:
     name = getattr(args, "novelty", None)
     if name is None:
         return model.default_novelty()
-    known = [n.name for n in model.novelties]
-    if name not in known:
-        raise InputError(f"{args.file}: no novelty `{name}`" + (f" (it has: {', '.join(known)})" if known else " (it has none)"))
-    return name
+    try:
+        return model.check_novelty(name)
+    except ValueError as e:
+        raise InputError(str(e)) from None
 
 
 def cmd_check(args) -> int:
@@ -250,15 +250,12 @@ def cmd_run(args) -> int:
 
 def _world_options(args) -> dict:
     """The world backend's constructor options from `--gui` / `--rules`."""
-    if args.backend == "symbolic":
-        if getattr(args, "gui", False):
-            raise InputError("--gui needs the pybullet backend (the symbolic world has nothing to show)")
-        from .symbolic.rules import load_rules
+    from .world import world_options
 
-        return {"rules": load_rules(Path(args.rules))} if args.rules else {}
-    if args.rules:
-        raise InputError("--rules declares outcomes for the symbolic backend; add --backend symbolic")
-    return {"gui": True} if getattr(args, "gui", False) else {}
+    try:
+        return world_options(args.backend, args.rules, getattr(args, "gui", False))
+    except ValueError as e:  # --rules needs the symbolic backend, --gui the pybullet one
+        raise InputError(f"{e}: add --backend {'symbolic' if args.rules else 'pybullet'}") from None
 
 
 def cmd_sweep(args) -> int:

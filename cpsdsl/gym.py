@@ -49,8 +49,8 @@ from .lang import load
 from .model import LOCATION_TYPE, Fact, Model, Param, ParamSpec
 from .pddl.planner import Step
 from .sim.jitter import apply_jitter
-from .symbolic.rules import Rule, load_rules
-from .world import BACKENDS, DEFAULT_BACKEND, open_world
+from .symbolic.rules import Rule
+from .world import BACKENDS, DEFAULT_BACKEND, open_world, world_options
 
 ENV_ID = "cpsdsl/Scenario-v0"
 GOAL_REWARD = 1.0
@@ -237,20 +237,13 @@ def _novelty(model: Model, novelty: str | None, original: bool) -> str | None:
         return None
     if novelty is None:
         return model.default_novelty()
-    known = [n.name for n in model.novelties]
-    if novelty not in known:
-        raise ValueError(f"{model.source or model.name}: no novelty `{novelty}` (it has: {', '.join(known) or 'none'})")
-    return novelty
+    return model.check_novelty(novelty)
 
 
 def _world_options(backend: str, rules) -> dict:
     if backend not in BACKENDS:
         raise ValueError(f"unknown backend {backend!r} (backends: {', '.join(sorted(BACKENDS))})")
-    if rules is None:
-        return {}
-    if backend != "symbolic":
-        raise ValueError("rules declare outcomes for the symbolic backend; pass backend='symbolic'")
-    return {"rules": load_rules(Path(rules)) if isinstance(rules, (str, Path)) else tuple(rules)}
+    return world_options(backend, rules)
 
 
 def _tuples(model: Model, objects: dict[str, str], params: tuple[Param, ...]):

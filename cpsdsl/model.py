@@ -443,6 +443,14 @@ class Model:
     def get_novelty(self, name: str) -> Novelty:
         return _by_name(self.novelties, name)
 
+    def check_novelty(self, name: str) -> str:
+        """`name`, if the scenario declares that novelty; ValueError naming the ones it has."""
+        known = [n.name for n in self.novelties]
+        if name not in known:
+            raise ValueError(f"{self.source or self.name}: no novelty `{name}`"
+                             + (f" (it has: {', '.join(known)})" if known else " (it has none)"))
+        return name
+
     def type_chain(self, name: str) -> tuple[str, ...]:
         """`name` and all its ancestors, nearest first."""
         parents = {t.name: t.parent for t in self.types}

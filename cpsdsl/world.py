@@ -33,6 +33,7 @@ import importlib
 import os
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from .catalog import UNITS
@@ -108,6 +109,21 @@ def open_world(backend: str, model: Model, **options) -> World:
     """A world of `model` from the backend registered as `backend` (KeyError for an unknown one);
     `options` go to its constructor (`gui` for pybullet, `rules` for symbolic)."""
     return backend_class(backend)(model, **options)
+
+
+def world_options(backend: str, rules=None, gui: bool = False) -> dict[str, Any]:
+    """The constructor options of `backend` for declared outcome `rules` (a YAML file or
+    `Rule`s; symbolic only) and a `gui` window (pybullet only); ValueError for a mismatch.
+    The CLI, the Python API and the Gymnasium environment all build worlds through it."""
+    if rules is not None and backend != "symbolic":
+        raise ValueError(f"rules declare outcomes for the symbolic backend, not {backend}")
+    if gui and backend != "pybullet":
+        raise ValueError(f"a window needs the pybullet backend (the {backend} world has nothing to show)")
+    if rules is not None:
+        from .symbolic.rules import load_rules
+
+        return {"rules": load_rules(Path(rules)) if isinstance(rules, (str, Path)) else tuple(rules)}
+    return {"gui": True} if gui else {}
 
 
 def backend_class(backend: str):
