@@ -6,9 +6,18 @@ A run directory is one with a trace.jsonl; recorded fixtures copied into a test'
 folder (tests/data/pddl/runs, an old run among them) are not runs of this code."""
 
 import json
+import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# The property tests draw the same examples on every run, so CI's verdict is the code's,
+# not the draw's; `CPSDSL_HYPOTHESIS=explore pytest ...` searches fresh examples each run
+# (how new bugs are found; a failure prints the @reproduce_failure to pin it).
+settings.register_profile("repeatable", derandomize=True, database=None, print_blob=True)
+settings.register_profile("explore", derandomize=False, print_blob=True)
+settings.load_profile(os.environ.get("CPSDSL_HYPOTHESIS", "repeatable"))
 
 ROOT = Path(__file__).resolve().parents[1]  # the checkout: scenarios/, domains/, docs/ (tests import it from here)
 

@@ -184,6 +184,19 @@ def test_bench_rows_are_kept_exactly_when_well_formed(tmp_path_factory, case):
                 assert math.isfinite(value), group
 
 
+@pytest.mark.parametrize("key, value", [("learned", 5.992310449541053e+307), ("noe", 2.5), ("episodes", -1),
+                                        ("wall_s", 1e300), ("tac_sim_s", -0.5)])
+def test_a_row_with_an_impossible_measure_is_refused(tmp_path, key, value):
+    """Found by the fuzz in CI: three rows whose `learned` was 6e307 summed to inf and
+    Table IV showed NaN. Counts are whole and non-negative, seconds bounded."""
+    rows = [dict(ROW, trial=t, seed=t + 7) for t in range(3)]
+    rows[2][key] = value
+    (tmp_path / "trials.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    heard = []
+    kept = load_rows(tmp_path, warn=heard.append)
+    assert len(kept) == 2 and len(heard) == 1 and f"`{key}` is" in heard[0] and ":3:" in heard[0]
+
+
 def _parsed(line: str):
     try:
         return json.loads(line)

@@ -96,6 +96,8 @@ def warn(text: str) -> None:
 _ROW_TYPES = {"scenario": str, "strategy": str, "delta": int, "trial": int, "seed": int, "status": str}
 _MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
              "variant_executions_to_success", "learned", "learned_emitted", "planning_wall_s", "reset_wall_s", "wall_s")
+_COUNTS = ("noe", "episodes", "variant_executions", "variant_executions_to_success", "learned", "learned_emitted")
+_MOST = 1e12  # far above any trial (a year is 3.2e7 s), far below where a sum of 10^6 rows overflows
 _FINISHED = ("noe", "episodes", "tac_sim_s", "wall_s")  # what every table and figure reads of a finished trial
 
 
@@ -118,8 +120,12 @@ def row_problem(row) -> str | None:
         return "`novelty` missing or not a name"
     for key in _MEASURES:
         v = row.get(key)
-        if v is not None and not _number(v):
-            return f"`{key}` is {v!r}, not a finite number"
+        if v is None:
+            continue
+        if key in _COUNTS and not (isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= _MOST):
+            return f"`{key}` is {v!r}, not a count"
+        if not (_number(v) and 0 <= v <= _MOST):
+            return f"`{key}` is {v!r}, not a number of seconds in [0, {_MOST:g}]"
     if row["status"] == "ok":
         if not isinstance(row.get("solved"), bool):
             return "`solved` missing or not true/false"
