@@ -122,10 +122,12 @@ def row_problem(row) -> str | None:
         v = row.get(key)
         if v is None:
             continue
-        if key in _COUNTS and not (isinstance(v, int) and not isinstance(v, bool) and 0 <= v <= _MOST):
+        if not _number(v):
+            return f"`{key}` is {v!r}, not a finite number"
+        if key in _COUNTS and not isinstance(v, int):
             return f"`{key}` is {v!r}, not a count"
-        if not (_number(v) and 0 <= v <= _MOST):
-            return f"`{key}` is {v!r}, not a number of seconds in [0, {_MOST:g}]"
+        if not 0 <= v <= _MOST:
+            return f"`{key}` is {v!r}, outside [0, {_MOST:g}]"
     if row["status"] == "ok":
         if not isinstance(row.get("solved"), bool):
             return "`solved` missing or not true/false"

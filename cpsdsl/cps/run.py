@@ -19,7 +19,7 @@ from ..io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_PROBLEM, PROBLEM, 
 from ..diagnostics import InputError
 from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
 from ..pddl.validate import InvalidPDDL
-from ..provenance import Provenance
+from ..provenance import Provenance, named_after
 from ..pddl import ir
 from ..pddl.compile import domain_ir, problem_ir
 from ..pddl.render import render_domain, render_problem
@@ -114,13 +114,17 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     types = {t.name for t in model.types} | {LOCATION_TYPE, ROOT_TYPE}
     objects = {o for n in (None, *(x.name for x in model.novelties)) for o in model.world(n).objects()}  # any world's
     kb = KnowledgeBase(model)
+    bases = {x.name for x in model.actions}
     for a in domain.actions:
         where = f"{domain_file}: action `{a.name}`"
         entry = ctrl.get(a.name)
-        if not isinstance(entry, dict):
-            raise InputError(f"{ctrl_file}: no controller entry for action `{a.name}` of domain.learned.pddl")
+        if not isinstance(entry, dict):  # the files disagree: blame the one whose name is out of place
+            if a.name in bases or any(named_after(a.name, b) for b in bases):
+                raise InputError(f"{ctrl_file}: no controller entry for action `{a.name}` of {domain_file.name}")
+            raise InputError(f"{where}: neither an action of domain `{model.domain}` nor a variant of one, "
+                             f"and {ctrl_file.name} has no entry for it")
         base = entry.get("base")
-        if not isinstance(base, str) or base not in {x.name for x in model.actions}:
+        if not isinstance(base, str) or base not in bases:
             raise InputError(f"{ctrl_file}: `{a.name}` runs base action `{base}`, which the domain does not have")
         params = tuple(Param(n.lstrip("?"), t) for n, t in a.params)
         for prm in params:
