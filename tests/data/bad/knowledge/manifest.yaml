@@ -36,8 +36,8 @@ cases:
     names: tests/data/bad/knowledge/equality-precondition/domain.learned.pddl
     message: "only conjunctions of literals can be learned"
   learned-action-without-base:
-    names: tests/data/bad/knowledge/learned-action-without-base/controllers.yaml
-    message: "no controller entry for action `jump_rate_1`"
+    names: tests/data/bad/knowledge/learned-action-without-base/domain.learned.pddl
+    message: "`jump_rate_1`: neither an action of domain `kitchen` nor a variant of one"
   not-a-directory: {message: "not a run directory"}
   own-action-missing:
     names: tests/data/bad/knowledge/own-action-missing/domain.learned.pddl
