@@ -19,6 +19,22 @@ settings.register_profile("repeatable", derandomize=True, database=None, print_b
 settings.register_profile("explore", derandomize=False, print_blob=True)
 settings.load_profile(os.environ.get("CPSDSL_HYPOTHESIS", "repeatable"))
 
+
+def pytest_addoption(parser):
+    parser.addoption("--run-slow", action="store_true", default=False,
+                     help="also run the tests marked slow (long physics runs; CPSDSL_SLOW=1 does the same)")
+
+
+def pytest_collection_modifyitems(config, items):
+    """The default run (CI's) keeps a bounded subset of the end-to-end physics: every test
+    not marked slow.  The slow ones (minutes each) run with --run-slow."""
+    if config.getoption("--run-slow") or os.environ.get("CPSDSL_SLOW") == "1":
+        return
+    skip = pytest.mark.skip(reason="slow: run with --run-slow (or CPSDSL_SLOW=1)")
+    for item in items:
+        if "slow" in item.keywords:
+            item.add_marker(skip)
+
 ROOT = Path(__file__).resolve().parents[1]  # the checkout: scenarios/, domains/, docs/ (tests import it from here)
 
 

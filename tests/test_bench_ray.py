@@ -45,7 +45,6 @@ def three_ways(tmp_path_factory):
     return runs
 
 
-@pytest.mark.slow
 def test_rows_are_identical_on_one_worker_two_workers_and_ray(three_ways):
     w1, w2, ray = (rows_by_trial(three_ways[k][0]) for k in ("w1", "w2", "ray"))
     assert sorted(w1) == [0, 1, 2] and w1 == w2 == ray
@@ -56,7 +55,6 @@ def test_rows_are_identical_on_one_worker_two_workers_and_ray(three_ways):
         assert json.loads((out / "runs" / f"heavy_cover-paper-d3-t{t}" / "summary.json").read_text())["solved"]
 
 
-@pytest.mark.slow
 def test_a_bench_resumes_across_backends_running_exactly_the_missing_trials(three_ways, tmp_path):
     assert bench(tmp_path, "--trials", "1").returncode == 0
     first = load_rows(tmp_path)
@@ -97,7 +95,6 @@ def _ray_task_pids(root: int) -> list[int]:
     return [pid for pid in tasks if descends(pid)]
 
 
-@pytest.mark.slow
 def test_a_worker_that_dies_is_a_crashed_row_and_runs_again_on_resume(tmp_path):
     proc = subprocess.Popen(CPSDSL + ["bench", "scenarios/light_cover.cps", "--trials", "1", "--backend", "ray",
                                       "--seed", "5", "--out", str(tmp_path)], stdout=subprocess.PIPE,
@@ -123,14 +120,12 @@ def test_a_worker_that_dies_is_a_crashed_row_and_runs_again_on_resume(tmp_path):
     assert len((tmp_path / "trials.csv").read_text().splitlines()) == 2
 
 
-@pytest.mark.slow
 def test_a_hung_trial_is_cancelled_on_ray_and_the_batch_goes_on(tmp_path):
     done = bench(tmp_path, "--trials", "2", "--backend", "ray", "--timeout-s", "0.5")
     assert done.returncode == 1, done.stderr
     assert [(r["trial"], r["status"]) for r in load_rows(tmp_path)] == [(0, "timeout"), (1, "timeout")]
 
 
-@pytest.mark.slow
 def test_ctrl_c_cancels_the_ray_tasks_and_leaves_the_rows_consistent(tmp_path):
     proc = subprocess.Popen(CPSDSL + ["bench", HEAVY, "--trials", "6", "--backend", "ray", "--seed", "5", "--out",
                                       str(tmp_path)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,

@@ -60,7 +60,6 @@ def two_run(tmp_path_factory):
     return run_scenario(load(TWO), "lighter_and_button", Options(seed=0, max_episodes=80), out), out
 
 
-@pytest.mark.slow
 def test_two_novelties_are_solved_one_incubation_after_the_other(two_run):
     summary, out = two_run
     assert summary["solved"], summary["end"]
@@ -84,7 +83,6 @@ def test_two_novelties_are_solved_one_incubation_after_the_other(two_run):
     assert all(not p.endswith(": item") for r in learned.values() if r["mode"] == "defocused" for p in r["params"])
 
 
-@pytest.mark.slow
 def test_the_lesson_goes_to_cook_not_to_the_last_action_that_failed_before(two_run, tmp_path):
     summary, out = two_run
     revised = [r for r in records(out) if r["type"] == "revised"]
@@ -135,7 +133,6 @@ def test_an_unsolvable_world_ends_within_budget_with_exit_1_and_a_consistent_run
 # ---- every learned domain valid, over many seeds ---------------------------------------------------------
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("seed", [4, 5, 6, 7])
 def test_every_learned_heavy_cover_domain_is_valid_and_replays(seed, tmp_path):
     out = tmp_path / "run"
@@ -184,7 +181,6 @@ def test_burner_seed_1_writes_valid_lifted_lessons(tmp_path):
     assert_knowledge_replays("scenarios/burner.cps", "needs_button", out, tmp_path / "again", summary)
 
 
-@pytest.mark.slow
 def test_the_learned_domain_carries_only_what_adds_something_and_controllers_keep_all(two_run):
     summary, out = two_run
     import yaml

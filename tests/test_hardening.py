@@ -81,7 +81,6 @@ def test_a_snapshot_with_nan_or_a_body_kilometres_away_is_not_physical():
         check_physical(replace(snap, joints={("cup", "hinge"): float("inf")}))
 
 
-@pytest.mark.slow
 def test_a_world_that_is_not_physical_before_any_action_is_an_input_error(tmp_path):
     """The checker lets no such file through, but a Model built in code (the Python API)
     can hold anything: the simulator's own guard refuses the run instead of answering."""
@@ -95,7 +94,6 @@ def test_a_world_that_is_not_physical_before_any_action_is_an_input_error(tmp_pa
         run_scenario(huge, "huge", Options(seed=0, max_episodes=2), tmp_path)
 
 
-@pytest.mark.slow
 def test_a_skill_cannot_run_for_ever_and_a_controller_novelty_stays_in_range():
     from cpsdsl.sim.world import SKILL_BUDGET_S, PyBulletWorld as World
 

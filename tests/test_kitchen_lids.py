@@ -92,7 +92,6 @@ def test_pddl_package_accepts_the_compiled_two_lids(model, tmp_path):
         assert len(p.init) == len(init_atoms(problem))
 
 
-@pytest.mark.slow
 def test_the_original_two_lids_world_is_solved_at_noe_zero(model, tmp_path):
     from cpsdsl.cps.agent import Options
     from cpsdsl.cps.run import run_scenario

@@ -102,7 +102,6 @@ def test_a_directory_where_a_file_should_be(heavy_dir, scratch):
     assert proc.returncode == 2 and "not a file" in proc.stderr
 
 
-@pytest.mark.slow
 def test_the_untampered_directory_still_replays(heavy_dir):
     proc = knowledge(heavy_dir)
     assert proc.returncode == 0, proc.stderr
