@@ -13,15 +13,17 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cpsdsl.cps import incubate
 from cpsdsl.cps.agent import Options
-from cpsdsl.cps.informed import REFINE_BUDGET, InformedStrategy, bisect, blame, densify, latent_types
+from cpsdsl.cps.informed import (JOINT_BUDGET, REFINE_BUDGET, InformedStrategy, bisect, blame, densify, joint_search,
+                                 latent_types)
 from cpsdsl.cps.kb import KnowledgeBase
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
-from cpsdsl.model import ParamSpec
+from cpsdsl.model import Fact, Literal, ParamSpec
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
@@ -178,3 +180,81 @@ def test_informed_on_the_worlds_beyond_the_paper(tmp_path):
     assert planned and not planned & {"mug", "mug_lid", "cap"}
     dead = run("dead_burner", tmp_path / "dead", "informed")
     assert not dead["solved"] and dead["end"] == "no candidates left to explore"
+
+
+# ---- two parameters jointly, contextual preconditions (issue 11 parts 5 and 6) -----------------
+
+def test_the_joint_search_finds_every_quarter_window_and_is_deterministic():
+    """Nothing but failures to learn from until the window is hit: the worst case of the
+    guarantee stated in `joint_search`."""
+    a, b = ParamSpec("a", "continuous", 0.0, 0.0, 1.0), ParamSpec("b", "continuous", 0.4, 0.0, 1.0)
+
+    def search(x0, y0, w):
+        tried = []
+        while values := joint_search((a, b), (0.0, 0.4), tried):
+            (x, y), = values
+            hit = x0 <= x <= x0 + w and y0 <= y <= y0 + w
+            tried.append(((x, y), "free" if hit else "stuck", hit))
+        return tried
+
+    for x0 in np.linspace(0, 0.75, 21):
+        for y0 in np.linspace(0, 0.75, 21):
+            tried = search(x0, y0, 0.25)
+            assert tried[-1][2] and len(tried) <= JOINT_BUDGET, (x0, y0)
+    assert search(0.3, 0.6, 0.1) == search(0.3, 0.6, 0.1)  # no random draw
+    assert len(search(2, 2, 0.1)) == JOINT_BUDGET  # bounded when there is nothing to find
+
+
+def test_a_success_that_needs_two_parameters_at_once_is_found_only_by_the_joint_search(tmp_path):
+    rules = load_rules(ROOT / "scenarios" / "wedged_cover.rules.yaml")
+    model = load(ROOT / "scenarios" / "wedged_cover.cps")
+    out = {s: run_scenario(model, "wedged", Options(seed=0, strategy=s), tmp_path / s, backend="symbolic",
+                           world_options={"rules": rules}) for s in ("paper", "informed-no-joint", "informed")}
+    assert not out["paper"]["solved"] and not out["informed-no-joint"]["solved"]
+    assert out["informed"]["solved"] and out["informed"]["noe"] == 1
+    learned = records(tmp_path / "informed", "learned")
+    assert [set(r["settings"]) for r in learned][-1] >= {"orientation", "movement_magnitude"}
+    (winner,) = out["informed"]["success_actions"]
+    settings = next(r["settings"] for r in learned if r["action"] == winner)
+    assert 100 <= settings["orientation"] <= 140 and 0.2 <= settings["movement_magnitude"] <= 0.27
+    joint = [r for r in records(tmp_path / "informed", "variant") if isinstance(r["param"], list)]
+    assert joint and len(joint) <= 3 * JOINT_BUDGET and all(len(r["value"]) == 2 for r in joint)
+
+
+def test_contexts_are_lifted_and_told_apart():
+    kb = KnowledgeBase.from_model(load(ROOT / "scenarios" / "tall_block.cps"))
+    push = kb["push"]
+    state = frozenset({Fact("at", ("tower", "loc_b")), Fact("tall", ("tower",)), Fact("at", ("short", "loc_a")),
+                       Fact("is_visible", ("tower",))})
+    ctx = incubate.context_of(state, push, ("tower", "loc_b"), kb.model)
+    assert ctx == {Literal("at", ("o", "from")), Literal("tall", ("o",)), Literal("is_visible", ("o",))}
+    short = incubate.context_of(state | {Fact("is_visible", ("short",))}, push, ("short", "loc_a"), kb.model)
+    assert incubate.distinguishing([ctx], [short]) == (Literal("tall", ("o",)),)
+    assert incubate.distinguishing([short], [ctx]) == (Literal("tall", ("o",), False),)
+    assert incubate.distinguishing([ctx], []) == ()  # the parent never worked: nothing to tell apart
+    assert incubate.context_of(state, push, ("tower", "tower"), kb.model) == frozenset()
+
+
+def test_a_variant_is_tried_where_it_was_found_and_learns_where_it_applies(tmp_path):
+    """tall_block: the long push found on the tall, heavy block would throw the short one
+    off the table.  Every strategy tries it on the tall block (not on whichever block the
+    planner likes); informed also learns `tall(?o)`, so knowledge reused in a new run keeps
+    the parent for the short block, where knowledge without it fails."""
+    rules = load_rules(ROOT / "scenarios" / "tall_block.rules.yaml")
+    model = load(ROOT / "scenarios" / "tall_block.cps")
+
+    def go(strategy, out, knowledge=None):
+        return run_scenario(model, "sand", Options(seed=0, strategy=strategy), out, backend="symbolic",
+                            world_options={"rules": rules}, knowledge=knowledge)
+
+    for s in ("paper", "informed-no-context", "informed"):
+        assert go(s, tmp_path / s)["solved"]
+        forced = [r for r in records(tmp_path / s, "episode") if r["forced"]]
+        assert forced and all(f"{r['forced']}(tower, loc_b)" in r["plan"] for r in forced)
+    assert [(r["action"], r["precondition"]) for r in records(tmp_path / "informed", "conditioned")] == \
+        [("push_movement_magnitude_0_2033", "tall(o)")]
+    assert "(tall ?o)" in (tmp_path / "informed" / "domain.learned.pddl").read_text()
+    assert not records(tmp_path / "informed-no-context", "conditioned")
+    reused = go("informed", tmp_path / "reuse", tmp_path / "informed")
+    assert reused["solved"] and reused["noe"] == 0
+    assert not go("informed", tmp_path / "reuse-blind", tmp_path / "informed-no-context")["solved"]

@@ -81,7 +81,8 @@ def written_summary_keys() -> set[str]:
 def runs(tmp_path_factory) -> dict[str, Path]:
     """Real runs on the symbolic backend, between them every event type but `unplannable`
     and every optional field: resumed incubations, refine and look_ahead (informed),
-    revised preconditions and bound variants (the burner's button), knowledge."""
+    revised preconditions and bound variants (the burner's button), a conditioned variant
+    (tall_block), knowledge."""
     base = tmp_path_factory.mktemp("spec-runs")
     out = {}
     for scenario, strategy in (("heavy_cover", "paper"), ("two_novelties", "informed"), ("burner", "informed")):
@@ -90,6 +91,10 @@ def runs(tmp_path_factory) -> dict[str, Path]:
         summary = cpsdsl.run(model, model.default_novelty(), options=cpsdsl.Options(strategy=strategy),
                              out=out[scenario], backend="symbolic", rules=RULES)
         assert summary["solved"], scenario
+    model = cpsdsl.load(ROOT / "scenarios/tall_block.cps")  # a conditioned variant
+    out["tall_block"] = base / "tall_block"
+    assert cpsdsl.run(model, "sand", options=cpsdsl.Options(strategy="informed"), out=out["tall_block"],
+                      backend="symbolic", rules=ROOT / "scenarios/tall_block.rules.yaml")["solved"]
     model = cpsdsl.load(ROOT / "scenarios/heavy_cover.cps")
     out["knowledge"] = base / "knowledge"
     cpsdsl.run(model, "heavier", out=out["knowledge"], knowledge=out["heavy_cover"], backend="symbolic", rules=RULES)

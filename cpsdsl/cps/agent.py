@@ -23,7 +23,7 @@ from . import incubate
 from .options import Options  # noqa: F401  (re-exported: `cps.agent.Options` is where callers have found it)
 from .executor import fact_text, ground_literals, judge, literal_text
 from ..provenance import Provenance, format_value, variant_name
-from .kb import COST_BASE, TOTAL_COST, TRIED, KAction, KnowledgeBase
+from .kb import COST_BASE, HERE, TOTAL_COST, TRIED, KAction, KnowledgeBase
 from .trace import Trace
 
 
@@ -59,6 +59,8 @@ class Agent:
         self.current: incubate.Incubation | None = None  # the incubation being served
         self.found_in: dict[str, incubate.Incubation] = {}  # learned action -> the incubation that found it
         self.found_at: dict[str, int] = {}  # learned action -> variant executions when found
+        self.found_on: dict[str, tuple[str, ...]] = {}  # learned action -> the arguments it was found on
+        self.contexts: dict[tuple[str, bool], list] = {}  # (action, it worked) -> contexts of its plan steps
         self.end_reason = ""
         self.diverged = False  # the world stopped being physical in this episode (or babbling step)
         self.solved = False
@@ -108,8 +110,9 @@ class Agent:
         domain = self.kb.domain(forced=forced, costs=True, objects=self.objects)
         facts = state | frozenset(self.model.problem.init)
         goal_extra = (ir.Atom(TRIED),) if forced else ()
+        here = (ir.Atom(HERE, self.found_on[forced]),) if forced and self.kb[forced].params else ()
         problem = problem_ir(self.model, facts, constants=domain.constants, goal_extra=goal_extra,
-                             metric="minimize (total-cost)", init_extra=(ir.InitNum(TOTAL_COST, 0.0),),
+                             metric="minimize (total-cost)", init_extra=(ir.InitNum(TOTAL_COST, 0.0), *here),
                              objects=self.objects)
         return self.planner.solve(domain, problem, timeout_s=self.opt.planner_timeout_s, validate=self.opt.validate)
 
@@ -238,6 +241,8 @@ class Agent:
             self._emit("action", episode=ep, index=i, step=str(step), ok=verdict.ok, missing=verdict.missing,
                        message=verdict.message)
             trail.append((state, after))
+            self.contexts.setdefault((step.name, verdict.ok), []).append(
+                incubate.context_of(state, k, step.args, self.model))
             state = after
             if not verdict.ok:
                 failed_at, missing = i, verdict.missing or ("controller failure",)
@@ -294,9 +299,9 @@ class Agent:
         first values and then any it asks for on seeing their outcomes."""
         inc.explored.add(c.key)
         k = self.kb[c.action]
-        focus = c.params[-1]
-        spec = self.kb.base_action(k).controller.spec(focus)
-        current = k.setting()[focus]
+        focus = c.focus
+        specs = tuple(self.kb.base_action(k).controller.spec(p) for p in focus)
+        spec, current = (specs, tuple(k.setting()[p] for p in focus)) if c.joint else (specs[0], k.setting()[focus[0]])
         tried = inc.tried.setdefault(c.target, [])
         values = self.strategy.variants(c, spec, current, list(tried), self.rng)
         self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values)
@@ -308,9 +313,10 @@ class Agent:
             if values:
                 self.trace.add("refine", episode=ep, incubation=inc.id, aep=str(c), values=values)
 
-    def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: str, value, ep: int):
-        """Run one variant from the failure context: (its outcome, accepted)."""
-        settings = {**k.setting(), focus: value}
+    def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], value, ep: int):
+        """Run one variant from the failure context: (its outcome, accepted).  A joint AEP's
+        value is a pair, one per parameter of its focus."""
+        settings = {**k.setting(), **dict(zip(focus, value if c.joint else (value,)))}
         before = self.restore_world(inc.contexts[c.position])
         variant = replace(k, settings=tuple(settings.items()))
         result, after, verdict = self.run_action(variant, c.args, before)
@@ -318,11 +324,13 @@ class Agent:
         self.t.variant_executions += 1
         accepted = self.strategy.accept(c, verdict)
         self.trace.add(
-            "variant", episode=ep, incubation=inc.id, aep=str(c), param=focus, value=value, sim_s=result.sim_s,
+            "variant", episode=ep, incubation=inc.id, aep=str(c), param=list(focus) if c.joint else focus[0],
+            value=list(value) if c.joint else value, sim_s=result.sim_s,
             missing=list(verdict.missing), novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
             novel_deletes=sorted(map(fact_text, verdict.unexpected.deleted)), controller=verdict.message,
             verdict="accepted" if accepted else "rejected")
-        self._emit("variant", aep=str(c), param=focus, value=value, accepted=accepted)
+        self._emit("variant", aep=str(c), param="×".join(focus),
+                   value=" × ".join(f"{v:g}" for v in value) if c.joint else value, accepted=accepted)
         if accepted:
             parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
             self._grow(inc, k, c, settings, parent_eff, after, verdict, ep)
@@ -358,6 +366,7 @@ class Agent:
             if self.strategy.promote(inc, found):
                 inc.untried.append(new.name)
             self.found_in[new.name] = inc
+            self.found_on[new.name] = c.args
             self.found_at[new.name] = self.t.variant_executions
             self.trace.add("learned", episode=ep, incubation=inc.id, action=new.name, mode=c.mode,
                            params=[f"{p.name}: {p.type}" for p in new.params],
@@ -417,6 +426,8 @@ class Agent:
             self._emit("resolved", incubation=inc.id, failure=str(inc.failure))
             for i, s in fixes:
                 k = self.kb[s.name]
+                if k.provenance.mode == "focused":
+                    self._condition(k, inc, ep)
                 if k.provenance.mode != "defocused" or i == at:
                     continue
                 for lit in precondition_lessons(novel_effects(self.kb, k, s.args), self.kb[steps[at].name],
@@ -425,6 +436,17 @@ class Agent:
                         self.trace.add("revised", episode=ep, incubation=inc.id, action=steps[at].name,
                                        precondition=literal_text(lit), because=s.name)
                         self._emit("revised", action=steps[at].name, precondition=literal_text(lit))
+
+    def _condition(self, k: KAction, inc: incubate.Incubation, ep: int) -> None:
+        """Tell the planner where a focused variant applies: the preconditions the strategy
+        draws from the contexts where it and its parent worked or failed."""
+        c = self.contexts
+        for lit in self.strategy.conditions(k, c.get((k.name, True), []), c.get((k.parent, True), []),
+                                            c.get((k.parent, False), [])):
+            if self.kb.add_precondition(k.name, lit):
+                self.trace.add("conditioned", episode=ep, incubation=inc.id, action=k.name,
+                               precondition=literal_text(lit), parent=k.parent)
+                self._emit("revised", action=k.name, precondition=literal_text(lit))
 
     def summary(self) -> dict:
         t = self.t

@@ -32,11 +32,17 @@ class AEP:
     mode: str  # "focused" | "defocused"
     position: int  # index of the plan step whose saved state is the failure context
     sweep: int = 0  # a later pass over the same action, arguments and parameter (a finer search)
+    joint: bool = False  # the last two parameters are searched together, a value being a pair
 
     @property
     def key(self) -> tuple:
         """What an incubation babbles at most once."""
-        return self.action, self.args, self.params, self.sweep
+        return self.action, self.args, self.params, self.sweep, self.joint
+
+    @property
+    def focus(self) -> tuple[str, ...]:
+        """The parameters this AEP sets: the last one, or the last two searched jointly."""
+        return self.params[-2:] if self.joint else self.params[-1:]
 
     @property
     def target(self) -> tuple:
@@ -44,7 +50,8 @@ class AEP:
         return self.action, self.args, self.params
 
     def __str__(self) -> str:
-        return f"{self.action}({', '.join(self.args)})[{self.params[-1]}]" + (f"#{self.sweep}" if self.sweep else "")
+        return (f"{self.action}({', '.join(self.args)})[{'×'.join(self.focus)}]"
+                + (f"#{self.sweep}" if self.sweep else ""))
 
 
 @dataclass(frozen=True)
@@ -185,6 +192,25 @@ def defocused_aeps(plan, failed_at: int, kb: KnowledgeBase, state: frozenset[Fac
     return out
 
 
+def joint_aeps(plan, positions: list[int], kb: KnowledgeBase, inc: "Incubation") -> list[AEP]:
+    """Pairs of numeric parameters of the actions at `positions`, to be searched together:
+    for a success that needs two settings changed at once, which no search along one
+    parameter through the current setting can reach.  A pair is left out once either of
+    its parameters alone gave an accepted variant here (further rounds build on that)."""
+    out = []
+    for pos in positions:
+        step = plan[pos]
+        k = kb[step.name]
+        if k.learned:
+            continue
+        numeric = [s.name for s in kb.base_action(k).controller.params if s.kind != "discrete"]
+        for pair in itertools.combinations(numeric, 2):
+            if any(accepted for p in pair for _, _, accepted in inc.tried.get((k.name, step.args, (p,)), [])):
+                continue
+            out.append(AEP(k.name, step.args, pair, "focused", pos, joint=True))
+    return out
+
+
 # --------------------------------------------------------------------------
 # Algorithm 3: parameter variants
 
@@ -270,6 +296,39 @@ def _key(f: Fact):
 
 
 # --------------------------------------------------------------------------
+# Contexts: what an action's own arguments looked like where it ran
+
+
+def context_of(state: frozenset[Fact], k: KAction, args: tuple[str, ...], model: Model) -> frozenset[Literal]:
+    """The atoms of `state` over the step's arguments only, lifted to `k`'s parameters,
+    each a literal `k` could require (every argument's type fits the predicate's slot).
+    An argument that repeats lifts to nothing: its atoms cannot be told apart."""
+    if len(set(args)) < len(args):
+        return frozenset()
+    to_param = dict(zip(args, k.params))
+    out = set()
+    for f in state:
+        if not f.args or any(a not in to_param for a in f.args):
+            continue
+        slots = model.predicate(f.predicate).params
+        if all(model.is_subtype(to_param[a].type, slot.type) for a, slot in zip(f.args, slots)):
+            out.add(Literal(f.predicate, tuple(to_param[a].name for a in f.args)))
+    return frozenset(out)
+
+
+def distinguishing(where: list[frozenset[Literal]], elsewhere: list[frozenset[Literal]]) -> tuple[Literal, ...]:
+    """Literals that hold in every context of `where` and in none of `elsewhere` (as they
+    are), or in every one of `elsewhere` and none of `where` (negated): what tells the
+    two kinds of context apart.  Nothing when either kind was never seen."""
+    if not where or not elsewhere:
+        return ()
+    here, there = frozenset.intersection(*where), frozenset.intersection(*elsewhere)
+    found = [lit for lit in here if not any(lit in c for c in elsewhere)]
+    found += [Literal(lit.predicate, lit.args, False) for lit in there if not any(lit in c for c in where)]
+    return tuple(sorted(found, key=lambda lit: (lit.predicate, lit.args, lit.positive)))
+
+
+# --------------------------------------------------------------------------
 # Strategies (a plain registry, as pyperplan registers its searches)
 
 
@@ -310,6 +369,12 @@ class Strategy(Protocol):
 
     def promote(self, inc: Incubation, found: "Discovery") -> bool:
         """Whether a learned action goes to Ψ: the next episodes force it into a plan."""
+
+    def conditions(self, variant: KAction, worked: list[frozenset], parent_worked: list[frozenset],
+                   parent_failed: list[frozenset]) -> tuple[Literal, ...]:
+        """Preconditions to add to a focused variant that carried out what its parent failed
+        to: the contexts (`context_of`) where the variant worked, where its parent worked
+        and where its parent failed in this run."""
 
 
 @dataclass(frozen=True)
@@ -377,6 +442,9 @@ class PaperStrategy:
 
     def promote(self, inc: Incubation, found: Discovery) -> bool:
         return True
+
+    def conditions(self, variant, worked, parent_worked, parent_failed):
+        return ()  # the paper learns a variant's effects, never when it applies
 
 
 def strategy(options) -> Strategy:

@@ -34,6 +34,15 @@ refine     a convergent search.  Within an AEP, after the Δn grid, bisect every
            found.  A region that borders a behaviour the grid saw is found down to
            MIN_STEP_FRACTION of the range, since every bisection halves an interval
            that holds one of its boundaries.
+joint      two parameters together, once the search along single parameters is
+           exhausted: for each pair of numeric parameters of a_f and the blamed steps
+           (neither of which alone gave an accepted variant), a Gaussian-process
+           search over the pair (`joint_search`), at most JOINT_BUDGET values a pair.
+context    a focused variant that carried out what its parent failed to gains the
+           preconditions that tell its contexts from its parent's: the atoms over its
+           arguments that held wherever it worked and its parent failed, and nowhere its
+           parent worked (or the reverse, negated), so a planner keeps the parent where
+           the parent works (the paper's "context-dependent use of discovered variants").
 
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
@@ -48,12 +57,16 @@ import numpy as np
 from ..model import Fact, ParamSpec
 from .executor import Change, ground_literals
 from .incubate import (INFORMED_PARTS, Discovery, Incubation, LookAhead, PaperStrategy, defocused_aeps,
-                       focused_aeps, prefix_order)
+                       distinguishing, focused_aeps, joint_aeps, prefix_order)
 from .kb import KnowledgeBase
 
 REFINE_BUDGET = 32  # values one incubation tries on one action, arguments and parameter, every pass included
 DENSE_PASSES = 3  # finer passes over the first positions once round 1 is exhausted: spacing / 2, / 4, / 8
 MIN_STEP_FRACTION = 1 / 256  # bisection stops below this fraction of the parameter's range
+JOINT_BUDGET = 48  # values of one pair of parameters the joint search tries
+JOINT_LATTICE = 17  # candidate values per parameter (the range in 16 steps): 289 pairs
+JOINT_LENGTH = 0.2  # the GP's length scale, as a fraction of each parameter's range
+JOINT_KAPPA = 2.0  # upper confidence bound: mean + kappa * standard deviation
 
 
 @dataclass(frozen=True)
@@ -87,7 +100,8 @@ class InformedStrategy(PaperStrategy):
             first = every = None  # IPS order, as the paper
             round1 = [("focused", None), ("defocused", None)]
         dense = [("dense", first or [failed_at])] * DENSE_PASSES if "refine" in self.parts else []
-        stages = round1 + dense
+        joint = [("joint", first or [failed_at])] if "joint" in self.parts else []
+        stages = round1 + dense + joint
         for _ in range(len(stages) + 1):
             if inc.round == 1 and inc.stage < len(stages):
                 kind, order = stages[inc.stage]
@@ -97,6 +111,9 @@ class InformedStrategy(PaperStrategy):
                     aeps = defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng, order=order)
                     latent = latent_types(kb)
                     yield sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args))  # stable
+                elif kind == "joint":
+                    inc.mode = "focused"
+                    yield joint_aeps(plan, order, kb, inc)
                 else:
                     inc.mode = "focused"
                     aeps = focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order)
@@ -108,6 +125,8 @@ class InformedStrategy(PaperStrategy):
 
     # ---- values: a convergent search ------------------------------------------------------------
     def variants(self, aep, spec: ParamSpec, current, tried, rng):
+        if aep.joint:
+            return joint_search(spec, current, tried)
         if not aep.sweep:
             return super().variants(aep, spec, current, tried, rng)
         if not _searching(tried):
@@ -118,6 +137,8 @@ class InformedStrategy(PaperStrategy):
         return densify(spec, current, tried, REFINE_BUDGET - len(tried))
 
     def refine(self, aep, spec: ParamSpec, current, tried, rng):
+        if aep.joint:
+            return joint_search(spec, current, tried)
         if "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
             return []
         return bisect(spec, current, tried, REFINE_BUDGET - len(tried))
@@ -131,6 +152,12 @@ class InformedStrategy(PaperStrategy):
         if "lookahead" in self.parts:
             return gets_further(found.look_ahead(), inc)
         return True
+
+
+    def conditions(self, variant, worked, parent_worked, parent_failed):
+        if "context" not in self.parts:
+            return ()
+        return tuple(lit for lit in distinguishing(worked + parent_failed, parent_worked) if lit not in variant.pre)
 
 
 def _searching(tried) -> bool:
@@ -217,3 +244,49 @@ def densify(spec: ParamSpec, current, tried, budget: int) -> list:
     min_step = (spec.upper - spec.lower) * MIN_STEP_FRACTION
     mids = [(a + b) / 2 for a, b in zip(points, points[1:]) if b - a >= 2 * min_step]
     return _fresh(spec, current, mids, budget)
+
+
+def joint_search(specs: tuple[ParamSpec, ...], current: tuple, tried, budget: int = JOINT_BUDGET) -> list:
+    """The next pair of values for two parameters searched together: one at a time, the
+    point of a JOINT_LATTICE² lattice over both ranges that maximises a Gaussian process's
+    upper confidence bound, where a tried pair scores 1 if its outcome differs from the
+    outcome seen most often (the failure being babbled away from) and 0 if not, and the
+    current setting counts as a 0 (it failed).
+
+    Deterministic (no random draw; ties go to the first lattice point).  While every
+    outcome is the same the mean is flat, so each pick is the lattice point farthest
+    from all tried ones in the GP's metric: a space-filling design that covers the
+    square ever more finely.  Once a pair behaves otherwise, the mean rises around it
+    and the search looks there, while the variance term keeps exploring.  It stops at
+    an accepted variant or after `budget` pairs.
+
+    What that guarantees, with nothing but failures to learn from (the worst case):
+    the 48 pairs of JOINT_BUDGET fall in every square success window whose side is a
+    quarter of both ranges, wherever it lies (tested over 441 placements), and in 96 %
+    of the placements of a window a fifth of both ranges wide."""
+    if len(tried) >= budget or any(accepted for _, _, accepted in tried):
+        return []
+    lows = np.array([s.lower for s in specs])
+    spans = np.array([s.upper - s.lower for s in specs])
+    lattice = np.array(np.meshgrid(*[np.linspace(0, 1, JOINT_LATTICE)] * 2, indexing="ij")).reshape(2, -1).T
+    outcomes = [o for _, o, _ in tried]
+    common = max(outcomes, key=outcomes.count) if outcomes else None
+    seen = [(np.asarray(current, float) - lows) / spans] + [(np.asarray(v, float) - lows) / spans for v, _, _ in tried]
+    scores = np.array([0.0] + [float(o != common) for o in outcomes])
+    x = np.array(seen)
+    gram = _rbf(x, x) + 1e-6 * np.eye(len(x))
+    cross = _rbf(lattice, x)
+    weights = np.linalg.solve(gram, scores)
+    mean = cross @ weights
+    var = np.clip(1.0 - np.einsum("ij,ji->i", cross, np.linalg.solve(gram, cross.T)), 0.0, None)
+    ucb = mean + JOINT_KAPPA * np.sqrt(var)
+    taken = {tuple(np.round(p, 6)) for p in x}
+    for i in np.argsort(-ucb, kind="stable"):
+        if tuple(np.round(lattice[i], 6)) not in taken:
+            return [tuple(round(float(lo + sp * u), 6) for lo, sp, u in zip(lows, spans, lattice[i]))]
+    return []
+
+
+def _rbf(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    d2 = ((a[:, None, :] - b[None, :, :]) ** 2).sum(-1)
+    return np.exp(-d2 / (2 * JOINT_LENGTH ** 2))

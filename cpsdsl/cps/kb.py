@@ -21,6 +21,7 @@ from ..pddl.validate import check_domain
 COST_BASE = 10  # every action of the original domain
 COST_PREFERRED = 1  # a variant that succeeded where its parent failed
 TRIED = "cps_tried"  # nullary predicate forcing an untried action into the next plan
+HERE = "cps_here"  # the arguments a forced action was discovered on: it is tried there, not elsewhere
 TOTAL_COST = ir.Atom("total-cost")
 
 
@@ -130,7 +131,10 @@ class KnowledgeBase:
     # ---- PDDL ----------------------------------------------------------------------
     def domain(self, forced: str | None = None, costs: bool = False, objects: dict[str, str] | None = None,
                emit: str = "all") -> ir.DomainIR:
-        """Σ as PDDL, checked valid; `forced` gets a `cps_tried` effect the goal will ask for.
+        """Σ as PDDL, checked valid; `forced` gets a `cps_tried` effect the goal will ask for,
+        and requires `cps_here` of its arguments (the problem says where it was discovered:
+        a variant found on one block is tried on that block, not on another that its
+        parent still handles).
 
         emit="informative" leaves out learned actions that change nothing (they stay in M);
         `objects` types the constants that learned actions name (default: the model's)."""
@@ -139,21 +143,25 @@ class KnowledgeBase:
         for k in sorted(kept, key=lambda a: a.name):
             names = {p.name for p in k.params}
             eff = [literal_formula(e, names) for e in k.eff]
+            pre = [literal_formula(lit, names) for lit in k.pre]
             if k.name == forced:
                 eff.append(ir.Atom(TRIED))
+                if k.params:
+                    pre.append(ir.Atom(HERE, tuple("?" + p.name for p in k.params)))
             if costs:
                 eff.append(ir.Increase(TOTAL_COST, float(k.cost)))
             actions.append(ir.ActionIR(
                 k.name,
                 tuple(("?" + p.name, p.type) for p in k.params),
-                ir.conjoin(literal_formula(lit, names) for lit in k.pre),
+                ir.conjoin(pre),
                 ir.conjoin(eff),
                 comment=(k.provenance.comment(),) if k.learned else (),
             ))
         d = domain_ir(self.model, actions=actions, extra_functions=(("total-cost", ()),) if costs else (),
                       objects=objects)
         if forced is not None:
-            d = replace(d, predicates=d.predicates + ((TRIED, ()),))
+            here = tuple((f"?x{i}", p.type) for i, p in enumerate(self.actions[forced].params))
+            d = replace(d, predicates=d.predicates + ((TRIED, ()),) + (((HERE, here),) if here else ()))
         d = replace(d, requirements=ir.requirements(d))
         check_domain(d)
         return d
