@@ -56,6 +56,25 @@ SKILLS: dict[str, SkillSig] = {
         {},
         "hold still for WAIT_S simulated seconds; the action's success is what the world shows afterwards",
     ),
+    "pull": SkillSig(
+        ("target",),
+        {"rate": "speed", "orientation": "angle", "movement_magnitude": "length", "grip": "force"},
+        "grasp the target's handle from above, the fingers closing across the pull at force grip, and drag it "
+        "movement_magnitude along the approach angle (0 = toward the robot, 90 = straight up) at speed rate; "
+        "what holds the handle is the grip's friction",
+    ),
+    "turn": SkillSig(
+        ("target",),
+        {"rate": "angular_speed", "angle": "angle", "grip": "force"},
+        "grasp the target's handle from above at force grip and turn the hand by angle about the vertical "
+        "(counter-clockwise seen from above) at angular speed rate; what turns the handle is the grip's friction",
+    ),
+    "press": SkillSig(
+        ("target",),
+        {"rate": "speed", "force": "force", "movement_magnitude": "length"},
+        "closed gripper straight down onto the target's handle at speed rate, at most movement_magnitude past "
+        "contact, and no harder than force: once the contact force reaches it the poke holds where it is",
+    ),
 }
 
 # Units a controller parameter may carry, with the factor to SI and the dimension.
@@ -68,9 +87,16 @@ UNITS: dict[str, tuple[float, str]] = {
     "m": (1.0, "length"),
     "cm": (0.01, "length"),
     "mm": (0.001, "length"),
+    "deg/s": (3.141592653589793 / 180.0, "angular_speed"),
+    "rad/s": (1.0, "angular_speed"),
     "s": (1.0, "time"),
     "Hz": (1.0, "frequency"),
     "N": (1.0, "force"),
+    "Nm": (1.0, "torque"),
+    "N/m": (1.0, "stiffness"),
+    "Nm/rad": (1.0, "angular_stiffness"),
+    "Ns/m": (1.0, "damping"),
+    "Nms/rad": (1.0, "angular_damping"),
     "kg": (1.0, "mass"),
 }
 
@@ -81,18 +107,71 @@ BUTTON_PROTRUSION_M = 0.008  # plunger top above the housing at rest; closed Pan
 # and stop on the housing rim, so a press travels about 1 mm less than this (4 mm gave 3 mm: never pressed)
 
 
+JOINT_KINDS = ("revolute", "prismatic")
+# What each joint property measures, per joint kind: (dimension, SI unit) -- for checking a unit and for the docs.
+JOINT_DIMENSIONS: dict[str, dict[str, tuple[str, str]]] = {
+    "prismatic": {"limits": ("length", "m"), "friction": ("force", "N"), "damping": ("damping", "Ns/m"),
+                  "spring": ("stiffness", "N/m"), "detent": ("force", "N")},
+    "revolute": {"limits": ("angle", "rad"), "friction": ("torque", "Nm"), "damping": ("angular_damping", "Nms/rad"),
+                 "spring": ("angular_stiffness", "Nm/rad"), "detent": ("torque", "Nm")},
+}
+
+
+@dataclass(frozen=True)
+class JointDef:
+    """A joint a shape has, with its defaults (SI: m or rad, N or Nm).
+
+    The position is 0 at rest, positive the way the shape says (a plunger's
+    travel down, a drawer's pull out).  friction: Coulomb friction of the joint;
+    damping: resistance per unit of speed; spring: restoring stiffness toward
+    rest; detent: the largest force that holds the joint at rest (it snaps back
+    once that force is gone, as the button's plunger does)."""
+
+    name: str
+    kind: str  # one of JOINT_KINDS
+    axes: tuple[str, ...]  # the axes (x, y, z of the mechanism's frame: x away from the robot, z up) it may
+    # turn about or slide along, the default first
+    lower: float
+    upper: float
+    friction: float = 0.0
+    damping: float = 0.0
+    spring: float = 0.0
+    detent: float = 0.0
+    doc: str = ""
+    affords: tuple[str, ...] = ()  # the skills that operate it, in the symbolic backend's kinematics
+    # (in PyBullet, physics decides what moves it)
+
+
 @dataclass(frozen=True)
 class ShapeKind:
     """A shape of the language: its dimensions (metres, in the order the text gives them),
-    its full height and footprint, and the joints perception reports for it.  A backend
+    its full height and footprint, and the joints it has.  A backend
     builds the body (PyBullet: `sim.scene.URDF`, checked against this table on import);
-    `layout` stacks bodies with the height and footprint."""
+    `layout` stacks bodies with the height and footprint.  A mechanism's sizes may be
+    left out (`drawer()`: `defaults` gives them); one with a front (`faces_robot`) stands
+    turned about the vertical so that its front faces the arm's base."""
 
     dims: tuple[str, ...]
     height: Callable[[dict[str, float]], float]
     footprint: Callable[[dict[str, float]], tuple[float, float]]
-    joints: tuple[str, ...] = ()
+    joints: tuple[JointDef, ...] = ()
     doc: str = ""
+    defaults: tuple[float, ...] = ()
+    faces_robot: bool = False
+
+
+BUTTON_DETENT_N = 8.0  # the plunger is held at rest with up to this force (PHYSICS-NOTES: 8 N)
+BUTTON_TRAVEL_M = 0.010  # soft stop of the plunger (the arm's force can push past it)
+TAB_LENGTH_M = 0.10  # a drawer's or door's pull tab sticks this far out of its front, toward the robot
+TAB_WIDTH_M = 0.02
+TAB_HEIGHT_M = 0.04  # its top is level with the top of the front
+HANDLE_R_M = 0.012  # radius of a lever's grip
+LEVER_BASE_RATIO = 0.5  # lever(s, h): the base is s x s x s * ratio, the stick h long on top of it
+KNOB_BASE_M = 0.01  # thickness of the plate a knob turns on
+
+
+def _deg(v: float) -> float:
+    return v * 3.141592653589793 / 180.0
 
 
 SHAPES: dict[str, ShapeKind] = {
@@ -101,8 +180,34 @@ SHAPES: dict[str, ShapeKind] = {
     "plate": ShapeKind(("sx", "sy"), lambda d: PLATE_THICKNESS_M, lambda d: (d["sx"], d["sy"]),
                        doc="a thin static box, PLATE_THICKNESS_M thick"),
     "button": ShapeKind(("s",), lambda d: d["s"] * BUTTON_HOUSING_RATIO + BUTTON_PROTRUSION_M,
-                        lambda d: (d["s"], d["s"]), joints=("plunger",),
+                        lambda d: (d["s"], d["s"]),
+                        joints=(JointDef("plunger", "prismatic", ("z",), 0.0, BUTTON_TRAVEL_M, detent=BUTTON_DETENT_N,
+                                         doc="the plunger's travel down into the housing", affords=("press",)),),
                         doc="a square housing with a spring-loaded plunger (joint `plunger`, its travel down)"),
+    "drawer": ShapeKind(("sx", "sy", "sz"), lambda d: d["sz"], lambda d: (d["sx"] + TAB_LENGTH_M, d["sy"]),
+                        joints=(JointDef("slide", "prismatic", ("x",), 0.0, 0.12, friction=2.0,
+                                         doc="how far the drawer is pulled out toward the robot", affords=("pull",)),),
+                        faces_robot=True, defaults=(0.16, 0.20, 0.10),
+                        doc="a cabinet with a drawer (joint `slide`, pulled out toward the robot) and a pull tab "
+                            "sticking out of its front"),
+    "door": ShapeKind(("sx", "sy", "sz"), lambda d: d["sz"], lambda d: (d["sx"] + TAB_LENGTH_M, d["sy"]),
+                      joints=(JointDef("hinge", "revolute", ("z",), 0.0, _deg(90), friction=0.2,
+                                       doc="the door's opening angle, swinging toward the robot", affords=("pull",)),),
+                      faces_robot=True, defaults=(0.14, 0.20, 0.12),
+                      doc="a cupboard whose front is a door on a vertical hinge at its left edge (joint `hinge`), "
+                          "a pull tab near the free edge"),
+    "lever": ShapeKind(("s", "h"), lambda d: d["s"] * LEVER_BASE_RATIO + d["h"],
+                       lambda d: (d["s"], d["s"]),
+                       joints=(JointDef("pivot", "revolute", ("y", "x"), _deg(-45), _deg(45), friction=0.05,
+                                        spring=0.5, doc="the stick's tilt from upright, toward the robot (axis y) "
+                                                        "or to its left (axis x)", affords=("pull",)),),
+                       faces_robot=True, defaults=(0.06, 0.14),
+                       doc="a block with an upright stick on a sprung pivot (joint `pivot`) and a grip on its end"),
+    "knob": ShapeKind(("r", "h"), lambda d: KNOB_BASE_M + d["h"], lambda d: (3 * d["r"], 3 * d["r"]),
+                      joints=(JointDef("dial", "revolute", ("z",), 0.0, _deg(270), friction=0.05,
+                                       doc="the knob's rotation, counter-clockwise seen from above", affords=("turn",)),),
+                      defaults=(0.025, 0.04),
+                      doc="a round knob turning on a plate about the vertical (joint `dial`)"),
 }
 
 

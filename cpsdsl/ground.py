@@ -68,6 +68,7 @@ class Snapshot:
     table_top: float
     locations: dict[str, tuple[float, float]]  # name -> (x, y), on the table top
     regions: dict[str, tuple[float, float, float, float]]  # name -> (x0, y0, x1, y1)
+    joint_ranges: dict[tuple[str, str], tuple[float, float]] = field(default_factory=dict)  # (entity, joint) -> limits
 
 
 # No body of a sane simulation is farther than this from the arm's base: both lie within
@@ -111,14 +112,21 @@ def nominal_snapshot(model: Model) -> Snapshot:
         bodies=bodies,
         contacts=frozenset(frozenset(s) for s in supports),
         supports=supports,
-        joints={},
+        joints={key: 0.0 for key in joint_ranges(model)},
         visible=frozenset(bodies),
         start={n: b.pos for n, b in bodies.items()},
         robot_base=(model.robot.x, model.robot.y),
         table_top=model.table.height,
         locations={loc.name: (loc.x, loc.y) for loc in model.locations},
         regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in model.regions},
+        joint_ranges=joint_ranges(model),
     )
+
+
+def joint_ranges(model: Model) -> dict[tuple[str, str], tuple[float, float]]:
+    """(entity, joint) -> (lower, upper) of every joint of the model's entities: what perception
+    reports of a mechanism's range (every backend fills `Snapshot.joint_ranges` with this)."""
+    return {(e.name, j.name): (j.lower, j.upper) for e in model.entities for j in e.joints}
 
 
 @dataclass

@@ -46,7 +46,7 @@ _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 _EXTENT = re.compile(r'[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[A-Za-z_][A-Za-z0-9_]*|"[^"\n]*"?|:=|\*=|\+-|\.\.|[<>]=|\S')
 _SEVERITY = {"error": types.DiagnosticSeverity.Error, "warning": types.DiagnosticSeverity.Warning}
 _GROUNDING_WORDS = ("not", "and", "or", "exists", "forall", "latched", "true", "false")
-_PROPERTY_WORDS = ("mass", "friction", "restitution", "color", "static", "at", "on")
+_PROPERTY_WORDS = ("mass", "friction", "restitution", "color", "static", "at", "on", "joint")
 
 
 @dataclass

@@ -275,7 +275,8 @@ class Shape:
     """Geometry of an entity; dims in metres.
 
     kinds: box (sx, sy, sz), cylinder (r, h), plate (sx, sy) -- a thin static
-    box --, and button (s): a housing with a spring-loaded plunger.
+    box --, and the mechanisms of `catalog.SHAPES`: button (s), drawer, door,
+    lever, knob, whose joints the entity carries (`Entity.joints`).
     """
 
     kind: str
@@ -283,6 +284,27 @@ class Shape:
 
     def dim(self, name: str) -> float:
         return dict(self.dims)[name]
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A joint of an articulated entity, resolved: the shape's defaults with what the text declares.
+
+    SI throughout (m or rad; N or Nm; N/m or Nm/rad; Ns/m or Nms/rad), see
+    `catalog.JointDef` for what each property means."""
+
+    name: str
+    kind: str  # "revolute" | "prismatic"
+    axis: str  # "x" | "y" | "z", in the mechanism's frame
+    lower: float
+    upper: float
+    friction: float = 0.0
+    damping: float = 0.0
+    spring: float = 0.0
+    detent: float = 0.0
+
+    # properties a novelty may assign or scale (`drawer1.slide.friction = 30`)
+    PROPERTIES = ("lower", "upper", "friction", "damping", "spring", "detent")
 
 
 @dataclass(frozen=True)
@@ -307,9 +329,13 @@ class Entity:
     color: tuple[float, float, float, float] = (0.7, 0.7, 0.7, 1.0)
     static: bool = False
     span: Span | None = None
+    joints: tuple[Joint, ...] = ()
 
     # physical properties a novelty may assign or scale
     PROPERTIES = ("mass", "friction", "restitution")
+
+    def joint(self, name: str) -> Joint:
+        return _by_name(self.joints, name)
 
 
 @dataclass(frozen=True)
@@ -349,10 +375,13 @@ class Problem:
 
 @dataclass(frozen=True)
 class SetProperty:
+    """`cover.mass = 6`, or of one of its joints: `drawer1.slide.friction *= 20`."""
+
     entity: str
     prop: str
     value: float
     scale: bool = False  # True for `*=`
+    joint: str | None = None
 
 
 @dataclass(frozen=True)
@@ -520,10 +549,12 @@ class Model:
         predicates = {p.name: p for p in self.predicates}
         ctrl = list(self.controller_changes)
         for ch in nov.changes:
-            if isinstance(ch, SetProperty):
+            if isinstance(ch, SetProperty) and ch.joint is not None:
                 e = entities[ch.entity]
-                old = getattr(e, ch.prop)
-                entities[ch.entity] = replace(e, **{ch.prop: old * ch.value if ch.scale else ch.value})
+                joints = tuple(changed(j, ch) if j.name == ch.joint else j for j in e.joints)
+                entities[ch.entity] = replace(e, joints=joints)
+            elif isinstance(ch, SetProperty):
+                entities[ch.entity] = changed(entities[ch.entity], ch)
             elif isinstance(ch, AddEntity):
                 entities[ch.entity.name] = ch.entity
             elif isinstance(ch, RemoveEntity):
@@ -542,6 +573,12 @@ class Model:
 
     def default_novelty(self) -> str | None:
         return self.novelties[0].name if self.novelties else None
+
+
+def changed(obj, ch: SetProperty):
+    """`obj` (an entity or a joint) with the property the change names assigned or scaled."""
+    old = getattr(obj, ch.prop)
+    return replace(obj, **{ch.prop: old * ch.value if ch.scale else ch.value})
 
 
 def _by_name(items, name):

@@ -17,7 +17,7 @@ Argument kinds:
   "support" an entity, or the words `table` / `floor`
   "other"   an entity or the word `robot`
   "number"  a number (metres unless the relation says otherwise)
-  "word"    a bare name, e.g. a joint name
+  "joint"   a joint's name, of the entity given as the first argument
 
 Every implementation gets the first argument's body (an entity that is gone
 satisfies no relation and has no measure), the argument values and the snapshot.
@@ -147,11 +147,28 @@ def _distance(body, args, snap) -> float | None:
     return None if p is None else math.dist(body.pos, p)
 
 
+def _opening(body, args, snap) -> float | None:
+    key = (args[0], args[1])
+    if key not in snap.joint_ranges:
+        return None
+    lo, hi = snap.joint_ranges[key]
+    q = snap.joints.get(key, 0.0)
+    if q > 0 and hi > 0:
+        return q / hi
+    return q / -lo if q < 0 and lo < 0 else 0.0
+
+
 MEASURES: dict[str, Measure] = {
     "joint": Measure(
-        ("entity", "word"), "m or rad",
-        "position of a joint of an articulated entity; a button's `plunger` is its travel down from rest",
+        ("entity", "joint"), "m or rad",
+        "position of a joint of an articulated entity, 0 at rest: a button's `plunger` its travel down, "
+        "a drawer's `slide` how far it is out (m); a door's `hinge`, a lever's `pivot`, a knob's `dial` an angle (rad)",
         "joint(b, plunger) >= 0.004", lambda body, args, snap: snap.joints.get((args[0], args[1]), 0.0)),
+    "opening": Measure(
+        ("entity", "joint"), "fraction",
+        "a joint's position as a fraction of its way from rest to its limit on that side: 0 at rest, "
+        "1 at the upper limit (-1 at a lower limit below rest), whatever the joint's unit",
+        "opening(d, slide) >= 0.5", _opening),
     "distance": Measure(
         ("entity", "place"), "m",
         "3-D distance between the entity's centre and a place (locations lie on the table top)",

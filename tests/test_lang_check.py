@@ -74,14 +74,19 @@ def messages(exc: LangError) -> list[str]:
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
 def test_shipped_scenarios_check_clean(path):
     model = load(path)
-    assert model.name == path.stem and model.domain == "kitchen"
-    assert [a.name for a in model.actions] == [
-        "push", "uncover_obj", "shake", "prep_food", "put_on_burner", "cover_obj", "cook"]
-    # push and shake are parameterisable (Table III), the other five are not
-    assert {a.name for a in model.actions if a.parameterisable} == {"push", "shake"}
+    assert model.name == path.stem and model.domain == ("workshop" if path.stem.startswith("workshop_") else "kitchen")
+    if model.domain == "kitchen":
+        assert [a.name for a in model.actions] == [
+            "push", "uncover_obj", "shake", "prep_food", "put_on_burner", "cover_obj", "cook"]
+        # push and shake are parameterisable (Table III), the other five are not
+        assert {a.name for a in model.actions if a.parameterisable} == {"push", "shake"}
+    else:  # every workshop action operates a mechanism with a parameterised skill
+        assert [(a.name, a.controller.skill) for a in model.actions] == [
+            ("open_drawer", "pull"), ("open_door", "pull"), ("throw_lever", "pull"), ("turn_on", "turn"),
+            ("press_switch", "press")]
     for a in model.actions:
         if a.parameterisable:
-            assert [p.name for p in a.controller.params] == ["rate", "orientation", "movement_magnitude"]
+            assert [p.name for p in a.controller.params] == list(catalog.SKILLS[a.controller.skill].params)
             for p in a.controller.params:
                 assert p.kind == "continuous" and p.lower < p.upper and p.lower <= p.default <= p.upper
     assert len(model.novelties) == 1 and model.default_novelty() == model.novelties[0].name
@@ -185,6 +190,7 @@ def test_support_words_and_region_or_entity_arguments(tmp_path):
         ("joint", "o, plunger", (m.Var("o"), m.Str("plunger"))),
         ("distance", "o, l", (m.Var("o"), m.Var("l"))),
         ("height", "o", (m.Var("o"),)),
+        ("opening", "o, slide", (m.Var("o"), m.Str("slide"))),
     ],
 )
 def test_each_measure_and_comparison_checks(tmp_path, measure, args, terms, op):
@@ -196,7 +202,7 @@ def test_each_measure_and_comparison_checks(tmp_path, measure, args, terms, op):
 
 
 def test_measure_cases_cover_the_catalog():
-    assert {"joint", "distance", "height"} == set(catalog.MEASURES)
+    assert {"joint", "distance", "height", "opening"} == set(catalog.MEASURES)
 
 
 def test_connectives_quantifiers_and_latched(tmp_path):

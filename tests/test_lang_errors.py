@@ -112,7 +112,7 @@ CASES = [
         {'s.cps': W + 'entity bowl : container box(0.1, 0.1, 0.1) mass 1.2.3 at loc_a\ngoal cooking(cup)\n'},
         [
             's.cps:6:52: error: unexpected `.3`',
-            '  expected a new item (`domain`, `scenario`, `use`, `type`, `predicate`, `action`, ...), the end of the file, `at`, `color`, `friction`, `mass`, `on`, `restitution` or `static`',
+            '  expected a new item (`domain`, `scenario`, `use`, `type`, `predicate`, `action`, ...), the end of the file, `at`, `color`, `friction`, `joint`, `mass`, `on`, `restitution` or `static`',
         ],
         id='bad_number',
     ),
@@ -318,7 +318,7 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\npredicate p(o: item) := visible(o) > 0\n'},
         [
             'm.cpsd:3:25: error: unknown measure `visible`',
-            '  hint: `visible` is true or false, not a number; measures are joint, distance, height',
+            '  hint: `visible` is true or false, not a number; measures are joint, opening, distance, height',
         ],
         id='relation_compared',
     ),
@@ -357,7 +357,7 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\naction a(o: item) controller push(target = o) { rate = 7 cm/h in [1, 150] }\n'},
         [
             'm.cpsd:3:58: error: unknown unit `cm/h`',
-            '  expected Hz, N, cm, cm/s, deg, kg, m, m/s, mm, mm/s, rad, s',
+            '  expected Hz, N, N/m, Nm, Nm/rad, Nms/rad, Ns/m, cm, cm/s, deg, deg/s, kg, m, m/s, mm, mm/s, rad, rad/s, s',
             '  hint: did you mean `cm/s`?',
         ],
         id='unknown_unit',
@@ -366,7 +366,7 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\naction a(o: item) controller push(target = o) { orientation = 7 dg in [1, 150] }\n'},
         [
             'm.cpsd:3:65: error: unknown unit `dg`',
-            '  expected Hz, N, cm, cm/s, deg, kg, m, m/s, mm, mm/s, rad, s',
+            '  expected Hz, N, N/m, Nm, Nm/rad, Nms/rad, Ns/m, cm, cm/s, deg, deg/s, kg, m, m/s, mm, mm/s, rad, rad/s, s',
             '  hint: did you mean `deg`?',
         ],
         id='unknown_unit_hint',
@@ -429,6 +429,7 @@ CASES = [
         {'s.cps': W + 'entity bowl : container sphere(0.1) at loc_a\ngoal cooking(cup)\n'},
         [
             's.cps:6:25: error: unknown shape `sphere`',
+            '  expected `box`, `cylinder`, `plate`, `button`, `drawer`, `door`, `lever`, `knob`',
         ],
         id='unknown_shape',
     ),

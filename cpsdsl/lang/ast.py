@@ -180,9 +180,25 @@ class ShapeA:
 
 
 @dataclass(frozen=True)
+class JointProp:
+    """One property in a joint's `{ }`: `revolute`, `axis x`, `limits [0, 90] deg`, `friction 2 N`..."""
+
+    key: str  # revolute prismatic axis limits friction damping spring detent
+    values: tuple[Union[Number, Name], ...]  # the numbers (or the axis name)
+    unit: Name | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class JointA:
+    name: Name
+    props: tuple[JointProp, ...]
+
+
+@dataclass(frozen=True)
 class EntityProp:
-    key: str  # mass friction restitution color_name color_rgb static at_location at_xy on
-    value: Union[Number, Name, tuple[Number, ...], None]
+    key: str  # mass friction restitution color_name color_rgb static at_location at_xy on joint
+    value: Union[Number, Name, tuple[Number, ...], JointA, None]
     span: Span
 
 
@@ -206,10 +222,13 @@ class GoalDecl:
 
 @dataclass(frozen=True)
 class SetPropA:
+    """`e.prop = v`, or of one of its joints: `e.joint.prop = v` (SI units)."""
+
     entity: Name
     prop: Name
     value: Number
     scale: bool
+    joint: Name | None = None
 
 
 @dataclass(frozen=True)

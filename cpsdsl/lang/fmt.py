@@ -58,12 +58,16 @@ _TIGHT = {
     "gforall": ({":"}, set()),
     "set_prop": ({"."}, {"."}),
     "scale_prop": ({"."}, {"."}),
+    "set_joint_prop": ({"."}, {"."}),
+    "scale_joint_prop": ({"."}, {"."}),
     "pin_controller": ({"."}, {"."}),
     "scale_controller": ({"."}, {"."}),
     "jitter": ({"."}, {"."}),
     "sarg": ({"="}, {"="}),
     "unit": ({"/"}, {"/"}),
 }
+# Per rule: braces that keep a space inside them (a joint's `{ ... }` on an entity's line).
+_SPACED = {"e_joint": {"{", "}"}}
 # Separators after the cells of aligned lines.
 _PREDICATE_SEP = "  "  # before `:=`
 _ENTITY_HEAD_SEPS = (" ", " ", "  ")  # after `entity NAME`, `: TYPE` and the shape
@@ -360,6 +364,7 @@ def _text(node) -> str:
 
 def _join(kids: list, rule: str = "") -> str:
     before, after = _TIGHT.get(rule, (set(), set()))
+    spaced = _SPACED.get(rule, set())
     out = ""
     prev = None
     for k in kids:
@@ -367,7 +372,7 @@ def _join(kids: list, rule: str = "") -> str:
         tok = str(k) if isinstance(k, Token) else None
         if prev is not None:
             tight = (tok in _NO_SPACE_BEFORE or tok in before
-                     or prev in _NO_SPACE_AFTER or prev in after)
+                     or prev in _NO_SPACE_AFTER or prev in after) and tok not in spaced and prev not in spaced
             out += "" if tight else " "
         out += s
         prev = tok if tok is not None else ""

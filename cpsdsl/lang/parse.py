@@ -445,6 +445,45 @@ class ToAst(Transformer):
     def e_on(self, meta, c):
         return self._prop("on", meta, c)
 
+    @v_args(meta=True)
+    def e_joint(self, meta, c):
+        return ast.EntityProp("joint", ast.JointA(c[0], tuple(c[1:])), _span(self.file, meta))
+
+    def _joint_prop(self, key, meta, values, unit=None):
+        return ast.JointProp(key, tuple(values), unit, _span(self.file, meta))
+
+    @v_args(meta=True)
+    def j_revolute(self, meta, c):
+        return self._joint_prop("revolute", meta, ())
+
+    @v_args(meta=True)
+    def j_prismatic(self, meta, c):
+        return self._joint_prop("prismatic", meta, ())
+
+    @v_args(meta=True)
+    def j_axis(self, meta, c):
+        return self._joint_prop("axis", meta, c)
+
+    @v_args(meta=True)
+    def j_limits(self, meta, c):
+        return self._joint_prop("limits", meta, c[:2], c[2])
+
+    @v_args(meta=True)
+    def j_friction(self, meta, c):
+        return self._joint_prop("friction", meta, c[:1], c[1])
+
+    @v_args(meta=True)
+    def j_damping(self, meta, c):
+        return self._joint_prop("damping", meta, c[:1], c[1])
+
+    @v_args(meta=True)
+    def j_spring(self, meta, c):
+        return self._joint_prop("spring", meta, c[:1], c[1])
+
+    @v_args(meta=True)
+    def j_detent(self, meta, c):
+        return self._joint_prop("detent", meta, c[:1], c[1])
+
     # ---- the problem
     def init(self, c):
         return ast.InitDecl(tuple(c))
@@ -458,6 +497,12 @@ class ToAst(Transformer):
 
     def scale_prop(self, c):
         return ast.SetPropA(c[0], c[1], c[2], True)
+
+    def set_joint_prop(self, c):
+        return ast.SetPropA(c[0], c[2], c[3], False, joint=c[1])
+
+    def scale_joint_prop(self, c):
+        return ast.SetPropA(c[0], c[2], c[3], True, joint=c[1])
 
     def add_entity(self, c):
         return ast.AddEntityA(c[0])

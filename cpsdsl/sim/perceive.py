@@ -20,7 +20,7 @@ import numpy as np
 import pybullet as p
 
 from .. import layout
-from ..ground import Body, Snapshot
+from ..ground import Body, Snapshot, joint_ranges
 from ..relations import ON_TABLE_TOL_M
 from ..model import Model
 from .scene import Scene
@@ -57,6 +57,7 @@ class Perception:
         self.robot_base = (model.robot.x, model.robot.y)
         self.locations = {loc.name: (loc.x, loc.y) for loc in model.locations}
         self.regions = {r.name: (r.x0, r.y0, r.x1, r.y1) for r in model.regions}
+        self.joint_ranges = joint_ranges(model)
         self._links = {
             name: tuple(range(-1, p.getNumJoints(b, physicsClientId=self.client))) for name, b in scene.bodies.items()
         }
@@ -83,6 +84,19 @@ class Perception:
         lo = tuple(min(v[i] for v in los) for i in range(3))
         hi = tuple(max(v[i] for v in his) for i in range(3))
         return Body(tuple((lo[i] + hi[i]) / 2 for i in range(3)), lo, hi)
+
+    def handle(self, name: str) -> Body:
+        """Centre and box of the part of a mechanism a skill grasps or pokes (its `handle` link);
+        a body without one is its own handle."""
+        if name not in self.scene.handles:
+            return self.body(name)
+        lo, hi = p.getAABB(self.scene.bodies[name], self.scene.handles[name], physicsClientId=self.client)
+        return Body(tuple((lo[i] + hi[i]) / 2 for i in range(3)), tuple(lo), tuple(hi))
+
+    def pressing(self, name: str) -> float:
+        """Total normal force (N) the arm exerts on an entity now."""
+        contacts = p.getContactPoints(self.scene.robot, self.scene.bodies[name], physicsClientId=self.client)
+        return sum(c[9] for c in contacts)
 
     def bodies(self) -> dict[str, Body]:
         return {name: self.body(name) for name in self.scene.bodies}
@@ -138,16 +152,20 @@ class Perception:
             table_top=self.table_top,
             locations=self.locations,
             regions=self.regions,
+            joint_ranges=self.joint_ranges,
         )
 
-    def box_axes(self, name: str) -> list[tuple[float, float, float]] | None:
-        """Horizontal half-extent vectors of a box-shaped entity's sides that lie roughly flat
-        (from its collision shape and orientation); None for other shapes."""
+    def box_axes(self, name: str, link: int = -1) -> list[tuple[float, float, float]] | None:
+        """Horizontal half-extent vectors of a box-shaped entity's (or link's) sides that lie roughly
+        flat (from its collision shape and orientation); None for other shapes."""
         body = self.scene.bodies[name]
-        shape = p.getCollisionShapeData(body, -1, physicsClientId=self.client)[0]
+        shape = p.getCollisionShapeData(body, link, physicsClientId=self.client)[0]
         if shape[2] != p.GEOM_BOX:
             return None
-        _, q = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        if link == -1:
+            _, q = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        else:
+            q = p.getLinkState(body, link, physicsClientId=self.client)[5]
         m = np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
         return [tuple(m[:, i] * shape[3][i] / 2) for i in range(3) if abs(m[2, i]) < SUPPORT_NORMAL_Z]
 

@@ -110,13 +110,13 @@ class Arm:
 
     def command_state(self) -> tuple:
         """What the motors are told, for saving alongside the physics state."""
-        return (self._q, self.yaw, self.fingers, self._finger_cmd_speed)
+        return (self._q, self.yaw, self.fingers, self._finger_cmd_speed, self._finger_force)
 
     def restore_commands(self, state: tuple) -> None:
         """Re-issue exactly the motor commands saved with `command_state`."""
-        q, self.yaw, fingers, speed = state
+        q, self.yaw, fingers, speed, force = state
         self._command(q)
-        self._fingers(fingers, speed)
+        self._fingers(fingers, speed, force)
 
     # -- motors --------------------------------------------------------------
     def _command(self, q) -> None:
@@ -127,16 +127,17 @@ class Arm:
                 maxVelocity=self._speed[j], physicsClientId=self.client,
             )
 
-    def set_fingers(self, opening: float) -> None:
-        """Fingers toward `opening` at GRIP_FORCE_N; closing at FINGER_CLOSE_SPEED."""
-        self._fingers(opening, FINGER_CLOSE_SPEED if opening < self.fingers else self._finger_speed)
+    def set_fingers(self, opening: float, force: float = GRIP_FORCE_N) -> None:
+        """Fingers toward `opening` at `force` per finger; closing at FINGER_CLOSE_SPEED."""
+        self._fingers(opening, FINGER_CLOSE_SPEED if opening < self.fingers else self._finger_speed, force)
 
-    def _fingers(self, opening: float, speed: float) -> None:
+    def _fingers(self, opening: float, speed: float, force: float) -> None:
         self.fingers = opening
         self._finger_cmd_speed = speed
+        self._finger_force = force
         for j in FINGER_JOINTS:
             p.setJointMotorControl2(
-                self.body, j, p.POSITION_CONTROL, targetPosition=opening, force=GRIP_FORCE_N, maxVelocity=speed,
+                self.body, j, p.POSITION_CONTROL, targetPosition=opening, force=force, maxVelocity=speed,
                 physicsClientId=self.client,
             )
 
@@ -154,12 +155,15 @@ class Arm:
         self._command(q)
 
     # -- motions -------------------------------------------------------------
-    def move(self, target, speed: float, yaw: float | None = None, hold_s: float = 0.0, settle: bool = True) -> float:
+    def move(self, target, speed: float, yaw: float | None = None, hold_s: float = 0.0, settle: bool = True,
+             until: Callable[[], bool] | None = None) -> float:
         """Straight line of the tool from where it is to `target` at `speed` (m/s).
 
         After the path: hold `hold_s` pressing toward the target, then (if
         `settle`) wait up to SETTLE_MAX_S for arrival.  Returns the remaining
-        distance to the target -- a stalled push simply ends short.
+        distance to the target -- a stalled push simply ends short.  When
+        `until()` turns true (asked at every IK update) the path ends there: the
+        target becomes where the tool is (a poke that has reached its force).
         """
         target = np.asarray(target, dtype=float)
         start = self.tool()
@@ -168,6 +172,9 @@ class Arm:
         n = max(1, math.ceil(float(np.linalg.norm(target - start)) / speed * STEPS_PER_S))
         for k in range(1, n + 1):
             if k % IK_EVERY == 0 or k == n:
+                if until is not None and until():
+                    target = self.tool()
+                    break
                 s = k / n
                 self._aim(start + s * (target - start), yaw0 + s * (yaw1 - yaw0))
             self.step()
@@ -183,13 +190,24 @@ class Arm:
             k += 1
         return float(np.linalg.norm(self.tool() - target))
 
+    def rotate(self, yaw: float, rate: float) -> None:
+        """Turn the hand about the vertical to `yaw` at `rate` (rad/s), the tool point held where it is."""
+        point = self.tool()
+        yaw0 = self.yaw
+        n = max(1, math.ceil(abs(yaw - yaw0) / rate * STEPS_PER_S))
+        for k in range(1, n + 1):
+            if k % IK_EVERY == 0 or k == n:
+                self._aim(point, yaw0 + k / n * (yaw - yaw0))
+            self.step()
+        self.yaw = yaw
+
     def hold(self, seconds: float) -> None:
         for _ in range(round(seconds * STEPS_PER_S)):
             self.step()
 
-    def grip(self, closed: bool) -> None:
-        """Close (at GRIP_FORCE_N) or open the fingers and give them time to get there."""
-        self.set_fingers(0.0 if closed else FINGER_OPEN_M)
+    def grip(self, closed: bool, force: float = GRIP_FORCE_N) -> None:
+        """Close (at `force` per finger) or open the fingers and give them time to get there."""
+        self.set_fingers(0.0 if closed else FINGER_OPEN_M, force)
         self.hold(GRIP_S)
 
     def travel(self, target, yaw: float, table_top: float) -> None:

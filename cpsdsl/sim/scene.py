@@ -1,17 +1,31 @@
 """Model -> PyBullet scene: floor, table, the Panda on its pedestal, and every entity.
 
 Entities are generated from jinja2 URDF templates (box, cylinder, plate,
-button) into a private temporary directory (unique per process, removed once
-loaded) and spawned at their nominal `layout` poses; the world then lets the
-stack settle.  Mass, friction, restitution, colour and static/free come from
-the model: a static entity has a fixed base.  Friction of a contact pair is
-the product of the two bodies' values (Bullet's rule).
+button, and `mechanism` for drawer, door, lever and knob) into a private
+temporary directory (unique per process, removed once loaded) and spawned at
+their nominal `layout` poses; the world then lets the stack settle.  Mass,
+friction, restitution, colour and static/free come from the model: a static
+entity has a fixed base.  Friction of a contact pair is the product of the
+two bodies' values (Bullet's rule).
+
+A joint has one motor in PyBullet, set here from the entity's `model.Joint`:
+with a detent, a position motor holds it at rest with up to detent + friction
+(the button's plunger, PHYSICS-NOTES); otherwise a velocity motor at zero speed
+with up to `friction` is its Coulomb friction.  Damping is the URDF's.
+PyBullet has no joint springs: `Scene.springs` lists the sprung joints, and
+the world applies their restoring force -spring * position before every step
+(`Scene.apply_springs`).  Measured: the motors hold against forces on the
+handle, among them the friction of finger pads, but not against a finger
+hooked behind it, whose contact impulses moved a drawer as freely with 300 N
+of joint friction as with 2 N; so a pull takes a drawer's or door's tab
+across, between the pads (`sim.skills.pull`).
 """
 
 from __future__ import annotations
 
+import math
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import jinja2
@@ -30,9 +44,16 @@ SPAWN_GAP_M = 0.001  # bodies start this far above their support, then settle
 
 PEDESTAL_M = 0.20  # the arm stands on a static block this wide, its top level with the table top
 
-BUTTON_SPRING_N = 8.0  # plunger held at rest by a position motor of this force (PHYSICS-NOTES)
-BUTTON_TRAVEL_M = 0.010  # soft stop of the plunger (the arm's force can push past it)
 BUTTON_PLUNGER_MASS = 0.02
+HANDLE_LINK = "handle"  # the link of a mechanism a skill grasps or pokes (the button's plunger)
+PART_MASS = {"drawer": 0.4, "door": 0.3, "lever": 0.08, "knob": 0.05}  # kg of a mechanism's moving part
+HANDLE_MASS = 0.03  # kg of a handle post fixed to a part
+DOOR_THICKNESS_M = 0.015
+LEVER_STICK_M = 0.016  # the stick's square section
+LEVER_GRIP_M = 0.04  # length of the grip (the handle) on the stick's end
+# a joint's axis in the mechanism's frame (x away from the robot), signed so that positive is the shape's way
+AXIS_XYZ = {("drawer", "x"): "-1 0 0", ("door", "z"): "0 0 -1", ("lever", "y"): "0 -1 0", ("lever", "x"): "-1 0 0",
+            ("knob", "z"): "0 0 1"}
 
 _TEMPLATES = jinja2.Environment(
     loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
@@ -53,6 +74,14 @@ class Scene:
     joints: dict[tuple[str, str], int]  # (entity, joint name) -> joint index
     names: dict[int, str]  # body id -> entity name, "robot", "table" or "floor"
     robot_base: tuple[float, float, float]
+    handles: dict[str, int] = field(default_factory=dict)  # entity -> index of its HANDLE_LINK
+    springs: tuple[tuple[int, int, float], ...] = ()  # (body, joint index, stiffness) of every sprung joint
+
+    def apply_springs(self) -> None:
+        """The sprung joints' restoring forces for the next step (PyBullet clears them after each)."""
+        for body, index, k in self.springs:
+            q = p.getJointState(body, index, physicsClientId=self.client)[0]
+            p.setJointMotorControl2(body, index, p.TORQUE_CONTROL, force=-k * q, physicsClientId=self.client)
 
 
 def _box_inertia(m: float, sx: float, sy: float, sz: float) -> tuple[float, float, float]:
@@ -97,14 +126,100 @@ def _button(e: Entity, d: dict, common: dict) -> tuple[str, float]:
         housing_inertia=_box_inertia(mass, s, s, hh), rgba=common["rgba"],
         plunger_r=r, plunger_len=length, plunger_z=hh / 2 + catalog.BUTTON_PROTRUSION_M - length / 2,
         plunger_mass=BUTTON_PLUNGER_MASS, plunger_inertia=_cylinder_inertia(BUTTON_PLUNGER_MASS, r, length),
-        plunger_rgba=_rgba((0.85, 0.1, 0.1, 1.0)), travel=BUTTON_TRAVEL_M,
+        plunger_rgba=_rgba((0.85, 0.1, 0.1, 1.0)), travel=e.joints[0].upper,
     )
     return text, hh / 2
 
 
+def _box_geom(sx: float, sy: float, sz: float) -> str:
+    return f'<box size="{sx:g} {sy:g} {sz:g}"/>'
+
+
+def _cylinder_geom(r: float, h: float) -> str:
+    return f'<cylinder radius="{r:g}" length="{h:g}"/>'
+
+
+def _mechanism(e: Entity, common: dict, base: tuple[float, float, float], part: dict, handle: dict | None) -> str:
+    """URDF of a base box, a part on the entity's one joint and (if given) a handle post fixed to the part.
+    `part` and `handle` hold the geometry (`geom`, `xyz` from the joint's origin, `inertia`)."""
+    j = e.joints[0]
+    mass = PART_MASS[e.shape.kind]
+    values = dict(
+        name=e.name, rgba=common["rgba"], base_geom=_box_geom(*base), base_mass=common["mass"],
+        base_inertia=_box_inertia(common["mass"], *base),
+        part_name="part" if handle else HANDLE_LINK, part_geom=part["geom"], part_xyz=part["xyz"], part_mass=mass,
+        part_inertia=part["inertia"](mass), part_rgba=_rgba(_shade(e.color)),
+        joint=j.name, kind=j.kind, joint_xyz=part["joint_xyz"], axis=AXIS_XYZ[(e.shape.kind, j.axis)],
+        lower=repr(j.lower), upper=repr(j.upper), damping=repr(j.damping), handle_geom=None,
+    )
+    if handle:
+        values.update(handle_geom=handle["geom"], handle_xyz=handle["xyz"], handle_mass=HANDLE_MASS,
+                      handle_inertia=handle["inertia"](HANDLE_MASS), handle_rgba=_rgba((0.15, 0.15, 0.15, 1.0)))
+    return _TEMPLATES.get_template("mechanism.urdf.j2").render(**values)
+
+
+def _shade(c) -> tuple[float, float, float, float]:
+    """A moving part's colour: the body's, a little darker, so the part stands out."""
+    return (c[0] * 0.7, c[1] * 0.7, c[2] * 0.7, c[3])
+
+
+def _post(x: float, y: float, z_bottom: float, z_top: float) -> dict:
+    """A vertical handle post from z_bottom to z_top, at (x, y) of the joint's frame."""
+    h = z_top - z_bottom
+    r = catalog.HANDLE_R_M
+    return {"geom": _cylinder_geom(r, h), "xyz": f"{x:g} {y:g} {z_bottom + h / 2:g}",
+            "inertia": lambda m: _cylinder_inertia(m, r, h)}
+
+
+def _tab(x_face: float, y: float, z_top: float) -> dict:
+    """A pull tab: a bar sticking out of a face at x_face toward the robot (-x), its top at z_top.
+    A pull grasps it across and drags along its length, so creeping pads slide along the tab
+    instead of off a post."""
+    lx, ly, lz = catalog.TAB_LENGTH_M, catalog.TAB_WIDTH_M, catalog.TAB_HEIGHT_M
+    return {"geom": _box_geom(lx, ly, lz), "xyz": f"{x_face - lx / 2:g} {y:g} {z_top - lz / 2:g}",
+            "inertia": lambda m: _box_inertia(m, lx, ly, lz)}
+
+
+def _drawer(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    sx, sy, sz = d["sx"], d["sy"], d["sz"]
+    px, py, pz = 0.9 * sx, 0.8 * sy, 0.6 * sz  # the drawer inside the cabinet, its front flush with the cabinet's
+    part = {"geom": _box_geom(px, py, pz), "xyz": f"{-sx / 2 + px / 2:g} 0 {-0.1 * sz:g}", "joint_xyz": "0 0 0",
+            "inertia": lambda m: _box_inertia(m, px, py, pz)}
+    return _mechanism(e, common, (sx, sy, sz), part, _tab(-sx / 2, 0.0, sz / 2)), sz / 2
+
+
+def _door(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    sx, sy, sz = d["sx"], d["sy"], d["sz"]
+    t = DOOR_THICKNESS_M
+    # hinged at the front's left edge (+y); the panel reaches to the right, its tab near the free edge
+    part = {"geom": _box_geom(t, sy, sz), "xyz": f"0 {-sy / 2:g} 0", "joint_xyz": f"{-sx / 2 - t / 2:g} {sy / 2:g} 0",
+            "inertia": lambda m: _box_inertia(m, t, sy, sz)}
+    handle = _tab(-t / 2, -sy + catalog.TAB_WIDTH_M, sz / 2)
+    return _mechanism(e, common, (sx, sy, sz), part, handle), sz / 2
+
+
+def _lever(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    s, h = d["s"], d["h"]
+    bz = s * catalog.LEVER_BASE_RATIO
+    w = LEVER_STICK_M
+    part = {"geom": _box_geom(w, w, h), "xyz": f"0 0 {h / 2:g}", "joint_xyz": f"0 0 {bz / 2:g}",
+            "inertia": lambda m: _box_inertia(m, w, w, h)}
+    handle = _post(0.0, 0.0, h - LEVER_GRIP_M, h)
+    return _mechanism(e, common, (s, s, bz), part, handle), bz / 2
+
+
+def _knob(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    r, h = d["r"], d["h"]
+    t = catalog.KNOB_BASE_M
+    part = {"geom": _cylinder_geom(r, h), "xyz": f"0 0 {h / 2:g}", "joint_xyz": f"0 0 {t / 2:g}",
+            "inertia": lambda m: _cylinder_inertia(m, r, h)}
+    return _mechanism(e, common, (3 * r, 3 * r, t), part, None), t / 2
+
+
 # shape kind -> (entity, dims, common template values) -> (URDF text, height of its base frame above its bottom);
-# the joints of a shape (`catalog.SHAPES[kind].joints`) are its URDF's movable joints, in order
-URDF = {"box": _box, "plate": _plate, "cylinder": _cylinder, "button": _button}
+# the joints of a shape (`catalog.SHAPES[kind].joints`) are its URDF's movable joints, by name
+URDF = {"box": _box, "plate": _plate, "cylinder": _cylinder, "button": _button,
+        "drawer": _drawer, "door": _door, "lever": _lever, "knob": _knob}
 if set(URDF) != set(SHAPES):  # every shape of the language can be built (as Scenic checks its simulators)
     raise ImportError(f"sim.scene.URDF builds {sorted(URDF)}, but the shapes are {sorted(SHAPES)}")
 
@@ -133,6 +248,8 @@ def build(model: Model, client: int) -> Scene:
     poses = layout.nominal_poses(model)
     bodies: dict[str, int] = {}
     joints: dict[tuple[str, str], int] = {}
+    handles: dict[str, int] = {}
+    springs: list[tuple[int, int, float]] = []
     with tempfile.TemporaryDirectory(prefix="cpsdsl-urdf-") as tmp:
         path = Path(tmp) / "table.urdf"
         path.write_text(table_text)
@@ -148,22 +265,36 @@ def build(model: Model, client: int) -> Scene:
             pose = poses[e.name]
             bottom = pose.z - layout.height(e.shape) / 2
             gap = 0.0 if e.static else SPAWN_GAP_M * (1 + _stack_depth(model, e))
-            body = p.loadURDF(
-                str(path), (pose.x, pose.y, bottom + base_z + gap), useFixedBase=e.static, physicsClientId=client
-            )
+            at = (pose.x, pose.y, bottom + base_z + gap)
+            if SHAPES[e.shape.kind].faces_robot:  # its front (-x) toward the arm's base
+                yaw = math.atan2(pose.y - base[1], pose.x - base[0])
+                body = p.loadURDF(str(path), at, p.getQuaternionFromEuler((0.0, 0.0, yaw)), useFixedBase=e.static,
+                                  physicsClientId=client)
+            else:
+                body = p.loadURDF(str(path), at, useFixedBase=e.static, physicsClientId=client)
             bodies[e.name] = body
             for link in range(-1, p.getNumJoints(body, physicsClientId=client)):
                 p.changeDynamics(
                     body, link, lateralFriction=e.friction, restitution=e.restitution, physicsClientId=client
                 )
-            for index, joint in enumerate(SHAPES[e.shape.kind].joints):  # springs hold every joint at rest
-                joints[(e.name, joint)] = index
-                p.setJointMotorControl2(
-                    body, index, p.POSITION_CONTROL, targetPosition=0.0, force=BUTTON_SPRING_N, physicsClientId=client
-                )
+            index = {p.getJointInfo(body, i, physicsClientId=client)[1].decode(): i
+                     for i in range(p.getNumJoints(body, physicsClientId=client))}
+            links = {p.getJointInfo(body, i, physicsClientId=client)[12].decode(): i for i in index.values()}
+            if HANDLE_LINK in links:
+                handles[e.name] = links[HANDLE_LINK]
+            for j in e.joints:
+                i = joints[(e.name, j.name)] = index[j.name]
+                if j.detent > 0:  # held at rest, snapping back (the button: PHYSICS-NOTES)
+                    p.setJointMotorControl2(body, i, p.POSITION_CONTROL, targetPosition=0.0,
+                                            force=j.detent + j.friction, physicsClientId=client)
+                else:  # Coulomb friction
+                    p.setJointMotorControl2(body, i, p.VELOCITY_CONTROL, targetVelocity=0.0, force=j.friction,
+                                            physicsClientId=client)
+                if j.spring > 0:
+                    springs.append((body, i, j.spring))
     names = {robot: "robot", table: "table", pedestal: "table", floor: "floor"}  # the pedestal is furniture
     names.update({b: n for n, b in bodies.items()})
-    return Scene(client, robot, table, floor, bodies, joints, names, base)
+    return Scene(client, robot, table, floor, bodies, joints, names, base, handles, tuple(springs))
 
 
 def _stack_depth(model: Model, e: Entity) -> int:

@@ -8,7 +8,19 @@ arm cannot reach, a grasp that closed on nothing or lost its object.
 
 Directions: `u` is the horizontal unit vector from the arm's base to the
 object; an approach angle theta moves along d = cos(theta) u - sin(theta) z,
-so 0 is away from the robot, 90 straight down, 180 toward the robot.
+so 0 is away from the robot, 90 straight down, 180 toward the robot.  A pull
+drags along -d: 0 toward the robot, 90 straight up.
+
+The mechanism skills (pull, turn, press) act on the target's handle
+(`Perception.handle`: a drawer's or door's pull tab, a lever's grip, a knob, a
+button's plunger).  A pull grasps a drawer's or door's tab across and drags
+along it, a turn grips a knob: both hold by the friction of the finger pads,
+so whether a jammed drawer or a stiff knob follows the hand is decided by
+contact physics and the grip force (measured: a drawer follows while its
+joint friction stays below about 2 * grip).  A lever's round grip is hooked
+instead (the pads slip off a post pulled across them), which drives the pivot
+past its joint friction whatever the grip.  press stops advancing once the
+arm's contact force on the target reaches its `force`.
 """
 
 from __future__ import annotations
@@ -23,7 +35,7 @@ from ..catalog import WAIT_S
 from ..ground import Body
 from ..world import check_skills
 from .perceive import Perception
-from .robot import APPROACH_SPEED, TIP_BELOW_TOOL_M, Arm, yaw_for_axis
+from .robot import APPROACH_SPEED, GRIP_FORCE_N, TIP_BELOW_TOOL_M, Arm, yaw_for_axis
 
 PRE_CONTACT_M = 0.05  # push: start this far before the contact surface (PHYSICS-NOTES)
 PUSH_HOLD_S = 0.5  # push: keep pressing at the end of the stroke
@@ -38,6 +50,11 @@ PLACE_GAP_M = 0.005  # set an object down from this high above its support
 SHAKE_CYCLES = 1  # shake: full oscillation cycles (centre, +A, -A, centre)
 BESIDE_M = 0.15  # uncover: put the removed body this far from the container
 BESIDE_FREE_M = 0.10  # uncover: a spot is free if no other entity centre is this close
+PULL_HOLD_S = 0.3  # pull: keep pulling at the end of the stroke
+TURN_HOLD_S = 0.3  # turn: keep the hand turned this long before letting go
+TURN_CENTRE_YAW = 0.0  # turn: the hand's yaw half-way through a turn (joint 7 has about +-2.9 rad around it)
+PRESS_HOLD_S = 0.5  # press: keep pressing at the end of the stroke
+DOWN = np.array([0.0, 0.0, -1.0])
 
 
 class SkillFailure(Exception):
@@ -126,16 +143,34 @@ def _grasp(ctx: Context, name: str, theta: float) -> tuple[np.ndarray, np.ndarra
     u = _radial(ctx, body.pos)
     d = _direction(u, theta)
     g = _grasp_point(body)
+    _close_on(ctx, name, g, d, _grasp_yaw(ctx, name, u))
+    return g, d
+
+
+def _close_on(ctx: Context, name: str, g: np.ndarray, d: np.ndarray, yaw: float, force: float = GRIP_FORCE_N) -> None:
+    """Come to the grasp point `g` along `d` with open fingers at `yaw` and close them at `force` per finger."""
     pre = g - PRE_GRASP_M * d
-    yaw = _grasp_yaw(ctx, name, u)
     _require(ctx, (pre, g), yaw, "grasp")
     ctx.arm.grip(closed=False)
     ctx.arm.travel(pre, yaw, ctx.see.table_top)
     ctx.arm.move(g, APPROACH_SPEED)
-    ctx.arm.grip(closed=True)
+    ctx.arm.grip(closed=True, force=force)
     if ctx.arm.finger_gap() < GRASP_MIN_GAP_M:
         raise SkillFailure(f"grasp of {name} missed")
-    return g, d
+
+
+def _hold_here(ctx: Context) -> np.ndarray:
+    """Aim the arm where the tool is now, and return that point: a handle held by the fingers cannot
+    follow the few millimetres the approach stopped short, and pressing on toward them would spend
+    the grip's friction on pushing the handle down."""
+    here = ctx.arm.tool()
+    ctx.arm.move(here, APPROACH_SPEED)
+    return here
+
+
+def _handle(ctx: Context, name: str) -> Body:
+    _body(ctx, name)  # the entity must be there
+    return ctx.see.handle(name)
 
 
 def shake(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
@@ -201,6 +236,53 @@ def _free_spot(ctx: Context, container: str, c: Body) -> tuple[float, float]:
     raise SkillFailure(f"no free spot beside {container}")
 
 
+def pull(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Grasp the handle from above at `grip` -- a pull tab across, a round grip (a lever's) from both
+    sides along the pull, so the far finger hooks behind it -- and drag it movement_magnitude along
+    -d(orientation) (0 = toward the robot, 90 = up) at `rate`, then let go."""
+    name = roles["target"]
+    h = _handle(ctx, name)
+    u = _radial(ctx, h.pos)
+    g = _grasp_point(h)
+    hook = ctx.see.box_axes(name, ctx.see.scene.handles.get(name, -1)) is None
+    _close_on(ctx, name, g, DOWN, yaw_for_axis(math.atan2(u[1], u[0])) if hook else _tangential_yaw(u), params["grip"])
+    held = _hold_here(ctx)
+    theta = params["orientation"]
+    way = -math.cos(theta) * u + np.array([0.0, 0.0, math.sin(theta)])
+    ctx.arm.move(held + params["movement_magnitude"] * way, params["rate"], hold_s=PULL_HOLD_S, settle=False)
+    ctx.arm.grip(closed=False)
+
+
+def turn(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Grasp the handle from above at `grip` and turn the hand counter-clockwise by `angle` at `rate`
+    (the turn centred on TURN_CENTRE_YAW, in the wrist's range), then let go."""
+    name = roles["target"]
+    h = _handle(ctx, name)
+    angle = params["angle"]
+    start = TURN_CENTRE_YAW - angle / 2
+    _close_on(ctx, name, _grasp_point(h), DOWN, start, params["grip"])
+    _hold_here(ctx)
+    ctx.arm.rotate(start + angle, params["rate"])
+    ctx.arm.hold(TURN_HOLD_S)
+    ctx.arm.grip(closed=False)
+
+
+def press(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Closed gripper from PRE_CONTACT_M above the handle's top straight down at `rate`, at most
+    movement_magnitude past it; once the contact force on the target reaches `force` the poke holds there."""
+    name = roles["target"]
+    h = _handle(ctx, name)
+    top = np.array([h.pos[0], h.pos[1], h.hi[2] + TIP_BELOW_TOOL_M])
+    pre = top - PRE_CONTACT_M * DOWN
+    yaw = _tangential_yaw(_radial(ctx, h.pos))
+    _require(ctx, (pre, top), yaw, "press")
+    ctx.arm.grip(closed=True)
+    ctx.arm.travel(pre, yaw, ctx.see.table_top)
+    force = params["force"]
+    ctx.arm.move(top + params["movement_magnitude"] * DOWN, params["rate"], hold_s=PRESS_HOLD_S, settle=False,
+                 until=lambda: ctx.see.pressing(name) >= force)
+
+
 def wait(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
     """Hold still for WAIT_S simulated seconds."""
     ctx.arm.hold(WAIT_S)
@@ -214,5 +296,8 @@ SKILLS: dict[str, Skill] = {
     "pick_place": pick_place,
     "uncover": uncover,
     "wait": wait,
+    "pull": pull,
+    "turn": turn,
+    "press": press,
 }
 check_skills("pybullet", SKILLS)

@@ -62,6 +62,7 @@ class PyBulletWorld(Observed):
         self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step)
         self.arm.set_home()
         for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
+            self.scene.apply_springs()
             p.stepSimulation(physicsClientId=self.client)
         self.perception = Perception(model, self.scene)
         self.observer = Observer(model)
@@ -72,6 +73,7 @@ class PyBulletWorld(Observed):
 
     # -- clock -----------------------------------------------------------------
     def _step(self) -> None:
+        self.scene.apply_springs()
         p.stepSimulation(physicsClientId=self.client)
         self._steps += 1
         self._skill_steps += 1

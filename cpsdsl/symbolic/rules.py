@@ -12,8 +12,11 @@ The first rule of the skill whose conditions all hold decides the outcome;
 no rule matching means the default kinematics.  A condition's subject is a
 controller parameter (compared in SI; the value may carry a unit of
 `catalog.UNITS`) or `<role>.<property>` of the entity bound to a role:
-mass, friction, restitution, static, shape, type (true for subtypes) or name;
-a list of conditions on one subject must all hold (`[">= 0.14 m", "<= 0.16 m"]`).
+mass, friction, restitution, static, shape, type (true for subtypes) or name,
+or `<role>.<joint>.<property>` of one of its joints (lower, upper, friction,
+damping, spring, detent: plain numbers in SI; false for an entity without
+that joint); a list of conditions on one subject must all hold
+(`[">= 0.14 m", "<= 0.16 m"]`).
 A parameter is compared with numbers, in a unit of its dimension (`rate` in
 m/s, cm/s or mm/s; a bare number is SI), `mass` in kg or bare, `friction` and
 `restitution` bare; `static` is true or false; shape, type and name are words.
@@ -35,7 +38,7 @@ import yaml
 from .. import catalog
 from ..diagnostics import InputError
 from ..io import load_yaml
-from ..model import Model
+from ..model import Joint, Model
 
 # outcome -> what it does (the documentation of the table, and the check of a file)
 OUTCOMES: dict[str, str] = {
@@ -47,7 +50,8 @@ OUTCOMES: dict[str, str] = {
     "travel": "a push carries its target `factor` times as far",
 }
 PROPERTIES = ("mass", "friction", "restitution", "static", "shape", "type", "name")
-NUMERIC = ("mass", "friction", "restitution")  # compared with numbers; shape, type and name with words
+JOINT = "joint"  # the property kind of a `<role>.<joint>.<property>` subject
+NUMERIC = ("mass", "friction", "restitution", JOINT)  # compared with numbers; shape, type and name with words
 PROPERTY_DIMENSIONS = {"mass": "mass", "friction": None, "restitution": None}  # None: a plain number, no unit
 CHOICE = "choice"  # the dimension of a skill parameter that takes words (as `lang.check.actions.CHOICE`)
 OPS = ("<=", ">=", "==", "!=", "<", ">")
@@ -62,7 +66,14 @@ class Condition:
     value: float | str | bool
 
     def holds(self, model: Model, roles: dict[str, str], params: dict[str, float | str]) -> bool:
-        if "." in self.subject:
+        if self.subject.count(".") == 2:
+            role, joint, prop = self.subject.split(".")
+            entity = next(e for e in model.entities if e.name == roles[role])
+            j = next((j for j in entity.joints if j.name == joint), None)
+            if j is None:
+                return False
+            actual = getattr(j, prop)
+        elif "." in self.subject:
             role, prop = self.subject.split(".", 1)
             entity = next(e for e in model.entities if e.name == roles[role])
             if prop == "type":
@@ -151,7 +162,13 @@ def _brief(value) -> str:
 
 
 def _condition(subject: str, text: bool | int | float | str, sig: catalog.SkillSig, where: str) -> Condition:
-    if "." in subject:
+    if subject.count(".") == 2:
+        role, _, prop = subject.split(".")
+        if role not in sig.roles or prop not in Joint.PROPERTIES:
+            raise InputError(f"{where}: `{subject}` is not <role>.<joint>.<property> (roles: {', '.join(sig.roles)}; "
+                             f"joint properties: {', '.join(Joint.PROPERTIES)})")
+        prop, dimension = JOINT, None  # a plain number in SI, whatever the joint's kind
+    elif "." in subject:
         role, prop = subject.split(".", 1)
         if role not in sig.roles or prop not in PROPERTIES:
             raise InputError(f"{where}: `{subject}` is not <role>.<property> (roles: {', '.join(sig.roles)}; "

@@ -20,6 +20,17 @@ target, theta = the approach angle as in `sim.skills`):
 * pick_place: the object (and what rests on it) is set on top of `onto`.
 * uncover: whatever rests on the container goes to the table BESIDE_M from it.
 * wait: nothing moves.
+* pull: a joint the pull operates (`catalog.JointDef.affords`: a drawer's slide,
+  a door's hinge, a lever's pivot) moves by the pull's horizontal part,
+  movement_magnitude * cos theta (a revolute one by that over PULL_ARM_M, in
+  rad); a movable body and its stack are dragged that far toward the robot and
+  dropped; a static body without such a joint cannot be pulled.
+* turn: a joint the turn operates (a knob's dial) turns by `angle`.
+* press: a joint the press operates (a button's plunger) goes in by
+  movement_magnitude, at most PRESS_TRAVEL_M.
+
+A moved joint stays within its limits, and one with a spring or a detent
+springs back to rest once the latch feed has seen it moved.
 
 Bodies pass through each other (no collisions besides support), targets more
 than REACH_M from the arm's base or fallen below the table top cannot be
@@ -37,7 +48,7 @@ import math
 from dataclasses import dataclass
 
 from .. import catalog, layout
-from ..ground import Body, Observer, Snapshot, WorldDiverged
+from ..ground import Body, Observer, Snapshot, WorldDiverged, joint_ranges
 from ..model import Action, Model
 from ..world import Observed, SkillResult, check_skills, controller_values, roles
 from ..relations import ON_TABLE_TOL_M, REACH_M
@@ -45,6 +56,7 @@ from .rules import Rule, outcome
 
 PRESS_SIN = 0.7  # an approach at least this steep presses a button (about 45 deg from horizontal)
 PRESS_TRAVEL_M = 0.008  # a press moves a plunger this far down (the PyBullet button's soft stop is 0.010)
+PULL_ARM_M = 0.15  # a pull turns a revolute joint (a door, a lever) as if its handle were this far from the axis
 LIFT_M = 0.10  # shake lifts its target this high
 BESIDE_M = 0.15  # uncover puts the removed body this far from the container's centre
 BESIDE_FREE_M = 0.10  # ... on a spot no other entity's centre is this close to
@@ -85,7 +97,7 @@ class SymbolicWorld(Observed):
             self.half[name] = tuple((h - low) / 2 for low, h in zip(lo, hi))
             self.pos[name] = (poses[name].x, poses[name].y, poses[name].z)
             self.support[name] = poses[name].support
-        self.joints = {(n, j): 0.0 for n, e in self.entities.items() for j in catalog.SHAPES[e.shape.kind].joints}
+        self.joints = {key: 0.0 for key in joint_ranges(model)}
         self._touching: frozenset[str] = frozenset()  # entities the gripper touches (only while a skill runs)
         self.observer = Observer(model)
         self._start = dict(self.pos)
@@ -103,7 +115,8 @@ class SymbolicWorld(Observed):
             visible=frozenset(n for n, b in bodies.items() if b.pos[2] >= floor), start=dict(self._start),
             robot_base=(self.model.robot.x, self.model.robot.y), table_top=self.model.table.height,
             locations={loc.name: (loc.x, loc.y) for loc in self.model.locations},
-            regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in self.model.regions})
+            regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in self.model.regions},
+            joint_ranges=joint_ranges(self.model))
 
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
         si = controller_values(self.model, action, settings)
@@ -214,15 +227,29 @@ class SymbolicWorld(Observed):
         return _unit(x - self.model.robot.x, y - self.model.robot.y)
 
     def press(self, name: str) -> None:
-        """Press every joint of `name` for a moment; the springs bring them back."""
-        pressed = [k for k in self.joints if k[0] == name]
-        for k in pressed:
-            self.joints[k] = PRESS_TRAVEL_M
-        self._touching = frozenset((name,))
-        self.feed()
-        for k in pressed:
-            self.joints[k] = 0.0
-        self._touching = frozenset()
+        """Press the plunger of `name` (a joint that `press` operates) for a moment; its detent brings it back."""
+        self.actuate(name, "press", lambda j: PRESS_TRAVEL_M)
+
+    def actuate(self, name: str, skill: str, travel) -> bool:
+        """Move each joint of `name` that `skill` operates by `travel(joint)` (m or rad), within its
+        limits; a sprung or detented one springs back once the latch feed has seen it.  False if
+        nothing moved."""
+        moved = False
+        defs = {j.name: j for j in catalog.SHAPES[self.entities[name].shape.kind].joints}
+        for j in self.entities[name].joints:
+            if skill not in defs[j.name].affords:
+                continue
+            delta = travel(j)
+            key = (name, j.name)
+            self.joints[key] = min(max(self.joints[key] + delta, j.lower), j.upper)
+            moved = True
+        if moved:
+            self._touching = frozenset((name,))
+            self.feed()
+            for j in self.entities[name].joints:
+                if j.spring > 0 or j.detent > 0:
+                    self.joints[(name, j.name)] = 0.0
+        return moved
 
 
 def _unit(dx: float, dy: float) -> tuple[float, float]:
@@ -340,5 +367,46 @@ def wait(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> flo
     return catalog.WAIT_S
 
 
-SKILLS = {"push": push, "shake": shake, "pick_place": pick_place, "uncover": uncover, "wait": wait}
+def pull(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    target = r["target"]
+    w.reach(target)
+    took = SKILL_OVERHEAD_S + q["movement_magnitude"] / q["rate"]
+    w._touching = frozenset((target,))
+    if _common(w, target, rule):
+        return took
+    along = q["movement_magnitude"] * math.cos(q["orientation"])
+    if w.actuate(target, "pull", lambda j: along if j.kind == "prismatic" else along / PULL_ARM_M):
+        return took
+    if w.entities[target].static:
+        raise SkillFailure(f"{target} is fixed in place and has no joint: nothing to pull")
+    ux, uy = w.radial(target)
+    w.shift(w.stack(target), -along * ux, -along * uy, 0.0)
+    w.feed()
+    w.drop(target)
+    return took
+
+
+def turn(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    target = r["target"]
+    w.reach(target)
+    took = SKILL_OVERHEAD_S + abs(q["angle"]) / q["rate"]
+    w._touching = frozenset((target,))
+    if not _common(w, target, rule):
+        w.actuate(target, "turn", lambda j: q["angle"])
+    return took
+
+
+def press(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    target = r["target"]
+    w.reach(target)
+    took = SKILL_OVERHEAD_S + q["movement_magnitude"] / q["rate"]
+    w._touching = frozenset((target,))
+    if not _common(w, target, rule):
+        depth = min(q["movement_magnitude"], PRESS_TRAVEL_M)
+        w.actuate(target, "press", lambda j: depth)
+    return took
+
+
+SKILLS = {"push": push, "shake": shake, "pick_place": pick_place, "uncover": uncover, "wait": wait,
+          "pull": pull, "turn": turn, "press": press}
 check_skills("symbolic", SKILLS)

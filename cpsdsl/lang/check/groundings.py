@@ -163,14 +163,42 @@ def _relation_args(ck: Checker, name: ast.Name, args, kinds, env) -> tuple[m.Ter
         return tuple(m.Num(0.0) for _ in kinds)
     out = []
     for arg, kind in zip(args, kinds):
-        out.append(_relation_arg(ck, name.value, arg, kind, env))
+        if kind == "joint":
+            out.append(_joint_arg(ck, name.value, arg, out[0], env))
+        else:
+            out.append(_relation_arg(ck, name.value, arg, kind, env))
     return tuple(out)
+
+
+def _joint_arg(ck: Checker, rel: str, arg, of: m.Term, env) -> m.Term:
+    """A joint name, checked against the joints its entity declares: an entity's own, or for a
+    variable those of the scenario's entities of its type (in a domain module, of any shape)."""
+    if isinstance(arg, ast.Number):
+        ck.error(arg.span, f"argument of `{rel}` must be a joint's name, not a number")
+        return m.Num(0.0)
+    if isinstance(of, m.Const) and of.name in ck.entities:
+        e = ck.entities[of.name]
+        known, owner = [j.name for j in e.joints], f"`{e.name}` ({an(f'`{e.shape.kind}`')})"
+    elif isinstance(of, m.Var):
+        owners = [e for e in ck.entities.values() if is_subtype(ck, e.type, env[of.name])]
+        shapes = [e.shape.kind for e in owners] or list(catalog.SHAPES)  # a domain module: any shape's
+        known = list(dict.fromkeys(j.name for k in shapes for j in catalog.SHAPES[k].joints))
+        owner = f"`{env[of.name]}`" if owners else "any shape"
+    else:
+        return m.Str(arg.value)  # not an entity: reported already
+    if arg.value not in known:
+        articulated = ", ".join(f"`{k}`" for k, s in catalog.SHAPES.items() if s.joints)
+        ck.error(arg.span, f"{owner} has no joint `{arg.value}`",
+                 expected=f"one of its joints: {', '.join(f'`{j}`' for j in known)}" if known
+                 else f"an articulated entity (shapes with joints: {articulated})",
+                 hint=did_you_mean(arg.value, known))
+    return m.Str(arg.value)
 
 
 def _relation_arg(ck: Checker, rel: str, arg, kind: str, env) -> m.Term:
     words = {"number": "a number", "entity": "an entity", "place": "an entity or a location",
              "region": "a region or an entity", "support": "an entity, `table` or `floor`",
-             "other": "an entity or `robot`", "word": "a name (e.g. a joint)"}
+             "other": "an entity or `robot`"}
     if kind == "number":
         if not isinstance(arg, ast.Number):
             ck.error(arg.span, f"argument of `{rel}` must be a number", expected=words[kind])
@@ -179,8 +207,6 @@ def _relation_arg(ck: Checker, rel: str, arg, kind: str, env) -> m.Term:
     if isinstance(arg, ast.Number):
         ck.error(arg.span, f"argument of `{rel}` must not be a number", expected=words[kind])
         return m.Num(0.0)
-    if kind == "word":
-        return m.Str(arg.value)
     v = arg.value
     if v in env:
         is_loc = env[v] == m.LOCATION_TYPE

@@ -14,9 +14,10 @@ from ...diagnostics import did_you_mean
 from .. import ast
 from .context import Checker, an
 from .groundings import grounding
-from .world import entity, physical
+from .world import JOINT_BOUNDS, LIMIT_BOUNDS, entity, physical
 
 ENTITY_PROPS = m.Entity.PROPERTIES
+JOINT_PROPS = m.Joint.PROPERTIES
 JITTER_PROPS = ("x", "y", "mass", "friction")
 
 
@@ -37,7 +38,11 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
     present = set(ck.entities) | ck.poisoned
     added: dict[str, m.Entity] = {}
     for ch in it.changes:
-        if isinstance(ch, ast.SetPropA):
+        if isinstance(ch, ast.SetPropA) and ch.joint is not None:
+            c = _joint_change(ck, ch, present, added)
+            if c:
+                changes.append(c)
+        elif isinstance(ch, ast.SetPropA):
             if ch.entity.value not in present:
                 ck.error(ch.entity.span, f"novelty changes `{ch.entity.value}`, which is not an entity of the scenario",
                          hint=did_you_mean(ch.entity.value, present))
@@ -113,6 +118,48 @@ def _no_rule_in_a_circle(ck: Checker, it: ast.NoveltyDecl, changes) -> None:
                 if cur not in seen:
                     seen.add(cur)
                     stack.extend(uses.get(cur, ()))
+
+
+def _joint_change(ck: Checker, ch: ast.SetPropA, present, added: dict[str, m.Entity]) -> m.SetProperty | None:
+    """`drawer1.slide.friction = 30`: a joint the entity (declared, or added by this novelty before)
+    has, a property a novelty may change, and a mechanism that stays physical (the bounds of a
+    declared joint)."""
+    e = ck.entities.get(ch.entity.value) or added.get(ch.entity.value)
+    if e is None or ch.entity.value not in present:
+        if ch.entity.value not in present:
+            ck.error(ch.entity.span, f"novelty changes `{ch.entity.value}`, which is not an entity of the scenario",
+                     hint=did_you_mean(ch.entity.value, present))
+        return None  # else an entity declared with errors: reported already
+    names = [j.name for j in e.joints]
+    if ch.joint.value not in names:
+        ck.error(ch.joint.span, f"entity `{e.name}` has no joint `{ch.joint.value}`",
+                 expected=f"one of its joints: {', '.join(f'`{n}`' for n in names)}" if names
+                 else f"no joint: {an(f'`{e.shape.kind}`')} is rigid",
+                 hint=did_you_mean(ch.joint.value, names))
+        return None
+    if ch.prop.value not in JOINT_PROPS:
+        ck.error(ch.prop.span, f"`{ch.prop.value}` is not a property of a joint a novelty can change",
+                 expected=", ".join(f"`{p}`" for p in JOINT_PROPS), hint=did_you_mean(ch.prop.value, JOINT_PROPS))
+        return None
+    if ch.scale and not 0 < ch.value.value < float("inf"):
+        ck.error(ch.value.span, f"a factor on {ch.prop.value} must be positive")
+        return None
+    change = m.SetProperty(e.name, ch.prop.value, ch.value.value, ch.scale, joint=ch.joint.value)
+    j = m.changed(e.joint(ch.joint.value), change)
+    if ch.prop.value in ("lower", "upper"):
+        bound = LIMIT_BOUNDS[j.kind]
+        if not (-bound <= j.lower <= 0.0 <= j.upper <= bound and j.lower < j.upper):
+            ck.error(ch.value.span, f"after the novelty, joint `{j.name}` would have limits [{j.lower:g}, {j.upper:g}]",
+                     expected=f"lower <= 0 <= upper, lower < upper, within ±{bound:g} "
+                              f"{catalog.JOINT_DIMENSIONS[j.kind]['limits'][1]} (SI units)")
+            return None
+    elif not 0.0 <= getattr(j, ch.prop.value) <= JOINT_BOUNDS[ch.prop.value]:
+        unit = catalog.JOINT_DIMENSIONS[j.kind][ch.prop.value][1]
+        value = getattr(j, ch.prop.value)
+        ck.error(ch.value.span, f"{ch.prop.value} of {value:g} {unit} after the novelty is not physical",
+                 expected=f"a value in [0, {JOINT_BOUNDS[ch.prop.value]:g}] {unit} (SI units)")
+        return None
+    return change
 
 
 def _scaled(ck: Checker, ch: ast.SetPropA) -> float:

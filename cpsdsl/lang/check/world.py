@@ -15,7 +15,7 @@ from ... import model as m
 from ...diagnostics import did_you_mean
 from .. import ast
 from .actions import literal
-from .context import Checker
+from .context import Checker, an
 from .types import known_type
 
 # Hard bounds that keep the simulation physical: beyond them PyBullet's state turns NaN,
@@ -97,8 +97,12 @@ def entity(ck: Checker, it: ast.EntityDecl, extra_names=()) -> m.Entity | None:
     shape = _shape(ck, it.shape)
     kw: dict = {}
     placement = None
+    joint_decls = []
     for prop in it.props:
         key = prop.key
+        if key == "joint":
+            joint_decls.append(prop.value)
+            continue
         if key in ("at_location", "at_xy", "on"):
             if placement is not None:
                 ck.error(prop.span, f"entity `{it.name.value}` is placed twice")
@@ -141,17 +145,23 @@ def entity(ck: Checker, it: ast.EntityDecl, extra_names=()) -> m.Entity | None:
         ck.error(it.name.span, f"entity `{it.name.value}` has no place",
                  expected="`at LOCATION`, `at (x, y)` or `on ENTITY`")
         ok = False
-    if not ok or shape is None:
+    if shape is None:
         return None
-    return m.Entity(it.name.value, it.type.value, shape, placement, span=it.name.span, **kw)
+    joints = _joints(ck, it.name.value, shape, joint_decls)
+    if not ok or joints is None:
+        return None
+    return m.Entity(it.name.value, it.type.value, shape, placement, span=it.name.span, joints=joints, **kw)
 
 
 def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
     kind = s.kind.value
     if kind not in catalog.SHAPES:
-        ck.unknown("shape", s.kind, catalog.SHAPES)
+        ck.error(s.kind.span, f"unknown shape `{kind}`", expected=", ".join(f"`{k}`" for k in catalog.SHAPES),
+                 hint=did_you_mean(kind, catalog.SHAPES))
         return None
     names = catalog.SHAPES[kind].dims
+    if not s.args and catalog.SHAPES[kind].defaults:  # a mechanism of its usual size
+        return m.Shape(kind, tuple(zip(names, catalog.SHAPES[kind].defaults)))
     if len(s.args) != len(names):
         ck.error(s.kind.span, f"shape `{kind}` takes {len(names)} size{'s' if len(names) != 1 else ''} "
                  f"({', '.join(names)}), not {len(s.args)}")
@@ -171,6 +181,112 @@ def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
             return None
         dims.append((want, num.value))
     return m.Shape(kind, tuple(dims))
+
+
+# Hard bounds of a joint's properties (SI), beyond which a mechanism is not physical
+# or the solver's motors blow up; limits within a metre or a full turn either way.
+JOINT_BOUNDS = {"friction": 1000.0, "damping": 1000.0, "spring": 10000.0, "detent": 1000.0}
+LIMIT_BOUNDS = {"prismatic": 1.0, "revolute": 2 * 3.141592653589793}
+
+
+def _joints(ck: Checker, entity: str, shape: m.Shape, decls: list[ast.JointA]) -> tuple[m.Joint, ...] | None:
+    """The entity's joints: its shape's, with what each `joint NAME { ... }` declares."""
+    defs = {j.name: j for j in catalog.SHAPES[shape.kind].joints}
+    written: dict[str, ast.JointA] = {}
+    ok = True
+    for decl in decls:
+        name = decl.name.value
+        if name not in defs:
+            listed = ", ".join(f"`{j}`" for j in defs)
+            ck.error(decl.name.span, f"{an(f'`{shape.kind}`')} has no joint `{name}`",
+                     expected=f"one of its joints: {listed}" if defs else f"no joint: {an(f'`{shape.kind}`')} is rigid",
+                     hint=did_you_mean(name, defs))
+            ok = False
+        elif name in written:
+            ck.error(decl.name.span, f"joint `{name}` of entity `{entity}` is declared twice")
+            ok = False
+        else:
+            written[name] = decl
+    out = []
+    for name, d in defs.items():
+        joint = _joint(ck, d, written[name]) if name in written else m.Joint(
+            d.name, d.kind, d.axes[0], d.lower, d.upper, d.friction, d.damping, d.spring, d.detent)
+        ok = ok and joint is not None
+        out.append(joint)
+    return tuple(out) if ok else None
+
+
+def _joint(ck: Checker, d: catalog.JointDef, decl: ast.JointA) -> m.Joint | None:
+    values = {"axis": d.axes[0], "lower": d.lower, "upper": d.upper, "friction": d.friction,
+              "damping": d.damping, "spring": d.spring, "detent": d.detent}
+    seen: set[str] = set()
+    ok = True
+    dims = catalog.JOINT_DIMENSIONS[d.kind]
+    for prop in decl.props:
+        key = prop.key
+        if key in seen:
+            ck.error(prop.span, f"`{key}` of joint `{d.name}` given twice")
+            ok = False
+            continue
+        seen.add(key)
+        if key in catalog.JOINT_KINDS:
+            if key != d.kind:
+                ck.error(prop.span, f"joint `{d.name}` is {d.kind}, not {key}",
+                         hint=f"`{d.name}` {d.doc}" if d.doc else None)
+                ok = False
+        elif key == "axis":
+            axis = prop.values[0].value
+            if axis not in d.axes:
+                how = "turn about" if d.kind == "revolute" else "slide along"
+                ck.error(prop.values[0].span, f"joint `{d.name}` cannot {how} axis `{axis}`",
+                         expected=" or ".join(f"`{a}`" for a in d.axes), hint=did_you_mean(axis, d.axes))
+                ok = False
+            else:
+                values["axis"] = axis
+        else:
+            got = [_joint_value(ck, d, key, n, prop.unit) for n in prop.values]
+            if any(v is None for v in got):
+                ok = False
+            elif key == "limits":
+                lo, hi = got
+                bound = LIMIT_BOUNDS[d.kind]
+                unit = dims["limits"][1]
+                if not -bound <= lo < hi <= bound:
+                    ck.error(prop.span, f"limits [{lo:g}, {hi:g}] {unit} of joint `{d.name}` are "
+                             + ("inverted or empty" if lo >= hi else "not physical"),
+                             expected=f"lower < upper, within ±{bound:g} {unit}",
+                             hint="give the unit, e.g. `limits [0, 90] deg`"
+                             if d.kind == "revolute" and prop.unit is None else None)
+                    ok = False
+                elif not lo <= 0.0 <= hi:
+                    ck.error(prop.span, f"limits [{lo:g}, {hi:g}] {unit} of joint `{d.name}` leave out its rest "
+                             "position 0", hint="a joint starts at rest (0), so its range must include it")
+                    ok = False
+                else:
+                    values["lower"], values["upper"] = lo, hi
+            else:
+                values[key] = got[0]
+    return m.Joint(d.name, d.kind, **values) if ok else None
+
+
+def _joint_value(ck: Checker, d: catalog.JointDef, key: str, num: ast.Number, unit: ast.Name | None) -> float | None:
+    """A joint property's number in SI, its unit checked against what the property measures."""
+    dimension, si = catalog.JOINT_DIMENSIONS[d.kind][key]
+    factor = 1.0
+    if unit is not None:
+        if unit.value not in catalog.UNITS or catalog.UNITS[unit.value][1] != dimension:
+            fits = [u for u, (_, dim) in catalog.UNITS.items() if dim == dimension]
+            ck.error(unit.span, f"`{unit.value}` is not a unit of {key} for a {d.kind} joint "
+                     f"({dimension.replace('_', ' ')})", expected=" or ".join(f"`{u}`" for u in fits),
+                     hint=did_you_mean(unit.value, fits))
+            return None
+        factor = catalog.UNITS[unit.value][0]
+    value = num.value * factor
+    if key != "limits" and not 0.0 <= value <= JOINT_BOUNDS[key]:
+        ck.error(num.span, f"{key} of {value:g} {si} for joint `{d.name}` is not physical",
+                 expected=f"a value in [0, {JOINT_BOUNDS[key]:g}] {si}")
+        return None
+    return value
 
 
 def _placement_cycles(ck: Checker) -> None:
