@@ -190,7 +190,7 @@ def _plain(x):
 
     tagged = set(m.Grounding.__args__) | set(m.Term.__args__) | set(m.Change.__args__)
     if dataclasses.is_dataclass(x):
-        fields = {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x)}
+        fields = {f.name: _plain(getattr(x, f.name)) for f in dataclasses.fields(x) if f.compare}  # not the text
         return {"kind": type(x).__name__, **fields} if type(x) in tagged else fields
     if isinstance(x, (list, tuple)):
         return [_plain(v) for v in x]
@@ -238,13 +238,21 @@ def cmd_run(args) -> int:
                                knowledge=Path(args.knowledge) if args.knowledge else None, emit=args.emit,
                                backend=args.backend, world_options=_world_options(args))
     except KeyboardInterrupt as e:
+        if view is not None:
+            view.stop()
         print(f"cpsdsl: interrupted; what was learned so far is in {out}", file=sys.stderr)
         return _interrupted(e)
+    page = None
+    if args.report:
+        from .pages import write_run_page
+
+        page = write_run_page(out)
     if args.json:
-        print(json.dumps({**summary, "run_dir": str(out)}, indent=2, sort_keys=True))
+        print(json.dumps({**summary, "run_dir": str(out), **({"report": str(page)} if page else {})},
+                         indent=2, sort_keys=True))
     else:
         view.done(summary)
-        print(f"run directory: {out}", file=sys.stderr)
+        print(f"run directory: {out}" + (f"; page: {page}" if page else ""), file=sys.stderr)
     return EXIT_OK if summary["solved"] else EXIT_FAIL
 
 
@@ -411,12 +419,28 @@ def _positive_float(text: str) -> float:
 
 
 def cmd_report(args) -> int:
-    from .bench.report import report
+    """A bench directory (trials.jsonl): its table, summary, figures and page; a run directory
+    (trace.jsonl): its page."""
+    from .io import TRACE
 
-    if not Path(args.dir).is_dir():
-        what = "not a directory" if Path(args.dir).exists() else "no such directory"
-        raise InputError(f"{args.dir}: {what} (a bench's --out DIR)")
-    report(Path(args.dir), figures=args.figures)
+    where = Path(args.dir)
+    if not where.is_dir():
+        what = "not a directory" if where.exists() else "no such directory"
+        raise InputError(f"{args.dir}: {what} (a run directory, or a bench's --out DIR)")
+    out = Path(args.out) if args.out else None
+    if out is not None and out.is_dir():
+        raise InputError(f"--out {args.out}: a directory; give the page's file name (e.g. {out / 'report.html'})")
+    if (where / "trials.jsonl").exists():  # not a file: the bench's reader says so
+        from .bench.report import report
+
+        report(where, formats=args.figures, html=out)
+    elif (where / TRACE).exists():
+        from .pages import write_run_page
+
+        print(f"wrote {write_run_page(where, out)}")
+    else:
+        raise InputError(f"{args.dir}: neither a run directory (no {TRACE}) nor a bench directory (no trials.jsonl); "
+                         f"give a `cpsdsl run --out` or `cpsdsl bench --out` folder")
     return EXIT_OK
 
 
@@ -544,6 +568,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--emit", choices=("informative", "all"), default="informative",
                     help="learned actions in domain.learned.pddl: those that add something (default), or every "
                          "accepted variant (controllers.yaml always has them all)")
+    sp.add_argument("--report", action="store_true", help="write the run's HTML page, RUN_DIR/report.html, "
+                                                          "when it ends (as `cpsdsl report RUN_DIR` does)")
     planner_args(sp, "the agent's planner; it must read action costs")
     sp.set_defaults(func=cmd_run)
 
@@ -620,10 +646,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--planner", metavar="NAME", help=f"as `cpsdsl run --planner` (default {DEFAULT_PLANNER})")
     sp.set_defaults(func=cmd_bench)
 
-    sp = sub.add_parser("report", help="re-render a benchmark's table, summary.json and plots from its rows")
-    sp.add_argument("dir", metavar="DIR")
+    sp = sub.add_parser("report", help="an HTML page of a run directory; a bench's table, summary.json, "
+                                       "plots and page, from its rows")
+    sp.add_argument("dir", metavar="DIR", help="a run directory (trace.jsonl) or a bench's --out DIR (trials.jsonl)")
+    sp.add_argument("--out", metavar="FILE", help="the HTML page (default DIR/report.html)")
     sp.add_argument("--figures", type=_figure_formats, default=("png",), metavar="png,pdf,svg",
-                    help="the figures' formats (default png)")
+                    help="a bench's figures: their formats (default png)")
     sp.set_defaults(func=cmd_report)
     return p
 

@@ -20,6 +20,9 @@ TRACE = "trace.jsonl"  # one record per event of the loop
 SUMMARY = "summary.json"  # the run's measures
 RUN_FILES = (DOMAIN, PROBLEM, LEARNED_DOMAIN, LEARNED_PROBLEM, CONTROLLERS, TRACE, SUMMARY)
 PLANS = "plans"  # each episode's plan as the planner returned it, for VAL and other tools
+SCENARIO = "scenario.cps"  # the scenario's text as the run read it (absent for a model built otherwise)
+REPORT = "report.html"  # `cpsdsl report RUN_DIR`, `cpsdsl run --report`; a bench's DIR/report.html too
+MEDIA_INDEX = "media/index.json"  # `cpsdsl run --record`: the clips and their posters under media/
 
 
 def plan_file(episode: int) -> str:

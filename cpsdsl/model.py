@@ -12,7 +12,7 @@ The agent never sees the second one; the simulator builds its scene from it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Iterator, Union
 
 ROOT_TYPE = "object"
@@ -426,6 +426,9 @@ class Model:
     controller_changes: tuple[ControllerChange, ...] = ()
     novelty: str | None = None  # set on a world model: which novelty it carries
     source: str = ""
+    # the main file's text as it was read: a run directory keeps it (scenario.cps), so that what
+    # ran can be shown later even if the file changed; no part of the model's meaning
+    text: str = field(default="", repr=False, compare=False)
 
     # -- lookups ----------------------------------------------------------
     def predicate(self, name: str) -> Predicate:

@@ -1,4 +1,5 @@
-"""Reading a run directory back: summary.json, trace.jsonl, the domains, controllers.yaml.
+"""Reading a run directory back: summary.json, trace.jsonl, the domains, controllers.yaml,
+scenario.cps, and the media index of a recorded run.
 
 `cps.run` and `cps.trace` write a run directory (file names in `io`); this is
 the one reader of it as a whole, for notebooks and scripts (`cpsdsl.read_run`).
@@ -17,12 +18,12 @@ from typing import TYPE_CHECKING, Any
 
 from .cps.trace import FORMAT
 from .diagnostics import InputError
-from .io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, RUN_FILES, SUMMARY, TRACE
+from .io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, RUN_FILES, SCENARIO, SUMMARY, TRACE
 
 if TYPE_CHECKING:
     from .pddl import ir as pddl_ir
 
-__all__ = ["FORMAT", "Event", "PDDLFile", "RunDir", "read_events", "read_run"]
+__all__ = ["FORMAT", "Clip", "Event", "PDDLFile", "RunDir", "read_events", "read_media", "read_run"]
 
 
 @dataclass(frozen=True)
@@ -74,6 +75,7 @@ class RunDir:
     domain: PDDLFile  # domain.pddl: the original domain
     learned_domain: PDDLFile  # domain.learned.pddl: Σ', original and learned actions with costs
     controllers: dict[str, dict[str, Any]]  # controllers.yaml: action name -> its entry (skill, base, settings, ...)
+    scenario: str | None = None  # scenario.cps: the scenario's text as the run read it; None if it has none
 
     def of_type(self, kind: str) -> tuple[Event, ...]:
         """The events of one type, in order (`run.of_type("learned")`)."""
@@ -97,7 +99,8 @@ def read_run(path: str | Path) -> RunDir:
                          f"which `cpsdsl.rundir.read_events` reads)")
     summary = _summary(path / SUMMARY)
     return RunDir(path, _format(summary, path / SUMMARY), summary, read_events(path / TRACE),
-                  _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), read_controllers(path / CONTROLLERS))
+                  _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), read_controllers(path / CONTROLLERS),
+                  _text(path / SCENARIO) if (path / SCENARIO).is_file() else None)
 
 
 def read_events(path: str | Path) -> tuple[Event, ...]:
@@ -120,6 +123,69 @@ def read_events(path: str | Path) -> tuple[Event, ...]:
             raise InputError(f"{path}:{number}: not a trace record (a JSON object with a string `type`)")
         events.append(Event.from_record(record, number))
     return tuple(events)
+
+
+@dataclass(frozen=True)
+class Clip:
+    """One video of media/index.json (`cpsdsl run --record`): an episode's, or one variant's."""
+
+    kind: str  # "episode" or "variant"
+    episode: int  # as in the trace, from 1
+    action: str | None  # a variant's action name
+    verdict: str | None  # a variant's verdict, as in the trace
+    file: str  # the video, relative to the run directory (media/...)
+    poster: str  # its first frame as a picture, relative to the run directory
+    frames: int
+    sim_s: float
+
+
+MEDIA_FORMAT = 1  # media/index.json's `format` this reader knows
+
+
+def read_media(path: str | Path) -> tuple[Clip, ...] | None:
+    """The clips of a run directory's media/index.json, in its order; None when the run was
+    not recorded (no index).  InputError naming the file when it is not an index of this format
+    or a clip's file lies outside the run directory (a page must not point anywhere else)."""
+    index = Path(path) / MEDIA_INDEX
+    if not index.is_file():
+        return None
+    try:
+        doc = json.loads(_text(index))
+    except (json.JSONDecodeError, RecursionError) as e:
+        raise InputError(f"{index}: not a media index ({e})") from None
+    if not isinstance(doc, dict) or doc.get("format") != MEDIA_FORMAT or not isinstance(doc.get("clips"), list):
+        raise InputError(f"{index}: not a media index of format {MEDIA_FORMAT} "
+                         f"(an object with `format`: {MEDIA_FORMAT} and a list `clips`)")
+    return tuple(_clip(c, index, n) for n, c in enumerate(doc["clips"], 1))
+
+
+_TEXT, _WHOLE, _NAME_OR_NULL = (str, "a string"), (int, "a whole number"), ((str, type(None)), "a string or null")
+_CLIP_TYPES = {"kind": _TEXT, "episode": _WHOLE, "action": _NAME_OR_NULL, "verdict": _NAME_OR_NULL, "file": _TEXT,
+               "poster": _TEXT, "frames": _WHOLE, "sim_s": ((int, float), "a number")}
+
+
+def _clip(c: Any, index: Path, n: int) -> Clip:
+    where = f"{index}: clip {n}"
+    if not isinstance(c, dict):
+        raise InputError(f"{where} is not an object")
+    for key, (kind, what) in _CLIP_TYPES.items():
+        if not isinstance(c.get(key), kind) or isinstance(c.get(key), bool):
+            raise InputError(f"{where}: `{key}` missing or not {what}")
+    if c["kind"] not in ("episode", "variant"):
+        raise InputError(f"{where}: `kind` is {c['kind']!r}, not episode or variant")
+    for key in ("file", "poster"):
+        parts = Path(c[key]).parts
+        if Path(c[key]).is_absolute() or ".." in parts or "\\" in c[key] or not parts or parts[0] != "media":
+            raise InputError(f"{where}: `{key}` {c[key]!r} is not a path under media/")
+    return Clip(c["kind"], c["episode"], c["action"], c["verdict"], c["file"], c["poster"], c["frames"],
+                float(c["sim_s"]))
+
+
+def _text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from None
 
 
 def _summary(path: Path) -> dict[str, Any]:

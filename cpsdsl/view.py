@@ -1,9 +1,15 @@
-"""The live view of a run: the plan, each verdict, the AEP list, variants, what was learned.
+"""The live view of a run: the plan, each verdict, the AEP list, variants, what was learned,
+and one line for the whole run (episode k/N, NOE, learned actions, simulated seconds against
+the budget, wall time, an ETA).
 
-Rich colours on a terminal, plain lines when piped; silent with --json.
+On a terminal: colours, the run line and a bar per babbled AEP kept at the bottom.  Into a
+file or a pipe: plain unwrapped lines, one per event, for logs and grep; the run line is
+printed as each episode starts and when the run ends.  Silent with --json.
 """
 
 from __future__ import annotations
+
+import time
 
 from rich.console import Console
 from rich.markup import escape
@@ -22,17 +28,47 @@ def output_console(stderr: bool = False) -> Console:
     return Console(stderr=stderr, highlight=False, soft_wrap=True, width=PIPED_WIDTH)
 
 
+def duration(seconds: float) -> str:
+    """`8.2 s`, `3m 05s`, `2h 01m`: wall time as a person reads it."""
+    if seconds < 60:
+        return f"{seconds:.1f} s"
+    minutes, s = divmod(int(round(seconds)), 60)
+    return f"{minutes}m {s:02d}s" if minutes < 60 else f"{minutes // 60}h {minutes % 60:02d}m"
+
+
+def run_line(p: dict, wall_s: float, eta: bool = True) -> str:
+    """The whole run in one line, from a `progress` event's fields and the wall seconds so far.
+
+    The ETA is when the first budget would be spent at the pace so far (episodes finished, or
+    simulated seconds): an upper bound, since a solved run ends sooner; none before any pace is known."""
+    spent = max(max(p["episode"] - 1, 0) / p["max_episodes"], p["sim_s"] / p["max_sim_s"])
+    eta = f" · ETA ≤ {duration(wall_s * (1 - spent) / spent)} (budget)" if eta and 0 < spent < 1 else ""
+    return (f"episode {p['episode']}/{p['max_episodes']} · NOE {p['noe']} · learned {p['learned']} · "
+            f"sim {p['sim_s']:.1f}/{p['max_sim_s']:g} s · wall {duration(wall_s)}{eta}")
+
+
 class LiveView:
+    """The `on_event` callback of `cpsdsl run`: prints the run as it goes (see the module's doc)."""
+
     def __init__(self, console: Console | None = None):
         self.console = console or output_console(stderr=True)
-        self.progress: Progress | None = None
-        self.task = None
+        self.start = time.monotonic()
+        self.progress: dict | None = None  # the latest `progress` event's fields
+        self.bars: Progress | None = None  # on a terminal: the run line, and the AEP being babbled
+        self.run_task = self.aep_task = None
 
     def __call__(self, event: str, **d) -> None:
         c = self.console
+        if event == "progress":
+            self.progress = d
+            self._show_run()
+            return
         d = {k: escape(v) if isinstance(v, str) else [escape(x) for x in v] if isinstance(v, (list, tuple)) else v
              for k, v in d.items()}
         if event == "plan":
+            self._end_aep()
+            if not c.is_terminal and self.progress is not None:  # on a terminal, the bar at the bottom says it
+                c.print(f"run: {run_line(self.progress, self._wall())}")
             forced = f"  [dim](trying {d['forced']})[/dim]" if d.get("forced") else ""
             c.print(f"[bold]episode {d['episode']}[/bold] plan: " + " → ".join(d["steps"]) + forced)
         elif event == "action":
@@ -43,7 +79,7 @@ class LiveView:
                 why += f"  ({d['message']})" if d.get("message") else ""
             c.print(f"  {d['index'] + 1}. {d['step']:<34} {mark}{why}")
         elif event == "failure":
-            c.print(f"  [red]a_f = {d['step']}[/red]")
+            c.print(f"  [red]episode {d['episode']} failed: a_f = {d['step']}[/red]")
         elif event == "incubation":
             again = "resuming" if d["resumed"] else "new failure:"
             c.print(f"  [magenta]incubation {d['incubation']}, {again} {d['failure']}[/magenta]")
@@ -53,32 +89,58 @@ class LiveView:
             shown = ", ".join(d["aeps"][:8]) + (" ..." if len(d["aeps"]) > 8 else "")
             c.print(f"  [cyan]{d['mode']} incubation (round {d['round']}):[/cyan] {len(d['aeps'])} AEPs  {shown}")
         elif event == "aep":
-            self._close()
+            self._end_aep()
             c.print(f"  babbling {d['aep']} ({d['mode']}): {d['n']} variants")
-            if c.is_terminal:
-                self.progress = Progress(TextColumn("    "), BarColumn(), TextColumn("{task.completed}/{task.total}"),
-                                         console=c, transient=True)
-                self.progress.start()
-                self.task = self.progress.add_task("variants", total=d["n"])
+            if self._bars() is not None:
+                self.aep_task = self.bars.add_task("babbling", total=d["n"], status=f"0/{d['n']} variants")
         elif event == "variant":
-            if self.progress is not None:
-                self.progress.advance(self.task)
+            if self.aep_task is not None:
+                self.bars.advance(self.aep_task)
+                task = self.bars.tasks[self.bars.task_ids.index(self.aep_task)]
+                self.bars.update(self.aep_task, status=f"{task.completed:g}/{task.total:g} variants")
             verdict = "[green]accepted[/green]" if d["accepted"] else "[dim]rejected[/dim]"
-            c.print(f"    {d['param']} = {d['value']:<10} {verdict}" if not isinstance(d["value"], str)
-                    else f"    {d['param']} = {d['value']} {verdict}")
+            value = d["value"] if isinstance(d["value"], str) else round(d["value"], 6)  # as the trace has it
+            c.print(f"    variant {d['aep']} = {value}: {verdict}")
         elif event == "learned":
             c.print(f"  [green]learned {d['action']}[/green] ({d['mode']})")
         elif event == "revised":
             c.print(f"  [green]revised {d['action']}: now requires {d['precondition']}[/green]")
 
-    def _close(self) -> None:
-        if self.progress is not None:
-            self.progress.stop()
-            self.progress = None
+    def _wall(self) -> float:
+        return time.monotonic() - self.start
+
+    def _bars(self) -> Progress | None:
+        """The bars at the bottom of a terminal, started on first use; None into a file or a pipe."""
+        if self.bars is None and self.console.is_terminal:
+            self.bars = Progress(BarColumn(bar_width=12), TextColumn("{task.description} {task.fields[status]}"),
+                                 console=self.console, transient=True)
+            self.bars.start()
+        return self.bars
+
+    def _show_run(self) -> None:
+        if self._bars() is None:
+            return
+        p = self.progress
+        if self.run_task is None:
+            self.run_task = self.bars.add_task("[bold]run:[/bold]", total=p["max_episodes"], status="")
+        self.bars.update(self.run_task, completed=p["episode"], status=run_line(p, self._wall()))
+
+    def _end_aep(self) -> None:
+        if self.aep_task is not None:
+            self.bars.remove_task(self.aep_task)
+            self.aep_task = None
+
+    def stop(self) -> None:
+        """Take the bars off the terminal (the run ended, or was interrupted)."""
+        if self.bars is not None:
+            self.bars.stop()
+            self.bars = None
 
     def done(self, summary: dict) -> None:
-        self._close()
+        self.stop()
         c = self.console
+        if self.progress is not None:
+            c.print(f"run: {run_line(self.progress, self._wall(), eta=False)}")
         if summary["solved"]:
             c.print(f"[bold green]solved[/bold green] after {summary['noe']} failed episode(s); "
                     f"TAC {summary['tac_sim_s']:.1f} sim s; success actions: {', '.join(summary['success_actions']) or '-'}")

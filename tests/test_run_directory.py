@@ -105,7 +105,7 @@ def written_files(d: Path) -> set[str]:
 def test_every_file_a_run_writes_is_specified(runs):
     documented = SPEC_TABLES["Files"]
     written = set().union(*(written_files(d) for d in runs.values()))
-    assert written | {"output.log"} == documented
+    assert written | {"output.log", "report.html"} == documented  # a trial's log; the page, on request
     assert all(set(RUN_FILES) <= written_files(d) for d in runs.values())
     assert '"output.log"' in (ROOT / "cpsdsl/bench/trials.py").read_text()  # the one file a bench trial adds
 

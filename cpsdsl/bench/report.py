@@ -1,4 +1,4 @@
-"""Tables and plots of a benchmark, from its rows alone (DIR/trials.jsonl).
+"""Tables, plots and the HTML page (`pages`) of a benchmark, from its rows alone (DIR/trials.jsonl).
 
 Per scenario and Δn: trials, success rate, aNOE and aTAC with 95% bootstrap
 confidence intervals, median and IQR, next to the paper's numbers (Table IV
@@ -76,13 +76,15 @@ def paper_numbers(scenario: str, delta: int) -> dict | None:
     return {"trials": trials, "noe": noe, "tac_sim_s": tac}
 
 
-def _order(scenario: str) -> tuple:
+def scenario_order(scenario: str) -> tuple:
+    """Experiments 1, 2, 3 first, in the paper's order; other scenarios after them by name."""
     return (PAPER_TABLE_IV.get(scenario, (99,))[0], scenario)
 
 
 def summarize(rows: list[dict]) -> dict:
     """The summary of a benchmark: one group per (scenario, strategy, Δn)."""
-    keys = sorted({(r["scenario"], r["strategy"], r["delta"]) for r in rows}, key=lambda k: (_order(k[0]), k[1], k[2]))
+    keys = sorted({(r["scenario"], r["strategy"], r["delta"]) for r in rows},
+                  key=lambda k: (scenario_order(k[0]), k[1], k[2]))
     groups = []
     for scenario, strategy, delta in keys:
         g = [r for r in rows if (r["scenario"], r["strategy"], r["delta"]) == (scenario, strategy, delta)]
@@ -115,23 +117,25 @@ def summarize(rows: list[dict]) -> dict:
 
 # ---- rendering ----------------------------------------------------------------------------------------
 
-def report(out_dir: Path, console=None, figures: tuple[str, ...] = ("png",)) -> dict:
-    """Print the table, write DIR/summary.json and the two figures (in each of `figures`),
-    from DIR/trials.jsonl alone."""
+def report(out_dir: Path, console=None, formats: tuple[str, ...] = ("png",), html: Path | None = None) -> dict:
+    """Print the table, write DIR/summary.json, the two figures (in each of `formats`) and the
+    HTML page (`html`, default DIR/report.html), from DIR/trials.jsonl alone."""
+    from ..pages import write_bench_page
+
     rows = latest_rows(load_rows(out_dir, warn=warn), warn)
     if not rows:
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
     summary = summarize(rows)
     write_atomic(Path(out_dir) / "summary.json", json.dumps(summary, indent=2) + "\n")
-    plot_delta(rows, [(Path(out_dir) / FIGURE_2).with_suffix("." + f) for f in figures])
-    plot_success_actions(rows, [(Path(out_dir) / FIGURE_3).with_suffix("." + f) for f in figures])
+    page = write_bench_page(Path(out_dir), rows, summary, figures(rows, Path(out_dir), formats), html)
     if console is None:
         from ..view import output_console
 
         console = output_console()
     console.print(table(summary))
-    shown = ", ".join(Path(f).stem + "." + "/".join(figures) for f in (FIGURE_2, FIGURE_3))
-    console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {shown} in {out_dir}", highlight=False)
+    shown = ", ".join(Path(f).stem + "." + "/".join(formats) for f in (FIGURE_2, FIGURE_3))
+    console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {shown} in {out_dir}; page: {page}",
+                  highlight=False)
     return summary
 
 
@@ -147,24 +151,33 @@ def _median_iqr(d: dict, fmt: str) -> str:
     return f"{d['median']:{fmt}} ({d['q25']:{fmt}}–{d['q75']:{fmt}})"
 
 
+TABLE_TITLE = "Table IV: ours (solved trials; mean [95% bootstrap CI], median (IQR)) vs the paper"
+TABLE_COLUMNS = ("Exp", "scenario", "strategy", "Δn", "trials (paper)", "solved", "aNOE [95% CI]", "NOE med (IQR)",
+                 "paper aNOE", "aTAC s [95% CI]", "TAC med (IQR)", "paper aTAC", "learned M / PDDL")
+TEXT_COLUMNS = ("scenario", "strategy")  # left-aligned; the others are numbers
+
+
+def table_cells(g: dict) -> tuple[str, ...]:
+    """One group's row of Table IV, as text (the console's table and the HTML page print the same)."""
+    p = g["paper"]
+    trouble = ", ".join(f"{g[k]} {k}" for k in ("timeouts", "crashed") if g[k])
+    return (str(g["experiment"] or "-"), g["scenario"], g["strategy"], str(g["delta"]),
+            f"{g['trials']} ({p['trials'] if p else '-'})",
+            f"{g['success_rate']:.0%}" + (f" ({trouble})" if trouble else ""),
+            _mean_ci(g["noe"], ".2f"), _median_iqr(g["noe"], "g"), f"{p['noe']:.2f}" if p else "-",
+            _mean_ci(g["tac_sim_s"], ".1f"), _median_iqr(g["tac_sim_s"], ".0f"),
+            f"{p['tac_sim_s']:.1f}" if p else "-", _learned(g))
+
+
 def table(summary: dict):
     """The paper's Table IV (Exp, trials, aNOE, aTAC), per Δn, with ours beside the paper's."""
     from rich.table import Table
 
-    t = Table(title="Table IV: ours (solved trials; mean [95% bootstrap CI], median (IQR)) vs the paper",
-              title_justify="left")
-    for name in ("Exp", "scenario", "strategy", "Δn", "trials (paper)", "solved", "aNOE [95% CI]", "NOE med (IQR)",
-                 "paper aNOE", "aTAC s [95% CI]", "TAC med (IQR)", "paper aTAC", "learned M / PDDL"):
-        t.add_column(name, justify="left" if name in ("scenario", "strategy") else "right", no_wrap=True)
+    t = Table(title=TABLE_TITLE, title_justify="left")
+    for name in TABLE_COLUMNS:
+        t.add_column(name, justify="left" if name in TEXT_COLUMNS else "right", no_wrap=True)
     for g in summary["groups"]:
-        p = g["paper"]
-        trouble = ", ".join(f"{g[k]} {k}" for k in ("timeouts", "crashed") if g[k])
-        t.add_row(str(g["experiment"] or "-"), g["scenario"], g["strategy"], str(g["delta"]),
-                  f"{g['trials']} ({p['trials'] if p else '-'})",
-                  f"{g['success_rate']:.0%}" + (f" ({trouble})" if trouble else ""),
-                  _mean_ci(g["noe"], ".2f"), _median_iqr(g["noe"], "g"), f"{p['noe']:.2f}" if p else "-",
-                  _mean_ci(g["tac_sim_s"], ".1f"), _median_iqr(g["tac_sim_s"], ".0f"),
-                  f"{p['tac_sim_s']:.1f}" if p else "-", _learned(g))
+        t.add_row(*table_cells(g))
     return t
 
 
@@ -185,15 +198,28 @@ def _pyplot():
 
 
 def _scenarios(rows: list[dict]) -> list[str]:
-    return sorted({r["scenario"] for r in rows}, key=_order)
+    return sorted({r["scenario"] for r in rows}, key=scenario_order)
 
 
-def _save(fig, paths: list[Path]) -> None:
-    for path in paths:
-        fig.savefig(path, dpi=110, metadata=_UNDATED.get(path.suffix[1:]))
+def figures(rows: list[dict], out_dir: Path, formats: tuple[str, ...]) -> tuple[str, str]:
+    """Figures 2 and 3, each drawn once: written into `out_dir` in each of `formats`, and
+    returned as SVG text for the HTML page (undated: the same rows, the same bytes)."""
+    import io
+
+    plt = _pyplot()
+    shown = []
+    for draw, name in ((figure_delta, FIGURE_2), (figure_success_actions, FIGURE_3)):
+        fig = draw(rows)
+        for f in formats:
+            fig.savefig((Path(out_dir) / name).with_suffix("." + f), dpi=110, metadata=_UNDATED.get(f))
+        buf = io.StringIO()
+        fig.savefig(buf, format="svg", metadata=_UNDATED["svg"])
+        plt.close(fig)
+        shown.append(buf.getvalue())
+    return shown[0], shown[1]
 
 
-def plot_delta(rows: list[dict], paths: list[Path]) -> None:
+def figure_delta(rows: list[dict]):
     """Figure 2: NOE and TAC of solved trials per Δn (and strategy, when there are several),
     box plots per scenario (the paper's sweep means as ×)."""
     plt = _pyplot()
@@ -218,11 +244,10 @@ def plot_delta(rows: list[dict], paths: list[Path]) -> None:
             ax.set_ylabel(label)
             ax.set_title(f"{scenario}" + ("" if shown else " (no solved trials)"))
     fig.tight_layout()
-    _save(fig, paths)
-    plt.close(fig)
+    return fig
 
 
-def plot_success_actions(rows: list[dict], paths: list[Path]) -> None:
+def figure_success_actions(rows: list[dict]):
     """Figure 3: how often each learned action was part of the successful plan, per scenario, stacked by Δn."""
     plt = _pyplot()
     scenarios = _scenarios(rows)
@@ -246,5 +271,4 @@ def plot_success_actions(rows: list[dict], paths: list[Path]) -> None:
         if actions:
             ax.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize="small")
     fig.tight_layout()
-    _save(fig, paths)
-    plt.close(fig)
+    return fig

@@ -73,6 +73,11 @@ class Agent:
     def _sim_spent(self) -> float:
         return self.t.exec_sim_s + self.t.final_exec_sim_s + self.t.explore_sim_s
 
+    def _progress(self) -> None:
+        """The whole run so far against its budgets, for a live view's run line."""
+        self._emit("progress", episode=self.t.episodes, max_episodes=self.opt.max_episodes, noe=self.t.noe,
+                   learned=len(self.kb.learned()), sim_s=self._sim_spent(), max_sim_s=self.opt.max_sim_s)
+
     def reset_world(self) -> frozenset[Fact]:
         start = time.perf_counter()
         self.diverged = False
@@ -164,6 +169,7 @@ class Agent:
             steps = [str(s) for s in plan.steps]
             self.trace.add("episode", episode=ep, plan=steps, forced=forced)
             self.trace.write(plan_file(ep), plan.text())
+            self._progress()
             self._emit("plan", episode=ep, steps=steps, forced=forced)
             run = self.execute_plan(plan, state, ep)
             failed_at, missing, state, sim = run.failed_at, run.missing, run.state, run.sim_s
@@ -183,6 +189,7 @@ class Agent:
             if failed_at is None:  # every action did its part, yet the goal does not hold (or was not observed)
                 failed_at, missing = len(plan.steps) - 1, unmet
             self.t.failures.append(plan.steps[failed_at].name)
+            self._progress()
             self._emit("failure", episode=ep, step=str(plan.steps[failed_at]))
             if not self.opt.incubate:
                 self.end_reason = "stopped after the first failed episode (incubation off)"
@@ -237,6 +244,7 @@ class Agent:
                 verdict="ok" if verdict.ok else "fail", message=verdict.message)
             self._emit("action", episode=ep, index=i, step=str(step), ok=verdict.ok, missing=verdict.missing,
                        message=verdict.message)
+            self._progress()
             trail.append((state, after))
             state = after
             if not verdict.ok:
@@ -326,6 +334,7 @@ class Agent:
         if accepted:
             parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
             self._grow(inc, k, c, settings, parent_eff, after, verdict, ep)
+        self._progress()
         return (verdict.controller_ok, after), accepted
 
     def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep) -> None:

@@ -15,7 +15,7 @@ import numpy as np
 import yaml
 
 from ..ground import WorldDiverged
-from ..io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_PROBLEM, PROBLEM, SUMMARY, load_yaml
+from ..io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_PROBLEM, PROBLEM, SCENARIO, SUMMARY, load_yaml
 from ..diagnostics import InputError
 from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
 from ..pddl.validate import InvalidPDDL
@@ -41,6 +41,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     World = backend_class(backend)
     start = time.perf_counter()
     trace = Trace(out_dir)
+    if model.text:
+        trace.write(SCENARIO, model.text)
     kb = load_knowledge(model, knowledge) if knowledge else KnowledgeBase.from_model(model)
     world_model = model.world(novelty)
     if jitter_seed is not None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..io import PLANS, TRACE, append_line, write_atomic
+from ..io import PLANS, REPORT, SCENARIO, TRACE, append_line, write_atomic
 
 # The run directory's format, written as summary.json's `format`; what bumps it: docs/run-directory.md.
 FORMAT = 1
@@ -39,6 +39,8 @@ class Trace:
             (out_dir / TRACE).write_text("")
             for stale in (out_dir / PLANS).glob("episode-*.plan"):  # a run again into the same folder
                 stale.unlink()
+            for stale in (SCENARIO, REPORT):  # another run's: this one writes its own, or none
+                (out_dir / stale).unlink(missing_ok=True)
 
     def add(self, kind: str, **fields) -> dict:
         rec = _round({"type": kind, **fields})

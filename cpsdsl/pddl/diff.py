@@ -336,8 +336,8 @@ def _summary(v: ir.ActionIR, parent: ir.ActionIR | None, parent_name: str, costs
         parent, v, fixed = _ground(parent, v)
         label = f"{parent_name} with {fixed}" if fixed else parent_name
     changes = action_changes(parent, v, costs)
-    effect = [f"{_SIGN[c.kind]} {c.text}" for c in changes if c.part == "effect"]
-    other = [f"{c.part} {c.text} -> {c.new}" if c.new else f"{c.part} {_SIGN[c.kind]} {c.text}" for c in changes if c.part != "effect"]
+    effect = [f"{SIGN[c.kind]} {c.text}" for c in changes if c.part == "effect"]
+    other = [f"{c.part} {c.text} -> {c.new}" if c.new else f"{c.part} {SIGN[c.kind]} {c.text}" for c in changes if c.part != "effect"]
     same = not effect and all(c.part == "cost" for c in changes)
     return "; ".join([f"same as {label}" if same else " ".join([label] + effect)] + other)
 
@@ -486,7 +486,7 @@ def compare(a: str, b: str | None) -> Report:
 # --------------------------------------------------------------------------
 # Output
 
-_SIGN = {"added": "+", "removed": "-", "changed": "~"}
+SIGN = {"added": "+", "removed": "-", "changed": "~"}
 _STYLE = {"added": "green", "removed": "red", "changed": "yellow"}
 
 
@@ -494,7 +494,7 @@ def _entry_line(e: Entry, indent: str, part_width: int = 0) -> Text:
     line = Text(indent)
     if e.part is not None:
         line.append(f"{e.part:<{part_width}} ")
-    line.append(f"{_SIGN[e.kind]} {e.text}", style=_STYLE[e.kind])
+    line.append(f"{SIGN[e.kind]} {e.text}", style=_STYLE[e.kind])
     if e.new is not None:
         line.append("  ->  ")
         line.append(e.new, style=_STYLE[e.kind])
@@ -520,17 +520,17 @@ def human_lines(report: Report) -> list[Text]:
             width = max(len(v.name) for v in mine)
             for v in mine:
                 line = Text("    ")
-                line.append(f"{_SIGN[v.kind]} {v.name:<{width}}", style=_STYLE[v.kind])
+                line.append(f"{SIGN[v.kind]} {v.name:<{width}}", style=_STYLE[v.kind])
                 line.append(f"  {v.summary}")
-                origin = _origin(v.provenance)
-                if origin:
-                    line.append(f"  ({origin})", style="dim")
+                where = origin(v.provenance)
+                if where:
+                    line.append(f"  ({where})", style="dim")
                 lines.append(line)
                 lines += [_entry_line(d, "        ", 12) for d in v.details]
     return lines
 
 
-def _origin(prov: dict[str, str]) -> str:
+def origin(prov: dict[str, str]) -> str:
     """`rate=76.5, focused, episode 2, seed 0` from a provenance comment's pairs."""
     words = [f"{prov['param']}={prov['value']}"] if "param" in prov and "value" in prov else []
     words += [prov["mode"]] if "mode" in prov else []
@@ -545,7 +545,7 @@ def stat_lines(report: Report) -> list[str]:
     counted = list(report.categories.items()) + ([("variants", report.variants)] if report.variants else [])
     for category, entries in counted:
         if entries:
-            n = {k: sum(1 for e in entries if e.kind == k) for k in _SIGN}
+            n = {k: sum(1 for e in entries if e.kind == k) for k in SIGN}
             out.append(f"{category:<13} +{n['added']} -{n['removed']} ~{n['changed']}")
     return out
 

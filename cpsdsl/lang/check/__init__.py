@@ -21,6 +21,7 @@ each phase resolves are what later phases look up):
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from ... import model as m
@@ -68,4 +69,4 @@ def load(path: str | Path, extra_path: tuple[str, ...] = (), text: str | None = 
     diags = loaded.diags + checker_diags
     if diags:
         raise LangError(diags, loaded.sources)
-    return model
+    return replace(model, text=loaded.sources[str(path)])
