@@ -59,7 +59,8 @@ def __dir__() -> list[str]:
 
 def load(file: str | Path, path: Iterable[str | Path] = ()) -> Model:
     """The checked model of a scenario file; `path`: more folders where `use NAME` looks
-    (after the file's folder and a `domains/` next to or above it, before CPSDSL_PATH).
+    (after the file's folder and a `domains/` next to or above it, before CPSDSL_PATH and
+    cpsdsl's own domain library).
     LangError (every diagnostic, located) for errors in the text, InputError for a missing file."""
     from .lang import load as load_file
 
@@ -69,7 +70,7 @@ def load(file: str | Path, path: Iterable[str | Path] = ()) -> Model:
 def loads(text: str, name: str = "<string>", path: Iterable[str | Path] = ()) -> Model:
     """The checked model of a scenario given as text.  `name` stands for its file: diagnostics
     say `name:line:col`, and `use` looks next to it (relative to the working directory) and in a
-    `domains/` next to or above it, then in `path` and CPSDSL_PATH."""
+    `domains/` next to or above it, then in `path`, CPSDSL_PATH and cpsdsl's domain library."""
     from .lang import load as load_file
 
     return load_file(name, tuple(map(str, path)), text=text)

@@ -10,7 +10,7 @@ shapes with their geometry here.  Built-ins import nothing else of the project.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 from .relations import MEASURES, RELATIONS  # noqa: F401  (each one defined next to its implementation)
@@ -25,6 +25,10 @@ class SkillSig:
     roles: tuple[str, ...]
     params: dict[str, str]  # parameter name -> dimension ("speed", "angle", "length", ...)
     doc: str
+    # role -> where the arm must get to its body (`layout.ENVELOPES`, checked by `cpsdsl check`):
+    # "grasp" (taken in the hand; a static body cannot be, so it is not checked), "place" (the hand
+    # goes there with or for something: the grasp envelope), "push"
+    reach: dict[str, str] = field(default_factory=dict)
 
 
 SKILLS: dict[str, SkillSig] = {
@@ -34,22 +38,26 @@ SKILLS: dict[str, SkillSig] = {
         "closed gripper moves to a pre-contact point and drives through the target along the approach "
         "angle (0 = away from the robot, 90 = straight down, 180 = toward the robot), "
         "movement_magnitude past contact, at end-effector speed rate",
+        {"target": "push"},
     ),
     "shake": SkillSig(
         ("target",),
         {"rate": "speed", "orientation": "angle", "movement_magnitude": "length"},
         "grasp the target from the approach angle, lift, oscillate with amplitude movement_magnitude "
         "at a frequency set by rate, place back",
+        {"target": "grasp"},
     ),
     "pick_place": SkillSig(
         ("object", "onto"),
         {},
         "grasp the object from above and set it down on top of `onto`",
+        {"object": "grasp", "onto": "place"},
     ),
     "uncover": SkillSig(
         ("container",),
         {},
         "lift whatever rests on the container and set it down on the table beside it (nothing to do if nothing rests on it)",
+        {"container": "place"},
     ),
     "wait": SkillSig(
         (),
@@ -93,11 +101,13 @@ class ShapeKind:
     footprint: Callable[[dict[str, float]], tuple[float, float]]
     joints: tuple[str, ...] = ()
     doc: str = ""
+    round: bool = False  # its footprint is a disc: turning it about the vertical changes nothing
 
 
 SHAPES: dict[str, ShapeKind] = {
     "box": ShapeKind(("sx", "sy", "sz"), lambda d: d["sz"], lambda d: (d["sx"], d["sy"]), doc="a cuboid"),
-    "cylinder": ShapeKind(("r", "h"), lambda d: d["h"], lambda d: (2 * d["r"], 2 * d["r"]), doc="an upright cylinder"),
+    "cylinder": ShapeKind(("r", "h"), lambda d: d["h"], lambda d: (2 * d["r"], 2 * d["r"]), doc="an upright cylinder",
+                          round=True),
     "plate": ShapeKind(("sx", "sy"), lambda d: PLATE_THICKNESS_M, lambda d: (d["sx"], d["sy"]),
                        doc="a thin static box, PLATE_THICKNESS_M thick"),
     "button": ShapeKind(("s",), lambda d: d["s"] * BUTTON_HOUSING_RATIO + BUTTON_PROTRUSION_M,

@@ -60,20 +60,24 @@ def _world_choice(args, model) -> str | None:
 
 
 def cmd_check(args) -> int:
-    """Each file in turn, as linters do: every file's diagnostics, exit 1 if any had errors."""
-    from .lang import load
+    """Each file in turn, as linters do: every file's diagnostics, exit 1 if any had errors
+    (or, with --strict, warnings)."""
+    from .lang.check import analyse
 
     status = EXIT_OK
     for file in args.files:
         try:
-            model = load(file, tuple(args.path or ()))
-        except LangError as e:
-            print(e.render(), file=sys.stderr)
-            status = max(status, EXIT_FAIL)
-            continue
+            model, report = analyse(file, tuple(args.path or ()))
         except InputError as e:
             print(f"cpsdsl: error: {e}", file=sys.stderr)
             status = EXIT_USAGE
+            continue
+        if args.strict:  # warnings are errors
+            report = LangError([dataclasses.replace(d, severity="error") for d in report.diagnostics], report.sources)
+        if report.diagnostics:
+            print(report.render(), file=sys.stderr)
+        if model is None or report.errors:
+            status = max(status, EXIT_FAIL)
             continue
         n = len(model.novelties)
         print(f"{file}: ok ({len(model.actions)} actions, {len(model.predicates)} predicates, "
@@ -503,6 +507,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("check", help="validate scenarios and domain modules")
     sp.add_argument("files", nargs="+", metavar="file", help="scenarios (.cps) and domain modules (.cpsd)")
     sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
+    sp.add_argument("--strict", action="store_true", help="warnings are errors: exit 1 if there are any")
     sp.set_defaults(func=cmd_check)
 
     sp = sub.add_parser("compile", help="compile a scenario to PDDL (domain.pddl, problem.pddl)")

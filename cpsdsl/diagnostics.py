@@ -78,12 +78,17 @@ def _excerpt(line: str, col: int) -> tuple[str, int]:
 
 
 class LangError(Exception):
-    """Errors in the input; `sources` maps file names to their text for carets."""
+    """Errors in the input (and any warnings beside them); `sources` maps file names to their text for carets.
+    `cpsdsl check` renders one for warnings alone too."""
 
     def __init__(self, diagnostics: list[Diagnostic], sources: dict[str, str]):
         super().__init__(f"{len(diagnostics)} error(s)")
         self.diagnostics = sorted(diagnostics, key=lambda d: (d.file, d.line, d.col, d.message))
         self.sources = sources
+
+    @property
+    def errors(self) -> list[Diagnostic]:
+        return [d for d in self.diagnostics if d.severity == "error"]
 
     def render(self, limit: int | None = MAX_SHOWN_ERRORS) -> str:
         """The first `limit` diagnostics in full (None: all), then a count of the rest."""
@@ -94,11 +99,19 @@ class LangError(Exception):
                 text = self.sources.get(d.file)
                 lines[d.file] = None if text is None else source_lines(text)
         parts = [d.render(lines[d.file]) for d in shown]
-        n, rest = len(self.diagnostics), len(self.diagnostics) - len(shown)
+        rest = self.diagnostics[len(shown):]
         if rest:
-            parts.append(f"... and {rest} more error{'s' if rest != 1 else ''} not shown")
-        parts.append(f"{n} error{'s' if n != 1 else ''}")
+            parts.append(f"... and {_count(rest, 'more ')} not shown")
+        parts.append(_count(self.diagnostics))
         return "\n".join(parts)
+
+
+def _count(diagnostics: list[Diagnostic], more: str = "") -> str:
+    """`3 errors`, `1 warning`, `2 errors, 1 warning` (`more`: `3 more errors`)."""
+    errors = sum(d.severity == "error" for d in diagnostics)
+    warnings = len(diagnostics) - errors
+    counts = [(n, word) for n, word in ((errors, "error"), (warnings, "warning")) if n] or [(0, "error")]
+    return ", ".join(f"{n} {more}{word}{'s' if n != 1 else ''}" for n, word in counts)
 
 
 class InputError(Exception):

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 from .catalog import WORKSPACE_M
 from .layout import aabb, nominal_poses
-from .relations import MEASURES, RELATIONS
+from .relations import MEASURES, ON_TABLE_TOL_M, RELATIONS
 from .model import (
     Const,
     Fact,
@@ -112,7 +112,7 @@ def nominal_snapshot(model: Model) -> Snapshot:
         contacts=frozenset(frozenset(s) for s in supports),
         supports=supports,
         joints={},
-        visible=frozenset(bodies),
+        visible=frozenset(n for n, b in bodies.items() if b.pos[2] >= model.table.height - ON_TABLE_TOL_M),
         start={n: b.pos for n, b in bodies.items()},
         robot_base=(model.robot.x, model.robot.y),
         table_top=model.table.height,

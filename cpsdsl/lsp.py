@@ -37,7 +37,7 @@ except ImportError:  # pygls 1.3
 from . import __version__, catalog
 from .diagnostics import Diagnostic
 from .lang import ast
-from .lang.check import MODULE_SUFFIX, check, load_modules
+from .lang.check import MODULE_SUFFIX, check_loaded, load_modules
 from .lang.fmt import format_text
 from .lang.parse import TOP_KEYWORDS, parse_text, split_items
 
@@ -67,8 +67,8 @@ class Analysis:
 def analyse(path: Path, text: str) -> Analysis:
     """Load `text` as the file `path`, as `cpsdsl check` would load that file."""
     loaded = load_modules(path, (), text)
-    _, diags = check(loaded.modules, str(path), loaded.broken)
-    return Analysis(path, text, loaded.modules, loaded.sources, loaded.diags + diags)
+    _, diags = check_loaded(loaded, str(path))
+    return Analysis(path, text, loaded.modules, loaded.sources, diags)
 
 
 # --------------------------------------------------------------------------

@@ -307,16 +307,26 @@ class Entity:
     color: tuple[float, float, float, float] = (0.7, 0.7, 0.7, 1.0)
     static: bool = False
     span: Span | None = None
+    yaw: float = 0.0  # rad, about the vertical through the body's centre
 
-    # physical properties a novelty may assign or scale
+    # physical properties a novelty may assign or scale (besides pose and size: `Model.world`)
     PROPERTIES = ("mass", "friction", "restitution")
 
 
 @dataclass(frozen=True)
 class Robot:
+    """The arm, where its base stands, and the limits a novelty may change."""
+
     name: str  # e.g. "panda"
     x: float = 0.0
     y: float = 0.0
+    z: float | None = None  # height of the base; None: on a pedestal level with the table top
+    grip_force: float = 20.0  # N per finger (the Panda URDF's effort limit; PHYSICS-NOTES: held at 20 N)
+    grip_speed: float = 0.05  # m/s the fingers close at (at the URDF's 0.2 the pads slam a light cover away)
+    joint_torque: float = 1.0  # the arm's joint torque limits, as a fraction of the URDF's (87 / 12 Nm)
+    joint_speed: float = 1.0  # the arm's joint speed limits, as a fraction of the URDF's (2.175 / 2.61 rad/s)
+
+    PROPERTIES = ("grip_force", "grip_speed", "joint_torque", "joint_speed")
 
 
 @dataclass(frozen=True)
@@ -349,10 +359,21 @@ class Problem:
 
 @dataclass(frozen=True)
 class SetProperty:
+    """`entity.prop = value` or `*= value`: `entity` names an entity, `table` or `robot`;
+    the value is a number, or a tuple for a position (`at`) or all sizes (`size`)."""
+
     entity: str
     prop: str
-    value: float
+    value: float | tuple[float, ...]
     scale: bool = False  # True for `*=`
+
+
+@dataclass(frozen=True)
+class Move:
+    """An entity starts elsewhere: at a location or coordinates, or on another entity."""
+
+    entity: str
+    placement: Placement
 
 
 @dataclass(frozen=True)
@@ -384,7 +405,7 @@ class ControllerChange:
     scale: bool = False
 
 
-Change = Union[SetProperty, AddEntity, RemoveEntity, Redefine, ControllerChange]
+Change = Union[SetProperty, Move, AddEntity, RemoveEntity, Redefine, ControllerChange]
 
 
 @dataclass(frozen=True)
@@ -519,11 +540,16 @@ class Model:
         entities = {e.name: e for e in self.entities}
         predicates = {p.name: p for p in self.predicates}
         ctrl = list(self.controller_changes)
+        table, robot = self.table, self.robot
         for ch in nov.changes:
-            if isinstance(ch, SetProperty):
-                e = entities[ch.entity]
-                old = getattr(e, ch.prop)
-                entities[ch.entity] = replace(e, **{ch.prop: old * ch.value if ch.scale else ch.value})
+            if isinstance(ch, SetProperty) and ch.entity == TABLE:
+                table = _set_table(table, ch)
+            elif isinstance(ch, SetProperty) and ch.entity == ROBOT:
+                robot = _set_robot(robot, ch)
+            elif isinstance(ch, SetProperty):
+                entities[ch.entity] = _set_entity(entities[ch.entity], ch)
+            elif isinstance(ch, Move):
+                entities[ch.entity] = replace(entities[ch.entity], placement=ch.placement)
             elif isinstance(ch, AddEntity):
                 entities[ch.entity.name] = ch.entity
             elif isinstance(ch, RemoveEntity):
@@ -532,8 +558,12 @@ class Model:
                 predicates[ch.predicate] = replace(predicates[ch.predicate], grounding=ch.grounding)
             elif isinstance(ch, ControllerChange):
                 ctrl.append(ch)
+        if robot.z is None and table.height != self.table.height:
+            robot = replace(robot, z=self.table.height)  # a higher or lower table does not move the arm
         return replace(
             self,
+            table=table,
+            robot=robot,
             entities=tuple(entities.values()),
             predicates=tuple(predicates[p.name] for p in self.predicates),
             controller_changes=tuple(ctrl),
@@ -542,6 +572,52 @@ class Model:
 
     def default_novelty(self) -> str | None:
         return self.novelties[0].name if self.novelties else None
+
+    def robot_base(self) -> tuple[float, float, float]:
+        """Where the arm's base stands: its pedestal is level with the table top unless a
+        novelty changed the table's height."""
+        r = self.robot
+        return (r.x, r.y, self.table.height if r.z is None else r.z)
+
+
+TABLE, ROBOT = "table", "robot"  # the world's own bodies a novelty may change, besides entities
+TABLE_PROPERTIES = ("friction", "height", "size", "at")
+
+
+def _changed(old, ch: SetProperty):
+    """The value after `ch`: assigned, or scaled (a tuple element by element)."""
+    if not ch.scale:
+        return ch.value
+    return tuple(v * ch.value for v in old) if isinstance(old, tuple) else old * ch.value
+
+
+def _set_table(t: Table, ch: SetProperty) -> Table:
+    if ch.prop == "size":
+        sx, sy = _changed((t.sx, t.sy), ch)
+        return replace(t, sx=sx, sy=sy)
+    if ch.prop == "at":
+        x, y = ch.value
+        return replace(t, x=x, y=y)
+    return replace(t, **{ch.prop: _changed(getattr(t, ch.prop), ch)})
+
+
+def _set_robot(r: Robot, ch: SetProperty) -> Robot:
+    if ch.prop == "at":
+        x, y = ch.value
+        return replace(r, x=x, y=y)
+    return replace(r, **{ch.prop: _changed(getattr(r, ch.prop), ch)})
+
+
+def _set_entity(e: Entity, ch: SetProperty) -> Entity:
+    """A physical property, the yaw, one size of the shape (`sx`, `r`, ...) or all of them (`size`)."""
+    dims = dict(e.shape.dims)
+    if ch.prop == "size":
+        new = _changed(tuple(dims.values()), ch)
+        return replace(e, shape=replace(e.shape, dims=tuple(zip(dims, new))))
+    if ch.prop in dims:
+        dims[ch.prop] = _changed(dims[ch.prop], ch)
+        return replace(e, shape=replace(e.shape, dims=tuple(dims.items())))
+    return replace(e, **{ch.prop: _changed(getattr(e, ch.prop), ch)})
 
 
 def _by_name(items, name):

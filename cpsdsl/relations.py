@@ -17,7 +17,7 @@ Argument kinds:
   "support" an entity, or the words `table` / `floor`
   "other"   an entity or the word `robot`
   "number"  a number (metres unless the relation says otherwise)
-  "word"    a bare name, e.g. a joint name
+  "joint"   the name of a joint of the entity's shape (a button's `plunger`)
 
 Every implementation gets the first argument's body (an entity that is gone
 satisfies no relation and has no measure), the argument values and the snapshot.
@@ -149,7 +149,7 @@ def _distance(body, args, snap) -> float | None:
 
 MEASURES: dict[str, Measure] = {
     "joint": Measure(
-        ("entity", "word"), "m or rad",
+        ("entity", "joint"), "m or rad",
         "position of a joint of an articulated entity; a button's `plunger` is its travel down from rest",
         "joint(b, plunger) >= 0.004", lambda body, args, snap: snap.joints.get((args[0], args[1]), 0.0)),
     "distance": Measure(

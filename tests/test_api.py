@@ -128,14 +128,17 @@ def test_loads_is_load_of_the_same_text():
 
 
 def test_loads_locates_diagnostics_under_its_name_and_searches_its_path(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # no domains/ here: `use kitchen` needs the path
-    text = "scenario s\nuse kitchen\ngaol at(cup, loc_a)\n"
+    monkeypatch.chdir(tmp_path)  # no domains/ here, and cpsdsl's library has no `mine`: it needs the path
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "mine.cpsd").write_text((ROOT / "domains" / "kitchen.cpsd").read_text().replace(
+        "domain kitchen", "domain mine"))
+    text = "scenario s\nuse mine\ngaol at(cup, loc_a)\n"
     with pytest.raises(cpsdsl.LangError) as e:
         cpsdsl.loads(text.replace("gaol", "goal"), name="mine.cps")
     first = e.value.diagnostics[0]
-    assert (first.file, first.line, first.col) == ("mine.cps", 2, 5) and "no domain module `kitchen`" in first.message
+    assert (first.file, first.line, first.col) == ("mine.cps", 2, 5) and "no domain module `mine`" in first.message
     with pytest.raises(cpsdsl.LangError) as e:
-        cpsdsl.loads(text, name="mine.cps", path=[ROOT / "domains"])
+        cpsdsl.loads(text, name="mine.cps", path=[tmp_path / "lib"])
     assert [(d.file, d.line, d.col, d.message) for d in e.value.diagnostics] == [("mine.cps", 3, 1, "unexpected `gaol`")]
     assert e.value.render().startswith("mine.cps:3:1: error: unexpected `gaol`\n    gaol at(cup, loc_a)\n    ^")
     model = cpsdsl.loads(HEAVY.read_text(), name="mine.cps", path=[ROOT / "domains"])

@@ -14,7 +14,7 @@ import pytest
 from cpsdsl import catalog
 from cpsdsl import model as m
 from cpsdsl.lang import LangError, load
-from cpsdsl.lang.check import search_dirs
+from cpsdsl.lang.check import library, search_dirs
 from conftest import ROOT
 
 DOMAINS = ROOT / "domains"
@@ -353,7 +353,7 @@ def test_entities_with_every_property_and_placement(tmp_path):
         tmp_path,
         "entity a : item box(0.1, 0.2, 0.3) mass 2 friction 0.8 restitution 0.4 color (0.1, 0.2, 0.3) at (0.3, 0.1)\n"
         "entity b : item cylinder(h=0.1, r=0.2) color (0.1, 0.2, 0.3, 0.4) on a\n".replace("h=0.1, r=0.2", "r=0.2, h=0.1")
-        + "entity c : item button(s=0.05) static color purple at loc_c\n",
+        + "location loc_e = (0.3, -0.3)\nentity c : item button(s=0.05) static color purple at loc_e\n",
     )
     a, b, c = model.entity("a"), model.entity("b"), model.entity("c")
     assert a.shape == m.Shape("box", (("sx", 0.1), ("sy", 0.2), ("sz", 0.3)))
@@ -362,19 +362,19 @@ def test_entities_with_every_property_and_placement(tmp_path):
     assert b.shape == m.Shape("cylinder", (("r", 0.2), ("h", 0.1)))
     assert b.color == (0.1, 0.2, 0.3, 0.4) and b.placement == m.Placement("on", "a")
     assert (b.mass, b.friction, b.restitution) == (m.Entity.mass, m.Entity.friction, m.Entity.restitution)
-    assert c.static and c.color == catalog.COLORS["purple"] and c.placement == m.Placement("location", "loc_c")
+    assert c.static and c.color == catalog.COLORS["purple"] and c.placement == m.Placement("location", "loc_e")
     assert model.entity("cover").placement == m.Placement("on", "cup")
     assert model.entity("burner").shape == m.Shape("plate", (("sx", 0.12), ("sy", 0.12)))
 
 
 @pytest.mark.parametrize("colour", sorted(catalog.COLORS))
 def test_every_named_colour(tmp_path, colour):
-    model = kitchen_scenario(tmp_path, f"entity x : item box(0.1, 0.1, 0.1) color {colour} at loc_a")
+    model = kitchen_scenario(tmp_path, f"entity x : item box(0.1, 0.1, 0.1) color {colour} at (0.3, 0.2)")
     assert model.entity("x").color == catalog.COLORS[colour]
 
 
 def test_entities_may_stand_on_entities_declared_later(tmp_path):
-    model = kitchen_scenario(tmp_path, "entity top : item box(0.1, 0.1, 0.1) on base\nentity base : item box(0.2, 0.2, 0.1) at loc_c")
+    model = kitchen_scenario(tmp_path, "entity top : item box(0.1, 0.1, 0.1) on base\nentity base : item box(0.2, 0.2, 0.1) at (0.3, 0.2)")
     assert model.entity("top").placement == m.Placement("on", "base")
 
 
@@ -526,7 +526,7 @@ def test_resolution_order(tmp_path, monkeypatch):
     assert order == ["folder", "domains", "above", "path", "env"]
     dirs = search_dirs(scen, (str(places["path"]),))
     assert dirs[0] == work.resolve() and dirs[1] == work.resolve() / "domains"
-    assert dirs[-2:] == [places["path"], places["env"]]
+    assert dirs[-3:] == [places["path"], places["env"], library()]
 
 
 def test_path_option_through_the_cli(tmp_path):
@@ -637,7 +637,7 @@ def test_the_checker_runs_its_phases_in_order():
     assert names == ["loader.check_modules", "types.check_types", "types.declare_predicates",
                      "world.check_places", "world.check_entities", "groundings.check_groundings",
                      "actions.check_actions", "world.check_problem", "novelties.check_novelties",
-                     "groundings.check_evaluation_cost"]
+                     "groundings.check_evaluation_cost", "layout.check_layout"]
 
 
 def test_walk_visits_a_grounding_in_source_order():

@@ -112,7 +112,7 @@ CASES = [
         {'s.cps': W + 'entity bowl : container box(0.1, 0.1, 0.1) mass 1.2.3 at loc_a\ngoal cooking(cup)\n'},
         [
             's.cps:6:52: error: unexpected `.3`',
-            '  expected a new item (`domain`, `scenario`, `use`, `type`, `predicate`, `action`, ...), the end of the file, `at`, `color`, `friction`, `mass`, `on`, `restitution` or `static`',
+            '  expected a new item (`domain`, `scenario`, `use`, `type`, `predicate`, `action`, ...), the end of the file, `at`, `color`, `friction`, `mass`, `on`, `restitution`, `static` or `yaw`',
         ],
         id='bad_number',
     ),
@@ -185,6 +185,7 @@ CASES = [
         {'s.cps': W + 'entity bowl : container box(0.1, 0.1, 0.1) color bleu at loc_a\ngoal cooking(cup)\n'},
         [
             's.cps:6:50: error: unknown colour `bleu`',
+            '  expected `black`, `blue`, `brown`, `green`, `grey`, `orange`, `purple`, `red`, `white`, `yellow`',
             '  hint: did you mean `blue`?',
         ],
         id='unknown_colour',
@@ -225,6 +226,7 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\naction a(o: item) controller shak(target = o)\n'},
         [
             'm.cpsd:3:30: error: unknown skill `shak`',
+            '  expected `pick_place`, `push`, `shake`, `uncover`, `wait`',
             '  hint: did you mean `shake`?',
         ],
         id='unknown_skill',
@@ -429,6 +431,7 @@ CASES = [
         {'s.cps': W + 'entity bowl : container sphere(0.1) at loc_a\ngoal cooking(cup)\n'},
         [
             's.cps:6:25: error: unknown shape `sphere`',
+            '  expected `box`, `button`, `cylinder`, `plate`',
         ],
         id='unknown_shape',
     ),
@@ -436,6 +439,7 @@ CASES = [
         {'s.cps': W + 'goal cooking(cup)\nnovelty n "d" {\n  covr.mass = 6\n}\n'},
         [
             's.cps:8:3: error: novelty changes `covr`, which is not an entity of the scenario',
+            '  expected an entity, `table` or `robot`',
             '  hint: did you mean `cover`?',
         ],
         id='nov_entity',
@@ -474,6 +478,7 @@ CASES = [
         {'s.cps': W + 'goal cooking(cup)\nnovelty n "d" {\n  controller push.rat *= 0.5\n}\n'},
         [
             's.cps:8:19: error: action `push` has no controller parameter `rat`',
+            '  expected `rate`, `orientation`, `movement_magnitude`',
             '  hint: did you mean `rate`?',
         ],
         id='nov_ctrl_param',
@@ -482,14 +487,15 @@ CASES = [
         {'s.cps': W + 'goal cooking(cup)\nnovelty n "d" {\n  controller cook.rate = 1\n}\n'},
         [
             's.cps:8:19: error: action `cook` has no controller parameter `rate`',
+            '  hint: its controller (`wait`) has no parameters to change',
         ],
         id='nov_ctrl_noparams',
     ),
     pytest.param(
         {'s.cps': W + 'goal cooking(cup)\nnovelty n "d" {\n  cover.weight = 6\n}\n'},
         [
-            's.cps:8:9: error: `weight` is not a property a novelty can change',
-            '  expected `mass`, `friction`, `restitution`',
+            's.cps:8:9: error: `weight` is not a property of `cover` a novelty can change',
+            '  expected `mass`, `friction`, `restitution`, `yaw`, `sx`, `sy`, `sz`, `size`, `at`, `on`',
         ],
         id='nov_prop',
     ),
@@ -536,8 +542,7 @@ CASES = [
         [
             's.cps:2:5: error: no domain module `kitchn`',
             '  expected a file kitchn.cpsd',
-            '  hint: modules are looked up next to the file, in a domains/ folder next to or above it, in --path folders and in CPSDSL_PATH',
-            's.cps:3:6: error: unknown predicate `cooking` in the goal',
+            "  hint: modules are looked up next to the file, in a domains/ folder next to or above it, in --path folders, in CPSDSL_PATH and in cpsdsl's library (`kitchen`); did you mean `kitchen`?",
         ],
         id='missing_module',
     ),
@@ -822,7 +827,7 @@ def test_many_errors_in_one_scenario(folder):
         "s.cps:7:23: error: unexpected `0.2`",
         "s.cps:8:6: error: unknown predicate `cookin` in the goal",
         "s.cps:8:26: error: predicate `at` takes 2 arguments, not 1",
-        "s.cps:10:9: error: `mas` is not a property a novelty can change",
+        "s.cps:10:9: error: `mas` is not a property of `cover` a novelty can change",
         "s.cps:11:10: error: novelty removes `lidd`, which is not an entity of the scenario",
         "s.cps:14:12: error: cannot jitter `z`",
     ]

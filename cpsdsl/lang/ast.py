@@ -181,9 +181,10 @@ class ShapeA:
 
 @dataclass(frozen=True)
 class EntityProp:
-    key: str  # mass friction restitution color_name color_rgb static at_location at_xy on
+    key: str  # mass friction restitution color_name color_rgb static yaw at_location at_xy on
     value: Union[Number, Name, tuple[Number, ...], None]
     span: Span
+    unit: Name | None = None  # yaw's
 
 
 @dataclass(frozen=True)
@@ -206,10 +207,13 @@ class GoalDecl:
 
 @dataclass(frozen=True)
 class SetPropA:
+    """`E.P = v [unit]`, `E.P *= k`, `E.P = (x, y)` or `E.P = NAME`; E is an entity, `table` or `robot`."""
+
     entity: Name
     prop: Name
-    value: Number
+    value: Union[Number, tuple[Number, ...], Name]
     scale: bool
+    unit: Name | None = None
 
 
 @dataclass(frozen=True)
@@ -235,6 +239,7 @@ class ControllerChangeA:
     param: Name
     value: Number
     scale: bool
+    unit: Name | None = None
 
 
 ChangeA = Union[SetPropA, AddEntityA, RemoveEntityA, RedefineA, ControllerChangeA]

@@ -58,6 +58,8 @@ _TIGHT = {
     "gforall": ({":"}, set()),
     "set_prop": ({"."}, {"."}),
     "scale_prop": ({"."}, {"."}),
+    "set_coord": ({"."}, {"."}),
+    "set_name": ({"."}, {"."}),
     "pin_controller": ({"."}, {"."}),
     "scale_controller": ({"."}, {"."}),
     "jitter": ({"."}, {"."}),

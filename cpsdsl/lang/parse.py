@@ -37,6 +37,7 @@ _WORDS = {
     "STRING": 'a quoted description ("...")',
     "COMPOP": "a comparison (`<`, `<=`, `>`, `>=`)",
     "UNIT_WORD": "a unit",
+    "VALUE_UNIT": "a unit",
     "$END": "the end of the file",
 }
 
@@ -249,6 +250,8 @@ class ToAst(Transformer):
     def UNIT_WORD(self, tok):
         return ast.Name(str(tok)[:MAX_NAME], Span(self.file, tok.line, tok.column))
 
+    VALUE_UNIT = UNIT_WORD
+
     def number(self, c):
         value = float(c[0])
         if not math.isfinite(value):
@@ -434,6 +437,10 @@ class ToAst(Transformer):
         return self._prop("static", meta, c)
 
     @v_args(meta=True)
+    def e_yaw(self, meta, c):
+        return ast.EntityProp("yaw", c[0], _span(self.file, meta), c[1])
+
+    @v_args(meta=True)
     def e_at_location(self, meta, c):
         return self._prop("at_location", meta, c)
 
@@ -453,7 +460,21 @@ class ToAst(Transformer):
         return ast.GoalDecl(c[0])
 
     # ---- novelties and jitter
+    @v_args(meta=True)
+    def table_word(self, meta, c):
+        return ast.Name("table", _span(self.file, meta))
+
+    @v_args(meta=True)
+    def robot_word(self, meta, c):
+        return ast.Name("robot", _span(self.file, meta))
+
     def set_prop(self, c):
+        return ast.SetPropA(c[0], c[1], c[2], False, c[3])
+
+    def set_coord(self, c):
+        return ast.SetPropA(c[0], c[1], c[2], False)
+
+    def set_name(self, c):
         return ast.SetPropA(c[0], c[1], c[2], False)
 
     def scale_prop(self, c):
@@ -469,7 +490,7 @@ class ToAst(Transformer):
         return ast.RedefineA(c[0], c[1] or (), c[2])
 
     def pin_controller(self, c):
-        return ast.ControllerChangeA(c[0], c[1], c[2], False)
+        return ast.ControllerChangeA(c[0], c[1], c[2], False, c[3])
 
     def scale_controller(self, c):
         return ast.ControllerChangeA(c[0], c[1], c[2], True)

@@ -22,6 +22,7 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
+from ..model import Robot
 from .scene import STEPS_PER_S
 
 URDF = "franka_panda/panda.urdf"
@@ -41,9 +42,9 @@ SETTLE_MAX_S = 1.0  # longest wait for a move to arrive after its path ended
 REACH_TOL_M = 0.01  # kinematic twin: an IK solution further off than this is unreachable
 
 FINGER_OPEN_M = 0.04  # per finger (URDF limit)
-GRIP_FORCE_N = 20.0  # per finger (URDF effort limit; PHYSICS-NOTES: fingers held at 20 N)
 GRIP_S = 0.8  # time given to the fingers to open or close fully
-FINGER_CLOSE_SPEED = 0.05  # m/s; at the URDF's 0.2 m/s the pads slam a light slippery cover out of the grasp
+# the grip force, the fingers' closing speed and the arm's torque and speed limits are the world's
+# (`model.Robot`: the Panda's own unless a novelty changed them)
 TIP_BELOW_TOOL_M = 0.011  # fingertip bottom below the tool point (measured on the URDF)
 
 
@@ -66,18 +67,20 @@ def yaw_for_axis(axis_angle: float) -> float:
 class Arm:
     """The Panda in the world's client, stepped by the world's clock."""
 
-    def __init__(self, client: int, body: int, base: tuple[float, float, float], step: Callable[[], None]):
+    def __init__(self, client: int, body: int, base: tuple[float, float, float], step: Callable[[], None],
+                 limits: Robot):
         self.client = client
         self.body = body
         self.step = step
+        self.limits = limits
         info = [p.getJointInfo(body, j, physicsClientId=client) for j in range(p.getNumJoints(body, physicsClientId=client))]
         movable = [i for i in info if i[2] != p.JOINT_FIXED]
         self._lower = [i[8] for i in movable]
         self._upper = [i[9] for i in movable]
         self._ranges = [u - lo for lo, u in zip(self._lower, self._upper)]
         self._rest = list(HOME_Q) + [FINGER_OPEN_M] * len(FINGER_JOINTS)
-        self._force = [info[j][10] for j in ARM_JOINTS]
-        self._speed = [info[j][11] for j in ARM_JOINTS]
+        self._force = [info[j][10] * limits.joint_torque for j in ARM_JOINTS]
+        self._speed = [info[j][11] * limits.joint_speed for j in ARM_JOINTS]
         self._finger_speed = info[FINGER_JOINTS[0]][11]
         self.yaw = 0.0
         self.fingers = 0.0  # commanded opening per finger
@@ -128,15 +131,15 @@ class Arm:
             )
 
     def set_fingers(self, opening: float) -> None:
-        """Fingers toward `opening` at GRIP_FORCE_N; closing at FINGER_CLOSE_SPEED."""
-        self._fingers(opening, FINGER_CLOSE_SPEED if opening < self.fingers else self._finger_speed)
+        """Fingers toward `opening` at the grip force; closing at the grip speed, opening at the URDF's."""
+        self._fingers(opening, self.limits.grip_speed if opening < self.fingers else self._finger_speed)
 
     def _fingers(self, opening: float, speed: float) -> None:
         self.fingers = opening
         self._finger_cmd_speed = speed
         for j in FINGER_JOINTS:
             p.setJointMotorControl2(
-                self.body, j, p.POSITION_CONTROL, targetPosition=opening, force=GRIP_FORCE_N, maxVelocity=speed,
+                self.body, j, p.POSITION_CONTROL, targetPosition=opening, force=self.limits.grip_force, maxVelocity=speed,
                 physicsClientId=self.client,
             )
 
@@ -188,7 +191,7 @@ class Arm:
             self.step()
 
     def grip(self, closed: bool) -> None:
-        """Close (at GRIP_FORCE_N) or open the fingers and give them time to get there."""
+        """Close (at the grip force) or open the fingers and give them time to get there."""
         self.set_fingers(0.0 if closed else FINGER_OPEN_M)
         self.hold(GRIP_S)
 

@@ -1,5 +1,8 @@
 """Model -> PyBullet scene: floor, table, the Panda on its pedestal, and every entity.
 
+The pedestal's top is the arm's base (`Model.robot_base`): level with the table
+top, unless a novelty raised or lowered the table under the arm.
+
 Entities are generated from jinja2 URDF templates (box, cylinder, plate,
 button) into a private temporary directory (unique per process, removed once
 loaded) and spawned at their nominal `layout` poses; the world then lets the
@@ -124,11 +127,11 @@ def build(model: Model, client: int) -> Scene:
         name="table", mass=0.0, rgba=_rgba((0.6, 0.45, 0.3, 1.0)), sx=t.sx, sy=t.sy, sz=t.height,
         inertia=(0.0, 0.0, 0.0),
     )
+    base = model.robot_base()
     pedestal_text = _TEMPLATES.get_template("box.urdf.j2").render(
-        name="pedestal", mass=0.0, rgba=_rgba((0.3, 0.3, 0.3, 1.0)), sx=PEDESTAL_M, sy=PEDESTAL_M, sz=t.height,
+        name="pedestal", mass=0.0, rgba=_rgba((0.3, 0.3, 0.3, 1.0)), sx=PEDESTAL_M, sy=PEDESTAL_M, sz=base[2],
         inertia=(0.0, 0.0, 0.0),
     )
-    base = (model.robot.x, model.robot.y, t.height)
     robot = p.loadURDF(f"{data}/franka_panda/panda.urdf", base, useFixedBase=True, physicsClientId=client)
     poses = layout.nominal_poses(model)
     bodies: dict[str, int] = {}
@@ -140,7 +143,7 @@ def build(model: Model, client: int) -> Scene:
         p.changeDynamics(table, -1, lateralFriction=t.friction, physicsClientId=client)
         path = Path(tmp) / "pedestal.urdf"
         path.write_text(pedestal_text)
-        pedestal = p.loadURDF(str(path), (base[0], base[1], t.height / 2), useFixedBase=True, physicsClientId=client)
+        pedestal = p.loadURDF(str(path), (base[0], base[1], base[2] / 2), useFixedBase=True, physicsClientId=client)
         for e in model.entities:
             text, base_z = urdf(e)
             path = Path(tmp) / f"{e.name}.urdf"
@@ -149,7 +152,8 @@ def build(model: Model, client: int) -> Scene:
             bottom = pose.z - layout.height(e.shape) / 2
             gap = 0.0 if e.static else SPAWN_GAP_M * (1 + _stack_depth(model, e))
             body = p.loadURDF(
-                str(path), (pose.x, pose.y, bottom + base_z + gap), useFixedBase=e.static, physicsClientId=client
+                str(path), (pose.x, pose.y, bottom + base_z + gap), p.getQuaternionFromEuler((0.0, 0.0, e.yaw)),
+                useFixedBase=e.static, physicsClientId=client,
             )
             bodies[e.name] = body
             for link in range(-1, p.getNumJoints(body, physicsClientId=client)):

@@ -59,7 +59,7 @@ class PyBulletWorld(Observed):
         self._feeding = False
         self._skill_steps = 0  # steps into the running skill: the latch feed's phase, the same on every replay
         self._budget = 0  # steps left to the running skill or way home; 0 = no skill running
-        self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step)
+        self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step, model.robot)
         self.arm.set_home()
         for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
             p.stepSimulation(physicsClientId=self.client)

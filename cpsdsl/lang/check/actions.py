@@ -42,7 +42,7 @@ def _action(ck: Checker, it: ast.ActionDecl) -> None:
 def _controller(ck: Checker, c: ast.ControllerA, env) -> m.Controller:
     sig = catalog.SKILLS.get(c.skill.value)
     if sig is None:
-        ck.unknown("skill", c.skill, catalog.SKILLS)
+        ck.unknown("skill", c.skill, catalog.SKILLS, listed=True)
         return m.Controller(c.skill.value)
     roles = []
     for role, par in c.roles:
@@ -104,15 +104,9 @@ def _pspec(ck: Checker, ps: ast.PSpecA, dimension: str, skill: str) -> m.ParamSp
         return m.ParamSpec(ps.name.value, "discrete", ps.default.value, choices=tuple(dict.fromkeys(choices)))
     unit = None
     if ps.unit is not None:
+        if not unit_of(ck, ps.unit, dimension, f"`{ps.name.value}`"):
+            return None
         unit = ps.unit.value
-        if unit not in catalog.UNITS:
-            ck.error(ps.unit.span, f"unknown unit `{unit}`", expected=", ".join(sorted(catalog.UNITS)),
-                     hint=did_you_mean(unit, catalog.UNITS))
-            return None
-        if catalog.UNITS[unit][1] != dimension:
-            ck.error(ps.unit.span, f"`{unit}` measures {catalog.UNITS[unit][1]}, but `{ps.name.value}` is {an(dimension)}",
-                     expected=", ".join(u for u, (_, dim) in catalog.UNITS.items() if dim == dimension))
-            return None
     lo, hi, d = ps.lower.value, ps.upper.value, ps.default.value
     if lo == hi:
         ck.error(ps.lower.span, f"empty range [{lo:g}, {hi:g}] for `{ps.name.value}`",
@@ -126,6 +120,34 @@ def _pspec(ck: Checker, ps: ast.PSpecA, dimension: str, skill: str) -> m.ParamSp
         ck.error(ps.default.span, f"default {d:g} of `{ps.name.value}` is outside its range [{lo:g}, {hi:g}]")
         return None
     return m.ParamSpec(ps.name.value, "continuous", d, lo, hi, unit)
+
+
+def unit_of(ck: Checker, unit: ast.Name, dimension: str | None, what: str) -> bool:
+    """Is `unit` a known unit of `dimension` (None: a plain number, which takes none)?  An error if not."""
+    if unit.value not in catalog.UNITS:
+        ck.error(unit.span, f"unknown unit `{unit.value}`", expected=", ".join(sorted(catalog.UNITS)),
+                 hint=did_you_mean(unit.value, catalog.UNITS))
+        return False
+    measures = catalog.UNITS[unit.value][1]
+    if dimension is None:
+        ck.error(unit.span, f"{what} is a plain number and takes no unit", hint=f"`{unit.value}` measures {measures}")
+        return False
+    if measures != dimension:
+        ck.error(unit.span, f"`{unit.value}` measures {measures}, but {what} is {an(dimension)}",
+                 expected=", ".join(u for u, (_, dim) in catalog.UNITS.items() if dim == dimension))
+        return False
+    return True
+
+
+def in_unit(ck: Checker, num: ast.Number, unit: ast.Name | None, dimension: str | None, what: str,
+            into: str | None = None) -> float | None:
+    """The value of `num [unit]` in the unit `into` (None: SI); without a unit it already is.
+    None (and an error) for a unit of the wrong dimension."""
+    if unit is None:
+        return num.value
+    if not unit_of(ck, unit, dimension, what):
+        return None
+    return num.value * catalog.UNITS[unit.value][0] / (catalog.UNITS[into][0] if into else 1.0)
 
 
 def literal(ck: Checker, lit: ast.LiteralA, env, where: str) -> m.Literal | None:

@@ -27,7 +27,8 @@ class Checker:
         # an item missing from a file with syntax errors may be the one that did not parse:
         # "no goal" / "no header" there would only repeat the syntax error
         self.broken = broken
-        self.diags: list[Diagnostic] = []
+        self.diags: list[Diagnostic] = []  # errors: no Model is built when there is one
+        self.warnings: list[Diagnostic] = []  # what the scenario may mean (a body a novelty puts off the table)
         self.types: dict[str, m.TypeDef] = {}
         self.type_spans: dict[str, m.Span] = {}
         self.predicates: dict[str, m.Predicate] = {}
@@ -58,10 +59,16 @@ class Checker:
     def error(self, span: m.Span, message: str, expected: str | None = None, hint: str | None = None) -> None:
         self.diags.append(Diagnostic(span.file, span.line, span.col, message, expected, hint))
 
-    def unknown(self, kind: str, name: ast.Name, known) -> None:
+    def warn(self, span: m.Span, message: str, expected: str | None = None, hint: str | None = None) -> None:
+        self.warnings.append(Diagnostic(span.file, span.line, span.col, message, expected, hint, "warning"))
+
+    def unknown(self, kind: str, name: ast.Name, known, listed: bool = False) -> None:
+        """`unknown KIND NAME`, with the closest known name; `listed`: the known names are a short
+        fixed set of the language (shapes, skills), listed as what was expected."""
         if kind in ("entity", "object") and name.value in self.poisoned:
             return
-        self.error(name.span, f"unknown {kind} `{name.value}`", hint=did_you_mean(name.value, known))
+        expected = ", ".join(f"`{k}`" for k in sorted(known)) if listed and known else None
+        self.error(name.span, f"unknown {kind} `{name.value}`", expected=expected, hint=did_you_mean(name.value, known))
 
     def declare(self, kind: str, name: ast.Name) -> bool:
         """Record a declaration; False (and an error) if the name is taken."""

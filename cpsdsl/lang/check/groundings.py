@@ -170,7 +170,7 @@ def _relation_args(ck: Checker, name: ast.Name, args, kinds, env) -> tuple[m.Ter
 def _relation_arg(ck: Checker, rel: str, arg, kind: str, env) -> m.Term:
     words = {"number": "a number", "entity": "an entity", "place": "an entity or a location",
              "region": "a region or an entity", "support": "an entity, `table` or `floor`",
-             "other": "an entity or `robot`", "word": "a name (e.g. a joint)"}
+             "other": "an entity or `robot`", "joint": "a joint's name"}
     if kind == "number":
         if not isinstance(arg, ast.Number):
             ck.error(arg.span, f"argument of `{rel}` must be a number", expected=words[kind])
@@ -179,7 +179,12 @@ def _relation_arg(ck: Checker, rel: str, arg, kind: str, env) -> m.Term:
     if isinstance(arg, ast.Number):
         ck.error(arg.span, f"argument of `{rel}` must not be a number", expected=words[kind])
         return m.Num(0.0)
-    if kind == "word":
+    if kind == "joint":
+        joints = sorted({j for shape in catalog.SHAPES.values() for j in shape.joints})
+        if arg.value not in joints:
+            ck.error(arg.span, f"unknown joint `{arg.value}` in `{rel}`",
+                     expected=", ".join(f"`{j}`" for j in joints) or "no joints (no shape has one)",
+                     hint=did_you_mean(arg.value, joints))
         return m.Str(arg.value)
     v = arg.value
     if v in env:

@@ -12,10 +12,11 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 
 from ... import model as m
-from ...diagnostics import Diagnostic, InputError
+from ...diagnostics import Diagnostic, InputError, did_you_mean
 from .. import ast
 from ..parse import parse_text
 from .context import Checker
@@ -46,14 +47,21 @@ def read_source(path: Path, label: str | None = None) -> str:
 
 def search_dirs(importer: Path, extra: tuple[str, ...] = ()) -> list[Path]:
     """Where `use NAME` looks, in order: the importer's folder, a `domains/` folder
-    next to or above it, `--path` folders, then `CPSDSL_PATH`."""
+    next to or above it, `--path` folders, `CPSDSL_PATH`, then the library installed
+    with the package (so a scenario in any folder can `use kitchen`)."""
     here = importer.resolve().parent
     dirs = [here]
     for d in (here, *here.parents):
         dirs.append(d / "domains")
     dirs += [Path(p) for p in extra]
     dirs += [Path(p) for p in os.environ.get("CPSDSL_PATH", "").split(os.pathsep) if p]
+    dirs.append(library())
     return dirs
+
+
+def library() -> Path:
+    """The folder of the domain modules shipped with cpsdsl (`cpsdsl.domains`)."""
+    return Path(str(resources.files("cpsdsl.domains")))
 
 
 @dataclass
@@ -62,6 +70,7 @@ class Loaded:
     sources: dict[str, str] = field(default_factory=dict)
     diags: list[Diagnostic] = field(default_factory=list)
     broken: set[str] = field(default_factory=set)  # files with syntax errors (some items did not parse)
+    missing: bool = False  # a `use` named no module (or an unreadable one): its names are unknown
 
 
 def load_modules(path: Path, extra_path: tuple[str, ...] = (), text: str | None = None) -> Loaded:
@@ -85,8 +94,8 @@ def load_modules(path: Path, extra_path: tuple[str, ...] = (), text: str | None 
                 out.diags.append(Diagnostic(
                     file_label, use.name.span.line, use.name.span.col, f"no domain module `{use.name.value}`",
                     expected=f"a file {use.name.value}{MODULE_SUFFIX}",
-                    hint="modules are looked up next to the file, in a domains/ folder next to or above it, "
-                         "in --path folders and in CPSDSL_PATH"))
+                    hint=_missing_hint(use.name.value)))
+                out.missing = True
                 continue
             if target in stack:
                 cycle = " -> ".join(s.stem for s in stack[stack.index(target):] + [target])
@@ -98,12 +107,22 @@ def load_modules(path: Path, extra_path: tuple[str, ...] = (), text: str | None 
                     visit(target, stack + [target], _label(target))
                 except InputError as e:
                     out.diags.append(Diagnostic(file_label, use.name.span.line, use.name.span.col, str(e)))
+                    out.missing = True
         done.add(p)
         out.modules.append(module)
 
     main = path.resolve()
     visit(main, [main], str(path), text)
     return out
+
+
+def _missing_hint(name: str) -> str:
+    """Where modules are looked for, what the library has, and the closest of its names."""
+    names = sorted(p.stem for p in library().glob("*" + MODULE_SUFFIX))
+    close = did_you_mean(name, names)
+    return ("modules are looked up next to the file, in a domains/ folder next to or above it, in --path "
+            "folders, in CPSDSL_PATH and in cpsdsl's library (" + (", ".join(f"`{n}`" for n in names) or "empty")
+            + ")" + (f"; {close}" if close else ""))
 
 
 def _label(p: Path) -> str:

@@ -13,8 +13,9 @@ from ... import model as m
 from ...diagnostics import did_you_mean
 from .. import ast
 from .context import Checker, an
+from .actions import in_unit
 from .groundings import grounding
-from .world import entity, physical
+from .world import entity, physical, physical_size, xy
 
 ENTITY_PROPS = m.Entity.PROPERTIES
 JITTER_PROPS = ("x", "y", "mass", "friction")
@@ -28,6 +29,19 @@ def check_novelties(ck: Checker) -> None:
                 ck.novelties.append(nov)
         elif isinstance(it, ast.JitterDecl):
             ck.jitter.append(_jitter(ck, it))
+    _jitter_moved(ck)
+
+
+def _jitter_moved(ck: Checker) -> None:
+    """`sim.jitter` moves an entity in x/y only if it stands on the table in that world: a
+    novelty that puts a jittered entity `on` another would be refused at run time."""
+    jittered = {j.entity for j in ck.jitter if j and j.prop in ("x", "y")}
+    for nov in ck.novelties:
+        for c in nov.changes:
+            if isinstance(c, m.Move) and c.placement.kind == "on" and c.entity in jittered:
+                ck.error(nov.span, f"novelty `{nov.name}` puts `{c.entity}` on `{c.placement.ref}`, "
+                                   f"but `{c.entity}` is jittered in x or y",
+                         hint=f"jitter `{c.placement.ref}` instead, or move `{c.entity}` with `at`")
 
 
 def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
@@ -38,16 +52,17 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
     added: dict[str, m.Entity] = {}
     for ch in it.changes:
         if isinstance(ch, ast.SetPropA):
-            if ch.entity.value not in present:
-                ck.error(ch.entity.span, f"novelty changes `{ch.entity.value}`, which is not an entity of the scenario",
-                         hint=did_you_mean(ch.entity.value, present))
-            elif ch.prop.value not in ENTITY_PROPS:
-                ck.error(ch.prop.span, f"`{ch.prop.value}` is not a property a novelty can change",
-                         expected=", ".join(f"`{p}`" for p in ENTITY_PROPS), hint=did_you_mean(ch.prop.value, ENTITY_PROPS))
-            elif ch.scale and not 0 < ch.value.value < float("inf"):
-                ck.error(ch.value.span, f"a factor on {ch.prop.value} must be positive")
-            elif physical(ck, ch.value.span, ch.prop.value, _scaled(ck, ch), " after the novelty"):
-                changes.append(m.SetProperty(ch.entity.value, ch.prop.value, ch.value.value, ch.scale))
+            body = ch.entity.value
+            if body in ck.poisoned:
+                continue  # its declaration was reported
+            if body not in present and body not in (m.TABLE, m.ROBOT):
+                ck.error(ch.entity.span, f"novelty changes `{body}`, which is not an entity of the scenario",
+                         expected=f"an entity, `{m.TABLE}` or `{m.ROBOT}`",
+                         hint=did_you_mean(body, [*present, m.TABLE, m.ROBOT]))
+                continue
+            change = _set(ck, ch, {**ck.entities, **added}, present)
+            if change:
+                changes.append(change)
         elif isinstance(ch, ast.AddEntityA):
             name = ch.entity.name
             if name.value in present or name.value in ck.locations:
@@ -75,21 +90,193 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
             if a is None:
                 ck.unknown("action", ch.action, ck.actions)
             elif ch.param.value not in {p.name for p in a.controller.params}:
+                names = [p.name for p in a.controller.params]
                 ck.error(ch.param.span, f"action `{ch.action.value}` has no controller parameter `{ch.param.value}`",
-                         hint=did_you_mean(ch.param.value, [p.name for p in a.controller.params]))
+                         expected=", ".join(f"`{n}`" for n in names) or None,
+                         hint=did_you_mean(ch.param.value, names) if names else
+                         f"its controller (`{a.controller.skill}`) has no parameters to change")
             elif a.controller.spec(ch.param.value).kind != "continuous":
                 ck.error(ch.param.span, f"`{ch.param.value}` is discrete; only numeric parameters can be changed")
             elif ch.scale and not 0 < ch.value.value < float("inf"):
                 ck.error(ch.value.span, "a factor on a controller parameter must be positive",
                          hint="the world clamps what it executes into the declared range")
-            elif not ch.scale and not (spec := a.controller.spec(ch.param.value)).lower <= ch.value.value <= spec.upper:
-                ck.error(ch.value.span, f"{ch.value.value:g} is outside the declared range of `{ch.action.value}.{ch.param.value}`",
-                         expected=f"a value in [{spec.lower:g}, {spec.upper:g}]{' ' + spec.unit if spec.unit else ''}",
-                         hint="a novelty changes how the world executes a controller, within what the controller can do")
             else:
-                changes.append(m.ControllerChange(ch.action.value, ch.param.value, ch.value.value, ch.scale))
+                pin = _pin(ck, ch, a)
+                if pin:
+                    changes.append(pin)
     _no_rule_in_a_circle(ck, it, changes)
+    _no_stack_in_a_circle(ck, it, changes, {**ck.entities, **added})
     return m.Novelty(it.name.value, it.description, tuple(changes), it.name.span)
+
+
+def _no_stack_in_a_circle(ck: Checker, it: ast.NoveltyDecl, changes, entities: dict[str, m.Entity]) -> None:
+    """Under the novelty too, no entity stands on itself through others (`a.on = b` with b on a)."""
+    on = {n: e.placement.ref for n, e in entities.items() if e.placement.kind == "on"}
+    for c in changes:
+        if isinstance(c, m.Move):
+            on.pop(c.entity, None)
+            if c.placement.kind == "on":
+                on[c.entity] = c.placement.ref
+    for ch in it.changes:
+        if isinstance(ch, ast.SetPropA) and ch.prop.value == "on" and ch.entity.value in on:
+            seen = [ch.entity.value]
+            while seen[-1] in on and on[seen[-1]] not in seen:
+                seen.append(on[seen[-1]])
+            if seen[-1] in on:
+                ck.error(ch.entity.span, f"under novelty `{it.name.value}`, entity `{seen[0]}` stands on itself through "
+                         + " on ".join(seen + [on[seen[-1]]]))
+                return
+
+
+def _pin(ck: Checker, ch: ast.ControllerChangeA, a: m.Action) -> m.ControllerChange | None:
+    """`controller A.p = v [unit]` or `*= k`: the value in the spec's own unit, within its range."""
+    spec = a.controller.spec(ch.param.value)
+    what = f"`{ch.action.value}.{ch.param.value}`"
+    if ch.scale:
+        return m.ControllerChange(ch.action.value, ch.param.value, ch.value.value, True)
+    dimension = catalog.SKILLS[a.controller.skill].params[ch.param.value]
+    value = in_unit(ck, ch.value, ch.unit, dimension, what, into=spec.unit)
+    if value is None:
+        return None
+    shown = f"{ch.value.value:g}" + (f" {ch.unit.value}" if ch.unit else "")
+    if not spec.lower <= value <= spec.upper:
+        ck.error(ch.value.span, f"{shown} is outside the declared range of {what}"
+                                + (f" ({value:g} {spec.unit})" if ch.unit and spec.unit else ""),
+                 expected=f"a value in [{spec.lower:g}, {spec.upper:g}]{' ' + spec.unit if spec.unit else ''}",
+                 hint="a novelty changes how the world executes a controller, within what the controller can do")
+        return None
+    return m.ControllerChange(ch.action.value, ch.param.value, value, False)
+
+
+# What a novelty may set on the table and the robot, besides positions (`at`) and sizes: property ->
+# (the dimension of its unit, None for a plain number; the bounds, the lowest excluded; their unit).
+# The table's friction is bounded as every friction is (`world.physical`).
+TABLE_NUMBERS = {"friction": (None, 0.0, 100.0, ""), "height": ("length", 0.0, catalog.WORKSPACE_M, " m")}
+ROBOT_NUMBERS = {"grip_force": ("force", 0.0, 100.0, " N"), "grip_speed": ("speed", 0.0, 1.0, " m/s"),
+                 "joint_torque": (None, 0.0, 2.0, " (a fraction of the Panda's limits)"),
+                 "joint_speed": (None, 0.0, 2.0, " (a fraction of the Panda's limits)")}
+assert set(ROBOT_NUMBERS) == set(m.Robot.PROPERTIES) and set(TABLE_NUMBERS) | {"size", "at"} == set(m.TABLE_PROPERTIES)
+ENTITY_NUMBERS = {"mass": "mass", "friction": None, "restitution": None, "yaw": "angle"}
+
+
+def _set(ck: Checker, ch: ast.SetPropA, entities: dict[str, m.Entity], present: set[str]) -> m.Change | None:
+    """One `BODY.PROP = VALUE` (or `*= k`) of a novelty, checked: the body is an entity, the
+    table or the robot, and what it becomes stays physical."""
+    body, prop = ch.entity.value, ch.prop.value
+    if body == m.TABLE:
+        names = {**TABLE_NUMBERS, "size": None, "at": None}
+    elif body == m.ROBOT:
+        names = {**ROBOT_NUMBERS, "at": None}
+    else:
+        e = entities[body]
+        dims = dict(e.shape.dims)
+        names = {**dict.fromkeys(ENTITY_PROPS), "yaw": None, **dict.fromkeys(dims), "size": None, "at": None, "on": None}
+    if prop not in names:
+        what = "the table" if body == m.TABLE else "the robot" if body == m.ROBOT else f"`{body}`"
+        ck.error(ch.prop.span, f"`{prop}` is not a property of {what} a novelty can change",
+                 expected=", ".join(f"`{p}`" for p in names), hint=did_you_mean(prop, names))
+        return None
+    what = f"`{body}.{prop}`"
+    v = ch.value
+    if prop in ("at", "on") or (prop == "size" and not ch.scale):
+        return _coordinates(ck, ch, entities, present)
+    if not isinstance(v, ast.Number):
+        ck.error(v[0].span if isinstance(v, tuple) and v else v.span, f"{what} is a number",
+                 expected=f"`{body}.{prop} = NUMBER`" + ("" if prop == "yaw" else f" or `{body}.{prop} *= FACTOR`"))
+        return None
+    if ch.scale:
+        if prop == "yaw":
+            ck.error(ch.prop.span, "a yaw is set, not scaled", expected=f"`{body}.yaw = ANGLE` (e.g. `45 deg`)")
+            return None
+        if not 0 < v.value < float("inf"):
+            ck.error(v.span, f"a factor on {prop} must be positive")
+            return None
+    if body == m.TABLE or body == m.ROBOT:
+        dimension, lo, hi, unit = (TABLE_NUMBERS if body == m.TABLE else ROBOT_NUMBERS)[prop]
+        value = in_unit(ck, v, ch.unit, dimension, what)
+        if value is None:
+            return None
+        after = getattr(ck.table if body == m.TABLE else ck.robot, prop) * value if ch.scale else value
+        if prop == "friction":
+            ok = physical(ck, v.span, "friction", after, " of the table after the novelty")
+        elif not lo < after <= hi:
+            ck.error(v.span, f"{what} of {after:g} after the novelty is not physical",
+                     expected=f"a value in ({lo:g}, {hi:g}]{unit}")
+            ok = False
+        else:
+            ok = True
+        return m.SetProperty(body, prop, value, ch.scale) if ok else None
+    if prop in dims or prop == "size":
+        value = in_unit(ck, v, ch.unit, "length", what)
+        if value is None:
+            return None
+        after = [(d * value if ch.scale else value) for k, d in dims.items() if prop in (k, "size")]
+        if all(physical_size(ck, v.span, a, " after the novelty") for a in after):
+            return m.SetProperty(body, prop, value, ch.scale)
+        return None
+    value = in_unit(ck, v, ch.unit, ENTITY_NUMBERS[prop], what)
+    if value is None:
+        return None
+    if prop == "yaw":
+        return m.SetProperty(body, prop, value)
+    after = getattr(e, prop) * value if ch.scale else value
+    if physical(ck, v.span, prop, after, " after the novelty"):
+        return m.SetProperty(body, prop, value, ch.scale)
+    return None
+
+
+def _coordinates(ck: Checker, ch: ast.SetPropA, entities: dict[str, m.Entity], present: set[str]) -> m.Change | None:
+    """`at`, `on` and `size` given as coordinates or a name: where a body stands, or all sizes at once."""
+    body, prop, v = ch.entity.value, ch.prop.value, ch.value
+    what = f"`{body}.{prop}`"
+    if prop == "on":
+        if not isinstance(v, ast.Name):
+            ck.error(_value_span(v), f"{what} is the entity it stands on", expected=f"`{body}.on = ENTITY`")
+        elif v.value == body:
+            ck.error(v.span, f"entity `{body}` cannot stand on itself")
+        elif v.value not in present:
+            ck.unknown("entity", v, present)
+        else:
+            return m.Move(body, m.Placement("on", v.value))
+        return None
+    if prop == "at" and isinstance(v, ast.Name) and body not in (m.TABLE, m.ROBOT):
+        if v.value not in ck.locations:
+            ck.unknown("location", v, ck.locations)
+            return None
+        return m.Move(body, m.Placement("location", v.value))
+    if not isinstance(v, tuple):
+        if prop == "size":
+            dims = ("sx", "sy") if body == m.TABLE else [k for k, _ in entities[body].shape.dims]
+            want = f"`{body}.size = ({', '.join(d.upper() for d in dims)})` or `{body}.size *= FACTOR`"
+        else:
+            want = "`(x, y)`" + (" or a location" if body not in (m.TABLE, m.ROBOT) else "")
+        ck.error(_value_span(v), f"{what} is {'a size' if prop == 'size' else 'a position'}", expected=want)
+        return None
+    if prop == "at":
+        x, y = xy(ck, v, ch.prop.span)
+        if len(v) != 2:
+            return None
+        if body in (m.TABLE, m.ROBOT):
+            return m.SetProperty(body, "at", (x, y))
+        return m.Move(body, m.Placement("xy", x=x, y=y))
+    if body == m.TABLE:  # the table's size: (sx, sy), positive, within the workspace
+        sx, sy = xy(ck, v, ch.prop.span, "the table's size has 2 values (sx, sy)")
+        if len(v) == 2 and min(sx, sy) <= 0:
+            ck.error(v[0].span, "the table's size must be positive")
+            return None
+        return m.SetProperty(body, "size", (sx, sy)) if len(v) == 2 else None
+    dims = [k for k, _ in entities[body].shape.dims]
+    if len(v) != len(dims):
+        ck.error(v[0].span if v else ch.prop.span, f"`{body}` has {len(dims)} size{'s' if len(dims) != 1 else ''} "
+                 f"({', '.join(dims)}), not {len(v)}")
+        return None
+    if all(physical_size(ck, n.span, n.value) for n in v):
+        return m.SetProperty(body, "size", tuple(n.value for n in v))
+    return None
+
+
+def _value_span(v) -> m.Span:
+    return v[0].span if isinstance(v, tuple) else v.span
 
 
 def _no_rule_in_a_circle(ck: Checker, it: ast.NoveltyDecl, changes) -> None:
@@ -113,14 +300,6 @@ def _no_rule_in_a_circle(ck: Checker, it: ast.NoveltyDecl, changes) -> None:
                 if cur not in seen:
                     seen.add(cur)
                     stack.extend(uses.get(cur, ()))
-
-
-def _scaled(ck: Checker, ch: ast.SetPropA) -> float:
-    """The property's value once the novelty applies (`*=` scales the entity's own)."""
-    if not ch.scale:
-        return ch.value.value
-    e = ck.entities.get(ch.entity.value)
-    return getattr(e, ch.prop.value) * ch.value.value if e else ch.value.value
 
 
 def _redefine(ck: Checker, ch: ast.RedefineA, added: dict[str, m.Entity]) -> m.Redefine | None:

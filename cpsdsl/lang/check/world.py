@@ -14,7 +14,7 @@ from ... import catalog
 from ... import model as m
 from ...diagnostics import did_you_mean
 from .. import ast
-from .actions import literal
+from .actions import in_unit, literal
 from .context import Checker
 from .types import known_type
 
@@ -122,9 +122,13 @@ def entity(ck: Checker, it: ast.EntityDecl, extra_names=()) -> m.Entity | None:
             ck.error(prop.span, f"`{name}` of entity `{it.name.value}` given twice")
         if key == "static":
             kw["static"] = True
+        elif key == "yaw":
+            yaw = in_unit(ck, prop.value, prop.unit, "angle", "a yaw")
+            if yaw is not None:
+                kw["yaw"] = yaw
         elif key == "color_name":
             if prop.value.value not in catalog.COLORS:
-                ck.unknown("colour", prop.value, catalog.COLORS)
+                ck.unknown("colour", prop.value, catalog.COLORS, listed=True)
             else:
                 kw["color"] = catalog.COLORS[prop.value.value]
         elif key == "color_rgb":
@@ -149,7 +153,7 @@ def entity(ck: Checker, it: ast.EntityDecl, extra_names=()) -> m.Entity | None:
 def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
     kind = s.kind.value
     if kind not in catalog.SHAPES:
-        ck.unknown("shape", s.kind, catalog.SHAPES)
+        ck.unknown("shape", s.kind, catalog.SHAPES, listed=True)
         return None
     names = catalog.SHAPES[kind].dims
     if len(s.args) != len(names):
@@ -162,12 +166,7 @@ def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
             ck.error(key.span, f"shape `{kind}` has no size `{key.value}` here", expected=f"`{want}`",
                      hint=f"sizes of `{kind}` come in the order {', '.join(names)}")
             return None
-        if num.value <= 0:
-            ck.error(num.span, "sizes must be positive (m)")
-            return None
-        lo, hi = SIZE_BOUNDS_M
-        if not lo <= num.value <= hi:
-            ck.error(num.span, f"a size of {num.value:g} m is not physical", expected=f"a size in [{lo:g}, {hi:g}] m")
+        if not physical_size(ck, num.span, num.value):
             return None
         dims.append((want, num.value))
     return m.Shape(kind, tuple(dims))
@@ -231,6 +230,18 @@ def xy(ck: Checker, coord: tuple[ast.Number, ...], span: m.Span, what: str = "a 
                      expected=f"a coordinate within ±{catalog.WORKSPACE_M:g} m (the arm reaches 0.8 m)")
             return 0.0, 0.0
     return coord[0].value, coord[1].value
+
+
+def physical_size(ck: Checker, span: m.Span, value: float, what: str = "") -> bool:
+    """Is `value` (m) a physical size of an entity?  An error if not."""
+    lo, hi = SIZE_BOUNDS_M
+    if value <= 0:
+        ck.error(span, f"sizes must be positive (m){what}")
+    elif not lo <= value <= hi:
+        ck.error(span, f"a size of {value:g} m{what} is not physical", expected=f"a size in [{lo:g}, {hi:g}] m")
+    else:
+        return True
+    return False
 
 
 def physical(ck: Checker, span: m.Span, key: str, value: float, what: str = "") -> bool:
