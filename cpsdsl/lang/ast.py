@@ -197,9 +197,10 @@ class JointA:
 
 @dataclass(frozen=True)
 class EntityProp:
-    key: str  # mass friction restitution color_name color_rgb static at_location at_xy on joint
+    key: str  # mass friction restitution color_name color_rgb static yaw at_location at_xy on joint
     value: Union[Number, Name, tuple[Number, ...], JointA, None]
     span: Span
+    unit: Name | None = None  # yaw's
 
 
 @dataclass(frozen=True)
@@ -222,12 +223,14 @@ class GoalDecl:
 
 @dataclass(frozen=True)
 class SetPropA:
-    """`e.prop = v`, or of one of its joints: `e.joint.prop = v` (SI units)."""
+    """`E.P = v [unit]`, `E.P *= k`, `E.P = (x, y)` or `E.P = NAME`, and of one of an entity's
+    joints: `E.J.P = v` (SI units); E is an entity, `table` or `robot`."""
 
     entity: Name
     prop: Name
-    value: Number
+    value: Union[Number, tuple[Number, ...], Name]
     scale: bool
+    unit: Name | None = None
     joint: Name | None = None
 
 
@@ -254,6 +257,7 @@ class ControllerChangeA:
     param: Name
     value: Number
     scale: bool
+    unit: Name | None = None
 
 
 ChangeA = Union[SetPropA, AddEntityA, RemoveEntityA, RedefineA, ControllerChangeA]

@@ -60,6 +60,8 @@ _TIGHT = {
     "scale_prop": ({"."}, {"."}),
     "set_joint_prop": ({"."}, {"."}),
     "scale_joint_prop": ({"."}, {"."}),
+    "set_coord": ({"."}, {"."}),
+    "set_name": ({"."}, {"."}),
     "pin_controller": ({"."}, {"."}),
     "scale_controller": ({"."}, {"."}),
     "jitter": ({"."}, {"."}),
