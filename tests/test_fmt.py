@@ -34,7 +34,8 @@ def plain(x):
     if isinstance(x, Span):
         return None
     if dataclasses.is_dataclass(x):
-        return (type(x).__name__,) + tuple(plain(getattr(x, f.name)) for f in dataclasses.fields(x) if f.name != "source")
+        return (type(x).__name__,) + tuple(plain(getattr(x, f.name)) for f in dataclasses.fields(x)
+                                     if f.name != "source" and f.compare)
     if isinstance(x, (tuple, list)):
         return tuple(plain(v) for v in x)
     return x

@@ -226,7 +226,7 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\naction a(o: item) controller shak(target = o)\n'},
         [
             'm.cpsd:3:30: error: unknown skill `shak`',
-            '  expected `pick_place`, `push`, `shake`, `uncover`, `wait`',
+            '  expected `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`',
             '  hint: did you mean `shake`?',
         ],
         id='unknown_skill',
@@ -542,7 +542,7 @@ CASES = [
         [
             's.cps:2:5: error: no domain module `kitchn`',
             '  expected a file kitchn.cpsd',
-            "  hint: modules are looked up next to the file, in a domains/ folder next to or above it, in --path folders, in CPSDSL_PATH and in cpsdsl's library (`kitchen`); did you mean `kitchen`?",
+            "  hint: modules are looked up next to the file, in a domains/ folder next to or above it, in --path folders, in CPSDSL_PATH and in cpsdsl's library (`kitchen`, `workshop`); did you mean `kitchen`?",
         ],
         id='missing_module',
     ),

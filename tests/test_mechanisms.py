@@ -64,7 +64,7 @@ def test_a_joint_declared_in_units_is_resolved_in_si(tmp_path):
         "  joint slide { prismatic axis x limits [0, 15] cm friction 30 N damping 2 Ns/m spring 40 N/m }\n"
         "entity k : dial knob() static at (0.4, -0.2)"
         "  joint dial { revolute limits [-90, 180] deg friction 0.3 Nm spring 0.1 Nm/rad detent 0.02 Nm }\n"
-        "entity t : toggle lever() static at (0.4, 0.25)  joint pivot { axis x }\n") + GOAL)
+        "entity t : toggle lever() static at (0.35, 0.33)  joint pivot { axis x }\n") + GOAL)
     assert model.entity("d").joint("slide") == m.Joint("slide", "prismatic", "x", 0.0, 0.15, 30.0, 2.0, 40.0, 0.0)
     dial = model.entity("k").joint("dial")
     assert (dial.lower, dial.upper) == pytest.approx((-math.pi / 2, math.pi))
@@ -91,7 +91,7 @@ def test_a_novelty_may_change_the_joint_of_an_entity_it_adds(tmp_path):
 def test_an_unknown_shape_lists_the_shapes(tmp_path):
     out = errors(tmp_path, HEAD + "entity d : cabinet drawr() static at (0.5, 0.1)\n" + GOAL)
     assert out[0].startswith(f"{tmp_path / 's.cps'}:4:20: error: unknown shape `drawr`")
-    assert "expected `box`, `cylinder`, `plate`, `button`, `drawer`, `door`, `lever`, `knob`" in out[0]
+    assert "expected `box`, `button`, `cylinder`, `door`, `drawer`, `knob`, `lever`, `plate`" in out[0]
     assert "did you mean `drawer`?" in out[0]
 
 
