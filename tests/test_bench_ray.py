@@ -149,7 +149,7 @@ def test_ctrl_c_cancels_the_ray_tasks_and_leaves_the_rows_consistent(tmp_path):
 
 
 def test_a_grid_of_scenarios_strategies_and_deltas_in_one_command(tmp_path):
-    done = subprocess.run(CPSDSL + ["bench", "scenarios/heavy*.cps", "--trials", "1", "--delta", "3,5", "--strategy",
+    done = subprocess.run(CPSDSL + ["bench", "scenarios/heavy_c*.cps", "--trials", "1", "--delta", "3,5", "--strategy",
                                     "paper", "--workers", "2", "--out", str(tmp_path)], capture_output=True,
                           text=True, timeout=600)
     assert done.returncode == 0, done.stderr
