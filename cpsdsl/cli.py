@@ -9,6 +9,7 @@ No logic lives here beyond argument handling and exit codes:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import os
 import sys
@@ -217,7 +218,7 @@ def cmd_run(args) -> int:
 
     from .cps.agent import Options
     from .cps.run import run_scenario
-    from .io import LEARNED_DOMAIN
+    from .io import LEARNED_DOMAIN, MEDIA_INDEX
     from .view import LiveView
 
     model = _load(args)
@@ -228,6 +229,7 @@ def cmd_run(args) -> int:
     _planner(args.planner, costs=True)
     if args.validate:
         _val()
+    recording = _recording(args) if args.record else _no_recording(args)
     opts = Options(seed=args.seed, strategy=args.strategy, delta=args.delta, grid=args.grid, accept=args.accept,
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
                    run_through=args.run_through, incubate=not args.no_incubation, planner=args.planner,
@@ -236,7 +238,7 @@ def cmd_run(args) -> int:
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
                                knowledge=Path(args.knowledge) if args.knowledge else None, emit=args.emit,
-                               backend=args.backend, world_options=_world_options(args))
+                               backend=args.backend, world_options=_world_options(args), record=recording)
     except KeyboardInterrupt as e:
         print(f"cpsdsl: interrupted; what was learned so far is in {out}", file=sys.stderr)
         return _interrupted(e)
@@ -245,7 +247,75 @@ def cmd_run(args) -> int:
     else:
         view.done(summary)
         print(f"run directory: {out}", file=sys.stderr)
+        if recording is not None:
+            print(f"recordings: {out / MEDIA_INDEX}", file=sys.stderr)
     return EXIT_OK if summary["solved"] else EXIT_FAIL
+
+
+def _no_recording(args) -> None:
+    """`run` without --record: --fps, --size and --video would be ignored, so they are refused."""
+    given = [f"--{name}" for name in ("fps", "size", "video") if getattr(args, name) is not None]
+    if given:
+        raise InputError(f"{', '.join(given)}: how --record records; add --record")
+
+
+def _recording(args):
+    """The `sim.record.Recording` of --fps, --size and --video; exit 2 for a world that cannot
+    be filmed or without imageio, a warning when MP4 falls back to GIF (no ffmpeg)."""
+    from .world import backend_class
+
+    backend = getattr(args, "backend", "pybullet")
+    if backend != "pybullet":
+        raise InputError(f"--record films the pybullet world (the {backend} world has nothing to show); "
+                         f"drop --backend {backend}")
+    backend_class("pybullet")  # the simulator, quietly
+    from .sim.record import DEFAULT_FPS, DEFAULT_SIZE, Recording
+
+    width, height = args.size or DEFAULT_SIZE
+    recording, note = Recording(args.fps or DEFAULT_FPS, width, height, args.video or "mp4").encoder()
+    if note:
+        print(f"cpsdsl: warning: {note}", file=sys.stderr)
+    return recording
+
+
+def cmd_replay(args) -> int:
+    """Simulate one episode or variant of a run again, check it against the trace, and film it."""
+    from .cps.replay import Replay, ReplayMismatch, plan_clip
+    from .view import output_console
+
+    recording = _recording(args)
+    run_dir = Path(args.run_dir)
+    console = output_console(stderr=True)
+    try:
+        replay = Replay(run_dir, Path(args.scenario) if args.scenario else None, tuple(args.path or ()))
+        clip = plan_clip(replay.run, args.episode, args.variant)
+        what = f"episode {clip.episode}" if clip.kind == "episode" else f"variant {clip.variant} ({clip.action})"
+        frames = 1 + int(clip.sim_s() * recording.fps)
+        console.print(f"replaying {what}: {len(clip.setup)} step(s) to its start, {len(clip.steps)} filmed, "
+                      f"about {frames} frames")
+        with _frames_progress(console, frames) as on_frame:
+            entry = replay.film(clip, recording, on_frame,
+                                progress=lambda line: console.print(line, markup=False, highlight=False))
+    except ReplayMismatch as e:
+        print(f"cpsdsl: {e}", file=sys.stderr)
+        return EXIT_FAIL
+    console.print(f"{what} replayed as the trace has it; wrote {run_dir / entry['file']} ({entry['frames']} frames, "
+                  f"{entry['sim_s']:g} sim s) and {run_dir / entry['poster']}", markup=False, highlight=False)
+    return EXIT_OK
+
+
+@contextlib.contextmanager
+def _frames_progress(console, total: int):
+    """A progress bar of the frames filmed, on a terminal (a frame takes ~50 ms); None in a pipe."""
+    if not console.is_terminal:
+        yield None
+        return
+    from rich.progress import BarColumn, Progress, TextColumn
+
+    with Progress(TextColumn("  frames"), BarColumn(), TextColumn("{task.completed}/{task.total}"), console=console,
+                  transient=True) as progress:
+        task = progress.add_task("frames", total=total)
+        yield lambda n: progress.update(task, completed=n)
 
 
 def _world_options(args) -> dict:
@@ -459,6 +529,26 @@ def _pixels(text: str) -> int:
     return value
 
 
+def _bounded_int(upper: int):
+    def parse(text: str) -> int:
+        value = _positive_int(text)
+        if value > upper:
+            raise argparse.ArgumentTypeError(f"must be at most {upper}")
+        return value
+    return parse
+
+
+def _video_size(text: str) -> tuple[int, int]:
+    """`320x240` -> (320, 240): even sides (MP4's colour planes are half size), 16 to MAX_PIXELS."""
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, e.g. 320x240, not {text!r}")
+    size = tuple(int(p) for p in parts)
+    if not all(16 <= v <= MAX_PIXELS and v % 2 == 0 for v in size):
+        raise argparse.ArgumentTypeError(f"each side must be an even number from 16 to {MAX_PIXELS}")
+    return size
+
+
 def _natural(text: str) -> int:
     value = _int(text)
     if value < 0:
@@ -491,6 +581,16 @@ def build_parser() -> argparse.ArgumentParser:
                         help=f"the world's simulator (default {DEFAULT_BACKEND}; symbolic: kinematics and declared "
                              f"rules, milliseconds per run)")
         sp.add_argument("--rules", metavar="YAML", help="symbolic backend: the skills' declared outcome rules")
+
+    def record_args(sp, when):
+        from .sim.record import DEFAULT_FPS, DEFAULT_SIZE, MAX_FPS, VIDEO_FORMATS
+
+        sp.add_argument("--fps", type=_bounded_int(MAX_FPS), metavar="N",
+                        help=f"{when}frames per simulated second, at most {MAX_FPS} (default {DEFAULT_FPS})")
+        sp.add_argument("--size", type=_video_size, metavar="WxH",
+                        help=f"{when}the pictures' size in pixels, even numbers (default {DEFAULT_SIZE[0]}x{DEFAULT_SIZE[1]})")
+        sp.add_argument("--video", choices=VIDEO_FORMATS,
+                        help=f"{when}the clips' format (default mp4; gif when no ffmpeg is found)")
 
     def scenario_args(sp, worlds=True):
         sp.add_argument("file", help="a scenario (.cps) or domain module (.cpsd)")
@@ -545,7 +645,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help="learned actions in domain.learned.pddl: those that add something (default), or every "
                          "accepted variant (controllers.yaml always has them all)")
     planner_args(sp, "the agent's planner; it must read action costs")
+    sp.add_argument("--record", action="store_true",
+                    help="film every episode and babbled variant into DIR/media/ (pybullet; pip install 'cpsdsl[record]')")
+    record_args(sp, "with --record: ")
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("replay", help="simulate one episode or variant of a run again, as its trace has it, and film it")
+    sp.add_argument("run_dir", metavar="RUN_DIR", help="a finished run directory (of the pybullet backend)")
+    g = sp.add_mutually_exclusive_group(required=True)
+    g.add_argument("--episode", type=_positive_int, metavar="N", help="episode N (from 1, as in the trace)")
+    g.add_argument("--variant", metavar="K|NAME",
+                   help="the run's K-th babbled variant (from 1), or the one learned as action NAME")
+    sp.add_argument("--scenario", metavar="FILE", help="the run's scenario (default: the file summary.json names)")
+    sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
+    record_args(sp, "")
+    sp.set_defaults(func=cmd_replay)
 
     sp = sub.add_parser("sweep", help="run one plan action across a parameter's range from the state before it")
     scenario_args(sp)

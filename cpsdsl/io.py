@@ -20,6 +20,8 @@ TRACE = "trace.jsonl"  # one record per event of the loop
 SUMMARY = "summary.json"  # the run's measures
 RUN_FILES = (DOMAIN, PROBLEM, LEARNED_DOMAIN, LEARNED_PROBLEM, CONTROLLERS, TRACE, SUMMARY)
 PLANS = "plans"  # each episode's plan as the planner returned it, for VAL and other tools
+MEDIA = "media"  # `--record` / `cpsdsl replay`: a video and a poster of each clip, and MEDIA_INDEX
+MEDIA_INDEX = f"{MEDIA}/index.json"  # the clips, in the order they happened (cpsdsl.sim.record)
 
 
 def plan_file(episode: int) -> str:
@@ -27,24 +29,42 @@ def plan_file(episode: int) -> str:
     return f"{PLANS}/episode-{episode:03d}.plan"
 
 
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write `text` to a temporary file beside `path`, then rename it into place.
-
-    The file gets the mode `open` would give it (0666 less the umask): mkstemp's
-    0600 made results unreadable to a group sharing a machine."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+def write_atomic(path: str | Path, text: str | bytes) -> None:
+    """Write `text` (UTF-8) or bytes to a temporary file beside `path`, then rename it into place."""
+    f = AtomicFile(path)
     try:
-        os.fchmod(fd, 0o666 & ~_umask())
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
+        with open(f.tmp, "wb") as out:
+            out.write(text if isinstance(text, bytes) else text.encode("utf-8"))
+            out.flush()
+            os.fsync(out.fileno())
+        f.commit()
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        f.discard()
         raise
+
+
+class AtomicFile:
+    """A temporary file beside `path` for a writer to fill (`write_atomic`, a video encoder):
+    `commit` renames it to `path`, `discard` removes it, so `path` is either absent or complete.
+    It keeps `path`'s suffix, by which encoders pick a format, and has the mode `open` would
+    give it (0666 less the umask): mkstemp's 0600 made results unreadable to a group sharing
+    a machine."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=self.path.suffix, dir=self.path.parent)
+        self.tmp = Path(tmp)
+        try:
+            os.fchmod(fd, 0o666 & ~_umask())
+        finally:
+            os.close(fd)
+
+    def commit(self) -> None:
+        os.replace(self.tmp, self.path)
+
+    def discard(self) -> None:
+        self.tmp.unlink(missing_ok=True)
 
 
 def _umask() -> int:

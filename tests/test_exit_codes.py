@@ -128,7 +128,7 @@ def test_bad_input_is_refused_with_a_message(entry, command, spec, scratch):
 def test_every_surface_has_cases():
     """A manifest that matched no files, or a surface lost, would pass vacuously."""
     surfaces = {p.values[0].parent.name for p in cases()}
-    assert surfaces == {"scenarios", "pddl", "knowledge", "rules", "bench", "cli"}
+    assert surfaces == {"scenarios", "pddl", "knowledge", "rules", "bench", "cli", "replay"}
 
 
 # ---- inputs git cannot hold ---------------------------------------------------------------------

@@ -34,6 +34,9 @@ def run(name: str, out: Path, strategy: str = "paper", seed: int = 0, novelty: s
                         backend="symbolic", world_options={"rules": RULES})
 
 
+ADDED = {"context_episode", "context_step"}  # record fields added since (issue 15): not the strategy's doing
+
+
 @pytest.mark.parametrize("name, seed, digest", [
     ("heavy_cover", 0, "55add42bdf64d366"),
     ("heavy_cover", 1, "eb59f54d04816fb1"),
@@ -42,7 +45,7 @@ def run(name: str, out: Path, strategy: str = "paper", seed: int = 0, novelty: s
 ])
 def test_the_paper_strategy_is_pinned(name, seed, digest, tmp_path):
     run(name, tmp_path, seed=seed)
-    text = "\n".join(json.dumps({k: v for k, v in r.items() if "wall" not in k}, sort_keys=True)
+    text = "\n".join(json.dumps({k: v for k, v in r.items() if "wall" not in k and k not in ADDED}, sort_keys=True)
                      for r in records(tmp_path))
     assert hashlib.sha256(text.encode()).hexdigest()[:16] == digest
 

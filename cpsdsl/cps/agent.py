@@ -263,7 +263,7 @@ class Agent:
             self.trace.add("incubation", episode=ep, incubation=inc.id, failure=str(failure), action=step.name,
                            args=list(step.args), missing=list(failure.missing), resumed=bool(inc.plan))
             self._emit("incubation", incubation=inc.id, failure=str(failure), resumed=bool(inc.plan))
-        inc.plan, inc.failed_at, inc.tokens, inc.trail = list(plan), failed_at, run.tokens, run.trail
+        inc.plan, inc.failed_at, inc.tokens, inc.trail, inc.episode = list(plan), failed_at, run.tokens, run.trail, ep
         return inc
 
     def _serve(self, inc: incubate.Incubation) -> incubate.Incubation | None:
@@ -285,7 +285,7 @@ class Agent:
                            aeps=[str(a) for a in aeps])
             self._emit("aeps", mode=inc.mode, round=inc.round, aeps=[str(a) for a in aeps])
             if aeps:
-                inc.queue, inc.contexts = aeps, inc.tokens
+                inc.queue, inc.contexts, inc.context_episode = aeps, inc.tokens, inc.episode
                 return True
         return False
 
@@ -299,7 +299,8 @@ class Agent:
         current = k.setting()[focus]
         tried = inc.tried.setdefault(c.target, [])
         values = self.strategy.variants(c, spec, current, list(tried), self.rng)
-        self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values)
+        self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values,
+                       context_episode=inc.context_episode, context_step=c.position)
         self._emit("aep", aep=str(c), mode=c.mode, n=len(values))
         while values:
             for value in values:
@@ -312,6 +313,7 @@ class Agent:
         """Run one variant from the failure context: (its outcome, accepted)."""
         settings = {**k.setting(), focus: value}
         before = self.restore_world(inc.contexts[c.position])
+        self._emit("babble", episode=ep, aep=str(c), action=c.action, param=focus, value=value)
         variant = replace(k, settings=tuple(settings.items()))
         result, after, verdict = self.run_action(variant, c.args, before)
         self.t.explore_sim_s += result.sim_s

@@ -79,5 +79,13 @@ def literal_text(lit: Literal) -> str:
     return atom if lit.positive else f"not {atom}"
 
 
+def parse_literal(text: str) -> Literal:
+    """The literal that `literal_text` wrote: a trace's `pred(a, b)` or `not pred(a, b)` read back."""
+    positive = not text.startswith("not ")
+    predicate, _, args = (text if positive else text[4:]).partition("(")
+    args = args.removesuffix(")")
+    return Literal(predicate, tuple(a.strip() for a in args.split(",")) if args else (), positive)
+
+
 def fact_text(f: Fact) -> str:
     return f"{f.predicate}({', '.join(f.args)})"

@@ -89,11 +89,13 @@ class Incubation:
     plan: list = field(default_factory=list)  # the latest failed plan of this failure
     failed_at: int = 0
     tokens: list = field(default_factory=list)  # world states before each step of that plan
+    episode: int = 0  # the episode of that plan
     mode: str | None = None
     round: int = 1
     stage: int = 0  # the strategy's own place in its schedule within a round
     queue: list = field(default_factory=list)
     contexts: list = field(default_factory=list)  # the tokens the queued AEPs' positions refer to
+    context_episode: int = 0  # the episode they were saved in
     trail: list = field(default_factory=list)  # (atoms before, atoms after) of each executed step of that plan
     explored: set = field(default_factory=set)  # AEP keys already babbled here
     tried: dict = field(default_factory=dict)  # AEP target -> [(value, outcome, accepted)] of every pass

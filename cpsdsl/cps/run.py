@@ -7,8 +7,9 @@ learned domains, the problems, controllers.yaml, trace.jsonl, summary.json.
 
 from __future__ import annotations
 
+import hashlib
 import time
-from dataclasses import replace
+from dataclasses import fields, is_dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -32,12 +33,17 @@ from .trace import FORMAT, Trace
 
 def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: Path | None,
                  view=None, knowledge: Path | None = None, jitter_seed: int | None = None,
-                 emit: str = "informative", backend: str = DEFAULT_BACKEND, world_options: dict | None = None) -> dict:
+                 emit: str = "informative", backend: str = DEFAULT_BACKEND, world_options: dict | None = None,
+                 record=None) -> dict:
     """Run the CPS loop in the world of `novelty`; returns the summary (also written).
 
     `jitter_seed` draws the scenario's declared `jitter` into the world (bench trials); None keeps it nominal.
     `emit` is which learned actions domain.learned.pddl carries: "informative" or "all" (see `KnowledgeBase.domain`).
-    `backend` names the world's simulator (`cpsdsl.world.BACKENDS`), `world_options` go to its constructor."""
+    `backend` names the world's simulator (`cpsdsl.world.BACKENDS`), `world_options` go to its constructor.
+    `record` (a `sim.record.Recording`) films every episode and variant into the run directory's media/."""
+    if record is not None and (backend != "pybullet" or out_dir is None):
+        raise InputError("a recording films the pybullet world into a run directory"
+                         + (f" (the {backend} world has nothing to show)" if backend != "pybullet" else ""))
     World = backend_class(backend)
     start = time.perf_counter()
     trace = Trace(out_dir)
@@ -50,25 +56,70 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     except WorldDiverged as e:
         raise InputError(f"{model.source or model.name}: the world is not physical before any action ({e}); "
                          f"check the masses, sizes and positions of the scenario and its novelty") from None
+    recorder = None
+    if record is not None:
+        from ..sim.record import Recorder
+
+        recorder = Recorder(world, out_dir, record)
+        view = filming(recorder, view)
     agent = Agent(model, world, options, trace, kb=kb, view=view)
     initial = world.observe()
     interrupted: KeyboardInterrupt | None = None  # Ctrl-C, or SIGTERM as the CLI's `Terminated`
     try:
         summary = agent.run()
+        if recorder is not None:
+            recorder.stop()  # the last episode's clip
     except KeyboardInterrupt as e:
         interrupted = e
         summary = agent.summary()
     finally:
+        if recorder is not None:
+            recorder.abort()  # a clip cut short is not kept (nothing, if the run ended)
         world.close()
     summary["novelty"] = world_model.novelty
     summary["wall_s"] = time.perf_counter() - start
     summary["interrupted"] = interrupted is not None
+    summary["backend"] = backend
+    summary["scenario_file"] = str(Path(model.source).resolve()) if model.source and Path(model.source).is_file() else None
+    summary["scenario_digest"] = scenario_digest(model)
+    summary["jitter_seed"] = jitter_seed
     if knowledge:
         summary["knowledge"] = str(knowledge)
     write_outputs(trace, model, world_model, agent.kb, initial, summary, emit)
     if interrupted is not None:
         raise interrupted  # the same one: the CLI's exit code tells SIGTERM from Ctrl-C
     return summary
+
+
+def filming(recorder, view=None):
+    """The agent's events for `view`, cutting `recorder`'s clips on the way: an episode from
+    its plan (the world just reset) to its failure or the run's end, a variant from the
+    restored failure context (`babble`) to its verdict."""
+    def on_event(event: str, /, **fields) -> None:
+        if event == "plan":
+            recorder.start("episode", fields["episode"])
+        elif event == "babble":
+            recorder.start("variant", fields["episode"], fields["action"])
+        elif event == "variant":
+            recorder.stop("accepted" if fields["accepted"] else "rejected")
+        elif event == "failure":
+            recorder.stop()
+        if view is not None:
+            view(event, **fields)
+    return on_event
+
+
+def scenario_digest(model: Model) -> str:
+    """SHA-256 of what the scenario says, not of its text or where it lies (comments, layout, the
+    file's path and the source spans leave it alone): `cpsdsl replay` refuses a scenario that
+    changed since the run."""
+    def meaning(x):
+        if is_dataclass(x):
+            return type(x).__name__, tuple((f.name, meaning(getattr(x, f.name))) for f in fields(x)
+                                           if f.name not in ("span", "source"))
+        return tuple(map(meaning, x)) if isinstance(x, (tuple, list)) else x
+
+    return hashlib.sha256(repr(meaning(model)).encode("utf-8")).hexdigest()
 
 
 def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeBase, initial, summary: dict,

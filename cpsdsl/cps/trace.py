@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..io import PLANS, TRACE, append_line, write_atomic
+from ..io import MEDIA, MEDIA_INDEX, PLANS, TRACE, append_line, write_atomic
 
 # The run directory's format, written as summary.json's `format`; what bumps it: docs/run-directory.md.
 FORMAT = 1
@@ -29,7 +29,7 @@ def _round(x):
 
 class Trace:
     """Appends records to `<dir>/trace.jsonl`; None as dir keeps them in memory only.
-    A run into a folder that held one starts both the trace and plans/ afresh."""
+    A run into a folder that held one starts the trace, plans/ and media/ afresh."""
 
     def __init__(self, out_dir: Path | None):
         self.out_dir = out_dir
@@ -39,6 +39,9 @@ class Trace:
             (out_dir / TRACE).write_text("")
             for stale in (out_dir / PLANS).glob("episode-*.plan"):  # a run again into the same folder
                 stale.unlink()
+            for stale in (out_dir / MEDIA).glob("*"):  # its clips would pass for this run's
+                if stale == out_dir / MEDIA_INDEX or stale.name.startswith(("episode-", "variant-")):
+                    stale.unlink()
 
     def add(self, kind: str, **fields) -> dict:
         rec = _round({"type": kind, **fields})

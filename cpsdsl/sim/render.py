@@ -33,8 +33,9 @@ def camera_image(world: PyBulletWorld, width: int = 800, height: int = 600) -> n
     )
     proj = p.computeProjectionMatrixFOV(CAMERA_FOV_DEG, width / height, 0.05, 5.0, physicsClientId=world.client)
     _, _, rgba, _, _ = p.getCameraImage(
-        width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=world.client
-    )
+        width, height, view, proj, renderer=p.ER_TINY_RENDERER, flags=p.ER_NO_SEGMENTATION_MASK,
+        physicsClientId=world.client,
+    )  # no segmentation mask: the same pixels, a tenth faster (recordings take thousands of pictures)
     return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
 
 
@@ -51,7 +52,7 @@ def render(model: Model, path: str | Path, width: int = 800, height: int = 600) 
         world.close()
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.suffix.lower() == ".png":
-        path.write_bytes(_png(rgb))
+        path.write_bytes(png(rgb))
     else:
         import matplotlib
 
@@ -62,7 +63,7 @@ def render(model: Model, path: str | Path, width: int = 800, height: int = 600) 
     return path
 
 
-def _png(rgb: np.ndarray) -> bytes:
+def png(rgb: np.ndarray) -> bytes:
     """Encode an RGB image as PNG (zlib only, so no imaging library is needed)."""
     h, w, _ = rgb.shape
     raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))

@@ -16,6 +16,7 @@ together in the token.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Callable
 
 import pybullet as p
 
@@ -59,6 +60,7 @@ class PyBulletWorld(Observed):
         self._feeding = False
         self._skill_steps = 0  # steps into the running skill: the latch feed's phase, the same on every replay
         self._budget = 0  # steps left to the running skill or way home; 0 = no skill running
+        self._hook: Callable[[], None] | None = None  # `watch`
         self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step)
         self.arm.set_home()
         for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
@@ -71,6 +73,16 @@ class PyBulletWorld(Observed):
         self._zero = self.save()
 
     # -- clock -----------------------------------------------------------------
+    def watch(self, hook: Callable[[], None] | None) -> None:
+        """Call `hook()` after every physics step from now on (a recorder taking its frames);
+        None stops it.  The arm is handed the plain step back, so an unwatched world pays nothing."""
+        self._hook = hook
+        self.arm.step = self._step if hook is None else self._watched_step
+
+    def _watched_step(self) -> None:
+        self._step()
+        self._hook()
+
     def _step(self) -> None:
         p.stepSimulation(physicsClientId=self.client)
         self._steps += 1

@@ -1,0 +1,20 @@
+; problem heavy_cover, world: heavier
+(define (problem heavy_cover-heavier)
+  (:domain kitchen)
+  (:objects
+    cover - lid
+    cup - container
+    loc_a - location
+  )
+  (:init
+    (at cover loc_a)
+    (at cup loc_a)
+    (covered cup)
+    (is_visible cover)
+    (is_visible cup)
+    (lid_of cover cup)
+    (reachable cover)
+    (reachable cup)
+  )
+  (:goal (not (at cover loc_a)))
+)
