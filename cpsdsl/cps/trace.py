@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..io import PLANS, REPORT, SCENARIO, TRACE, append_line, write_atomic
+from ..io import MEDIA, MEDIA_INDEX, PLANS, REPORT, SCENARIO, TRACE, append_line, write_atomic
 
 # The run directory's format, written as summary.json's `format`; what bumps it: docs/run-directory.md.
 FORMAT = 1
@@ -29,7 +29,7 @@ def _round(x):
 
 class Trace:
     """Appends records to `<dir>/trace.jsonl`; None as dir keeps them in memory only.
-    A run into a folder that held one starts both the trace and plans/ afresh."""
+    A run into a folder that held one starts the trace, plans/ and media/ afresh."""
 
     def __init__(self, out_dir: Path | None):
         self.out_dir = out_dir
@@ -41,6 +41,9 @@ class Trace:
                 stale.unlink()
             for stale in (SCENARIO, REPORT):  # another run's: this one writes its own, or none
                 (out_dir / stale).unlink(missing_ok=True)
+            for stale in (out_dir / MEDIA).glob("*"):  # its clips would pass for this run's
+                if stale == out_dir / MEDIA_INDEX or stale.name.startswith(("episode-", "variant-")):
+                    stale.unlink()
 
     def add(self, kind: str, **fields) -> dict:
         rec = _round({"type": kind, **fields})
