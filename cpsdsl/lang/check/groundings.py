@@ -183,13 +183,14 @@ def _joint_arg(ck: Checker, rel: str, arg, of: m.Term, env) -> m.Term:
         owners = [e for e in ck.entities.values() if is_subtype(ck, e.type, env[of.name])]
         shapes = [e.shape.kind for e in owners] or list(catalog.SHAPES)  # a domain module: any shape's
         known = list(dict.fromkeys(j.name for k in shapes for j in catalog.SHAPES[k].joints))
-        owner = f"`{env[of.name]}`" if owners else "any shape"
+        owner = f"`{env[of.name]}`" if owners else None
     else:
         return m.Str(arg.value)  # not an entity: reported already
     if arg.value not in known:
         articulated = ", ".join(f"`{k}`" for k, s in catalog.SHAPES.items() if s.joints)
-        ck.error(arg.span, f"{owner} has no joint `{arg.value}`",
-                 expected=f"one of its joints: {', '.join(f'`{j}`' for j in known)}" if known
+        listed = ", ".join(f"`{j}`" for j in known)
+        ck.error(arg.span, f"{owner} has no joint `{arg.value}`" if owner else f"no shape has a joint `{arg.value}`",
+                 expected=(f"one of its joints: {listed}" if owner else f"a joint of a shape: {listed}") if known
                  else f"an articulated entity (shapes with joints: {articulated})",
                  hint=did_you_mean(arg.value, known))
     return m.Str(arg.value)

@@ -70,9 +70,9 @@ cases:
   unclosed-brace.cps: {message: "unexpected end of file"}
   unclosed-paren.cps: {message: "this item is incomplete"}
   unit-dimension.cps: {message: "`deg` measures angle, but `rate` is a speed"}
-  unknown-joint.cps: {message: "unknown joint `plunge` in `joint`"}
+  unknown-joint.cps: {message: ["no shape has a joint `plunge`", "did you mean `plunger`?"]}
   unknown-object.cps: {message: "unknown object `cupp`"}
-  unknown-skill.cps: {message: ["unknown skill `teleport`", "expected `pick_place`, `push`, `shake`, `uncover`, `wait`"]}
+  unknown-skill.cps: {message: ["unknown skill `teleport`", "expected `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`"]}
   unknown-type.cps: {message: "unknown type `contaner`"}
   unknown-unit.cps: {message: "unknown unit `furlongs`"}
   use-broken-module.cps:
