@@ -128,3 +128,24 @@ def test_the_bench_page_loads_shows_its_figures_and_sorts(browser, tmp_path, cap
     assert browser.execute_script(column) == sorted(before, reverse=True)
     assert errors(browser) == []
     screenshot(browser, "report-bench.png", tmp_path)
+
+
+def test_a_recorded_run_page_plays_its_own_clips(browser, tmp_path):
+    """End to end: `cpsdsl run --record --report` (heavy cover, small clips to keep it quick),
+    and the page it writes plays the run's own videos at their episodes and variants."""
+    import json
+
+    pytest.importorskip("imageio_ffmpeg", reason="imageio-ffmpeg is not installed: pip install 'cpsdsl[test]'")
+    out = tmp_path / "heavy"
+    assert main(["run", str(ROOT / "scenarios" / "heavy_cover.cps"), "--seed", "0", "--record", "--fps", "2",
+                 "--size", "160x120", "--report", "--out", str(out)]) == 0
+    clips = json.loads((out / "media" / "index.json").read_text())["clips"]
+    assert {c["kind"] for c in clips} == {"episode", "variant"}
+    assert open_page(browser, out / "report.html") == []
+    assert browser.execute_script("return document.querySelectorAll('video').length") == len(clips)
+    wait(browser, "return Array.from(document.querySelectorAll('video')).every(v => v.readyState >= 1)")
+    assert browser.execute_script("return Array.from(document.querySelectorAll('video'))"
+                                  ".map(v => [v.videoWidth, v.videoHeight, v.error])") == [[160, 120, None]] * len(clips)
+    browser.execute_script("const v = document.querySelector('video'); v.muted = true; v.play()")
+    wait(browser, "const v = document.querySelector('video'); return !v.paused && v.currentTime > 0")
+    assert errors(browser) == []

@@ -127,6 +127,10 @@ def test_parents_first_is_a_deterministic_order():
 def test_the_strips_dialect_of_every_scenario_is_read_and_planned_by_pyperplan(name, world, tmp_path):
     """...and pyperplan's plan, in the complements' world, is a valid plan of the costs dialect: VAL says so."""
     domain, problem = compile_model(load(ROOT / "scenarios" / f"{name}.cps"), world)
+    if name == "tall_block":  # its goal negates `at`, which no precondition of its domain does
+        with pytest.raises(DialectError, match=r"the goal `\(not \(at short loc_a\)\)` has no STRIPS form"):
+            strips(domain, problem)
+        return
     d, p = write(tmp_path / "strips", *strips(domain, problem))
     task = read_by_every_tool(d, p)
     assert not {"NEGATIVE_CONDITIONS", "ACTIONS_COST"} & task.kind.features

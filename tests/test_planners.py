@@ -173,15 +173,15 @@ def test_lama_solves_heavy_cover_and_every_episode_leaves_its_plan(tmp_path):
         assert [str(s) for s in steps] == e["plan"] and cost >= len(steps)
 
 
-def test_lama_first_plans_every_episode_but_ignores_the_costs_the_agent_needs(tmp_path):
-    """What the warning warns of: lama-first searches as if every action cost 1, so the episode
-    that must try push_orientation_120 pushes the cover as before and then the cup with the
-    variant (two steps, cost 20, rather than the variant on the cover, cost 10): the variant is
-    never tried where it would work, and heavy_cover stays unsolved."""
+def test_lama_first_ignores_costs_but_tries_a_new_action_where_it_was_found(tmp_path):
+    """lama-first searches as if every action cost 1.  It once put the forced
+    push_orientation_120 on the cup (two steps: the cover pushed as before, then the cup) and
+    heavy_cover stayed unsolved; a forced action now requires the arguments it was found on
+    (`cps_here`), so every forced episode pushes the cover with it, whatever the planner."""
     summary = symbolic_run("heavy_cover", tmp_path, planner="fd:lama-first")
-    assert summary["planner"] == "fd:lama-first" and not summary["solved"]
+    assert summary["planner"] == "fd:lama-first" and summary["solved"]
     forced = [e for e in records(tmp_path, "episode") if e["forced"]]
-    assert forced and all(e["plan"][0] == "push(cover, loc_a)" for e in forced)
+    assert forced and all(e["plan"][0] == f"{e['forced']}(cover, loc_a)" for e in forced)
     for e in records(tmp_path, "episode"):
         assert [str(s) for s in parse_plan((tmp_path / plan_file(e["episode"])).read_text())[0]] == e["plan"]
 

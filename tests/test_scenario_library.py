@@ -18,7 +18,7 @@ from cpsdsl.cps.agent import Options
 from conftest import ROOT
 
 DOC = ROOT / "docs" / "scenarios.md"
-FAST_NOVELTIES = ("sticky_cover",)  # the novelties the default suite runs (each under 10 s)
+FAST_NOVELTIES = ("sticky_cover", "workshop_jammed_drawer")  # the novelties the default suite runs (each under 10 s)
 
 
 def library() -> dict[str, tuple[str, str]]:
@@ -40,7 +40,7 @@ def test_the_library_has_every_group_and_a_render_per_scenario():
     assert len(LIBRARY) >= 10
     groups = {g.split(",")[0] for g, _ in LIBRARY.values()}
     assert {"object property", "new object", "hidden rule", "actuator (controller)", "actuator (robot)",
-            "distractors", "two novelties", "table", "pose"} <= groups
+            "distractors", "two novelties", "table", "pose", "mechanism"} <= groups
     for name in LIBRARY:
         assert (ROOT / "scenarios" / f"{name}.cps").is_file(), name
         assert (ROOT / "docs" / "img" / f"{name}.png").is_file(), name

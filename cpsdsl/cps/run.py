@@ -118,7 +118,7 @@ def scenario_digest(model: Model) -> str:
     def meaning(x):
         if is_dataclass(x):
             return type(x).__name__, tuple((f.name, meaning(getattr(x, f.name))) for f in fields(x)
-                                           if f.name not in ("span", "source"))
+                                           if f.name not in ("span", "source") and f.compare)  # not the text
         return tuple(map(meaning, x)) if isinstance(x, (tuple, list)) else x
 
     return hashlib.sha256(repr(meaning(model)).encode("utf-8")).hexdigest()
