@@ -278,6 +278,15 @@ def _common(w: SymbolicWorld, name: str, rule: Rule | None) -> bool:
     return True  # stuck, fall, press
 
 
+def _slide(w: SymbolicWorld, target: str, distance: float) -> None:
+    """Slide the target, and whatever rests on it, `distance` away from the arm's base
+    (negative: toward it), then let it drop onto what is under it."""
+    ux, uy = w.radial(target)
+    w.shift(w.stack(target), distance * ux, distance * uy, 0.0)
+    w.feed()
+    w.drop(target)
+
+
 def push(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
     target = r["target"]
     w.reach(target)
@@ -291,10 +300,7 @@ def push(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> flo
             w.press(target)
         return took
     travel = magnitude * math.cos(theta) * (rule.factor if rule else 1.0)
-    ux, uy = w.radial(target)
-    w.shift(w.stack(target), travel * ux, travel * uy, 0.0)
-    w.feed()
-    w.drop(target)
+    _slide(w, target, travel)
     return took
 
 
@@ -379,10 +385,7 @@ def pull(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> flo
         return took
     if w.entities[target].static:
         raise SkillFailure(f"{target} is fixed in place and has no joint: nothing to pull")
-    ux, uy = w.radial(target)
-    w.shift(w.stack(target), -along * ux, -along * uy, 0.0)
-    w.feed()
-    w.drop(target)
+    _slide(w, target, -along)
     return took
 
 
