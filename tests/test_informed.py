@@ -11,6 +11,7 @@ episodes than the paper strategy on the same seeds.
 import hashlib
 import json
 import re
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -21,9 +22,11 @@ from cpsdsl.cps.agent import Options
 from cpsdsl.cps.informed import (JOINT_BUDGET, REFINE_BUDGET, InformedStrategy, bisect, blame, densify, joint_search,
                                  latent_types)
 from cpsdsl.cps.kb import KnowledgeBase
+from cpsdsl.cps.replay import plan_clip
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
 from cpsdsl.model import Fact, Literal, ParamSpec
+from cpsdsl.rundir import read_run
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
@@ -100,7 +103,7 @@ def test_blame_and_latent_types_directly():
 
 
 def test_pruning_keeps_symbolically_idle_variants_out_of_psi(tmp_path):
-    run("light_cover", tmp_path, "informed")
+    run("light_cover", tmp_path, "informed-no-probe")  # with probes the orientation's bound solves first
     learned = {r["action"] for r in records(tmp_path, "learned")}
     forced = {r["forced"] for r in records(tmp_path, "episode") if r.get("forced")}
     assert forced < learned  # some accepted variants stayed in M only
@@ -222,6 +225,14 @@ def test_a_success_that_needs_two_parameters_at_once_is_found_only_by_the_joint_
     assert 100 <= settings["orientation"] <= 140 and 0.2 <= settings["movement_magnitude"] <= 0.27
     joint = [r for r in records(tmp_path / "informed", "variant") if isinstance(r["param"], list)]
     assert joint and len(joint) <= 3 * JOINT_BUDGET and all(len(r["value"]) == 2 for r in joint)
+    # `cpsdsl replay --variant` finds where a joint variant and a probe ran, with their settings
+    trail = read_run(tmp_path / "informed")
+    (step,) = plan_clip(trail, variant=winner).steps
+    assert step.settings == settings
+    variants = records(tmp_path / "informed", "variant")
+    k = next(i for i, r in enumerate(variants, 1) if r["aep"].endswith("#probe"))
+    (step,) = plan_clip(trail, variant=str(k)).steps
+    assert step.settings[variants[k - 1]["param"]] == variants[k - 1]["value"]
 
 
 def test_contexts_are_lifted_and_told_apart():
@@ -261,3 +272,31 @@ def test_a_variant_is_tried_where_it_was_found_and_learns_where_it_applies(tmp_p
     reused = go("informed", tmp_path / "reuse", tmp_path / "informed")
     assert reused["solved"] and reused["noe"] == 0
     assert not go("informed", tmp_path / "reuse-blind", tmp_path / "informed-no-context")["solved"]
+
+
+def test_a_probe_tries_the_furthest_grid_value_and_the_grid_does_not_repeat_it():
+    s = incubate.strategy(Options(strategy="informed"))
+    spec = ParamSpec("orientation", "continuous", 0.0, 0.0, 180.0, "deg")
+    aep = incubate.AEP("push", ("cover", "loc_a"), ("orientation",), "focused", 0)
+    grid = s.variants(aep, spec, 0.0, [], None)
+    probe = s.variants(replace(aep, probe=True), spec, 0.0, [], None)
+    assert probe == [180.0] and 180.0 in grid
+    rest = s.variants(aep, spec, 0.0, [(180.0, (True, frozenset()), False)], None)
+    assert sorted(rest + probe) == sorted(grid)  # a reordering: nothing added, nothing dropped
+    assert s.refine(replace(aep, probe=True), spec, 0.0, [(180.0, (True, frozenset()), False)], None) == []
+    mid = ParamSpec("orientation", "continuous", 90.0, 0.0, 180.0, "deg")
+    assert s.variants(replace(aep, probe=True), mid, 90.0, [], None) == [0.0]  # a tie: the grid's first
+
+
+def test_probes_come_before_every_grid_and_find_successes_sooner(tmp_path):
+    probed, unprobed = [], []
+    for seed in range(6):
+        a = run("heavy_cover", tmp_path / f"a{seed}", "informed", seed=seed)
+        b = run("heavy_cover", tmp_path / f"b{seed}", "informed-no-probe", seed=seed)
+        probed.append(a["variant_executions_to_success"])
+        unprobed.append(b["variant_executions_to_success"])
+        lists = [r["aeps"] for r in records(tmp_path / f"a{seed}", "aep_list") if r["aeps"]]
+        first = lists[0]
+        n = sum(x.endswith("#probe") for x in first)
+        assert n and all(x.endswith("#probe") for x in first[:n]) and first[n:] == [x[:-6] for x in first[:n]]
+    assert a["solved"] and sum(probed) < sum(unprobed), (probed, unprobed)

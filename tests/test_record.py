@@ -6,7 +6,7 @@ it.  The videos are read back with imageio (frame count, size), the index is hel
 to the contract the HTML report reads, and a replay of a run made without
 --record must come out as its trace says, pixel for pixel as the recording did.
 The runs are the heavy cover with the informed strategy (solved in two episodes,
-eleven variants, the last one learned) at a small size and frame rate.
+three variants, the last one learned) at a small size and frame rate.
 """
 
 import json
@@ -89,7 +89,7 @@ def test_the_index_lists_every_episode_and_variant_in_the_order_they_happened(ru
     assert all(list(c) == CLIP_KEYS for c in clips)
     assert [(c["kind"], c["episode"], c["action"], c["verdict"]) for c in clips] == [e[:4] for e in expected]
     assert [c["sim_s"] for c in clips] == pytest.approx([e[4] for e in expected], abs=1e-5)
-    assert [c["verdict"] for c in clips].count("accepted") == 1 and len(clips) == 2 + 11
+    assert [c["verdict"] for c in clips].count("accepted") == 1 and len(clips) == 2 + 3
     for c in clips:
         assert c["frames"] == frames_in(c["sim_s"], 1)
         assert re.fullmatch(r"media/(episode-\d{3}|variant-\d{4})\.mp4", c["file"])

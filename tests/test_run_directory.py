@@ -80,7 +80,7 @@ def written_summary_keys() -> set[str]:
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory) -> dict[str, Path]:
     """Real runs on the symbolic backend, between them every event type but `unplannable`
-    and every optional field: resumed incubations, refine and look_ahead (informed),
+    and every optional field: resumed incubations, look_ahead (informed), refine (the narrow window),
     revised preconditions and bound variants (the burner's button), a conditioned variant
     (tall_block), knowledge."""
     base = tmp_path_factory.mktemp("spec-runs")
@@ -95,6 +95,11 @@ def runs(tmp_path_factory) -> dict[str, Path]:
     out["tall_block"] = base / "tall_block"
     assert cpsdsl.run(model, "sand", options=cpsdsl.Options(strategy="informed"), out=out["tall_block"],
                       backend="symbolic", rules=ROOT / "scenarios/tall_block.rules.yaml")["solved"]
+    model = cpsdsl.load(ROOT / "scenarios/narrow_window.cps")  # a window between grid values: refine
+    out["narrow_window"] = base / "narrow_window"
+    assert cpsdsl.run(model, model.default_novelty(), options=cpsdsl.Options(strategy="informed"),
+                      out=out["narrow_window"], backend="symbolic",
+                      rules=ROOT / "scenarios/narrow_window.rules.yaml")["solved"]
     model = cpsdsl.load(ROOT / "scenarios/heavy_cover.cps")
     out["knowledge"] = base / "knowledge"
     cpsdsl.run(model, "heavier", out=out["knowledge"], knowledge=out["heavy_cover"], backend="symbolic", rules=RULES)

@@ -33,11 +33,12 @@ class AEP:
     position: int  # index of the plan step whose saved state is the failure context
     sweep: int = 0  # a later pass over the same action, arguments and parameter (a finer search)
     joint: bool = False  # the last two parameters are searched together, a value being a pair
+    probe: bool = False  # one value only, the one furthest from the current setting (before the grid)
 
     @property
     def key(self) -> tuple:
         """What an incubation babbles at most once."""
-        return self.action, self.args, self.params, self.sweep, self.joint
+        return self.action, self.args, self.params, self.sweep, self.joint, self.probe
 
     @property
     def focus(self) -> tuple[str, ...]:
@@ -51,7 +52,7 @@ class AEP:
 
     def __str__(self) -> str:
         return (f"{self.action}({', '.join(self.args)})[{'×'.join(self.focus)}]"
-                + (f"#{self.sweep}" if self.sweep else ""))
+                + (f"#{self.sweep}" if self.sweep else "") + ("#probe" if self.probe else ""))
 
 
 @dataclass(frozen=True)

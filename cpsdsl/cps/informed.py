@@ -15,6 +15,14 @@ credit     babble first the step to blame: the latest step whose observed change
            then the rest in IPS order.  With nobody to blame (every effect as expected, a hidden rule),
            a_f's own parameters are babbled, then defocused candidates early,
            the entities with latent state first (see `latent_types`).
+probe      breadth before depth: before any AEP's grid, each AEP of the list tries
+           the one grid value furthest from the current setting (a bound), then the
+           grids follow without it.  It only reorders the values the grid would try
+           anyway, so it never adds a variant execution; it finds a success sooner
+           when the default fails because it is too far from the working region and
+           one parameter of several matters (every experiment of the paper).  With
+           k AEPs of which one works at its bound, a success takes (k + 1) / 2 variant
+           executions on average, not (k + 1) / 2 grids.
 prune      a focused variant whose outcome from the failure context equals the
            parent's recorded outcome there cannot change the plan's course: it
            stays in M as tried and is not forced into an episode.
@@ -57,7 +65,7 @@ import numpy as np
 from ..model import Fact, ParamSpec
 from .executor import Change, ground_literals
 from .incubate import (INFORMED_PARTS, Discovery, Incubation, LookAhead, PaperStrategy, defocused_aeps,
-                       distinguishing, focused_aeps, joint_aeps, prefix_order)
+                       distinguishing, focused_aeps, joint_aeps, prefix_order, variant_values)
 from .kb import KnowledgeBase
 
 REFINE_BUDGET = 32  # values one incubation tries on one action, arguments and parameter, every pass included
@@ -110,25 +118,34 @@ class InformedStrategy(PaperStrategy):
                     inc.mode = "defocused"
                     aeps = defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng, order=order)
                     latent = latent_types(kb)
-                    yield sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args))  # stable
+                    yield self._probed(sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args)))
                 elif kind == "joint":
                     inc.mode = "focused"
                     yield joint_aeps(plan, order, kb, inc)
-                else:
+                elif kind == "dense":
                     inc.mode = "focused"
                     aeps = focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order)
-                    sweep = inc.stage - len(round1) if kind == "dense" else 0
-                    yield [replace(a, sweep=sweep) for a in aeps]
+                    yield [replace(a, sweep=inc.stage - len(round1)) for a in aeps]
+                else:
+                    inc.mode = "focused"
+                    yield self._probed(focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order))
             else:
                 inc.mode, inc.round = "focused", inc.round + 1
-                yield focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=every)
+                yield self._probed(focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=every))
+
+    def _probed(self, aeps: list) -> list:
+        """Breadth before depth: each AEP's probe, then the AEPs' grids (see `probe`)."""
+        return [*(replace(a, probe=True) for a in aeps), *aeps] if "probe" in self.parts else aeps
 
     # ---- values: a convergent search ------------------------------------------------------------
     def variants(self, aep, spec: ParamSpec, current, tried, rng):
         if aep.joint:
             return joint_search(spec, current, tried)
+        if aep.probe:
+            return furthest(spec, current, self.delta, self.grid)
         if not aep.sweep:
-            return super().variants(aep, spec, current, tried, rng)
+            seen = {v for v, _, _ in tried}  # a probe's value is not run twice
+            return [v for v in super().variants(aep, spec, current, tried, rng) if v not in seen]
         if not _searching(tried):
             return []
         if spec.kind == "discrete":
@@ -139,7 +156,7 @@ class InformedStrategy(PaperStrategy):
     def refine(self, aep, spec: ParamSpec, current, tried, rng):
         if aep.joint:
             return joint_search(spec, current, tried)
-        if "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
+        if aep.probe or "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
             return []
         return bisect(spec, current, tried, REFINE_BUDGET - len(tried))
 
@@ -216,6 +233,15 @@ def latent_types(kb: KnowledgeBase) -> set[str]:
             if not below & acted_on:
                 out |= below
     return out
+
+
+def furthest(spec: ParamSpec, current, delta: int, grid: str) -> list:
+    """The one value of the Δn grid furthest from the current setting (a bound, for a numeric
+    parameter; the first other choice, for a discrete one), the grid's first value on a tie."""
+    if spec.kind == "discrete":
+        return [c for c in spec.choices if c != current][:1]
+    values = variant_values(spec, delta, grid, current, None)
+    return [max(values, key=lambda v: abs(v - current))] if values else []
 
 
 def _fresh(spec: ParamSpec, current, values, budget: int) -> list:

@@ -15,7 +15,7 @@ from ..pddl.planner import DEFAULT_PLANNER
 IPS_SIGMA = 3.0  # ORIGINAL.md: half-normal with sigma = 3 plan steps from the failure end
 ACCEPT_RULES = ("novel", "paper", "code")
 GRIDS = ("paper", "code")
-INFORMED_PARTS = ("explore", "credit", "prune", "lookahead", "refine", "joint", "context")  # each one can be switched off: an ablation
+INFORMED_PARTS = ("explore", "credit", "probe", "prune", "lookahead", "refine", "joint", "context")  # each one can be switched off: an ablation
 
 # name -> "module:class"; a class reads its variant from `options.strategy` (the informed ablations)
 STRATEGIES: dict[str, str] = {

@@ -32,7 +32,7 @@ from .kb import KAction, KnowledgeBase
 from .run import load_knowledge, scenario_digest
 from .trace import Trace
 
-AEP = re.compile(r"(?P<name>[^(]+)\((?P<args>[^)]*)\)\[(?P<param>[^\]]+)\](?:#\d+)?")  # step[param], #sweep on a later pass
+AEP = re.compile(r"(?P<name>[^(]+)\((?P<args>[^)]*)\)\[(?P<param>[^\]]+)\](?:#\d+)?(?:#probe)?")  # incubate.AEP.__str__
 
 
 class ReplayMismatch(Exception):
@@ -107,7 +107,8 @@ def _plan_clip(run: RunDir, episode: int | None, variant: str | None) -> Clip:
     name, args = m["name"], tuple(a.strip() for a in m["args"].split(",") if a.strip())
     setup = _episode_steps(run, aep["context_episode"])[:aep["context_step"]]
     base = _settings(run, name)
-    return Clip("variant", v.episode, name, k, setup, (Step(name, args, {**base, v["param"]: v["value"]}, v),))
+    varied = dict(zip(v["param"], v["value"])) if isinstance(v["param"], list) else {v["param"]: v["value"]}  # joint
+    return Clip("variant", v.episode, name, k, setup, (Step(name, args, {**base, **varied}, v),))
 
 
 def _episode_steps(run: RunDir, episode: int) -> tuple[Step, ...]:
