@@ -41,10 +41,17 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_USAGE)
 
 
-def _load(args):
-    from .lang import load
+def _load(args, warn: bool = False):
+    """The checked scenario; with `warn`, its warnings (a layout the scenario may mean) on
+    stderr first, as `cpsdsl check` prints them, so a run does not hide them."""
+    from .lang.check import analyse
 
-    return load(args.file, tuple(args.path or ()))
+    model, report = analyse(args.file, tuple(args.path or ()))
+    if model is None:
+        raise report
+    if warn and report.diagnostics:
+        print(report.render(), file=sys.stderr)
+    return model
 
 
 def _world_choice(args, model) -> str | None:
@@ -225,7 +232,7 @@ def cmd_run(args) -> int:
     from .io import LEARNED_DOMAIN, MEDIA_INDEX
     from .view import LiveView
 
-    model = _load(args)
+    model = _load(args, warn=True)
     novelty = _world_choice(args, model)
     out = Path(args.out) if args.out else Path("runs") / f"{model.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     if args.knowledge and not Path(args.knowledge, LEARNED_DOMAIN).is_file():

@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -240,6 +241,14 @@ def test_check_strict_turns_warnings_into_errors(tmp_path):
     assert plain.stderr.rstrip().endswith("1 warning")
     assert strict.returncode == 1 and not strict.stdout and ": error: `near`" in strict.stderr
     assert strict.stderr.rstrip().endswith("1 error")
+
+
+def test_a_run_shows_the_warnings_check_would(tmp_path):
+    p = write(tmp_path, HEAD.replace("goal", "entity near : item box(0.04, 0.04, 0.04) at (0.20, -0.35)\ngoal"))
+    out = cli("run", p, "--original", "--backend", "symbolic", "--rules", ROOT / "scenarios/kitchen.rules.yaml",
+              "--out", tmp_path / "run", "--json")
+    assert out.returncode == 0 and json.loads(out.stdout)["solved"]
+    assert ": warning: `near` is 0.40 m from the arm's base" in out.stderr and "1 warning" in out.stderr
 
 
 def test_the_shipped_scenarios_check_clean_under_strict():
