@@ -19,12 +19,13 @@ if TYPE_CHECKING:
     from .pddl import ir
     from .pddl.diff import Report
     from .rundir import Event, PDDLFile, RunDir, read_run
+    from .sim.record import Recording
     from .world import World
 
 __version__ = "0.1.0"
 
 __all__ = ["Diagnostic", "Event", "EventCallback", "InputError", "LangError", "Model", "Options", "PDDLFile",
-           "Report", "RunDir", "compile", "diff", "load", "loads", "open_world", "read_run", "run"]
+           "Recording", "Report", "RunDir", "compile", "diff", "load", "loads", "open_world", "read_run", "run"]
 
 # The agent calls it as `on_event(name, **fields)`, synchronously; the events: docs/api.md.
 EventCallback = Callable[..., None]
@@ -41,6 +42,7 @@ _LAZY = {
     "PDDLFile": ("rundir", "PDDLFile"),
     "RunDir": ("rundir", "RunDir"),
     "read_run": ("rundir", "read_run"),
+    "Recording": ("sim.record", "Recording"),
 }
 
 
@@ -97,10 +99,12 @@ def open_world(model: Model, novelty: str | None = None, backend: str = "pybulle
 def run(model: Model, novelty: str | None = None, *, options: Options | None = None, out: str | Path | None = None,
         on_event: EventCallback | None = None, backend: str = "pybullet", rules: str | Path | None = None,
         gui: bool = False, knowledge: str | Path | None = None, emit: str = "informative",
-        jitter_seed: int | None = None) -> dict[str, Any]:
+        jitter_seed: int | None = None, record: Recording | None = None) -> dict[str, Any]:
     """Run the CPS loop in the world of `novelty` (None: the original world) and return the summary.
 
     `out` is the run directory to write (docs/run-directory.md), None to write nothing;
+    `record`: a `cpsdsl.Recording` (fps, width, height, video) films every episode and babbled
+    variant into out/media/ as `cpsdsl run --record` does (pybullet; a GIF fallback warns);
     `on_event(name, **fields)` hears the loop as it runs (the events: docs/api.md);
     `knowledge`: a finished run directory to start from (`cpsdsl run --knowledge`);
     `emit`: "informative" or "all" learned actions in domain.learned.pddl (`--emit`);
@@ -115,10 +119,20 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
                                ("accept", options.accept, incubate.ACCEPT_RULES),
                                ("emit", emit, ("informative", "all"))):
         _check_choice(what, value, known)
+    if record is not None:
+        import warnings
+
+        from .diagnostics import InputError
+
+        if out is None:
+            raise InputError("record: a recording is written into the run directory; give `out`")
+        record, note = record.encoder(backend)
+        if note:
+            warnings.warn(note, stacklevel=2)
     return run_scenario(model, _novelty(model, novelty), options, None if out is None else Path(out),
                         view=on_event, knowledge=None if knowledge is None else Path(knowledge),
                         jitter_seed=jitter_seed, emit=emit, backend=backend,
-                        world_options=_world_options(backend, rules, gui))
+                        world_options=_world_options(backend, rules, gui), record=record)
 
 
 def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,

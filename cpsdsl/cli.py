@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from .diagnostics import InputError, LangError
+from .sim.record import MAX_PIXELS
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM, as shells report them
@@ -283,15 +284,15 @@ def _recording(args):
     be filmed or without imageio, a warning when MP4 falls back to GIF (no ffmpeg)."""
     from .world import backend_class
 
-    backend = getattr(args, "backend", "pybullet")
-    if backend != "pybullet":
-        raise InputError(f"--record films the pybullet world (the {backend} world has nothing to show); "
-                         f"drop --backend {backend}")
-    backend_class("pybullet")  # the simulator, quietly
     from .sim.record import DEFAULT_FPS, DEFAULT_SIZE, Recording
 
+    backend = getattr(args, "backend", "pybullet")
     width, height = args.size or DEFAULT_SIZE
-    recording, note = Recording(args.fps or DEFAULT_FPS, width, height, args.video or "mp4").encoder()
+    try:
+        recording, note = Recording(args.fps or DEFAULT_FPS, width, height, args.video or "mp4").encoder(backend)
+    except InputError as e:
+        raise InputError(f"--record: {e}" + (f"; drop --backend {backend}" if backend != "pybullet" else "")) from None
+    backend_class("pybullet")  # the simulator, quietly
     if note:
         print(f"cpsdsl: warning: {note}", file=sys.stderr)
     return recording
@@ -552,9 +553,6 @@ def _positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError("must be at least 1")
     return value
-
-
-MAX_PIXELS = 8192  # a side of a picture; 50,000 x 50,000 made the renderer abort (std::bad_alloc)
 
 
 def _pixels(text: str) -> int:

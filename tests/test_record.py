@@ -172,7 +172,7 @@ def test_replay_refuses_a_changed_scenario_and_a_trace_it_cannot_reproduce(runs,
 
 def test_recording_needs_the_pybullet_world_and_replay_needs_a_run(tmp_path):
     proc = cli("run", HEAVY, "--backend", "symbolic", "--record", "--out", tmp_path / "s")
-    assert proc.returncode == 2 and "--record films the pybullet world" in proc.stderr
+    assert proc.returncode == 2 and "--record: recording films the pybullet world" in proc.stderr
     proc = cli("run", HEAVY, "--fps", "5", "--out", tmp_path / "s")
     assert proc.returncode == 2 and "add --record" in proc.stderr
     proc = cli("run", HEAVY, "--record", "--size", "321x240", "--out", tmp_path / "s")
@@ -197,3 +197,19 @@ def test_an_interrupted_recording_saves_the_run_and_only_whole_clips(tmp_path, s
     assert clips and all(len(read_video(out / c["file"])) == c["frames"] for c in clips)
     written = {p.relative_to(out).as_posix() for p in (out / "media").iterdir()}
     assert written == {"media/index.json"} | {c[k] for c in clips for k in ("file", "poster")}
+
+
+def test_the_python_api_records_as_the_cli_does(tmp_path):
+    import cpsdsl
+
+    model, rec = cpsdsl.load(HEAVY), cpsdsl.Recording(fps=1, width=64, height=48)
+    options = cpsdsl.Options(seed=0, strategy="informed")
+    for kw, message in (({"backend": "symbolic", "out": tmp_path / "s"}, "films the pybullet world"),
+                        ({}, "give `out`"),
+                        ({"out": tmp_path / "odd", "record": cpsdsl.Recording(width=321)}, "even numbers")):
+        with pytest.raises(cpsdsl.InputError, match=message):
+            cpsdsl.run(model, "heavier", options=options, **{"record": rec, **kw})
+    summary = cpsdsl.run(model, "heavier", options=options, record=rec, out=tmp_path / "api")
+    index = json.loads((tmp_path / "api" / "media" / "index.json").read_text())
+    assert summary["solved"] and len(index["clips"]) == summary["episodes"] + summary["variant_executions"]
+    assert all((tmp_path / "api" / c["file"]).is_file() for c in index["clips"])

@@ -38,6 +38,7 @@ INDEX_FORMAT = 1  # media/index.json's `format`; bumped as the run directory's i
 VIDEO_FORMATS = ("mp4", "gif", "webp")  # mp4 through imageio-ffmpeg; the animated ones through Pillow
 DEFAULT_FPS = 10  # frames per simulated second: a babbled variant of ~7 s is ~70 frames, ~50 kB of MP4
 DEFAULT_SIZE = (320, 240)
+MAX_PIXELS = 8192  # a side of a picture; 50,000 x 50,000 made the renderer abort (std::bad_alloc)
 MAX_FPS = 60  # a frame every 4 physics steps; a picture costs ~50 ms, and the motion is smooth long before
 EXTRA = "pip install 'cpsdsl[record]'"
 
@@ -51,10 +52,17 @@ class Recording:
     height: int = DEFAULT_SIZE[1]
     video: str = "mp4"
 
-    def encoder(self) -> tuple["Recording", str]:
+    def encoder(self, backend: str = "pybullet") -> tuple["Recording", str]:
         """These settings as they can be recorded here, and a note if the format had to change:
         MP4 needs imageio-ffmpeg's encoder, and without one clips are animated GIFs.
-        InputError naming the extra when imageio itself is missing."""
+        InputError for a world with nothing to film, or naming the extra when imageio is missing."""
+        if backend != "pybullet":
+            raise InputError(f"recording films the pybullet world (the {backend} world has nothing to show)")
+        if self.video not in VIDEO_FORMATS or not 1 <= self.fps <= MAX_FPS or not all(
+                isinstance(v, int) and 16 <= v <= MAX_PIXELS and v % 2 == 0 for v in (self.width, self.height)):
+            raise InputError(f"recording: {self} is not one: fps 1 to {MAX_FPS}, width and height even numbers "
+                             f"from 16 to {MAX_PIXELS} (MP4's colour planes are half size), video one of "
+                             f"{', '.join(VIDEO_FORMATS)}")
         if importlib.util.find_spec("imageio") is None:
             raise InputError(f"recording needs imageio and imageio-ffmpeg ({EXTRA})")
         if self.video != "mp4" or _ffmpeg():
