@@ -63,8 +63,7 @@ class LiveView:
             self.progress = d
             self._show_run()
             return
-        d = {k: escape(v) if isinstance(v, str) else [escape(x) for x in v] if isinstance(v, (list, tuple)) else v
-             for k, v in d.items()}
+        d = {k: [_escaped(x) for x in v] if isinstance(v, (list, tuple)) else _escaped(v) for k, v in d.items()}
         if event == "plan":
             self._end_aep()
             if not c.is_terminal and self.progress is not None:  # on a terminal, the bar at the bottom says it
@@ -146,3 +145,8 @@ class LiveView:
                     f"TAC {summary['tac_sim_s']:.1f} sim s; success actions: {', '.join(summary['success_actions']) or '-'}")
         else:
             c.print(f"[bold red]not solved[/bold red]: {summary['end']}; learned: {', '.join(summary['learned_actions']) or '-'}")
+
+
+def _escaped(v):
+    """Text as rich shows it literally (a `[` is markup to rich); numbers as they are (a joint's value is a pair)."""
+    return escape(v) if isinstance(v, str) else v
