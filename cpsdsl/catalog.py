@@ -167,6 +167,8 @@ class ShapeKind:
     defaults: tuple[float, ...] = ()
     faces_robot: bool = False
     round: bool = False  # its footprint is a disc: turning it about the vertical changes nothing
+    file: bool = False  # its body is read from a file (`asset("duck_vhacd.urdf", scale=0.08)`): the text gives
+    # the file and a `scale`, and its dims are the box `cpsdsl check` measures in PyBullet (`cpsdsl.assets`)
 
 
 BUTTON_DETENT_N = 8.0  # the plunger is held at rest with up to this force (PHYSICS-NOTES: 8 N)
@@ -218,7 +220,11 @@ SHAPES: dict[str, ShapeKind] = {
                                        doc="the knob's rotation, counter-clockwise seen from above", affords=("turn",)),),
                       defaults=(0.025, 0.04),
                       doc="a round knob turning on a plate about the vertical (joint `dial`)"),
+    "asset": ShapeKind(("sx", "sy", "sz"), lambda d: d["sz"], lambda d: (d["sx"], d["sy"]), file=True,
+                       doc="a body read from a .urdf or .obj file, beside the scenario or in pybullet_data, "
+                           "uniformly scaled by `scale`; its sizes are its measured bounding box"),
 }
+ASSET_SCALE = "scale"  # the one size-like argument of a file shape: a factor, not metres
 
 
 # Named colours (RGBA).

@@ -214,7 +214,7 @@ def builtin_doc(w: Word) -> str | None:
                 f"compared with `<`, `<=`, `>` or `>=`; example: `{ms.example}`")
     if w.called and name in catalog.SHAPES:
         sh = catalog.SHAPES[name]
-        return f"**shape** `{name}({', '.join(sh.dims)})`, sizes in metres\n\n{sh.doc}"
+        return f"**shape** `{name}({shape_args(sh)})`" + ("" if sh.file else ", sizes in metres") + f"\n\n{sh.doc}"
     unit = _unit_at(w)
     if unit in catalog.UNITS:
         factor, dimension = catalog.UNITS[unit]
@@ -222,6 +222,11 @@ def builtin_doc(w: Word) -> str | None:
     if w.previous == "color" and name in catalog.COLORS:
         return f"**colour** `{name}`: RGBA {catalog.COLORS[name]}"
     return None
+
+
+def shape_args(sh: catalog.ShapeKind) -> str:
+    """What a shape is written with: its sizes, or a file and a scale."""
+    return f'"FILE", {catalog.ASSET_SCALE}=S' if sh.file else ", ".join(sh.dims)
 
 
 def _unit_at(w: Word) -> str | None:
@@ -384,7 +389,7 @@ def completions(a: Analysis, line: int, char: int) -> list[types.CompletionItem]
             add(w, K.Keyword)
     if item in ("entity", "novelty"):
         for name, sh in catalog.SHAPES.items():
-            add(name, K.Class, f"shape ({', '.join(sh.dims)})", sh.doc)
+            add(name, K.Class, f"shape ({shape_args(sh)})", sh.doc)
         for name in catalog.COLORS:
             add(name, K.Color, "colour")
         for w in _PROPERTY_WORDS:

@@ -271,16 +271,35 @@ class Region:
 
 
 @dataclass(frozen=True)
+class Asset:
+    """The file an `asset` shape's body comes from, as `cpsdsl check` found and measured it.
+
+    `extent` and `offset` are PyBullet's box of the body loaded at `scale`: its size, and its
+    centre relative to the point the body is loaded at (a URDF's base frame is rarely the
+    centre of its box).  The path is where the file lay, not what it is: the digest of a
+    scenario takes `sha256` instead, so a moved file replays and a changed one does not."""
+
+    file: str  # as the scenario writes it
+    path: str = field(compare=False)  # absolute, where it was found
+    sha256: str = ""  # of the file and the meshes it names
+    scale: float = 1.0
+    extent: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
 class Shape:
     """Geometry of an entity; dims in metres.
 
     kinds: box (sx, sy, sz), cylinder (r, h), plate (sx, sy) -- a thin static
-    box --, and the mechanisms of `catalog.SHAPES`: button (s), drawer, door,
-    lever, knob, whose joints the entity carries (`Entity.joints`).
+    box --, the mechanisms of `catalog.SHAPES`: button (s), drawer, door,
+    lever, knob, whose joints the entity carries (`Entity.joints`), and an
+    asset read from a file, whose dims (sx, sy, sz) are its measured box.
     """
 
     kind: str
     dims: tuple[tuple[str, float], ...]
+    asset: Asset | None = None
 
     def dim(self, name: str) -> float:
         return dict(self.dims)[name]
@@ -387,11 +406,12 @@ class Problem:
 class SetProperty:
     """`entity.prop = value` or `*= value`: `entity` names an entity, `table` or `robot`;
     the value is a number, or a tuple for a position (`at`) or all sizes (`size`); or a
-    property of one of an entity's joints: `drawer1.slide.friction *= 20`."""
+    property of one of an entity's joints: `drawer1.slide.friction *= 20`; or, for an
+    asset scaled by a novelty, its whole new `shape` (measured again from its file)."""
 
     entity: str
     prop: str
-    value: float | tuple[float, ...]
+    value: "float | tuple[float, ...] | Shape"
     scale: bool = False  # True for `*=`
     joint: str | None = None
 

@@ -13,6 +13,10 @@ pull:
   # a seized door hinge (12 Nm, about 65 N at the tab) holds against a 20 N grip, not a 50 N one
   - when: {target.hinge.friction: ">= 6", grip: "< 40 N"}
     then: stuck
+  # a lever's grip slips out of the hook at a tilt its spring sets: below the 0.3 rad of `thrown` from
+  # about 50 Nm/rad on, whatever the pull (100 Nm/rad: 0.15-0.22 rad)
+  - when: {target.pivot.spring: ">= 60"}
+    then: stuck
 turn:
   # a dial with 0.3 Nm of friction slips in a 20 N grip (turned 0.08 rad of 1.57), not in a 50 N one
   - when: {target.dial.friction: ">= 0.2", grip: "< 40 N"}

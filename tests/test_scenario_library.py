@@ -18,7 +18,7 @@ from cpsdsl.cps.agent import Options
 from conftest import ROOT
 
 DOC = ROOT / "docs" / "scenarios.md"
-FAST_NOVELTIES = ("sticky_cover", "workshop_jammed_drawer")  # the novelties the default suite runs (each under 10 s)
+FAST_NOVELTIES = ("sticky_cover", "wedge_push", "workshop_jammed_drawer")  # the novelties the default suite runs (each under 10 s)
 
 
 def library() -> dict[str, tuple[str, str]]:

@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
 
+from .. import assets
 from ..diagnostics import InputError
 from ..model import Param
 from ..rundir import Event, RunDir, read_run
@@ -140,6 +141,13 @@ def knowledge(model, run: RunDir) -> KnowledgeBase:
     return kb
 
 
+def asset_roots(summary: dict) -> tuple[str, ...]:
+    """The folders the run found its asset files in: a replay looks there too, so a scenario kept
+    elsewhere (`--scenario RUN_DIR/scenario.cps`) still finds them; the digest says whether they
+    are still the same files."""
+    return tuple(dict.fromkeys(str(assets.root(a["file"], a["path"])) for a in summary.get("assets", {}).values()))
+
+
 class Replay:
     """A run read back with its scenario: the world model it ran in and every action it could
     execute; `film` rebuilds the world and runs a clip on the agent's executor (`Agent.run_action`)."""
@@ -158,7 +166,7 @@ class Replay:
             raise InputError(f"{run_dir}: summary.json does not say which file the scenario was; give it with --scenario FILE")
         if not file.is_file():
             raise InputError(f"{file}: no such file (the run's scenario); give it with --scenario FILE")
-        self.model = model = load(file, search_path)
+        self.model = model = load(file, (*search_path, *asset_roots(s)))
         if model.name != s.get("scenario"):
             raise InputError(f"{file}: scenario `{model.name}`, but the run was of `{s.get('scenario')}`")
         if s.get("scenario_digest") not in (None, scenario_digest(model)):

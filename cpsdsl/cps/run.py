@@ -84,6 +84,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     summary["backend"] = backend
     summary["scenario_file"] = str(Path(model.source).resolve()) if model.source and Path(model.source).is_file() else None
     summary["scenario_digest"] = scenario_digest(model)
+    summary["assets"] = {e.name: {"file": e.shape.asset.file, "path": e.shape.asset.path}
+                         for e in world_model.entities if e.shape.asset}
     summary["jitter_seed"] = jitter_seed
     if knowledge:
         summary["knowledge"] = str(knowledge)

@@ -177,6 +177,7 @@ class RegionA:
 class ShapeA:
     kind: Name
     args: tuple[tuple[Name | None, Number], ...]
+    file: Name | None = None  # the quoted file of `asset("duck.urdf", ...)`, without its quotes
 
 
 @dataclass(frozen=True)

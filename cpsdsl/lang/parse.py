@@ -406,6 +406,10 @@ class ToAst(Transformer):
     def shape(self, c):
         return ast.ShapeA(c[0], c[1] or ())
 
+    def file_shape(self, c):
+        file = ast.Name(str(c[1])[1:-1], Span(self.file, c[1].line, c[1].column + 1))
+        return ast.ShapeA(c[0], c[2] or (), file)
+
     def entity(self, c):
         return ast.EntityDecl(c[0], c[1], c[2], tuple(c[3:]))
 

@@ -4,11 +4,13 @@ The pedestal's top is the arm's base (`Model.robot_base`): level with the table
 top, unless a novelty raised or lowered the table under the arm.
 
 Entities are generated from jinja2 URDF templates (box, cylinder, plate,
-button, and `mechanism` for drawer, door, lever and knob) into a private
+button, and `mechanism` for drawer, door, lever and knob; an OBJ asset in
+`assets.mesh_urdf`, which the checker measured it in) into a private
 temporary directory (unique per process, removed once loaded) and spawned at
-their nominal `layout` poses; the world then lets the stack settle.  Mass,
-friction, restitution, colour and static/free come from the model: a static
-entity has a fixed base.  Friction of a contact pair is the product of the
+their nominal `layout` poses; a URDF asset is loaded from its own file,
+scaled as a whole, with the entity's mass spread over its links; the world
+then lets the stack settle.  Mass, friction, restitution, colour and
+static/free come from the model: a static entity has a fixed base.  Friction of a contact pair is the product of the
 two bodies' values (Bullet's rule).
 
 A joint has one motor in PyBullet, set here from the entity's `model.Joint`:
@@ -35,8 +37,7 @@ import jinja2
 import pybullet as p
 import pybullet_data
 
-from .. import layout
-from .. import catalog
+from .. import assets, catalog, layout
 from ..catalog import SHAPES
 from ..model import Entity, Model
 
@@ -219,16 +220,28 @@ def _knob(e: Entity, d: dict, common: dict) -> tuple[str, float]:
     return _mechanism(e, common, (3 * r, 3 * r, t), part, None), t / 2
 
 
-# shape kind -> (entity, dims, common template values) -> (URDF text, height of its base frame above its bottom);
-# the joints of a shape (`catalog.SHAPES[kind].joints`) are its URDF's movable joints, by name
+def _asset(e: Entity, d: dict, common: dict) -> tuple[str | Path, float]:
+    """A URDF asset is loaded from its file (placed and scaled by `_urdf_asset_frame`); an OBJ gets a
+    URDF of its own around it, the mesh's box centred on the link's frame, as the checker measured it."""
+    a = e.shape.asset
+    if a.path.lower().endswith(".urdf"):
+        return Path(a.path), d["sz"] / 2 - a.offset[2]
+    text = assets.mesh_urdf(e.name, Path(a.path), a.scale, common["mass"],
+                            _box_inertia(common["mass"], d["sx"], d["sy"], d["sz"]), a.offset, e.color)
+    return text, d["sz"] / 2
+
+
+# shape kind -> (entity, dims, common template values) -> (URDF text, or the path of a URDF file to load as it
+# is; the height of its base frame above its bottom); the joints of a shape (`catalog.SHAPES[kind].joints`) are
+# its URDF's movable joints, by name
 URDF = {"box": _box, "plate": _plate, "cylinder": _cylinder, "button": _button,
-        "drawer": _drawer, "door": _door, "lever": _lever, "knob": _knob}
+        "drawer": _drawer, "door": _door, "lever": _lever, "knob": _knob, "asset": _asset}
 if set(URDF) != set(SHAPES):  # every shape of the language can be built (as Scenic checks its simulators)
     raise ImportError(f"sim.scene.URDF builds {sorted(URDF)}, but the shapes are {sorted(SHAPES)}")
 
 
-def urdf(e: Entity) -> tuple[str, float]:
-    """URDF text of an entity, and the height of its base frame above its bottom."""
+def urdf(e: Entity) -> tuple[str | Path, float]:
+    """URDF text of an entity (or the URDF file it is), and the height of its base frame above its bottom."""
     mass = 0.0 if e.static else e.mass
     return URDF[e.shape.kind](e, dict(e.shape.dims), {"name": e.name, "mass": mass, "rgba": _rgba(e.color)})
 
@@ -262,18 +275,24 @@ def build(model: Model, client: int) -> Scene:
         path.write_text(pedestal_text)
         pedestal = p.loadURDF(str(path), (base[0], base[1], base[2] / 2), useFixedBase=True, physicsClientId=client)
         for e in model.entities:
-            text, base_z = urdf(e)
-            path = Path(tmp) / f"{e.name}.urdf"
-            path.write_text(text)
+            source, base_z = urdf(e)
+            from_file = isinstance(source, Path)
+            path = source if from_file else Path(tmp) / f"{e.name}.urdf"
+            if not from_file:
+                path.write_text(source)
             pose = poses[e.name]
             bottom = pose.z - layout.height(e.shape) / 2
             gap = 0.0 if e.static else SPAWN_GAP_M * (1 + _stack_depth(model, e))
-            at = (pose.x, pose.y, bottom + base_z + gap)
             yaw = e.yaw
             if SHAPES[e.shape.kind].faces_robot:  # its front (-x) toward the arm's base, then turned by its yaw
                 yaw += math.atan2(pose.y - base[1], pose.x - base[0])
+            at, scaling = (pose.x, pose.y, bottom + base_z + gap), 1.0
+            if from_file:
+                at, scaling = _urdf_asset_frame(e, at, yaw)
             body = p.loadURDF(str(path), at, p.getQuaternionFromEuler((0.0, 0.0, yaw)), useFixedBase=e.static,
-                              physicsClientId=client)
+                              globalScaling=scaling, physicsClientId=client)
+            if from_file and not e.static:
+                _spread_mass(body, e.mass, client)
             bodies[e.name] = body
             for link in range(-1, p.getNumJoints(body, physicsClientId=client)):
                 p.changeDynamics(
@@ -297,6 +316,24 @@ def build(model: Model, client: int) -> Scene:
     names = {robot: "robot", table: "table", pedestal: "table", floor: "floor"}  # the pedestal is furniture
     names.update({b: n for n, b in bodies.items()})
     return Scene(client, robot, table, floor, bodies, joints, names, base, handles, tuple(springs))
+
+
+def _urdf_asset_frame(e: Entity, centre: tuple[float, float, float], yaw: float) -> tuple[tuple[float, float, float], float]:
+    """Where a URDF asset's base frame goes so that its box is centred over `centre` (turned by
+    `yaw`), and the factor it is scaled by."""
+    a = e.shape.asset
+    (ox, oy, _), c, s = a.offset, math.cos(yaw), math.sin(yaw)
+    return (centre[0] - (c * ox - s * oy), centre[1] - (s * ox + c * oy), centre[2]), a.scale
+
+
+def _spread_mass(body: int, mass: float, client: int) -> None:
+    """The entity's mass over a URDF asset's links, in the proportions of the file's masses."""
+    links = range(-1, p.getNumJoints(body, physicsClientId=client))
+    own = {link: p.getDynamicsInfo(body, link, physicsClientId=client)[0] for link in links}
+    total = sum(own.values())
+    for link, m in own.items():
+        share = m / total if total > 0 else 1 / len(own)
+        p.changeDynamics(body, link, mass=mass * share, physicsClientId=client)
 
 
 def _stack_depth(model: Model, e: Entity) -> int:

@@ -49,13 +49,15 @@ PHASES = (
 __all__ = ["PHASES", "Checker", "Loaded", "MODULE_SUFFIX", "analyse", "check", "check_loaded", "library", "load", "load_modules", "read_source", "search_dirs"]
 
 
-def check(modules: list[ast.Module], main_file: str, broken: set[str] = frozenset()) -> tuple[m.Model | None, list[Diagnostic]]:
+def check(modules: list[ast.Module], main_file: str, broken: set[str] = frozenset(),
+          asset_dirs: list[Path] | None = None) -> tuple[m.Model | None, list[Diagnostic]]:
     """Run the phases over parsed modules (dependencies first, the main file last).
 
     Returns the Model (None if an error was reported) and the diagnostics, errors
     and warnings; `broken` names files with syntax errors, where a missing item may
-    be one that did not parse."""
-    ck = Checker(modules, main_file, broken)
+    be one that did not parse; `asset_dirs`, where asset files are looked for (by
+    default as for a scenario at `main_file` that uses nothing)."""
+    ck = Checker(modules, main_file, broken, asset_dirs)
     for phase in PHASES:
         phase(ck)
     return (None if ck.diags else ck.model()), ck.diags + ck.warnings
@@ -67,7 +69,7 @@ def check_loaded(loaded: Loaded, main_file: str) -> tuple[m.Model | None, list[D
     would be reported unknown: the missing module is the one error, and the check stops there."""
     if loaded.missing:
         return None, list(loaded.diags)
-    model, diags = check(loaded.modules, main_file, loaded.broken)
+    model, diags = check(loaded.modules, main_file, loaded.broken, loaded.asset_dirs)
     return model, loaded.diags + diags
 
 

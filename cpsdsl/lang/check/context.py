@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ... import assets
 from ... import model as m
 from ...diagnostics import Diagnostic, did_you_mean
 from .. import ast
@@ -21,9 +22,11 @@ RESERVED = ("table", "robot", "floor")  # the world's own bodies: an entity of t
 class Checker:
     """What the phases have resolved so far, and the diagnostics they recorded."""
 
-    def __init__(self, modules: list[ast.Module], main_file: str, broken: set[str] = frozenset()):
+    def __init__(self, modules: list[ast.Module], main_file: str, broken: set[str] = frozenset(),
+                 asset_dirs: list[Path] | None = None):
         self.modules = modules
         self.main_file = main_file
+        self.asset_dirs = assets.search_dirs(Path(main_file)) if asset_dirs is None else asset_dirs
         # an item missing from a file with syntax errors may be the one that did not parse:
         # "no goal" / "no header" there would only repeat the syntax error
         self.broken = broken

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+from ... import assets
 from ... import model as m
 from ...diagnostics import Diagnostic, InputError, did_you_mean
 from .. import ast
@@ -71,6 +72,7 @@ class Loaded:
     diags: list[Diagnostic] = field(default_factory=list)
     broken: set[str] = field(default_factory=set)  # files with syntax errors (some items did not parse)
     missing: bool = False  # a `use` named no module (or an unreadable one): its names are unknown
+    asset_dirs: list[Path] = field(default_factory=list)  # where an `asset` shape's file is looked for
 
 
 def load_modules(path: Path, extra_path: tuple[str, ...] = (), text: str | None = None) -> Loaded:
@@ -113,6 +115,7 @@ def load_modules(path: Path, extra_path: tuple[str, ...] = (), text: str | None 
 
     main = path.resolve()
     visit(main, [main], str(path), text)
+    out.asset_dirs = assets.search_dirs(main, tuple(sorted(done - {main})), extra_path)
     return out
 
 

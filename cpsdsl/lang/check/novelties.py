@@ -8,14 +8,16 @@ jitter perturbs must be something `sim.jitter` can perturb at run time.
 
 from __future__ import annotations
 
-from ... import catalog
+from dataclasses import replace
+
+from ... import assets, catalog
 from ... import model as m
 from ...diagnostics import did_you_mean
 from .. import ast
 from .context import Checker, an
 from .actions import in_unit
 from .groundings import grounding
-from .world import JOINT_BOUNDS, LIMIT_BOUNDS, entity, physical, physical_size, xy
+from .world import JOINT_BOUNDS, LIMIT_BOUNDS, MAX_ASSET_SCALE, entity, physical, physical_size, xy
 
 ENTITY_PROPS = m.Entity.PROPERTIES
 JOINT_PROPS = m.Joint.PROPERTIES
@@ -183,6 +185,8 @@ def _set(ck: Checker, ch: ast.SetPropA, entities: dict[str, m.Entity], present: 
         return None
     what = f"`{body}.{prop}`"
     v = ch.value
+    if body not in (m.TABLE, m.ROBOT) and e.shape.asset and (prop in dims or prop == "size"):
+        return _rescale(ck, ch, e)
     if prop in ("at", "on") or (prop == "size" and not ch.scale):
         return _coordinates(ck, ch, entities, present)
     if not isinstance(v, ast.Number):
@@ -227,6 +231,30 @@ def _set(ck: Checker, ch: ast.SetPropA, entities: dict[str, m.Entity], present: 
     after = getattr(e, prop) * value if ch.scale else value
     if physical(ck, v.span, prop, after, " after the novelty"):
         return m.SetProperty(body, prop, value, ch.scale)
+    return None
+
+
+def _rescale(ck: Checker, ch: ast.SetPropA, e: m.Entity) -> m.SetProperty | None:
+    """`E.size *= k` of an asset: its file loaded and measured again at k times its scale (the collision
+    margin in PyBullet's box does not scale with the body), the new shape the change."""
+    shape, v = e.shape, ch.value
+    if ch.prop.value != "size" or not ch.scale or not isinstance(v, ast.Number):
+        ck.error(ch.prop.span, f"`{e.name}` is an asset: its sizes are measured from its file, which is scaled "
+                 "only as a whole", expected=f"`{e.name}.size *= FACTOR`")
+        return None
+    scale = shape.asset.scale * v.value
+    if not 0 < scale <= MAX_ASSET_SCALE:
+        ck.error(v.span, f"a scale of {scale:g} after the novelty is not physical",
+                 expected=f"a factor in (0, {MAX_ASSET_SCALE:g}] on the file's body")
+        return None
+    try:
+        asset = assets.rescaled(shape.asset, scale)
+    except assets.AssetError as err:
+        ck.error(v.span, err.message, expected=err.expected, hint=err.hint)
+        return None
+    dims = tuple(zip((d for d, _ in shape.dims), asset.extent))
+    if all(physical_size(ck, v.span, size, " after the novelty") for _, size in dims):
+        return m.SetProperty(e.name, "shape", replace(shape, dims=dims, asset=asset))
     return None
 
 

@@ -10,7 +10,7 @@ Entities are also checked here for the novelties that add them.
 
 from __future__ import annotations
 
-from ... import catalog
+from ... import assets, catalog
 from ... import model as m
 from ...diagnostics import did_you_mean
 from .. import ast
@@ -162,6 +162,8 @@ def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
     if kind not in catalog.SHAPES:
         ck.unknown("shape", s.kind, catalog.SHAPES, listed=True)
         return None
+    if catalog.SHAPES[kind].file or s.file is not None:
+        return _file_shape(ck, s)
     names = catalog.SHAPES[kind].dims
     if not s.args and catalog.SHAPES[kind].defaults:  # a mechanism of its usual size
         return m.Shape(kind, tuple(zip(names, catalog.SHAPES[kind].defaults)))
@@ -179,6 +181,44 @@ def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
             return None
         dims.append((want, num.value))
     return m.Shape(kind, tuple(dims))
+
+
+MAX_ASSET_SCALE = 100.0  # the largest scale (a mesh modelled in millimetres wants 0.001): a 2 m body from a 2 cm mesh
+
+
+def _file_shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
+    """`asset("FILE", scale=S)`: the file found where assets are looked for, loaded in PyBullet, its box
+    measured (the sizes of the shape, each within the bounds of any entity's)."""
+    kind = s.kind.value
+    example = f'`{kind}("duck_vhacd.urdf")` or `{kind}("wedge.obj", scale=0.5)`'
+    if not catalog.SHAPES[kind].file:
+        ck.error(s.file.span, f"shape `{kind}` takes sizes, not a file",
+                 hint="only " + ", ".join(f"`{k}`" for k, v in catalog.SHAPES.items() if v.file) + " reads a file")
+        return None
+    if s.file is None:
+        ck.error(s.kind.span, f"shape `{kind}` is read from a file", expected=f"the file in quotes: {example}")
+        return None
+    scale = 1.0
+    for i, (key, num) in enumerate(s.args):
+        if i > 0 or key is not None and key.value != catalog.ASSET_SCALE:
+            ck.error(key.span if key is not None else num.span, f"shape `{kind}` takes a file and a `scale`",
+                     expected=example)
+            return None
+        scale = num.value
+    if not 0 < scale <= MAX_ASSET_SCALE:
+        ck.error(s.args[0][1].span, f"a scale of {scale:g} is not physical",
+                 expected=f"a factor in (0, {MAX_ASSET_SCALE:g}]")
+        return None
+    try:
+        asset = assets.find(s.file.value, scale, ck.asset_dirs)
+    except assets.AssetError as e:
+        ck.error(s.file.span, e.message, expected=e.expected, hint=e.hint)
+        return None
+    dims = tuple(zip(catalog.SHAPES[kind].dims, asset.extent))
+    for name, size in dims:
+        if not physical_size(ck, s.file.span, size, f" (the box of `{s.file.value}` along {name[1]}, at scale {scale:g})"):
+            return None
+    return m.Shape(kind, dims, asset)
 
 
 # Hard bounds of a joint's properties (SI), beyond which a mechanism is not physical

@@ -10,6 +10,9 @@ located: true
 support: [domains]
 cases:
   arity-goal.cps: {message: "predicate `at` takes 2 arguments, not 1"}
+  asset-broken.cps: {message: "PyBullet cannot load `broken.urdf`: Error=XML_ERROR"}
+  asset-escape.cps: {message: "asset file `../../../../scenarios/wedge.obj` leads out of the folders assets are looked up in"}
+  asset-missing.cps: {message: ["no asset file `duk_vhacd.urdf`", "did you mean `duck_vhacd.urdf`?"]}
   binary.cps: {exit: 2, located: false, message: "not a UTF-8 text file"}
   bom.cps: {message: "unexpected character '\\ufeff'"}
   deep-exists.cps: {message: "nested too deeply"}
