@@ -5,7 +5,8 @@ not change (they are the traces of the commit before the interface existed).
 The informed strategy's parts are each checked where they act: credit
 assignment orders the AEPs, pruning and look-ahead decide Ψ, bisection finds a
 narrow window, and the whole solves the paper's scenarios with fewer failed
-episodes than the paper strategy on the same seeds.
+episodes than the paper strategy on the same seeds.  One slow test runs PyBullet:
+the short push, which only the joint search solves.
 """
 
 import hashlib
@@ -16,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pddl import parse_domain
 
 from cpsdsl.cps import incubate
 from cpsdsl.cps.agent import Options
@@ -300,3 +302,20 @@ def test_probes_come_before_every_grid_and_find_successes_sooner(tmp_path):
         n = sum(x.endswith("#probe") for x in first)
         assert n and all(x.endswith("#probe") for x in first[:n]) and first[n:] == [x[:-6] for x in first[:n]]
     assert a["solved"] and sum(probed) < sum(unprobed), (probed, unprobed)
+
+
+@pytest.mark.slow
+def test_in_physics_only_the_joint_search_solves_the_short_push(tmp_path):
+    """PyBullet (about two minutes): the heavy cover and a push that travels a tenth.  Neither
+    parameter alone moves the cover; the far side and the longest travel together do."""
+    model = load(ROOT / "scenarios" / "short_push.cps")
+    out = {s: run_scenario(model, "heavier_short", Options(seed=0, strategy=s), tmp_path / s)
+           for s in ("informed-no-joint", "informed")}
+    assert not out["informed-no-joint"]["solved"]
+    assert out["informed"]["solved"] and out["informed"]["noe"] == 1
+    (winner,) = out["informed"]["success_actions"]
+    settings = next(r["settings"] for r in records(tmp_path / "informed", "learned") if r["action"] == winner)
+    assert settings["orientation"] != 0 and settings["movement_magnitude"] != 0.13  # both moved from the default
+    original = run_scenario(model, None, Options(seed=0, strategy="informed"), tmp_path / "original")
+    assert original["solved"] and original["noe"] == 0  # the full travel takes the light cover off
+    parse_domain(tmp_path / "informed" / "domain.learned.pddl")

@@ -91,7 +91,7 @@ def test_a_novelty_may_change_the_joint_of_an_entity_it_adds(tmp_path):
 def test_an_unknown_shape_lists_the_shapes(tmp_path):
     out = errors(tmp_path, HEAD + "entity d : cabinet drawr() static at (0.5, 0.1)\n" + GOAL)
     assert out[0].startswith(f"{tmp_path / 's.cps'}:4:20: error: unknown shape `drawr`")
-    assert "expected `box`, `button`, `cylinder`, `door`, `drawer`, `knob`, `lever`, `plate`" in out[0]
+    assert "expected `asset`, `box`, `button`, `cylinder`, `door`, `drawer`, `knob`, `lever`, `plate`" in out[0]
     assert "did you mean `drawer`?" in out[0]
 
 
@@ -182,9 +182,10 @@ def test_every_mechanism_loads_with_its_declared_joint(tmp_path):
             assert (info[1].decode(), info[2]) == (joint, kind)
             assert info[13] == pytest.approx(axis) and (info[8], info[9]) == pytest.approx((lo, hi))
         slide = p.getJointInfo(scene.bodies["d"], scene.joints[("d", "slide")], physicsClientId=client)
-        assert slide[6] == pytest.approx(3.0)  # damping
+        assert slide[6] == 0.0  # PyBullet's explicit damping is off: the scene's motor damps (below)
+        assert {(j.body, j.index): j.damping for j in scene.sprung}[scene.bodies["d"], slide[0]] == 3.0
         assert set(scene.handles) == set(want_names := {n for n, _ in want}) and want_names == set(scene.bodies)
-        assert [k for _, _, k in scene.springs] == [model.entity("t").joint("pivot").spring]
+        assert [j.spring for j in scene.sprung if j.spring] == [model.entity("t").joint("pivot").spring]
         # a mechanism with a front faces the arm's base
         _, q = p.getBasePositionAndOrientation(scene.bodies["d"], physicsClientId=client)
         assert p.getEulerFromQuaternion(q)[2] == pytest.approx(math.atan2(0.20, 0.50))
@@ -238,6 +239,31 @@ def test_a_sprung_joint_springs_back_and_an_unsprung_one_stays(tmp_path):
         after[spring] = w.snapshot().joints[("t", "pivot")]
         w.close()
     assert abs(after["1 Nm/rad"]) < 0.1 and after["0"] > 0.4  # unsprung, gravity tips it further
+
+
+def test_a_damped_joint_creeps_and_never_runs_away(tmp_path):
+    """PyBullet's own damping is explicit: 1 Nms/rad or more sent this light lever to PyBullet's speed
+    limit.  The scene's damping is a motor, solved with the step's forces: the lever, let go at
+    0.5 rad, tips under gravity to its limit undamped, and creeps when damped, however much."""
+    from cpsdsl.sim.world import PyBulletWorld
+
+    text = HEAD + "entity t : toggle lever() static at (0.45, 0.1)  joint pivot { friction 0 spring 0 damping DAMP }\ngoal thrown(t)\n"
+    for damping in ("0", "0.1", "5", "500"):
+        w = PyBulletWorld(check(tmp_path, text.replace("DAMP", damping)))
+        body, index = w.scene.bodies["t"], w.scene.joints[("t", "pivot")]
+        p.resetJointState(body, index, 0.5, physicsClientId=w.client)
+        speeds = []
+        for _ in range(72):  # 0.3 s
+            w._step()
+            speeds.append(abs(p.getJointState(body, index, physicsClientId=w.client)[1]))
+        q = p.getJointState(body, index, physicsClientId=w.client)[0]
+        w.close()
+        if damping == "0":
+            assert q == pytest.approx(math.pi / 4, abs=0.01) and max(speeds) > 2  # it falls to its limit
+        elif damping == "0.1":
+            assert 0.55 < q < 0.75  # slowed, still falling
+        else:
+            assert 0.5 <= q < 0.55 and max(speeds) < 0.5  # creeping: no jump to the speed limit
 
 
 # ---- the workshop scenarios ----------------------------------------------------------------------------

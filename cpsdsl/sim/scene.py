@@ -16,10 +16,18 @@ two bodies' values (Bullet's rule).
 A joint has one motor in PyBullet, set here from the entity's `model.Joint`:
 with a detent, a position motor holds it at rest with up to detent + friction
 (the button's plunger, PHYSICS-NOTES); otherwise a velocity motor at zero speed
-with up to `friction` is its Coulomb friction.  Damping is the URDF's.
-PyBullet has no joint springs: `Scene.springs` lists the sprung joints, and
-the world applies their restoring force -spring * position before every step
-(`Scene.apply_springs`).  Measured: the motors hold against forces on the
+with up to `friction` is its Coulomb friction.
+PyBullet has no joint springs, and its (URDF) damping is explicit: on a light
+part, damping of 1 Nms/rad or more sent the joint to PyBullet's speed limit
+(damping * dt / I > 2 diverges).  So `Scene.sprung` lists every joint with a
+spring or damping, and before every step the world applies the spring's
+-spring * q as a torque, and damping as the joint's motor: the motor that
+holds it at rest (friction, or detent + friction) may use damping * |v| more,
+v its speed the step before.  A motor is solved with the step's other forces
+and never reverses the joint, so a heavily damped part creeps at the speed
+where damping balances what drives it, as a damper does
+(`Scene.apply_joint_forces`).  Like friction, it cannot hold against a finger
+hooked behind the part (above).  Measured: the motors hold against forces on the
 handle, among them the friction of finger pads, but not against a finger
 hooked behind it, whose contact impulses moved a drawer as freely with 300 N
 of joint friction as with 2 N; so a pull takes a drawer's or door's tab
@@ -39,7 +47,7 @@ import pybullet_data
 
 from .. import assets, catalog, layout
 from ..catalog import SHAPES
-from ..model import Entity, Model
+from ..model import Entity, Joint, Model
 
 STEPS_PER_S = 240  # fixed time step 1/240 s (PHYSICS-NOTES: the light-cover fact depends on it; frozen)
 TIME_STEP = 1.0 / STEPS_PER_S
@@ -79,13 +87,45 @@ class Scene:
     names: dict[int, str]  # body id -> entity name, "robot", "table" or "floor"
     robot_base: tuple[float, float, float]
     handles: dict[str, int] = field(default_factory=dict)  # entity -> index of its HANDLE_LINK
-    springs: tuple[tuple[int, int, float], ...] = ()  # (body, joint index, stiffness) of every sprung joint
+    sprung: tuple[Sprung, ...] = ()  # every joint with a spring or damping
 
-    def apply_springs(self) -> None:
-        """The sprung joints' restoring forces for the next step (PyBullet clears them after each)."""
-        for body, index, k in self.springs:
-            q = p.getJointState(body, index, physicsClientId=self.client)[0]
-            p.setJointMotorControl2(body, index, p.TORQUE_CONTROL, force=-k * q, physicsClientId=self.client)
+    def apply_joint_forces(self) -> None:
+        """The springs' torques and the dampers' motors for the next step (PyBullet clears torques after each)."""
+        for j in self.sprung:
+            q, v = p.getJointState(j.body, j.index, physicsClientId=self.client)[:2]
+            if j.spring:
+                p.setJointMotorControl2(j.body, j.index, p.TORQUE_CONTROL, force=-j.spring * q,
+                                        physicsClientId=self.client)
+            if j.damping:
+                _hold(j.body, j.index, j.joint, j.damping * abs(v), self.client)
+
+
+@dataclass(frozen=True)
+class Sprung:
+    """A joint the world sets every step: its spring (toward rest) and its damping (against its speed)."""
+
+    body: int
+    index: int
+    joint: Joint
+
+    @property
+    def spring(self) -> float:
+        return self.joint.spring
+
+    @property
+    def damping(self) -> float:
+        return self.joint.damping
+
+
+def _hold(body: int, index: int, j: Joint, extra: float, client: int) -> None:
+    """The joint's motor: held at rest with up to detent + friction (a detent, the button's
+    plunger: PHYSICS-NOTES), else slowed with up to friction (Coulomb friction); `extra` more."""
+    if j.detent > 0:
+        p.setJointMotorControl2(body, index, p.POSITION_CONTROL, targetPosition=0.0,
+                                force=j.detent + j.friction + extra, physicsClientId=client)
+    else:
+        p.setJointMotorControl2(body, index, p.VELOCITY_CONTROL, targetVelocity=0.0, force=j.friction + extra,
+                                physicsClientId=client)
 
 
 def _box_inertia(m: float, sx: float, sy: float, sz: float) -> tuple[float, float, float]:
@@ -154,7 +194,7 @@ def _mechanism(e: Entity, common: dict, base: tuple[float, float, float], part: 
         part_name="part" if handle else HANDLE_LINK, part_geom=part["geom"], part_xyz=part["xyz"], part_mass=mass,
         part_inertia=part["inertia"](mass), part_rgba=_rgba(_shade(e.color)),
         joint=j.name, kind=j.kind, joint_xyz=part["joint_xyz"], axis=AXIS_XYZ[(e.shape.kind, j.axis)],
-        lower=repr(j.lower), upper=repr(j.upper), damping=repr(j.damping), handle_geom=None,
+        lower=repr(j.lower), upper=repr(j.upper), handle_geom=None,
     )
     if handle:
         values.update(handle_geom=handle["geom"], handle_xyz=handle["xyz"], handle_mass=HANDLE_MASS,
@@ -265,7 +305,7 @@ def build(model: Model, client: int) -> Scene:
     bodies: dict[str, int] = {}
     joints: dict[tuple[str, str], int] = {}
     handles: dict[str, int] = {}
-    springs: list[tuple[int, int, float]] = []
+    sprung: list[Sprung] = []
     with tempfile.TemporaryDirectory(prefix="cpsdsl-urdf-") as tmp:
         path = Path(tmp) / "table.urdf"
         path.write_text(table_text)
@@ -305,17 +345,12 @@ def build(model: Model, client: int) -> Scene:
                 handles[e.name] = links[HANDLE_LINK]
             for j in e.joints:
                 i = joints[(e.name, j.name)] = index[j.name]
-                if j.detent > 0:  # held at rest, snapping back (the button: PHYSICS-NOTES)
-                    p.setJointMotorControl2(body, i, p.POSITION_CONTROL, targetPosition=0.0,
-                                            force=j.detent + j.friction, physicsClientId=client)
-                else:  # Coulomb friction
-                    p.setJointMotorControl2(body, i, p.VELOCITY_CONTROL, targetVelocity=0.0, force=j.friction,
-                                            physicsClientId=client)
-                if j.spring > 0:
-                    springs.append((body, i, j.spring))
+                _hold(body, i, j, 0.0, client)
+                if j.spring > 0 or j.damping > 0:
+                    sprung.append(Sprung(body, i, j))
     names = {robot: "robot", table: "table", pedestal: "table", floor: "floor"}  # the pedestal is furniture
     names.update({b: n for n, b in bodies.items()})
-    return Scene(client, robot, table, floor, bodies, joints, names, base, handles, tuple(springs))
+    return Scene(client, robot, table, floor, bodies, joints, names, base, handles, tuple(sprung))
 
 
 def _urdf_asset_frame(e: Entity, centre: tuple[float, float, float], yaw: float) -> tuple[tuple[float, float, float], float]:

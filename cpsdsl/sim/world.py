@@ -64,7 +64,7 @@ class PyBulletWorld(Observed):
         self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step, model.robot)
         self.arm.set_home()
         for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
-            self.scene.apply_springs()
+            self.scene.apply_joint_forces()
             p.stepSimulation(physicsClientId=self.client)
         self.perception = Perception(model, self.scene)
         self.observer = Observer(model)
@@ -85,7 +85,7 @@ class PyBulletWorld(Observed):
         self._hook()
 
     def _step(self) -> None:
-        self.scene.apply_springs()
+        self.scene.apply_joint_forces()
         p.stepSimulation(physicsClientId=self.client)
         self._steps += 1
         self._skill_steps += 1
