@@ -1,9 +1,10 @@
 """Strategies against a baseline on the same trial seeds: the tables of docs/results.md (issue 11).
 
-    python bench/paired.py [--base paper] ROWS.jsonl [ROWS.jsonl ...]
+    python bench/paired.py [--base paper] [--trials N] ROWS.jsonl [ROWS.jsonl ...]
 
 Rows of `cpsdsl bench` (any number of files: a bench's trials.jsonl, kept rows
-under docs/results/) are paired by scenario and trial seed.  For every scenario
+under docs/results/) are paired by scenario and trial seed (`--trials N`: the
+first N trials of each scenario only, as an ablation ran them).  For every scenario
 and every strategy but the baseline, on the trials both ran: solved counts,
 aNOE with a bootstrap CI, aTAC (simulated seconds), the TAC ratio (mean over
 mean) with a paired bootstrap CI (the same trials resampled for both), and the
@@ -37,11 +38,11 @@ def variants(row: dict) -> float:
     return float(row["variant_executions"] if to_success is None else to_success)
 
 
-def compare(rows: list[dict], base: str) -> list[dict]:
+def compare(rows: list[dict], base: str, trials: int | None = None) -> list[dict]:
     """One line per (scenario, strategy), the baseline's numbers beside each on the shared seeds."""
     by = defaultdict(dict)  # (scenario, strategy) -> seed -> row
     for r in rows:
-        if r.get("status") == "ok":
+        if r.get("status") == "ok" and (trials is None or r["trial"] < trials):
             by[r["scenario"], r["strategy"]][r["seed"]] = r
     out = []
     for (scenario, strategy), trials in sorted(by.items()):
@@ -68,12 +69,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("rows", nargs="+", type=Path)
     ap.add_argument("--base", default="paper", help="the strategy the others are paired with (default paper)")
+    ap.add_argument("--trials", type=int, help="the first N trials of each scenario only")
     args = ap.parse_args()
     rows = [json.loads(line) for f in args.rows for line in f.read_text().splitlines() if line.strip()]
     print("| scenario | strategy | trials | solved | aNOE [95% CI] | aTAC (sim s) | TAC ratio [95% CI] "
           "| median variant executions |")
     print("|---|---|---|---|---|---|---|---|")
-    for c in compare(rows, args.base):
+    for c in compare(rows, args.base, args.trials):
         noe = f"{c['noe']:.2f} [{c['noe_ci'][0]:.2f}, {c['noe_ci'][1]:.2f}]"
         if "tac_ratio" in c:
             lo, hi = c["tac_ratio_ci"]

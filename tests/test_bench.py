@@ -347,3 +347,24 @@ def test_a_symbolic_batch_with_agent_options_is_recorded_and_resumed_only_with_t
     assert main(args[:-2] + ["--resume"]) == 2  # another budget: refused, nothing run
     assert "was run with" in capsys.readouterr().err and len(load_rows(tmp_path)) == 2
     assert main(["bench", HEAVY, "--out", str(tmp_path / "b"), "--rules", rules]) == 2  # rules need the symbolic world
+
+
+def test_the_paired_comparison_pairs_on_seeds_and_bootstraps_the_ratio(tmp_path):
+    """bench/paired.py, the tables of docs/results.md: same seeds only, mean over mean, a CI around it."""
+    def row(strategy, seed, trial, tac, noe=1, to_success=None):
+        return {"scenario": "s", "strategy": strategy, "seed": seed, "trial": trial, "status": "ok", "solved": True,
+                "noe": noe, "tac_sim_s": tac, "variant_executions": 9, "variant_executions_to_success": to_success}
+    rows = [row("paper", k, k, tac, noe=2) for k, tac in enumerate((10.0, 20.0, 30.0, 40.0))]
+    rows += [row("x", k, k, tac, to_success=2) for k, tac in enumerate((5.0, 5.0, 10.0, 10.0, 99.0))]  # seed 4: unpaired
+    path = tmp_path / "rows.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    out = subprocess.run([sys.executable, str(ROOT / "bench" / "paired.py"), str(path)], capture_output=True, text=True,
+                         check=True).stdout
+    (line,) = [ln for ln in out.splitlines() if "| x |" in ln]
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[2:6] == ["4", "4 → 4", "2.00 → 1.00 [1.00, 1.00]", "25.0 → 7.5"]
+    ratio, lo, hi = map(float, cells[6].replace("[", "").replace("]", "").replace(",", "").split())
+    assert ratio == 0.3 and lo <= ratio <= hi and cells[7] == "9 → 2"  # to success where the row says, else all
+    out = subprocess.run([sys.executable, str(ROOT / "bench" / "paired.py"), "--trials", "2", str(path)],
+                         capture_output=True, text=True, check=True).stdout
+    assert "| s | x | 2 |" in out and "15.0 → 5.0" in out
