@@ -1,9 +1,7 @@
-# Two parameters at once, in physics (issue 11, the informed strategy's joint search).
-# The heavy cover of heavy_cover, and a push whose arm travels a tenth of what it is told (a
-# controller novelty: the world executes movement_magnitude x 0.1).  Alone, no parameter helps:
-# from the far side (orientation 180) the default travel (0.13 -> 0.013 m) only nudges the cover;
-# from the near side no travel moves it.  Only a long push (0.3 -> 0.03 m) from the far side tips
-# it off the cup, and a search along one parameter through the default never tries that pair.
+# Library, an actuator change (a controller): the push falls short.
+# Original: heavy_cover's 0.5 kg cover, pushed off the cup by the default push.
+# Novelty: the arm executes a tenth of the commanded push travel (1.3 cm of 13):
+# the cover tips back onto the cup (PHYSICS-NOTES: it needs about 4.5 cm to tip).
 scenario short_push
 use kitchen
 
@@ -17,8 +15,6 @@ entity cover : lid       box(0.09, 0.07, 0.02)      mass 0.5  friction 0.5  on c
 
 goal not at(cover, loc_a)
 
-novelty heavier_short "the heavy cover, and a push that travels a tenth as far as it is told" {
-  cover.mass = 6.0
-  cover.friction = 0.7
+novelty short_stroke "the push travels a tenth of what it is told" {
   controller push.movement_magnitude *= 0.1
 }

@@ -107,7 +107,6 @@ def test_the_run_page_loads_and_its_videos_play(browser, tmp_path):
     browser.execute_script("const v = document.querySelector('video'); v.muted = true; v.play()")
     wait(browser, "const v = document.querySelector('video'); return !v.paused && v.currentTime > 0")
     assert errors(browser) == []
-    screenshot(browser, "report-run.png", tmp_path)
 
 
 def test_the_bench_page_loads_shows_its_figures_and_sorts(browser, tmp_path, capsys):
@@ -138,14 +137,15 @@ def test_a_recorded_run_page_plays_its_own_clips(browser, tmp_path):
     pytest.importorskip("imageio_ffmpeg", reason="imageio-ffmpeg is not installed: pip install 'cpsdsl[test]'")
     out = tmp_path / "heavy"
     assert main(["run", str(ROOT / "scenarios" / "heavy_cover.cps"), "--seed", "0", "--record", "--fps", "2",
-                 "--size", "160x120", "--report", "--out", str(out)]) == 0
+                 "--size", "320x240", "--report", "--out", str(out)]) == 0
     clips = json.loads((out / "media" / "index.json").read_text())["clips"]
     assert {c["kind"] for c in clips} == {"episode", "variant"}
     assert open_page(browser, out / "report.html") == []
     assert browser.execute_script("return document.querySelectorAll('video').length") == len(clips)
     wait(browser, "return Array.from(document.querySelectorAll('video')).every(v => v.readyState >= 1)")
     assert browser.execute_script("return Array.from(document.querySelectorAll('video'))"
-                                  ".map(v => [v.videoWidth, v.videoHeight, v.error])") == [[160, 120, None]] * len(clips)
+                                  ".map(v => [v.videoWidth, v.videoHeight, v.error])") == [[320, 240, None]] * len(clips)
     browser.execute_script("const v = document.querySelector('video'); v.muted = true; v.play()")
     wait(browser, "const v = document.querySelector('video'); return !v.paused && v.currentTime > 0")
     assert errors(browser) == []
+    screenshot(browser, "report-run.png", tmp_path)  # the docs' picture: a real run's own clips

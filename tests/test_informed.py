@@ -6,7 +6,7 @@ The informed strategy's parts are each checked where they act: credit
 assignment orders the AEPs, pruning and look-ahead decide Ψ, bisection finds a
 narrow window, and the whole solves the paper's scenarios with fewer failed
 episodes than the paper strategy on the same seeds.  One slow test runs PyBullet:
-the short push, which only the joint search solves.
+the heavy tenth push, which only the joint search solves.
 """
 
 import hashlib
@@ -305,10 +305,10 @@ def test_probes_come_before_every_grid_and_find_successes_sooner(tmp_path):
 
 
 @pytest.mark.slow
-def test_in_physics_only_the_joint_search_solves_the_short_push(tmp_path):
+def test_in_physics_only_the_joint_search_solves_the_heavy_tenth_push(tmp_path):
     """PyBullet (about two minutes): the heavy cover and a push that travels a tenth.  Neither
     parameter alone moves the cover; the far side and the longest travel together do."""
-    model = load(ROOT / "scenarios" / "short_push.cps")
+    model = load(ROOT / "scenarios" / "heavy_tenth_push.cps")
     out = {s: run_scenario(model, "heavier_short", Options(seed=0, strategy=s), tmp_path / s)
            for s in ("informed-no-joint", "informed")}
     assert not out["informed-no-joint"]["solved"]
