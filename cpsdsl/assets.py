@@ -54,16 +54,17 @@ def data_dir() -> Path:
 
 def search_dirs(scenario: Path, modules: tuple[Path, ...] = (), extra: tuple[str, ...] = ()) -> list[Path]:
     """Where an asset's file is looked for, in order: the scenario's folder, the folders of the
-    modules it uses, `--path` folders, `CPSDSL_PATH`, then pybullet_data."""
+    modules it uses, `--path` folders, `CPSDSL_PATH` (and then pybullet_data, which `resolve`
+    adds: a scenario without assets imports nothing of PyBullet's)."""
     dirs = [scenario.resolve().parent, *(m.resolve().parent for m in modules), *map(Path, extra)]
     dirs += [Path(p) for p in os.environ.get("CPSDSL_PATH", "").split(os.pathsep) if p]
-    dirs.append(data_dir())
     return list(dict.fromkeys(d.resolve() for d in dirs))
 
 
 def resolve(file: str, dirs: list[Path]) -> Path:
-    """The file `file` names in the first of `dirs` that has it; AssetError if it is absolute,
-    leads out of the folder, is neither a URDF nor an OBJ, or is nowhere."""
+    """The file `file` names in the first of `dirs`, then pybullet_data, that has it; AssetError
+    if it is absolute, leads out of the folder, is neither a URDF nor an OBJ, or is nowhere."""
+    dirs = list(dict.fromkeys([*dirs, data_dir().resolve()]))
     where = "looked in: " + ", ".join(str(d) for d in dirs)
     if PurePath(file).is_absolute() or re.match(r"^[A-Za-z]:", file):
         raise AssetError(f"asset file `{file}` is an absolute path", expected="a path relative to the scenario's folder",

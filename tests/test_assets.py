@@ -114,7 +114,7 @@ def test_resolution_order_scenario_folder_modules_path_cpsdsl_path_then_pybullet
     assert found == [(folder / "cube.obj").resolve(), (folder / "domains" / "modbox.obj").resolve(),
                      (extra / "both.obj").resolve(), (env / "envbox.obj").resolve(), (data / "duck_vhacd.urdf").resolve()]
     assert [Path(p) for p in [d for d in assets.search_dirs(path, (folder / "domains" / "kitchen.cpsd",), (str(extra),))]] \
-        == [folder.resolve(), (folder / "domains").resolve(), extra.resolve(), env.resolve(), data.resolve()]
+        == [folder.resolve(), (folder / "domains").resolve(), extra.resolve(), env.resolve()]  # then pybullet_data
 
 
 def test_absolute_paths_and_escapes_are_refused_with_located_diagnostics(folder, tmp_path_factory):

@@ -431,7 +431,7 @@ CASES = [
         {'s.cps': W + 'entity bowl : container sphere(0.1) at loc_a\ngoal cooking(cup)\n'},
         [
             's.cps:6:25: error: unknown shape `sphere`',
-            '  expected `box`, `button`, `cylinder`, `door`, `drawer`, `knob`, `lever`, `plate`',
+            '  expected `asset`, `box`, `button`, `cylinder`, `door`, `drawer`, `knob`, `lever`, `plate`',
         ],
         id='unknown_shape',
     ),
