@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from .diagnostics import InputError, LangError
-from .sim.record import MAX_PIXELS
+from .sim.record import MAX_PIXELS, SIDE_RULE, good_side
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM, as shells report them
@@ -572,13 +572,13 @@ def _bounded_int(upper: int):
 
 
 def _video_size(text: str) -> tuple[int, int]:
-    """`320x240` -> (320, 240): even sides (MP4's colour planes are half size), 16 to MAX_PIXELS."""
+    """`320x240` -> (320, 240), each side as `sim.record.good_side` says."""
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
         raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT, e.g. 320x240, not {text!r}")
     size = tuple(int(p) for p in parts)
-    if not all(16 <= v <= MAX_PIXELS and v % 2 == 0 for v in size):
-        raise argparse.ArgumentTypeError(f"each side must be an even number from 16 to {MAX_PIXELS}")
+    if not all(map(good_side, size)):
+        raise argparse.ArgumentTypeError(f"each side must be {SIDE_RULE}")
     return size
 
 

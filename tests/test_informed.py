@@ -319,3 +319,19 @@ def test_in_physics_only_the_joint_search_solves_the_heavy_tenth_push(tmp_path):
     original = run_scenario(model, None, Options(seed=0, strategy="informed"), tmp_path / "original")
     assert original["solved"] and original["noe"] == 0  # the full travel takes the light cover off
     parse_domain(tmp_path / "informed" / "domain.learned.pddl")
+
+
+def test_in_physics_a_probe_finds_the_wedge_push_sooner(tmp_path):
+    """PyBullet, a world nobody tuned the strategy for (an OBJ wedge, 8 kg): the push toward the
+    robot over its slope moves it, and the probes try that bound before any grid."""
+    model = load(ROOT / "scenarios" / "wedge_push.cps")
+    counts = {}
+    for s in ("informed", "informed-no-probe"):
+        for seed in (0, 1):
+            out = tmp_path / f"{s}-{seed}"
+            summary = run_scenario(model, model.novelties[0].name, Options(seed=seed, strategy=s), out)
+            assert summary["solved"] and summary["noe"] == 1
+            parse_domain(out / "domain.learned.pddl")
+            counts[s, seed] = summary["variant_executions_to_success"]
+    assert all(counts["informed", seed] <= 3 for seed in (0, 1))  # a bound of one of push's three parameters
+    assert sum(counts["informed", seed] for seed in (0, 1)) < sum(counts["informed-no-probe", seed] for seed in (0, 1))

@@ -183,9 +183,9 @@ def test_every_mechanism_loads_with_its_declared_joint(tmp_path):
             assert info[13] == pytest.approx(axis) and (info[8], info[9]) == pytest.approx((lo, hi))
         slide = p.getJointInfo(scene.bodies["d"], scene.joints[("d", "slide")], physicsClientId=client)
         assert slide[6] == 0.0  # PyBullet's explicit damping is off: the scene's motor damps (below)
-        assert {(j.body, j.index): j.damping for j in scene.sprung}[scene.bodies["d"], slide[0]] == 3.0
+        assert {(j.body, j.index): j.joint.damping for j in scene.sprung}[scene.bodies["d"], slide[0]] == 3.0
         assert set(scene.handles) == set(want_names := {n for n, _ in want}) and want_names == set(scene.bodies)
-        assert [j.spring for j in scene.sprung if j.spring] == [model.entity("t").joint("pivot").spring]
+        assert [j.joint.spring for j in scene.sprung if j.joint.spring] == [model.entity("t").joint("pivot").spring]
         # a mechanism with a front faces the arm's base
         _, q = p.getBasePositionAndOrientation(scene.bodies["d"], physicsClientId=client)
         assert p.getEulerFromQuaternion(q)[2] == pytest.approx(math.atan2(0.20, 0.50))

@@ -206,7 +206,7 @@ def test_the_python_api_records_as_the_cli_does(tmp_path):
     options = cpsdsl.Options(seed=0, strategy="informed")
     for kw, message in (({"backend": "symbolic", "out": tmp_path / "s"}, "films the pybullet world"),
                         ({}, "give `out`"),
-                        ({"out": tmp_path / "odd", "record": cpsdsl.Recording(width=321)}, "even numbers")):
+                        ({"out": tmp_path / "odd", "record": cpsdsl.Recording(width=321)}, "even number")):
         with pytest.raises(cpsdsl.InputError, match=message):
             cpsdsl.run(model, "heavier", options=options, **{"record": rec, **kw})
     summary = cpsdsl.run(model, "heavier", options=options, record=rec, out=tmp_path / "api")

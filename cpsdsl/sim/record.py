@@ -39,6 +39,12 @@ VIDEO_FORMATS = ("mp4", "gif", "webp")  # mp4 through imageio-ffmpeg; the animat
 DEFAULT_FPS = 10  # frames per simulated second: a babbled variant of ~7 s is ~70 frames, ~50 kB of MP4
 DEFAULT_SIZE = (320, 240)
 MAX_PIXELS = 8192  # a side of a picture; 50,000 x 50,000 made the renderer abort (std::bad_alloc)
+SIDE_RULE = f"an even number from 16 to {MAX_PIXELS}"  # MP4's colour planes are half size
+
+
+def good_side(v) -> bool:
+    """A width or height a clip can have (SIDE_RULE)."""
+    return isinstance(v, int) and 16 <= v <= MAX_PIXELS and v % 2 == 0
 MAX_FPS = 60  # a frame every 4 physics steps; a picture costs ~50 ms, and the motion is smooth long before
 EXTRA = "pip install 'cpsdsl[record]'"
 
@@ -59,10 +65,9 @@ class Recording:
         if backend != "pybullet":
             raise InputError(f"recording films the pybullet world (the {backend} world has nothing to show)")
         if self.video not in VIDEO_FORMATS or not 1 <= self.fps <= MAX_FPS or not all(
-                isinstance(v, int) and 16 <= v <= MAX_PIXELS and v % 2 == 0 for v in (self.width, self.height)):
-            raise InputError(f"recording: {self} is not one: fps 1 to {MAX_FPS}, width and height even numbers "
-                             f"from 16 to {MAX_PIXELS} (MP4's colour planes are half size), video one of "
-                             f"{', '.join(VIDEO_FORMATS)}")
+                map(good_side, (self.width, self.height))):
+            raise InputError(f"recording: {self} is not one: fps 1 to {MAX_FPS}, width and height each "
+                             f"{SIDE_RULE}, video one of {', '.join(VIDEO_FORMATS)}")
         if importlib.util.find_spec("imageio") is None:
             raise InputError(f"recording needs imageio and imageio-ffmpeg ({EXTRA})")
         if self.video != "mp4" or _ffmpeg():

@@ -27,7 +27,7 @@ v its speed the step before.  A motor is solved with the step's other forces
 and never reverses the joint, so a heavily damped part creeps at the speed
 where damping balances what drives it, as a damper does
 (`Scene.apply_joint_forces`).  Like friction, it cannot hold against a finger
-hooked behind the part (above).  Measured: the motors hold against forces on the
+hooked behind the part.  Measured: the motors hold against forces on the
 handle, among them the friction of finger pads, but not against a finger
 hooked behind it, whose contact impulses moved a drawer as freely with 300 N
 of joint friction as with 2 N; so a pull takes a drawer's or door's tab
@@ -93,11 +93,11 @@ class Scene:
         """The springs' torques and the dampers' motors for the next step (PyBullet clears torques after each)."""
         for j in self.sprung:
             q, v = p.getJointState(j.body, j.index, physicsClientId=self.client)[:2]
-            if j.spring:
-                p.setJointMotorControl2(j.body, j.index, p.TORQUE_CONTROL, force=-j.spring * q,
+            if j.joint.spring:
+                p.setJointMotorControl2(j.body, j.index, p.TORQUE_CONTROL, force=-j.joint.spring * q,
                                         physicsClientId=self.client)
-            if j.damping:
-                _hold(j.body, j.index, j.joint, j.damping * abs(v), self.client)
+            if j.joint.damping:
+                _hold(j.body, j.index, j.joint, j.joint.damping * abs(v), self.client)
 
 
 @dataclass(frozen=True)
@@ -107,14 +107,6 @@ class Sprung:
     body: int
     index: int
     joint: Joint
-
-    @property
-    def spring(self) -> float:
-        return self.joint.spring
-
-    @property
-    def damping(self) -> float:
-        return self.joint.damping
 
 
 def _hold(body: int, index: int, j: Joint, extra: float, client: int) -> None:
