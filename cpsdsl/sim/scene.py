@@ -7,7 +7,8 @@ Entities are generated from jinja2 URDF templates (box, cylinder, plate,
 button, and `mechanism` for drawer, door, lever and knob; an OBJ asset in
 `assets.mesh_urdf`, which the checker measured it in) into a private
 temporary directory (unique per process, removed once loaded) and spawned at
-their nominal `layout` poses; a URDF asset is loaded from its own file,
+their nominal `layout` poses; a URDF asset is loaded from its checked text
+(`assets.loadable`: its meshes by absolute path, so not from the current directory),
 scaled as a whole, with the entity's mass spread over its links; the world
 then lets the stack settle.  Mass, friction, restitution, colour and
 static/free come from the model: a static entity has a fixed base.  Friction of a contact pair is the product of the
@@ -252,19 +253,19 @@ def _knob(e: Entity, d: dict, common: dict) -> tuple[str, float]:
     return _mechanism(e, common, (3 * r, 3 * r, t), part, None), t / 2
 
 
-def _asset(e: Entity, d: dict, common: dict) -> tuple[str | Path, float]:
-    """A URDF asset is loaded from its file (placed and scaled by `_urdf_asset_frame`); an OBJ gets a
-    URDF of its own around it, the mesh's box centred on the link's frame, as the checker measured it."""
+def _asset(e: Entity, d: dict, common: dict) -> tuple[str, float]:
+    """A URDF asset is loaded from its file's checked text (placed and scaled by `_urdf_asset_frame`);
+    an OBJ gets a URDF of its own around it, the mesh's box centred on the link's frame, as the checker
+    measured it."""
     a = e.shape.asset
-    if a.path.lower().endswith(".urdf"):
-        return Path(a.path), d["sz"] / 2 - a.offset[2]
+    if _urdf_asset(e):
+        return assets.loadable(a), d["sz"] / 2 - a.offset[2]
     text = assets.mesh_urdf(e.name, Path(a.path), a.scale, common["mass"],
                             _box_inertia(common["mass"], d["sx"], d["sy"], d["sz"]), a.offset, e.color)
     return text, d["sz"] / 2
 
 
-# shape kind -> (entity, dims, common template values) -> (URDF text, or the path of a URDF file to load as it
-# is; the height of its base frame above its bottom); the joints of a shape (`catalog.SHAPES[kind].joints`) are
+# shape kind -> (entity, dims, common template values) -> (URDF text; the height of its base frame above its bottom); the joints of a shape (`catalog.SHAPES[kind].joints`) are
 # its URDF's movable joints, by name
 URDF = {"box": _box, "plate": _plate, "cylinder": _cylinder, "button": _button,
         "drawer": _drawer, "door": _door, "lever": _lever, "knob": _knob, "asset": _asset}
@@ -272,8 +273,8 @@ if set(URDF) != set(SHAPES):  # every shape of the language can be built (as Sce
     raise ImportError(f"sim.scene.URDF builds {sorted(URDF)}, but the shapes are {sorted(SHAPES)}")
 
 
-def urdf(e: Entity) -> tuple[str | Path, float]:
-    """URDF text of an entity (or the URDF file it is), and the height of its base frame above its bottom."""
+def urdf(e: Entity) -> tuple[str, float]:
+    """URDF text of an entity, and the height of its base frame above its bottom."""
     mass = 0.0 if e.static else e.mass
     return URDF[e.shape.kind](e, dict(e.shape.dims), {"name": e.name, "mass": mass, "rgba": _rgba(e.color)})
 
@@ -308,10 +309,9 @@ def build(model: Model, client: int) -> Scene:
         pedestal = p.loadURDF(str(path), (base[0], base[1], base[2] / 2), useFixedBase=True, physicsClientId=client)
         for e in model.entities:
             source, base_z = urdf(e)
-            from_file = isinstance(source, Path)
-            path = source if from_file else Path(tmp) / f"{e.name}.urdf"
-            if not from_file:
-                path.write_text(source)
+            from_file = _urdf_asset(e)
+            path = Path(tmp) / f"{e.name}.urdf"
+            path.write_text(source)
             pose = poses[e.name]
             bottom = pose.z - layout.height(e.shape) / 2
             gap = 0.0 if e.static else SPAWN_GAP_M * (1 + _stack_depth(model, e))
@@ -343,6 +343,11 @@ def build(model: Model, client: int) -> Scene:
     names = {robot: "robot", table: "table", pedestal: "table", floor: "floor"}  # the pedestal is furniture
     names.update({b: n for n, b in bodies.items()})
     return Scene(client, robot, table, floor, bodies, joints, names, base, handles, tuple(sprung))
+
+
+def _urdf_asset(e: Entity) -> bool:
+    """Is `e` a URDF asset (its own base frame, scale and masses, unlike every generated body)?"""
+    return e.shape.kind == "asset" and e.shape.asset.path.lower().endswith(".urdf")
 
 
 def _urdf_asset_frame(e: Entity, centre: tuple[float, float, float], yaw: float) -> tuple[tuple[float, float, float], float]:

@@ -17,7 +17,7 @@ from .. import ast
 from .context import Checker, an
 from .actions import in_unit
 from .groundings import grounding
-from .world import JOINT_BOUNDS, LIMIT_BOUNDS, MAX_ASSET_SCALE, entity, physical, physical_size, xy
+from .world import JOINT_BOUNDS, LIMIT_BOUNDS, asset_scale, entity, physical, physical_size, xy
 
 ENTITY_PROPS = m.Entity.PROPERTIES
 JOINT_PROPS = m.Joint.PROPERTIES
@@ -243,9 +243,7 @@ def _rescale(ck: Checker, ch: ast.SetPropA, e: m.Entity) -> m.SetProperty | None
                  "only as a whole", expected=f"`{e.name}.size *= FACTOR`")
         return None
     scale = shape.asset.scale * v.value
-    if not 0 < scale <= MAX_ASSET_SCALE:
-        ck.error(v.span, f"a scale of {scale:g} after the novelty is not physical",
-                 expected=f"a factor in (0, {MAX_ASSET_SCALE:g}] on the file's body")
+    if not asset_scale(ck, v.span, scale, " after the novelty"):
         return None
     try:
         asset = assets.rescaled(shape.asset, scale)
@@ -253,7 +251,8 @@ def _rescale(ck: Checker, ch: ast.SetPropA, e: m.Entity) -> m.SetProperty | None
         ck.error(v.span, err.message, expected=err.expected, hint=err.hint)
         return None
     dims = tuple(zip((d for d, _ in shape.dims), asset.extent))
-    if all(physical_size(ck, v.span, size, " after the novelty") for _, size in dims):
+    if all(physical_size(ck, v.span, size, " after the novelty") for _, size in dims) and physical_size(
+            ck, v.span, assets.side(asset), " (the largest side of the file's body without PyBullet's margin) after the novelty"):
         return m.SetProperty(e.name, "shape", replace(shape, dims=dims, asset=asset))
     return None
 

@@ -183,9 +183,6 @@ def _shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
     return m.Shape(kind, tuple(dims))
 
 
-MAX_ASSET_SCALE = 100.0  # the largest scale (a mesh modelled in millimetres wants 0.001): a 2 m body from a 2 cm mesh
-
-
 def _file_shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
     """`asset("FILE", scale=S)`: the file found where assets are looked for, loaded in PyBullet, its box
     measured (the sizes of the shape, each within the bounds of any entity's)."""
@@ -205,9 +202,7 @@ def _file_shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
                      expected=example)
             return None
         scale = num.value
-    if not 0 < scale <= MAX_ASSET_SCALE:
-        ck.error(s.args[0][1].span, f"a scale of {scale:g} is not physical",
-                 expected=f"a factor in (0, {MAX_ASSET_SCALE:g}]")
+    if s.args and not asset_scale(ck, s.args[0][1].span, scale):
         return None
     try:
         asset = assets.find(s.file.value, scale, ck.asset_dirs)
@@ -218,7 +213,20 @@ def _file_shape(ck: Checker, s: ast.ShapeA) -> m.Shape | None:
     for name, size in dims:
         if not physical_size(ck, s.file.span, size, f" (the box of `{s.file.value}` along {name[1]}, at scale {scale:g})"):
             return None
+    if not physical_size(ck, s.file.span, assets.side(asset),
+                         f" (the largest side of `{s.file.value}` without PyBullet's margin, at scale {scale:g})"):
+        return None
     return m.Shape(kind, dims, asset)
+
+
+def asset_scale(ck: Checker, span: m.Span, scale: float, what: str = "") -> bool:
+    """Is `scale` a factor an asset's body may be scaled by (`assets.SCALE_RANGE`)?  An error if not."""
+    lo, hi = assets.SCALE_RANGE
+    if lo <= scale <= hi:
+        return True
+    ck.error(span, f"a scale of {scale:g}{what} is not physical", expected=f"a factor in [{lo:g}, {hi:g}]",
+             hint="0.001 turns a mesh modelled in millimetres into metres")
+    return False
 
 
 # Hard bounds of a joint's properties (SI), beyond which a mechanism is not physical
