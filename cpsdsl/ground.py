@@ -74,6 +74,9 @@ class Snapshot:
 # No body of a sane simulation is farther than this from the arm's base: both lie within
 # catalog.WORKSPACE_M of the origin, and a body knocked off the table lands next to it.
 DIVERGED_M = 2 * WORKSPACE_M
+# The floor is z = 0 in every backend: a body whose top is farther below it fell through it (geometry
+# the solver cannot collide with), which no contact of a sane world allows.
+BELOW_FLOOR_M = 0.05
 
 
 class WorldDiverged(Exception):
@@ -82,7 +85,8 @@ class WorldDiverged(Exception):
 
 
 def check_physical(snap: Snapshot) -> None:
-    """Raise WorldDiverged unless every pose and joint is finite and within the workspace.
+    """Raise WorldDiverged unless every pose and joint is finite and within the workspace, and no body
+    lies below the floor.
 
     Part of the Snapshot contract, checked by every backend on every observation:
     a NaN world observes no atom at all, and a goal such as `not at(cover, loc_a)`
@@ -95,6 +99,8 @@ def check_physical(snap: Snapshot) -> None:
         if max(abs(b.pos[0] - bx), abs(b.pos[1] - by), abs(b.pos[2])) > DIVERGED_M:
             raise WorldDiverged(f"simulation diverged: {name} is at ({b.pos[0]:.3g}, {b.pos[1]:.3g}, {b.pos[2]:.3g}), "
                                 f"more than {DIVERGED_M:g} m from the arm")
+        if b.hi[2] < -BELOW_FLOOR_M:
+            raise WorldDiverged(f"simulation diverged: {name} fell through the floor (its top at z = {b.hi[2]:.3g} m)")
     for (name, joint), value in sorted(snap.joints.items()):
         if not math.isfinite(value):
             raise WorldDiverged(f"simulation diverged: joint {joint} of {name} is {value:g}")
