@@ -130,9 +130,9 @@ class _Body:
 def digest(parts: tuple[Path, ...]) -> str:
     """SHA-256 of the file and of every file its body is made of (`_Body.parts`): what the scenario's
     digest holds instead of where the file lay."""
-    h = hashlib.sha256(parts[0].read_bytes())
+    h = hashlib.sha256(_read(parts[0]))
     for part in sorted(set(parts) - {parts[0]}):
-        h.update(part.read_bytes())
+        h.update(_read(part))
     return h.hexdigest()
 
 
@@ -421,7 +421,7 @@ def _measure(name: str, urdf: str, mesh: str, sha: str, scale: float) -> tuple[t
                          + (proc.stderr.strip().splitlines() or ["no answer"])[-1][:300])
     answer = json.loads(answer)
     if "refused" in answer:
-        raise AssetError(f"PyBullet cannot load `{name}`: " + _reason(printed + proc.stderr, answer["refused"]))
+        raise AssetError(f"PyBullet cannot load `{name}`: " + _reason(printed + "\n" + proc.stderr, answer["refused"]))
     return tuple(answer["extent"]), tuple(answer["offset"])
 
 

@@ -5,8 +5,10 @@ floor is a diverged world; no `cpsdsl-asset-*` folder outlives a check (docs/lan
 
 from __future__ import annotations
 
+import math
 import os
 import signal
+import struct
 import subprocess
 import sys
 import tempfile
@@ -87,9 +89,22 @@ def test_counts_are_bounded(folder, monkeypatch):
     ({"r.urdf": urdf('<collision><origin xyz="0 nan 0"/><geometry><sphere radius="0.1"/></geometry></collision>')},
      '`r.urdf`: <origin xyz="0 nan 0"> is not a finite number'),
     ({"r.urdf": urdf(mesh("m.dae")), "m.dae": "<COLLADA/>"}, "`r.urdf`, link `l0`: mesh `m.dae` is not read by cpsdsl"),
+    ({"r.urdf": urdf(mesh("m.stl")), "m.stl": "solid m\nfacet normal 0 0 1\nouter loop\nvertex 0 0 nan\nvertex 1 0 0\n"
+      "vertex 0 1 0\nendloop\nendfacet\nendsolid m\n"}, "`m.stl` has a vertex that is not finite"),
 ])
 def test_a_urdf_that_pybullet_would_crash_on_or_misread_is_refused(folder, files, message):
     assert asset_errors(folder, "r.urdf", files) == [message]
+
+
+def test_a_binary_stl_is_read_for_its_box_and_its_vertices_checked(folder):
+    triangle = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 0.1, 0, 0, 0, 0.2, 0.05, 0)
+    (folder / "m.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 1) + triangle)
+    lo, hi, _ = assets._mesh(folder / "m.stl")
+    assert lo == [0, 0, 0] and hi == pytest.approx([0.1, 0.2, 0.05])
+    (folder / "n.stl").write_bytes(b"\0" * 80 + struct.pack("<I", 1) + triangle.replace(struct.pack("<f", 0.05),
+                                                                                       struct.pack("<f", math.nan)))
+    with pytest.raises(assets.AssetError, match="`n.stl` has a vertex that is not finite"):
+        assets._mesh(folder / "n.stl")
 
 
 def test_check_refuses_them_located_with_exit_1(folder):
