@@ -31,6 +31,7 @@ import json
 import math
 import os
 import re
+import shutil
 import struct
 import subprocess
 import sys
@@ -400,14 +401,15 @@ def _measure(name: str, urdf: str, mesh: str, sha: str, scale: float) -> tuple[t
     file's body is loaded at, from a child process (cached per body and scale; `sha` makes a changed
     file a new entry): the `urdf` text, else the OBJ `mesh`.  AssetError with PyBullet's reason if it
     refuses the body, and when it crashes or takes more than MEASURE_TIMEOUT_S."""
-    with tempfile.TemporaryDirectory(prefix="cpsdsl-asset-") as tmp:  # removed on every exit, Ctrl-C and SIGTERM too
+    # removed by this process on every exit, Ctrl-C and SIGTERM too, and by the child when it ends (this one killed)
+    with tempfile.TemporaryDirectory(prefix="cpsdsl-asset-", ignore_cleanup_errors=True) as tmp:
         if urdf:
             (Path(tmp) / "body.urdf").write_text(urdf, encoding="utf-8")
         package = str(Path(__file__).resolve().parents[1])
         env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, (package, os.environ.get("PYTHONPATH"))))}
         try:
-            proc = subprocess.run([sys.executable, "-c", "from cpsdsl.assets import _child; _child()"],
-                                  input=json.dumps({"tmp": tmp, "mesh": mesh, "scale": scale}), capture_output=True,
+            proc = subprocess.run([sys.executable, "-c", "from cpsdsl.assets import _child; _child()", tmp],
+                                  input=json.dumps({"mesh": mesh, "scale": scale}), capture_output=True,
                                   text=True, cwd=tmp, env=env, timeout=MEASURE_TIMEOUT_S)
         except subprocess.TimeoutExpired:
             raise AssetError(f"PyBullet took more than {MEASURE_TIMEOUT_S:g} s loading `{name}`",
@@ -426,17 +428,22 @@ def _measure(name: str, urdf: str, mesh: str, sha: str, scale: float) -> tuple[t
 
 
 def _child() -> None:
-    """The measuring process (`_measure`): the job on stdin, the answer a line on stdout."""
-    job = json.load(sys.stdin)
-    import pybullet as p
-
-    client = p.connect(p.DIRECT)
+    """The measuring process (`_measure`): its folder the last argument, the job on stdin, the answer
+    a line on stdout; it removes the folder when it ends, so that not even a killed parent leaves it."""
+    tmp = sys.argv[-1]
     try:
-        answer = dict(zip(("extent", "offset"), _size(p, client, Path(job["tmp"]), job["mesh"], job["scale"])))
-    except p.error as e:
-        answer = {"refused": str(e)}
-    ctypes.CDLL(None).fflush(None)  # what PyBullet's C code printed comes before the answer
-    print(_RESULT + json.dumps(answer), flush=True)
+        job = json.load(sys.stdin)
+        import pybullet as p
+
+        client = p.connect(p.DIRECT)
+        try:
+            answer = dict(zip(("extent", "offset"), _size(p, client, Path(tmp), job["mesh"], job["scale"])))
+        except p.error as e:
+            answer = {"refused": str(e)}
+        ctypes.CDLL(None).fflush(None)  # what PyBullet's C code printed comes before the answer
+        print(_RESULT + json.dumps(answer), flush=True)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _size(p, client: int, tmp: Path, mesh: str, scale: float):

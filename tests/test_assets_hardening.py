@@ -224,7 +224,8 @@ def test_a_measurement_that_takes_too_long_is_an_error(folder, monkeypatch, tmp_
     assert _leftovers(tmp) == []
 
 
-@pytest.mark.parametrize("sig, code, said", [(signal.SIGTERM, 143, "terminated"), (signal.SIGINT, 130, "interrupted")])
+@pytest.mark.parametrize("sig, code, said", [(signal.SIGTERM, 143, "terminated"), (signal.SIGINT, 130, "interrupted"),
+                                             (signal.SIGKILL, -9, None)])
 def test_a_check_stopped_while_measuring_leaves_no_asset_folder(folder, tmp_path_factory, sig, code, said):
     tmp = tmp_path_factory.mktemp("tmp")
     (folder / "w.obj").write_text(CUBE)
@@ -232,12 +233,17 @@ def test_a_check_stopped_while_measuring_leaves_no_asset_folder(folder, tmp_path
     proc = subprocess.Popen([sys.executable, "-m", "cpsdsl", "check", str(path)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(tmp)},
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # as from a terminal
-    while not _leftovers(tmp):  # the child is measuring (it takes a second to start PyBullet)
+    # the child is measuring (it takes a second to start PyBullet); a killed check waits for it to start
+    while not _leftovers(tmp) or sig == signal.SIGKILL and not list(tmp.glob("cpsdsl-asset-*/as-is.urdf")):
         assert proc.poll() is None, proc.communicate()
         time.sleep(0.002)
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == code and err.strip().endswith(f"cpsdsl: {said}"), err
+    assert proc.returncode == code and (said is None or err.strip().endswith(f"cpsdsl: {said}")), err
+    for _ in range(3000):  # killed, it cannot clean up: the measuring child, which outlives it, does
+        if not _leftovers(tmp):
+            break
+        time.sleep(0.01)
     assert _leftovers(tmp) == []
 
 
