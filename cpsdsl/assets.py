@@ -199,7 +199,8 @@ def _urdf_body(path: Path, base: Path) -> _Body:
                          expected=f"at most {MAX_LINKS} links", hint="PyBullet crashes on long chains; merge fixed links")
     for el in (e for part in (*links, *joints) for e in part.iter()):
         for key in sorted(_NUMBERS.intersection(el.keys())):
-            if _numbers(path, el, key)[0] < 0 and el.tag == "mass":
+            values = _numbers(path, el, key)
+            if el.tag == "mass" and values[0] < 0:
                 raise AssetError(f"`{path.name}`: a negative <mass>", expected="a mass of 0 or more (kg)")
     parts, sides, mtls = [path], [], []
     for link in links:
@@ -215,7 +216,7 @@ def _urdf_body(path: Path, base: Path) -> _Body:
                     if mesh.suffix.lower() not in MESH_SUFFIXES:
                         raise AssetError(f"`{path.name}`, link `{name}`: mesh `{shape.get('filename')}` is not read by "
                                          "cpsdsl", expected=" or ".join(f"a `{s}` mesh" for s in MESH_SUFFIXES))
-                    scale = _numbers(path, shape, "scale", [1.0])
+                    scale = _numbers(path, shape, "scale", (1.0,))
                     scale = scale * 3 if len(scale) == 1 else scale
                     if len(scale) != 3 or not all(SCALE_RANGE[0] <= k <= SCALE_RANGE[1] for k in scale):
                         raise AssetError(f"`{path.name}`, link `{name}`: mesh scale `{shape.get('scale')}` is not physical",
@@ -272,7 +273,7 @@ def _ref(name: str, owner: Path, base: Path, what: str) -> Path:
     return path
 
 
-def _numbers(path: Path, el: ET.Element, key: str, default: list[float] = ()) -> list[float]:
+def _numbers(path: Path, el: ET.Element, key: str, default: tuple[float, ...] = ()) -> list[float]:
     """The numbers of attribute `key` of `el` (`default` if it has none); AssetError unless finite."""
     text = el.get(key)
     if text is None:
