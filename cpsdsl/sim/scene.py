@@ -265,8 +265,8 @@ def _asset(e: Entity, d: dict, common: dict) -> tuple[str, float]:
     return text, d["sz"] / 2
 
 
-# shape kind -> (entity, dims, common template values) -> (URDF text; the height of its base frame above its bottom); the joints of a shape (`catalog.SHAPES[kind].joints`) are
-# its URDF's movable joints, by name
+# shape kind -> (entity, dims, common template values) -> (URDF text; the height of its base frame above its
+# bottom); the joints of a shape (`catalog.SHAPES[kind].joints`) are its URDF's movable joints, by name
 URDF = {"box": _box, "plate": _plate, "cylinder": _cylinder, "button": _button,
         "drawer": _drawer, "door": _door, "lever": _lever, "knob": _knob, "asset": _asset}
 if set(URDF) != set(SHAPES):  # every shape of the language can be built (as Scenic checks its simulators)
