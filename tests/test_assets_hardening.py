@@ -271,3 +271,11 @@ def test_pybullet_reports_a_body_that_fell_through_the_floor_as_diverged():
             world.snapshot()
     finally:
         world.close()
+
+
+def test_checking_a_scenario_with_assets_loads_no_simulator_in_the_checking_process():
+    code = ("import sys, cpsdsl.lang; cpsdsl.lang.load('scenarios/wedge_push.cps'); "
+            "print('pybullet' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout
+    assert out.strip() == "False"  # PyBullet runs in the measuring child only
