@@ -351,6 +351,9 @@ def _world_options(args) -> dict:
 def cmd_sweep(args) -> int:
     from rich.table import Table
 
+    from rich.markup import escape
+
+    from .cps.executor import margin_text
     from .cps.sweep import sweep
     from .view import output_console
     from .world import open_world
@@ -376,7 +379,8 @@ def cmd_sweep(args) -> int:
         table.add_column(col)
     for r in result.rows:
         side = ", ".join([f"+{a}" for a in r.side_adds] + [f"-{d}" for d in r.side_deletes]) or "-"
-        met = "[green]met[/green]" if r.effects_met else "[red]missing " + ", ".join(r.missing) + "[/red]"
+        shown = [margin_text(m) for m in r.margins] or list(r.missing)
+        met = "[green]met[/green]" if r.effects_met else "[red]missing " + escape(", ".join(shown)) + "[/red]"
         table.add_row(str(r.value), met, side, r.controller or "ok", f"{r.sim_s:.2f}")
     output_console().print(table)
     return EXIT_OK

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 from .catalog import WORKSPACE_M
 from .layout import aabb, nominal_poses
-from .relations import MEASURES, ON_TABLE_TOL_M, RELATIONS
+from .relations import MEASURES, ON_TABLE_TOL_M, RELATIONS, STEP_M
 from .model import (
     Const,
     Fact,
@@ -158,6 +158,36 @@ class Observer:
         return frozenset(atoms)
 
 
+    def score(self, snap: Snapshot, fact: Fact) -> "Score":
+        """How far `fact` is from holding in `snap` (its predicate's grounding scored): >= 0
+        exactly when `observe(snap)` has it.  Reads the latch memory, never feeds it, so
+        score after observing the same snapshot."""
+        preds = {p.name: p for p in self.model.predicates}
+        present = frozenset(snap.bodies) | frozenset(snap.locations)
+        objects = self._objects.get(present)
+        if objects is None:
+            objects = self._objects[present] = _present_objects(self.model, snap)
+        p = preds[fact.predicate]
+        env = {par.name: obj for par, obj in zip(p.params, fact.args)}
+        return _score(p.grounding, env, snap, preds, objects, self.latched)
+
+
+@dataclass(frozen=True)
+class Score:
+    """How far a grounding is from true: `margin` >= 0 exactly when it holds, in the unit of
+    the relation or measure that decides it (`at`, with its measured `value` for a measure).
+    A margin of -inf: nothing to measure (an entity gone, a quantifier over no objects)."""
+
+    margin: float
+    at: str
+    value: float | None = None
+
+    def negated(self) -> "Score":
+        """The score of `not` this: >= 0 exactly when this is < 0 (a margin of 0 turns into -STEP_M)."""
+        at = self.at.removeprefix("not ") if self.at.startswith("not ") else f"not {self.at}"
+        return Score(-self.margin if self.margin != 0 else -STEP_M, at, self.value)
+
+
 def _present_objects(model: Model, snap: Snapshot) -> dict[str, tuple[str, ...]]:
     """Objects per type that exist in this snapshot (entities present, all locations)."""
     out: dict[str, tuple[str, ...]] = {}
@@ -214,6 +244,50 @@ def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
         if m is None:
             return False
         return {"<": m < g.value, "<=": m <= g.value, ">": m > g.value, ">=": m >= g.value}[g.op]
+    raise TypeError(g)
+
+
+def _score(g: Grounding, env, snap, preds, objects, latched) -> Score:
+    """`_eval` as a number: and = min, or / exists = max, forall = min, not = negation, a
+    relation its margin, a comparison its measure's distance to the threshold (a strict one
+    that is met exactly fails by STEP_M).  The sign agrees with `_eval` everywhere."""
+    if isinstance(g, GTrue):
+        return Score(math.inf, "true")
+    if isinstance(g, GFalse):
+        return Score(-math.inf, "false")
+    if isinstance(g, GNot):
+        return _score(g.body, env, snap, preds, objects, latched).negated()
+    if isinstance(g, (GAnd, GForall, GOr, GExists)):
+        if isinstance(g, (GAnd, GOr)):
+            scores = [_score(i, env, snap, preds, objects, latched) for i in g.items]
+        else:
+            scores = [_score(g.body, {**env, g.var.name: o}, snap, preds, objects, latched)
+                      for o in objects.get(g.var.type, ())]
+        if isinstance(g, (GAnd, GForall)):
+            return min(scores, key=lambda sc: sc.margin, default=Score(math.inf, "true"))
+        return max(scores, key=lambda sc: sc.margin, default=Score(-math.inf, "no object"))
+    if isinstance(g, GLatched):
+        now = _score(g.body, env, snap, preds, objects, latched)
+        held = (g, tuple(sorted(env.items()))) in latched
+        return Score(max(now.margin, 0.0), now.at, now.value) if held else now
+    if isinstance(g, GPred):
+        p = preds[g.name]
+        sub = {par.name: _name(a, env) for par, a in zip(p.params, g.args)}
+        if any(v is None for v in sub.values()):
+            return Score(-math.inf, g.name)
+        return _score(p.grounding, sub, snap, preds, objects, latched)
+    args = [_value(a, env) for a in g.args]
+    text = f"{g.name if isinstance(g, GRel) else g.measure}({', '.join(map(str, args))})"
+    if isinstance(g, GRel):
+        body = snap.bodies.get(args[0])
+        return Score(-math.inf if body is None else RELATIONS[g.name].margin(body, args, snap), text)
+    if isinstance(g, GCompare):
+        text = f"{text} {g.op} {g.value:g}"
+        m = _measure(g.measure, args, snap)
+        if m is None:
+            return Score(-math.inf, text)
+        d = m - g.value if g.op in (">", ">=") else g.value - m
+        return Score(-STEP_M if d == 0 and g.op in ("<", ">") else d, text, m)
     raise TypeError(g)
 
 

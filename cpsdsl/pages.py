@@ -23,6 +23,7 @@ import jinja2
 import markupsafe
 
 from . import __version__
+from .cps.executor import margin_text
 from .diagnostics import InputError
 from .io import DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, REPORT, SCENARIO, write_atomic
 from .rundir import Clip, Event, RunDir, read_media, read_run
@@ -37,6 +38,7 @@ def _env() -> jinja2.Environment:
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=True,
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     env.filters["num"] = _num
+    env.filters["margin"] = margin_text
     script = (TEMPLATES / "page.js").read_text(encoding="utf-8")
     env.globals.update(script=markupsafe.Markup(script), script_hash=_hash(script), version=__version__)
     return env

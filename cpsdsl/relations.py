@@ -21,6 +21,14 @@ Argument kinds:
 
 Every implementation gets the first argument's body (an entity that is gone
 satisfies no relation and has no measure), the argument values and the snapshot.
+
+Every relation also has a *margin*: how far from true it is, in its own unit
+(metres for the geometric ones), >= 0 exactly when the relation holds and < 0
+when it does not (`tests/test_margins.py` holds each one to its boolean).  A
+failing action's missing effects are scored with it (`ground.Score`), so a
+search can tell "moved toward true" from "nothing changed" without anything
+written per scenario.  A relation perception reports only as a yes or no
+(`visible`, a contact's existence) is 0 when it holds and -STEP_M when not.
 """
 
 from __future__ import annotations
@@ -32,6 +40,7 @@ from typing import Callable
 REACH_M = 0.80  # PHYSICS-NOTES: "within reach" = on the table and <= 0.80 m from the arm base
 ON_TABLE_TOL_M = 0.02  # a body whose bottom is this far below the table top has fallen off
 ABOVE_TOL_M = 0.005  # slack for `above` (soft contacts penetrate a few mm)
+STEP_M = 1e-9  # the margin of a relation that fails by no distance perception can measure
 
 
 @dataclass(frozen=True)
@@ -40,6 +49,7 @@ class Relation:
     doc: str
     example: str
     holds: Callable  # (body, args, snapshot) -> bool
+    margin: Callable  # (body, args, snapshot) -> float: >= 0 exactly when `holds`
 
 
 @dataclass(frozen=True)
@@ -101,44 +111,119 @@ def _moved(body, args, snap) -> bool:
     return s is not None and math.dist(body.pos, s) >= args[1]
 
 
+def _near_margin(body, args, snap) -> float:
+    p = place_xyz(snap, args[1])
+    return -math.inf if p is None else args[2] - math.hypot(body.pos[0] - p[0], body.pos[1] - p[1])
+
+
+def _footprint_margin(x: float, y: float, lo, hi) -> float:
+    """How far (x, y) lies inside the rectangle lo..hi (negative: outside by that much)."""
+    return min(x - lo[0], hi[0] - x, y - lo[1], hi[1] - y)
+
+
+def _above_margin(body, args, snap) -> float:
+    other = snap.bodies.get(args[1])
+    if other is None:
+        return -math.inf
+    return min(body.lo[2] - (other.hi[2] - ABOVE_TOL_M), _footprint_margin(body.pos[0], body.pos[1], other.lo, other.hi))
+
+
+def _inside_margin(body, args, snap) -> float:
+    r = snap.regions.get(args[1])
+    if r is None and args[1] in snap.bodies:
+        o = snap.bodies[args[1]]
+        r = (o.lo[0], o.lo[1], o.hi[0], o.hi[1])
+    if r is None:
+        return -math.inf
+    return _footprint_margin(body.pos[0], body.pos[1], r[:2], r[2:])
+
+
+def _within_reach_margin(body, args, snap) -> float:
+    rx, ry = snap.robot_base
+    return min(body.lo[2] - (snap.table_top - ON_TABLE_TOL_M), REACH_M - math.hypot(body.pos[0] - rx, body.pos[1] - ry))
+
+
+def _box_gap(a, b) -> float:
+    """The distance between two boxes (0 where they overlap or touch)."""
+    return math.sqrt(sum(max(b.lo[i] - a.hi[i], a.lo[i] - b.hi[i], 0.0) ** 2 for i in range(3)))
+
+
+def _resting_on_margin(body, args, snap) -> float:
+    """0 when resting on the support; else minus its bottom's height gap to the support's top
+    and the distance its centre lies outside the support's footprint (at least STEP_M)."""
+    if (args[0], args[1]) in snap.supports:
+        return 0.0
+    other = snap.bodies.get(args[1])
+    if other is not None:
+        gap = abs(body.lo[2] - other.hi[2]) + max(0.0, -_footprint_margin(body.pos[0], body.pos[1], other.lo, other.hi))
+    elif args[1] == "table":
+        gap = abs(body.lo[2] - snap.table_top)
+    elif args[1] == "floor":
+        gap = abs(body.lo[2])
+    else:
+        return -math.inf
+    return -max(gap, STEP_M)
+
+
+def _touching_margin(body, args, snap) -> float:
+    """0 when touching; else minus the gap between the two boxes (at least STEP_M: the arm's
+    links are not in the snapshot, so a missing touch of `robot` is a step)."""
+    if frozenset((args[0], args[1])) in snap.contacts:
+        return 0.0
+    other = snap.bodies.get(args[1])
+    return -max(_box_gap(body, other) if other is not None else 0.0, STEP_M)
+
+
+def _lifted_margin(body, args, snap) -> float:
+    s = snap.start.get(args[0])
+    return -math.inf if s is None else (body.pos[2] - s[2]) - args[1]
+
+
+def _moved_margin(body, args, snap) -> float:
+    s = snap.start.get(args[0])
+    return -math.inf if s is None else math.dist(body.pos, s) - args[1]
+
+
 RELATIONS: dict[str, Relation] = {
     "near": Relation(
         ("entity", "place", "number"),
         "horizontal distance between the entity's centre and the place is at most tol (m)",
-        "near(o, l, 0.05)", _near),
+        "near(o, l, 0.05)", _near, _near_margin),
     "resting_on": Relation(
         ("entity", "support"),
         "the entity is supported from below by the other body: they touch and the contact normal points up",
-        "resting_on(k, c)", lambda body, args, snap: (args[0], args[1]) in snap.supports),
+        "resting_on(k, c)", lambda body, args, snap: (args[0], args[1]) in snap.supports, _resting_on_margin),
     "above": Relation(
         ("entity", "entity"),
         "the entity's bottom is at or above the other's top and its centre lies over the other's footprint",
-        "above(k, c)", _above),
+        "above(k, c)", _above, _above_margin),
     "touching": Relation(
         ("entity", "other"),
         "the two bodies have at least one contact point (`robot` = any link of the arm)",
-        "touching(o, robot)", lambda body, args, snap: frozenset((args[0], args[1])) in snap.contacts),
+        "touching(o, robot)", lambda body, args, snap: frozenset((args[0], args[1])) in snap.contacts,
+        _touching_margin),
     "inside": Relation(
         ("entity", "region"),
         "the entity's centre lies inside the region's rectangle (or the entity's footprint)",
-        "inside(o, workspace)", _inside),
+        "inside(o, workspace)", _inside, _inside_margin),
     "within_reach": Relation(
         ("entity",),
         "the entity is on the table top (not fallen below it) and its centre is within REACH_M of the arm's base",
-        "within_reach(k)", _within_reach),
+        "within_reach(k)", _within_reach, _within_reach_margin),
     "visible": Relation(
         ("entity",),
         "the entity's centre lies inside the head camera's view frustum and it has not fallen below the table top "
         "(a geometric rule: a rendered mask would cost milliseconds per observation)",
-        "visible(o)", lambda body, args, snap: args[0] in snap.visible),
+        "visible(o)", lambda body, args, snap: args[0] in snap.visible,
+        lambda body, args, snap: 0.0 if args[0] in snap.visible else -STEP_M),
     "lifted": Relation(
         ("entity", "number"),
         "the entity's centre is at least d (m) above where it was at the start of the episode",
-        "lifted(c, 0.03)", _lifted),
+        "lifted(c, 0.03)", _lifted, _lifted_margin),
     "moved": Relation(
         ("entity", "number"),
         "the entity's centre is at least d (m) away from where it was at the start of the episode",
-        "moved(o, 0.02)", _moved),
+        "moved(o, 0.02)", _moved, _moved_margin),
 }
 
 

@@ -15,6 +15,8 @@ from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn
 
+from .cps.executor import margin_text
+
 
 PIPED_WIDTH = 260  # a table written to a file or a pipe is laid out this wide, not at 80 columns
 
@@ -74,7 +76,8 @@ class LiveView:
             mark = "[green]ok[/green]" if d["ok"] else "[red]FAIL[/red]"
             why = ""
             if not d["ok"]:
-                why = "  missing " + ", ".join(d["missing"]) if d["missing"] else ""
+                shown = [escape(margin_text(m)) for m in d.get("margins") or ()] or d["missing"]
+                why = "  missing " + ", ".join(shown) if shown else ""
                 why += f"  ({d['message']})" if d.get("message") else ""
             c.print(f"  {d['index'] + 1}. {d['step']:<34} {mark}{why}")
         elif event == "failure":

@@ -24,6 +24,10 @@ The contract, beyond the signatures:
   a new episode from time zero.
 * `objects()` is what the world shows the agent of its objects: name -> type
   of every entity present and every location.
+* `scores(facts)` says how far each atom is from holding now (`ground.Score`:
+  a margin >= 0 exactly when `observe()` has it, the relation or measure that
+  decides it and its measured value): what a search reads to tell "closer" from
+  "no change" where the atoms alone say only "missing".
 """
 
 from __future__ import annotations
@@ -37,7 +41,7 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from .catalog import UNITS
-from .ground import Observer, Snapshot, check_physical
+from .ground import Observer, Score, Snapshot, check_physical
 from .model import Action, Fact, Model
 
 
@@ -59,6 +63,8 @@ class World(Protocol):
     def observe(self) -> frozenset[Fact]: ...
 
     def objects(self) -> dict[str, str]: ...
+
+    def scores(self, facts) -> dict[Fact, Score]: ...
 
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult: ...
 
@@ -95,6 +101,11 @@ class Observed:
 
     def objects(self) -> dict[str, str]:
         return present_objects(self.model, self.snapshot())
+
+    def scores(self, facts) -> dict[Fact, Score]:
+        """Each atom's margin now; read after `observe()`, whose latch memory it uses."""
+        snap = self.snapshot()
+        return {f: self.observer.score(snap, f) for f in facts}
 
 
 # name -> "module:class" (imported on first use: `symbolic` must not load pybullet)

@@ -21,7 +21,7 @@ from ..pddl.compile import problem_ir
 from ..pddl.planner import Plan, PlannerError, resolve
 from . import incubate
 from .options import Options  # noqa: F401  (re-exported: `cps.agent.Options` is where callers have found it)
-from .executor import fact_text, ground_literals, judge, literal_text
+from .executor import fact_text, ground_literals, judge, literal_text, parse_literal, scored
 from ..provenance import Provenance, format_value, variant_name
 from .kb import COST_BASE, HERE, TOTAL_COST, TRIED, KAction, KnowledgeBase
 from .trace import Trace
@@ -109,6 +109,15 @@ class Agent:
             after, result = frozenset(), replace(result, ok=False, message=str(e))
         effects = ground_literals(k.eff, tuple(p.name for p in k.params), args)
         return result, after, judge(effects, before, after, result.ok, result.message)
+
+    def margins(self, literals) -> list[dict]:
+        """How far each of `literals` (texts; a goal's or an effect's) is from holding now, as
+        the trace writes it; nothing for a diverged world or a text that is no atom."""
+        known = {p.name for p in self.model.predicates}
+        lits = [lit for lit in map(parse_literal, literals) if lit.predicate in known]
+        if self.diverged or not lits:
+            return []
+        return scored(tuple(lits), self.world.scores({Fact(lit.predicate, lit.args) for lit in lits}))
 
     # ---- planning ----------------------------------------------------------------------
     def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
@@ -238,15 +247,16 @@ class Agent:
             k = self.kb[step.name]
             result, after, verdict = self.run_action(k, step.args, state)
             sim += result.sim_s
+            margins = self.margins(verdict.missing)
             self.trace.add(
                 "action", episode=ep, index=i, name=step.name, args=list(step.args), params=k.setting(),
                 sim_s=result.sim_s, observed_adds=sorted(map(fact_text, after - state)),
                 observed_deletes=sorted(map(fact_text, state - after)), missing=list(verdict.missing),
-                unexpected_adds=sorted(map(fact_text, verdict.unexpected.added)),
+                margins=margins, unexpected_adds=sorted(map(fact_text, verdict.unexpected.added)),
                 unexpected_deletes=sorted(map(fact_text, verdict.unexpected.deleted)),
                 verdict="ok" if verdict.ok else "fail", message=verdict.message)
             self._emit("action", episode=ep, index=i, step=str(step), ok=verdict.ok, missing=verdict.missing,
-                       message=verdict.message)
+                       margins=margins, message=verdict.message)
             self._progress()
             trail.append((state, after))
             self.contexts.setdefault((step.name, verdict.ok), []).append(
@@ -336,7 +346,8 @@ class Agent:
         self.trace.add(
             "variant", episode=ep, incubation=inc.id, aep=str(c), param=list(focus) if c.joint else focus[0],
             value=list(value) if c.joint else value, sim_s=result.sim_s,
-            missing=list(verdict.missing), novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
+            missing=list(verdict.missing), margins=self.margins(inc.failure.missing),
+            novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
             novel_deletes=sorted(map(fact_text, verdict.unexpected.deleted)), controller=verdict.message,
             verdict="accepted" if accepted else "rejected")
         self._emit("variant", aep=str(c), param="×".join(focus),
@@ -400,7 +411,7 @@ class Agent:
                 failed_at, missing = i, verdict.missing or ("controller failure",)
                 break
         self.trace.add("look_ahead", episode=ep, incubation=inc.id, action=new.name, failed_at=failed_at,
-                       missing=list(missing))
+                       missing=list(missing), margins=self.margins(missing))
         return incubate.LookAhead(failed_at, tuple(missing))
 
     # ---- after success -----------------------------------------------------------------

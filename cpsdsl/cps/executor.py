@@ -9,8 +9,10 @@ unexpected -- the raw material of the inheritance and novelty conditions.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+from ..ground import Score
 from ..model import Fact, Literal
 
 
@@ -72,6 +74,31 @@ def judge(effects: tuple[Literal, ...], before: frozenset[Fact], after: frozense
     expected_del = {Fact(e.predicate, e.args) for e in effects if not e.positive}
     unexpected = Change(change.added - expected_add, change.deleted - expected_del)
     return Verdict(controller_ok and not missing, missing, unexpected, controller_ok, message)
+
+
+def scored(literals: tuple[Literal, ...], scores: dict[Fact, Score]) -> list[dict]:
+    """Each literal's margin as the trace writes it (`scores` from `World.scores` of their
+    atoms): the effect, its margin (None where there is nothing to measure), the relation or
+    comparison that decides it and its measured value."""
+    out = []
+    for lit in literals:
+        s = scores[Fact(lit.predicate, lit.args)]
+        s = s if lit.positive else s.negated()
+        out.append({"effect": literal_text(lit), "margin": _number(s.margin), "at": s.at, "value": _number(s.value)})
+    return out
+
+
+def margin_text(m: dict) -> str:
+    """One scored effect as people read it: `cooking(cup) (joint(r_btn, plunger) >= 0.004
+    at 0.0021, margin -0.0019)`."""
+    if m["margin"] is None:
+        return f"{m['effect']} ({m['at']}: nothing to measure)"
+    at = m["at"] if m["value"] is None else f"{m['at']} at {m['value']:.4g}"
+    return f"{m['effect']} ({at}, margin {m['margin']:+.4g})"
+
+
+def _number(x: float | None) -> float | None:
+    return round(x, 6) if x is not None and math.isfinite(x) else None
 
 
 def literal_text(lit: Literal) -> str:

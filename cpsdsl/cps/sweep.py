@@ -27,6 +27,7 @@ class SweepRow:
     side_deletes: tuple[str, ...]
     controller: str
     sim_s: float
+    margins: tuple[dict, ...] = ()  # each missing effect's margin (`executor.scored`): how far from met
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,6 @@ def sweep(model: Model, novelty: str | None, action: str, param: str, points: in
         rows.append(SweepRow(value, not verdict.missing, verdict.missing,
                              tuple(sorted(map(fact_text, verdict.unexpected.added))),
                              tuple(sorted(map(fact_text, verdict.unexpected.deleted))),
-                             verdict.message, result.sim_s))
+                             verdict.message, result.sim_s, tuple(agent.margins(verdict.missing))))
     failed = str(plan.steps[failed_at]) if failed_at is not None else None
     return SweepResult(str(step), param, failed, tuple(rows))
