@@ -21,7 +21,16 @@ the world (PyBullet physics or the symbolic rules) deciding what happens.
 * Reward: GOAL_REWARD when the goal holds after a step (terminated), else
   STEP_COST.  A controller failure is an ordinary step; a world that stops
   being physical (`ground.WorldDiverged`) ends the episode with STEP_COST and
-  nothing observed.  Truncated after `max_steps` steps.
+  nothing observed.  Truncated after `max_steps` steps (the registered spec's
+  `max_episode_steps` is the same MAX_STEPS); a `step` after the episode ended
+  raises until `reset`, as Gymnasium's order enforcing does before a reset.
+* Preconditions: `info["action_mask"]` (and `action_masks()`, as maskable-PPO
+  learners ask for it) marks the ground actions whose PDDL preconditions hold
+  in what the agent observes (plus the scenario's `init` facts).  With
+  ``enforce_preconditions=True`` (the default) an action outside the mask is
+  not executed: the world stays as it is, the step costs INAPPLICABLE_COST and
+  `info["applicable"]` is False; with False the world alone decides, as a
+  robot without a symbolic model would be.
 * `reset(seed=...)` restores the world's time-zero state; with ``jitter=True``
   the scenario's declared jitter is drawn from the seeded `np_random` into a
   fresh world, so the same seed gives the same episode.
@@ -43,7 +52,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from .cps.executor import effects_met, fact_text, ground_literals
+from .cps.executor import effects_met, fact_text, ground_literals, literal_text
 from .ground import DIVERGED_M, WorldDiverged
 from .lang import load
 from .model import LOCATION_TYPE, Fact, Model, Param, ParamSpec
@@ -55,6 +64,7 @@ from .world import BACKENDS, DEFAULT_BACKEND, open_world, world_options
 ENV_ID = "cpsdsl/Scenario-v0"
 GOAL_REWARD = 1.0
 STEP_COST = -0.01  # every step that does not reach the goal: shorter solutions are better
+INAPPLICABLE_COST = -0.05  # an action whose preconditions do not hold, refused without touching the world
 MAX_STEPS = 20
 SIM_S_DIGITS = 9
 RENDER_SIZE = (320, 240)  # width, height of an rgb_array frame: small enough for a video of every step
@@ -69,7 +79,8 @@ class CPSEnv(gymnasium.Env):
 
     def __init__(self, scenario: str | Path | Model, novelty: str | None = None, original: bool = False,
                  backend: str = DEFAULT_BACKEND, rules: str | Path | tuple[Rule, ...] | None = None,
-                 max_steps: int = MAX_STEPS, poses: bool = False, jitter: bool = False, render_mode: str | None = None):
+                 max_steps: int = MAX_STEPS, poses: bool = False, jitter: bool = False, render_mode: str | None = None,
+                 enforce_preconditions: bool = True):
         """`scenario` is a .cps file or a loaded Model; the world is its first novelty unless `novelty`
         names another or `original` asks for none.  `rules` (a YAML file or `Rule`s) are the symbolic
         backend's outcomes."""
@@ -85,7 +96,10 @@ class CPSEnv(gymnasium.Env):
         self.world_model = self.model.world(_novelty(self.model, novelty, original))
         if jitter and not self.world_model.jitter:
             raise ValueError(f"{self.model.source or self.model.name} declares no jitter to draw")
+        if not isinstance(enforce_preconditions, bool):
+            raise ValueError(f"enforce_preconditions must be True or False, not {enforce_preconditions!r}")
         self.backend, self.max_steps, self.poses, self.jitter = backend, max_steps, poses, jitter
+        self.enforce_preconditions = enforce_preconditions
         self._options = _world_options(backend, rules)
         self.world = open_world(backend, self.world_model, **self._options)
         objects = self.world.objects()  # what the agent sees of the world: fixed for the environment's life
@@ -104,7 +118,11 @@ class CPSEnv(gymnasium.Env):
             "params": spaces.Dict({a.name: spaces.Dict({s.name: _spec_space(s) for s in a.controller.params})
                                    for a in self.model.actions if a.parameterisable}),
         })
-        self._steps, self._episode_sim_s, self._diverged = 0, 0.0, False
+        self._pre = tuple(ground_literals(self.model.action(s.name).pre,
+                                          tuple(p.name for p in self.model.action(s.name).params), s.args)
+                          for s in self.ground_actions)
+        self._init = frozenset(self.model.problem.init)
+        self._steps, self._episode_sim_s, self._diverged, self._ended = 0, 0.0, False, False
         self._state = self.world.observe()
 
     def _observation_spaces(self) -> dict[str, spaces.Space]:
@@ -128,17 +146,26 @@ class CPSEnv(gymnasium.Env):
             self.world = open_world(self.backend, apply_jitter(self.world_model, self.np_random), **self._options)
         else:
             self.world.reset()
-        self._steps, self._episode_sim_s, self._diverged = 0, 0.0, False
+        self._steps, self._episode_sim_s, self._diverged, self._ended = 0, 0.0, False, False
         self._state = self.world.observe()
         return self._observation(self._state, self._bodies()), self._info(self._state)
+
+    def action_masks(self) -> np.ndarray:
+        """Which ground actions are applicable now (bool, one per `ground_actions`): their
+        preconditions hold in the observed atoms and the scenario's `init` facts."""
+        return self._mask(self._state).astype(bool)
 
     def step(self, action):
         """Run the chosen ground action's skill with its settings; the world decides the outcome."""
         if self._diverged:
             raise RuntimeError("the world stopped being physical in this episode; call reset()")
+        if self._ended:
+            raise RuntimeError("the episode has ended (terminated or truncated); call reset()")
         index, settings = self._decode(action)
         step = self.ground_actions[index]
         act = self.model.action(step.name)
+        if self.enforce_preconditions and not self._mask(self._state)[index]:
+            return self._refused(index, settings)
         result = self.world.execute(act, step.args, settings)
         try:
             bodies = self._bodies()
@@ -157,11 +184,32 @@ class CPSEnv(gymnasium.Env):
         solved = not self._diverged and not effects_met(self.model.problem.goal, after)
         terminated = solved or self._diverged
         truncated = not terminated and self._steps >= self.max_steps
+        self._ended = terminated or truncated
         info = {**self._info(after), "action": str(step), "settings": settings, "ok": result.ok,
                 "message": result.message, "missing": list(missing), "sim_s": sim_s,
-                "diverged": self._diverged}
+                "diverged": self._diverged, "applicable": True}
         reward = GOAL_REWARD if solved else STEP_COST
         return self._observation(after, bodies), reward, terminated, truncated, info
+
+    def _refused(self, index: int, settings: dict[str, float | str]):
+        """An inapplicable action under enforced preconditions: a step in which nothing moves."""
+        self._steps += 1
+        truncated = self._steps >= self.max_steps
+        self._ended = truncated
+        unmet = ", ".join(map(literal_text, self._unmet(index)))
+        info = {**self._info(self._state), "action": str(self.ground_actions[index]), "settings": settings, "ok": False,
+                "message": f"preconditions do not hold: {unmet}", "missing": [], "sim_s": 0.0,
+                "diverged": False, "applicable": False}
+        return self._observation(self._state, self._bodies()), INAPPLICABLE_COST, False, truncated, info
+
+    def _unmet(self, index: int):
+        known = self._state | self._init
+        return [lit for lit in self._pre[index] if (Fact(lit.predicate, lit.args) in known) != lit.positive]
+
+    def _mask(self, atoms: frozenset[Fact]) -> np.ndarray:
+        known = atoms | self._init
+        return np.array([all((Fact(lit.predicate, lit.args) in known) == lit.positive for lit in pre)
+                         for pre in self._pre], dtype=np.int8)
 
     def render(self):
         """What `cpsdsl render`'s fixed camera sees now (RENDER_SIZE, RGB); None without render_mode."""
@@ -183,7 +231,7 @@ class CPSEnv(gymnasium.Env):
         its controller parameters given in `settings` (the action's units, or a choice's name)
         and the rest at their defaults."""
         index = self._by_text.get(step) if isinstance(step, str) else step
-        if not isinstance(index, int) or not 0 <= index < len(self.ground_actions):
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(self.ground_actions):
             raise ValueError(f"{step!r} is not a ground action of this environment (see env.ground_actions)")
         name = self.ground_actions[index].name
         unknown = sorted(set(settings) - {s.name for s in self.model.action(name).controller.params})
@@ -227,7 +275,7 @@ class CPSEnv(gymnasium.Env):
 
     def _info(self, atoms: frozenset[Fact]) -> dict[str, Any]:
         return {"atoms": sorted(map(fact_text, atoms)), "unmet_goal": list(effects_met(self.model.problem.goal, atoms)),
-                "episode_sim_s": self._episode_sim_s}
+                "episode_sim_s": self._episode_sim_s, "action_mask": self._mask(atoms)}
 
 
 def _novelty(model: Model, novelty: str | None, original: bool) -> str | None:
@@ -287,4 +335,4 @@ def _outside(space: spaces.Space, value, path: str) -> str | None:
 
 
 if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="cpsdsl.gym:CPSEnv")
+    gymnasium.register(id=ENV_ID, entry_point="cpsdsl.gym:CPSEnv", max_episode_steps=MAX_STEPS)

@@ -115,7 +115,7 @@ def test_under_the_heavier_novelty_the_rules_decide_and_a_steep_push_solves_it()
 
 
 def test_a_controller_failure_is_an_ordinary_step():
-    env = symbolic()
+    env = symbolic(enforce_preconditions=False)  # the world decides: shake's preconditions are not checked
     env.reset(seed=0)
     _, reward, terminated, _, info = env.step(env.make_action("shake(cup)"))  # the cup is fixed to the table
     assert (reward, terminated, info["ok"]) == (STEP_COST, False, False) and "fixed in place" in info["message"]
@@ -216,3 +216,68 @@ def test_in_pybullet_a_frame_shows_what_the_step_changed():
     env.close()
     assert before.shape == (240, 320, 3) and before.dtype == np.uint8
     assert np.abs(before.astype(int) - after.astype(int)).sum(axis=2).astype(bool).mean() > 0.001
+
+
+# ---- Gymnasium's conventions (issue 27): masks, enforced preconditions, the spec, the episode's end ----
+
+def test_the_action_mask_marks_the_applicable_actions_and_refused_ones_change_nothing():
+    from cpsdsl.gym import INAPPLICABLE_COST
+
+    env = symbolic()
+    obs, info = env.reset(seed=0)
+    mask = dict(zip(map(str, env.ground_actions), info["action_mask"]))
+    assert mask[PUSH] == 1 and mask["uncover_obj(cup, cover, loc_a)"] == 0  # the cover is still on the cup
+    assert info["action_mask"].dtype == np.int8 and env.action_masks().dtype == bool
+    assert (env.action_masks() == info["action_mask"].astype(bool)).all()
+    before = env.world.observe()
+    obs2, reward, terminated, truncated, info2 = env.step(env.make_action("uncover_obj(cup, cover, loc_a)"))
+    assert (reward, terminated, info2["applicable"], info2["sim_s"]) == (INAPPLICABLE_COST, False, False, 0.0)
+    assert "not at(cover, loc_a)" in info2["message"] and env.world.observe() == before
+    assert (obs2["atoms"] == obs["atoms"]).all()
+
+
+def test_without_enforcement_the_world_alone_decides():
+    env = symbolic(enforce_preconditions=False)
+    env.reset(seed=0)
+    _, reward, _, _, info = env.step(env.make_action("uncover_obj(cup, cover, loc_a)"))
+    assert info["applicable"] is True and info["sim_s"] > 0
+    with pytest.raises(ValueError, match="enforce_preconditions"):
+        symbolic(enforce_preconditions="yes")
+
+
+def test_the_registered_spec_bounds_an_episode_and_step_after_the_end_raises():
+    from cpsdsl.gym import MAX_STEPS
+
+    env = gymnasium.make(ENV_ID, scenario=HEAVY, backend="symbolic", rules=RULES)
+    assert env.spec.max_episode_steps == MAX_STEPS
+    env.reset(seed=0)
+    *_, terminated, _, _ = env.step(env.unwrapped.make_action(PUSH, orientation=180.0))
+    assert terminated
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step(env.unwrapped.make_action(PUSH))
+    env.reset(seed=0)  # a new episode steps again
+    short = symbolic(max_steps=1)
+    short.reset(seed=0)
+    *_, truncated, _ = short.step(short.make_action("shake(cover)"))
+    assert truncated
+    with pytest.raises(RuntimeError, match="call reset"):
+        short.step(short.make_action(PUSH))
+
+
+def test_a_bool_is_not_an_action_index():
+    env = symbolic()
+    with pytest.raises(ValueError, match="not a ground action"):
+        env.make_action(True)
+
+
+def test_the_q_learning_example_learns_the_far_side_push():
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        import gym_q_learning as example
+    finally:
+        sys.path.pop(0)
+    q, env, options = example.train(episodes=60, seed=0)
+    solved, steps = example.greedy_rollout(q, env, options)
+    assert solved and steps[-1].startswith(PUSH) and "'orientation': 180.0" in steps[-1]
+    q2, *_ = example.train(episodes=60, seed=0)
+    assert {k: v.tolist() for k, v in q.items()} == {k: v.tolist() for k, v in q2.items()}  # seeded
