@@ -145,11 +145,35 @@ def run_page(run: RunDir, page_dir: Path) -> str:
     in_pddl = {a.name for a in run.learned_domain.ir.actions}
     longest = max((ep.exec_sim_s + ep.explore_sim_s for ep in episodes), default=0.0) or 1.0
     return _env().get_template("run.html.j2").render(
-        run=run, s=run.summary, name=run.path.resolve().name, episodes=episodes, incubations=incubations,
+        run=run, s=_public(run.summary), name=run.path.resolve().name, episodes=episodes, incubations=incubations,
+        world=_world(run.summary),
         longest=longest, learned=run.of_type("learned"), in_pddl=in_pddl, revised=run.of_type("revised"),
         clips=clips, warnings=warnings, record_hint=RECORD_HINT, scenario=_scenario(run),
         domain_names=(DOMAIN, LEARNED_DOMAIN), sign=SIGN, origin=origin,
         diff=compare_domains(run.domain.ir, run.learned_domain.ir, DOMAIN, LEARNED_DOMAIN))
+
+
+def _public(value):
+    """`value` with every absolute path cut to its file name: a page is shared, and a path of the
+    machine that made it says nothing to its reader (and more than it should about that machine)."""
+    if isinstance(value, dict):
+        return {k: _public(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_public(v) for v in value]
+    if isinstance(value, str) and os.path.isabs(value):
+        return Path(value).name
+    return value
+
+
+def _world(summary: dict) -> str:
+    """The sentence that names the world every figure of the run comes from."""
+    w = summary.get("world")
+    if not isinstance(w, dict):  # a run from before summary.json named its world
+        return f"the {summary.get('backend', 'pybullet')} backend"
+    if w.get("backend") == "symbolic":
+        return (f"the symbolic backend ({w.get('engine')}; rules {Path(str(w.get('rules_file'))).name}, "
+                f"sha256 {str(w.get('rules_sha256'))[:12]}): outcomes declared, not physics")
+    return f"the {w.get('backend')} backend ({w.get('engine')})"
 
 
 def _episodes(run: RunDir) -> list[Episode]:

@@ -24,6 +24,9 @@ The contract, beyond the signatures:
   a new episode from time zero.
 * `objects()` is what the world shows the agent of its objects: name -> type
   of every entity present and every location.
+* `describe()` names the world for reports: its `backend`, the `engine` that
+  decides outcomes (and its version), and for the symbolic backend its rules
+  (`rules_file`, `rules_sha256`), so no figure is shown without its world.
 * `scores(facts)` says how far each atom is from holding now (`ground.Score`:
   a margin >= 0 exactly when `observe()` has it, the relation or measure that
   decides it and its measured value): what a search reads to tell "closer" from
@@ -65,6 +68,8 @@ class World(Protocol):
     def objects(self) -> dict[str, str]: ...
 
     def scores(self, facts) -> dict[Fact, Score]: ...
+
+    def describe(self) -> dict[str, str]: ...
 
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult: ...
 
@@ -133,7 +138,9 @@ def world_options(backend: str, rules=None, gui: bool = False) -> dict[str, Any]
     if rules is not None:
         from .symbolic.rules import load_rules
 
-        return {"rules": load_rules(Path(rules)) if isinstance(rules, (str, Path)) else tuple(rules)}
+        if isinstance(rules, (str, Path)):
+            return {"rules": load_rules(Path(rules)), "rules_file": Path(rules).name}
+        return {"rules": tuple(rules)}
     return {"gui": True} if gui else {}
 
 

@@ -31,6 +31,17 @@ def test_a_backend_offers_every_method_of_the_interface(world):
     assert world.objects() == BURNER.world("needs_button").objects()
 
 
+def test_a_backend_names_itself_and_scores_atoms_as_it_observes_them(world):
+    d = world.describe()
+    assert d["backend"] in BACKENDS and world.__class__.__name__ == BACKENDS[d["backend"]].split(":")[1]
+    assert isinstance(d["engine"], str) and d["engine"]
+    world.reset()
+    atoms = world.observe()
+    probe = [Fact("covered", ("cup",)), Fact("powered", ("burner",)), Fact("at", ("cover", "loc_a"))]
+    scores = world.scores(probe)
+    assert {f: s.margin >= 0 for f, s in scores.items()} == {f: f in atoms for f in probe}
+
+
 def test_observe_execute_save_restore_reset_discard_and_the_clock(world):
     world.reset()
     zero = world.observe()

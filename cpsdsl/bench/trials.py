@@ -128,7 +128,7 @@ def _world_options(cfg: Config) -> dict:
         from ..symbolic.rules import load_rules
 
         _rules[cfg.rules] = load_rules(Path(cfg.rules))
-    return {"rules": _rules[cfg.rules]}
+    return {"rules": _rules[cfg.rules], "rules_file": Path(cfg.rules).name}
 
 
 @contextlib.contextmanager

@@ -66,6 +66,7 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
         view = filming(recorder, view)
     agent = Agent(model, world, options, trace, kb=kb, view=view)
     initial = world.observe()
+    described = world.describe()
     interrupted: KeyboardInterrupt | None = None  # Ctrl-C, or SIGTERM as the CLI's `Terminated`
     try:
         summary = agent.run()
@@ -82,6 +83,7 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     summary["wall_s"] = time.perf_counter() - start
     summary["interrupted"] = interrupted is not None
     summary["backend"] = backend
+    summary["world"] = described
     summary["scenario_file"] = str(Path(model.source).resolve()) if model.source and Path(model.source).is_file() else None
     summary["scenario_digest"] = scenario_digest(model)
     summary["assets"] = {e.name: {"file": e.shape.asset.file, "path": e.shape.asset.path}

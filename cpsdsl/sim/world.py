@@ -98,6 +98,13 @@ class PyBulletWorld(Observed):
             self._latching.observe(self.snapshot())
 
     # -- the agent's interface -----------------------------------------------------
+    def describe(self) -> dict[str, str]:
+        """Contact physics, and which PyBullet computed it."""
+        from importlib.metadata import version
+
+        return {"backend": "pybullet", "engine": f"PyBullet {version('pybullet')} contact physics, "
+                                                   f"time step 1/{round(1 / scene_mod.TIME_STEP)} s"}
+
     def perceive(self) -> Snapshot:
         return self.perception.snapshot(self._start)
 

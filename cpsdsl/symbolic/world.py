@@ -44,6 +44,8 @@ and every observation raises WorldDiverged until the world is restored.
 
 from __future__ import annotations
 
+import hashlib
+
 import math
 from dataclasses import dataclass
 
@@ -81,11 +83,13 @@ class Token:
 class SymbolicWorld(Observed):
     """A world model's entities moved kinematically, observed through the groundings."""
 
-    def __init__(self, model: Model, rules: tuple[Rule, ...] = (), gui: bool = False):
+    def __init__(self, model: Model, rules: tuple[Rule, ...] = (), gui: bool = False, rules_file: str | None = None):
+        """`rules_file`: the name the rules were read from, for reports (`describe`)."""
         if gui:
             raise ValueError("the symbolic backend has no GUI")
         self.model = model
         self.rules = tuple(rules)
+        self.rules_file = rules_file
         self.sim_time = 0.0
         self.entities = {e.name: e for e in model.entities}
         poses = layout.nominal_poses(model)
@@ -105,6 +109,12 @@ class SymbolicWorld(Observed):
         self._zero = self.save()
 
     # -- the World interface ---------------------------------------------------------
+    def describe(self) -> dict[str, str]:
+        """Kinematics plus declared rules: which rules (by name and content) decided the outcomes."""
+        digest = hashlib.sha256(repr(self.rules).encode()).hexdigest()
+        return {"backend": "symbolic", "engine": "cpsdsl symbolic kinematics and declared rules",
+                "rules_file": self.rules_file or f"{len(self.rules)} rules given as objects", "rules_sha256": digest}
+
     def perceive(self) -> Snapshot:
         bodies = {n: _body(p, self.half[n]) for n, p in self.pos.items()}
         supports = frozenset(self.support.items())
