@@ -328,7 +328,7 @@ def write_bench_page(bench_dir: Path, rows: list[dict], summary: dict, figures: 
                      out: Path | None = None) -> Path:
     """Write the page of a bench (default DIR/report.html): Table IV beside the paper's, Figures 2
     and 3 (`figures`: their SVG text, embedded), every trial's row, sortable, linked to its run."""
-    from .bench.report import TABLE_COLUMNS, TABLE_TITLE, TEXT_COLUMNS, scenario_order, table_cells
+    from .bench.report import TABLE_COLUMNS, TABLE_TITLE, TEXT_COLUMNS, scenario_order, table_cells, world_note
     from .bench.rows import row_key
     from .bench.trials import run_name
 
@@ -343,7 +343,7 @@ def write_bench_page(bench_dir: Path, rows: list[dict], summary: dict, figures: 
     html = _env().get_template("bench.html.j2").render(
         name=Path(bench_dir).resolve().name, title=TABLE_TITLE, columns=TABLE_COLUMNS, text_columns=TEXT_COLUMNS,
         groups=[(g, table_cells(g)) for g in summary["groups"]], summary=summary, trials=trials,
-        trial_columns=TRIAL_COLUMNS, figures=[_svg_uri(f) for f in figures])
+        trial_columns=TRIAL_COLUMNS, figures=[_svg_uri(f) for f in figures], world_note=world_note(summary["world"]))
     write_atomic(out, html)
     return out
 

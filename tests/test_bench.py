@@ -140,7 +140,9 @@ def test_report_from_rows_alone(tmp_path, capsys):
     assert "Table IV" in out and "light_cover" in out and "578.6" in out
     for name in (rep.FIGURE_2, rep.FIGURE_3):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert json.loads((tmp_path / "summary.json").read_text()) == json.loads(json.dumps(rep.summarize(rows)))
+    summary = {**rep.summarize(rows), "world": rep.bench_world(tmp_path)}  # no bench.json: a PyBullet bench
+    assert json.loads((tmp_path / "summary.json").read_text()) == json.loads(json.dumps(summary))
+    assert summary["world"] == {"backend": "pybullet", "rules_file": None, "physics": True}
 
 
 def test_report_of_an_empty_dir_is_a_usage_error(tmp_path):

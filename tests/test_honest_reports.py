@@ -38,3 +38,17 @@ def test_the_rules_digest_follows_the_rules_not_the_file_name(tmp_path):
     b = SymbolicWorld(model, load_rules(copy), rules_file=copy.name).describe()
     c = SymbolicWorld(model, load_rules(RULES)[1:], rules_file=RULES.name).describe()
     assert a["rules_sha256"] == b["rules_sha256"] != c["rules_sha256"]
+
+
+def test_a_symbolic_bench_never_sets_its_figures_beside_the_papers_without_saying_so(tmp_path, capsys):
+    out = tmp_path / "bench"
+    assert main(["bench", str(ROOT / "scenarios" / "heavy_cover.cps"), "--trials", "1", "--workers", "1",
+                 "--world-backend", "symbolic", "--rules", str(RULES), "--out", str(out)]) == 0
+    assert main(["report", str(out)]) == 0
+    said = capsys.readouterr().out
+    assert "symbolic backend (rules kitchen.rules.yaml)" in said and "NOT comparable" in said
+    page = (out / "report.html").read_text()
+    assert 'id="world"' in page and "NOT comparable with the paper" in page
+    assert json.loads((out / "summary.json").read_text())["world"]["physics"] is False
+    for absolute in (str(tmp_path), str(ROOT)):
+        assert absolute not in page

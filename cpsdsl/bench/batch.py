@@ -20,7 +20,7 @@ import numpy as np
 from ..diagnostics import InputError
 from ..io import write_atomic
 from . import report
-from .rows import STATUSES, latest_rows, load_rows, record, row_key, start_files, warn
+from .rows import SETTINGS, STATUSES, latest_rows, load_rows, record, row_key, start_files, warn
 from .trials import Config, Trial, plan_trials, run_batch, run_name
 
 EXIT_OK, EXIT_TROUBLE, EXIT_INTERRUPTED = 0, 1, 130
@@ -105,7 +105,6 @@ def _alive(pid: int) -> bool:
     return True
 
 
-SETTINGS = "bench.json"
 _BEFORE_SETTINGS = {"world": "pybullet", "rules": None, "options": {}}  # a DIR from before bench.json existed
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..io import write_atomic
 from ..diagnostics import InputError
-from .rows import latest_rows, load_rows, warn
+from .rows import SETTINGS, latest_rows, load_rows, warn
 
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 0  # the report is a pure function of the rows
@@ -125,7 +125,7 @@ def report(out_dir: Path, console=None, formats: tuple[str, ...] = ("png",), htm
     rows = latest_rows(load_rows(out_dir, warn=warn), warn)
     if not rows:
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
-    summary = summarize(rows)
+    summary = {**summarize(rows), "world": bench_world(Path(out_dir))}
     write_atomic(Path(out_dir) / "summary.json", json.dumps(summary, indent=2) + "\n")
     page = write_bench_page(Path(out_dir), rows, summary, figures(rows, Path(out_dir), formats), html)
     if console is None:
@@ -133,6 +133,7 @@ def report(out_dir: Path, console=None, formats: tuple[str, ...] = ("png",), htm
 
         console = output_console()
     console.print(table(summary))
+    console.print(world_note(summary["world"]), highlight=False)
     shown = ", ".join(Path(f).stem + "." + "/".join(formats) for f in (FIGURE_2, FIGURE_3))
     console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {shown} in {out_dir}; page: {page}",
                   highlight=False)
@@ -155,6 +156,33 @@ TABLE_TITLE = "Table IV: ours (solved trials; mean [95% bootstrap CI], median (I
 TABLE_COLUMNS = ("Exp", "scenario", "strategy", "Δn", "trials (paper)", "solved", "aNOE [95% CI]", "NOE med (IQR)",
                  "paper aNOE", "aTAC s [95% CI]", "TAC med (IQR)", "paper aTAC", "learned M / PDDL")
 TEXT_COLUMNS = ("scenario", "strategy")  # left-aligned; the others are numbers
+
+
+PAPER_WORLD = "a Baxter robot in a 3D physics simulation (the paper, §IV)"
+
+
+def bench_world(out_dir: Path) -> dict:
+    """The world every trial of the bench ran in, from DIR/bench.json (a bench from before it
+    existed ran in PyBullet): its backend and, for the symbolic one, its rules file's name."""
+    try:
+        settings = json.loads((out_dir / SETTINGS).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        settings = {"world": "pybullet", "rules": None}
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise InputError(f"{out_dir / SETTINGS}: not a bench settings file ({type(e).__name__}: {e})") from None
+    if not isinstance(settings, dict) or not isinstance(settings.get("world"), str):
+        raise InputError(f"{out_dir / SETTINGS}: not a bench settings file (no `world`)")
+    rules = settings.get("rules")
+    return {"backend": settings["world"], "rules_file": Path(rules).name if isinstance(rules, str) else None,
+            "physics": settings["world"] != "symbolic"}
+
+
+def world_note(world: dict) -> str:
+    """The sentence that says which world the measured columns come from, and how the paper's compare."""
+    if not world["physics"]:
+        return (f"World: the symbolic backend (rules {world['rules_file']}): outcomes declared, not physics. "
+                f"Its NOE and TAC are NOT comparable with the paper's columns, measured on {PAPER_WORLD}.")
+    return f"World: the {world['backend']} backend (contact physics); the paper's columns: {PAPER_WORLD}."
 
 
 def table_cells(g: dict) -> tuple[str, ...]:

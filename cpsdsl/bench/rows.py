@@ -28,6 +28,7 @@ SUMMARY_FIELDS = ("solved", "end", "noe", "episodes", "tac_sim_s", "exec_sim_s",
                   "variant_executions", "variant_executions_to_success", "success_actions", "learned_emitted",
                   "planning_wall_s", "reset_wall_s", "wall_s")
 STATUSES = ("ok", "timeout", "crashed")  # ok = the run finished, solved or not
+SETTINGS = "bench.json"  # the world (backend, rules) and agent options every trial of DIR shares (`bench.batch`)
 
 
 def row_key(row: dict) -> tuple[str, str, int, int]:
