@@ -130,6 +130,13 @@ def test_render_writes_a_png(tmp_path):
     path = render(scenario("heavy_cover"), tmp_path / "scene.png", 64, 48)
     data = path.read_bytes()
     assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 100
+    from PIL import Image
+
+    with Image.open(path) as im:  # Pillow's encoder: a real PNG of the asked size, and the same bytes again
+        assert im.size == (64, 48) and im.mode == "RGB"
+    assert render(scenario("heavy_cover"), tmp_path / "again.png", 64, 48).read_bytes() == data
+    webp = render(scenario("heavy_cover"), tmp_path / "scene.webp", 64, 48).read_bytes()
+    assert webp[:4] == b"RIFF" and webp[8:12] == b"WEBP"
 
 
 def test_uncover_sets_the_lid_down_beside_the_container(burner):

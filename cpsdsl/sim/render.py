@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import struct
-import zlib
+import io
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +18,10 @@ CAMERA_DISTANCE_M = 1.45
 CAMERA_YAW_DEG = 50.0
 CAMERA_PITCH_DEG = -28.0
 CAMERA_FOV_DEG = 50.0
-# What a picture may be written as, by its file's suffix: PNG by cpsdsl's own encoder
-# (byte-stable), the rest through matplotlib (Pillow for JPEG and WebP).
+# What a picture may be written as, by its file's suffix: raster formats through Pillow
+# (PNG byte-stable: no time stamp, no metadata), vector ones through matplotlib.
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".webp", ".pdf", ".svg")
+PILLOW_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".webp": "WEBP"}
 
 
 def camera_image(world: PyBulletWorld, width: int = 800, height: int = 600) -> np.ndarray:
@@ -51,8 +51,9 @@ def render(model: Model, path: str | Path, width: int = 800, height: int = 600) 
     finally:
         world.close()
     path.parent.mkdir(parents=True, exist_ok=True)
-    if path.suffix.lower() == ".png":
-        path.write_bytes(png(rgb))
+    suffix = path.suffix.lower()
+    if suffix in PILLOW_FORMATS:
+        path.write_bytes(encode(rgb, PILLOW_FORMATS[suffix]))
     else:
         import matplotlib
 
@@ -64,12 +65,14 @@ def render(model: Model, path: str | Path, width: int = 800, height: int = 600) 
 
 
 def png(rgb: np.ndarray) -> bytes:
-    """Encode an RGB image as PNG (zlib only, so no imaging library is needed)."""
-    h, w, _ = rgb.shape
-    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))
+    """An RGB image as PNG bytes (posters of recordings, `cpsdsl render`)."""
+    return encode(rgb, "PNG")
 
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
 
-    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+def encode(rgb: np.ndarray, fmt: str) -> bytes:
+    """An RGB image in a raster format Pillow writes (PNG, JPEG, WEBP)."""
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(rgb, dtype=np.uint8), "RGB").save(buf, format=fmt)
+    return buf.getvalue()
