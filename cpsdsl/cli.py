@@ -68,6 +68,17 @@ def _world_choice(args, model) -> str | None:
         raise InputError(str(e)) from None
 
 
+def cmd_new(args) -> int:
+    from .new import new_scenario
+
+    scenario, rules = new_scenario(args.name, args.domain, args.out)
+    print(f"wrote {scenario} and {rules}; next, see docs/tutorial.md:\n"
+          f"  cpsdsl check {scenario}\n"
+          f"  cpsdsl run {scenario} --backend symbolic --rules {rules}  (seconds: outcomes declared by the rules)\n"
+          f"  cpsdsl run {scenario}  (PyBullet: contact physics decides)")
+    return EXIT_OK
+
+
 def cmd_check(args) -> int:
     """Each file in turn, as linters do: every file's diagnostics, exit 1 if any had errors
     (or, with --strict, warnings)."""
@@ -636,6 +647,14 @@ def build_parser() -> argparse.ArgumentParser:
             g = sp.add_mutually_exclusive_group()
             g.add_argument("--original", action="store_true", help="the world without its novelty")
             g.add_argument("--novelty", metavar="NAME", help="the world with this novelty (default: the first)")
+
+    from .new import DOMAINS
+
+    sp = sub.add_parser("new", help="write a scenario skeleton (NAME.cps and its symbolic rules) that checks and runs")
+    sp.add_argument("name", help="the scenario's name (letters, digits, _): NAME.cps and NAME.rules.yaml")
+    sp.add_argument("--domain", choices=DOMAINS, default="kitchen", help="the domain module it uses (default kitchen)")
+    sp.add_argument("--out", metavar="DIR", default=".", help="the folder to write into (default: here)")
+    sp.set_defaults(func=cmd_new)
 
     sp = sub.add_parser("check", help="validate scenarios and domain modules")
     sp.add_argument("files", nargs="+", metavar="file", help="scenarios (.cps) and domain modules (.cpsd)")
