@@ -23,6 +23,7 @@ import jinja2
 import markupsafe
 
 from . import __version__
+from .cps.executor import margin_text
 from .diagnostics import InputError
 from .io import DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, REPORT, SCENARIO, write_atomic
 from .rundir import Clip, Event, RunDir, read_media, read_run
@@ -37,6 +38,7 @@ def _env() -> jinja2.Environment:
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=True,
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     env.filters["num"] = _num
+    env.filters["margin"] = margin_text
     script = (TEMPLATES / "page.js").read_text(encoding="utf-8")
     env.globals.update(script=markupsafe.Markup(script), script_hash=_hash(script), version=__version__)
     return env
@@ -143,11 +145,35 @@ def run_page(run: RunDir, page_dir: Path) -> str:
     in_pddl = {a.name for a in run.learned_domain.ir.actions}
     longest = max((ep.exec_sim_s + ep.explore_sim_s for ep in episodes), default=0.0) or 1.0
     return _env().get_template("run.html.j2").render(
-        run=run, s=run.summary, name=run.path.resolve().name, episodes=episodes, incubations=incubations,
+        run=run, s=_public(run.summary), name=run.path.resolve().name, episodes=episodes, incubations=incubations,
+        world=_world(run.summary),
         longest=longest, learned=run.of_type("learned"), in_pddl=in_pddl, revised=run.of_type("revised"),
         clips=clips, warnings=warnings, record_hint=RECORD_HINT, scenario=_scenario(run),
         domain_names=(DOMAIN, LEARNED_DOMAIN), sign=SIGN, origin=origin,
         diff=compare_domains(run.domain.ir, run.learned_domain.ir, DOMAIN, LEARNED_DOMAIN))
+
+
+def _public(value):
+    """`value` with every absolute path cut to its file name: a page is shared, and a path of the
+    machine that made it says nothing to its reader (and more than it should about that machine)."""
+    if isinstance(value, dict):
+        return {k: _public(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_public(v) for v in value]
+    if isinstance(value, str) and os.path.isabs(value):
+        return Path(value).name
+    return value
+
+
+def _world(summary: dict) -> str:
+    """The sentence that names the world every figure of the run comes from."""
+    w = summary.get("world")
+    if not isinstance(w, dict):  # a run from before summary.json named its world
+        return f"the {summary.get('backend', 'pybullet')} backend"
+    if w.get("backend") == "symbolic":
+        return (f"the symbolic backend ({w.get('engine')}; rules {Path(str(w.get('rules_file'))).name}, "
+                f"sha256 {str(w.get('rules_sha256'))[:12]}): outcomes declared, not physics")
+    return f"the {w.get('backend')} backend ({w.get('engine')})"
 
 
 def _episodes(run: RunDir) -> list[Episode]:
@@ -302,7 +328,7 @@ def write_bench_page(bench_dir: Path, rows: list[dict], summary: dict, figures: 
                      out: Path | None = None) -> Path:
     """Write the page of a bench (default DIR/report.html): Table IV beside the paper's, Figures 2
     and 3 (`figures`: their SVG text, embedded), every trial's row, sortable, linked to its run."""
-    from .bench.report import TABLE_COLUMNS, TABLE_TITLE, TEXT_COLUMNS, scenario_order, table_cells
+    from .bench.report import TABLE_COLUMNS, TABLE_TITLE, TEXT_COLUMNS, scenario_order, table_cells, world_note
     from .bench.rows import row_key
     from .bench.trials import run_name
 
@@ -317,7 +343,7 @@ def write_bench_page(bench_dir: Path, rows: list[dict], summary: dict, figures: 
     html = _env().get_template("bench.html.j2").render(
         name=Path(bench_dir).resolve().name, title=TABLE_TITLE, columns=TABLE_COLUMNS, text_columns=TEXT_COLUMNS,
         groups=[(g, table_cells(g)) for g in summary["groups"]], summary=summary, trials=trials,
-        trial_columns=TRIAL_COLUMNS, figures=[_svg_uri(f) for f in figures])
+        trial_columns=TRIAL_COLUMNS, figures=[_svg_uri(f) for f in figures], world_note=world_note(summary["world"]))
     write_atomic(out, html)
     return out
 

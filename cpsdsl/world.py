@@ -24,6 +24,13 @@ The contract, beyond the signatures:
   a new episode from time zero.
 * `objects()` is what the world shows the agent of its objects: name -> type
   of every entity present and every location.
+* `describe()` names the world for reports: its `backend`, the `engine` that
+  decides outcomes (and its version), and for the symbolic backend its rules
+  (`rules_file`, `rules_sha256`), so no figure is shown without its world.
+* `scores(facts)` says how far each atom is from holding now (`ground.Score`:
+  a margin >= 0 exactly when `observe()` has it, the relation or measure that
+  decides it and its measured value): what a search reads to tell "closer" from
+  "no change" where the atoms alone say only "missing".
 """
 
 from __future__ import annotations
@@ -37,7 +44,7 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from .catalog import UNITS
-from .ground import Observer, Snapshot, check_physical
+from .ground import Observer, Score, Snapshot, check_physical
 from .model import Action, Fact, Model
 
 
@@ -59,6 +66,10 @@ class World(Protocol):
     def observe(self) -> frozenset[Fact]: ...
 
     def objects(self) -> dict[str, str]: ...
+
+    def scores(self, facts) -> dict[Fact, Score]: ...
+
+    def describe(self) -> dict[str, str]: ...
 
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult: ...
 
@@ -96,6 +107,11 @@ class Observed:
     def objects(self) -> dict[str, str]:
         return present_objects(self.model, self.snapshot())
 
+    def scores(self, facts) -> dict[Fact, Score]:
+        """Each atom's margin now; read after `observe()`, whose latch memory it uses."""
+        snap = self.snapshot()
+        return {f: self.observer.score(snap, f) for f in facts}
+
 
 # name -> "module:class" (imported on first use: `symbolic` must not load pybullet)
 BACKENDS: dict[str, str] = {
@@ -122,7 +138,9 @@ def world_options(backend: str, rules=None, gui: bool = False) -> dict[str, Any]
     if rules is not None:
         from .symbolic.rules import load_rules
 
-        return {"rules": load_rules(Path(rules)) if isinstance(rules, (str, Path)) else tuple(rules)}
+        if isinstance(rules, (str, Path)):
+            return {"rules": load_rules(Path(rules)), "rules_file": Path(rules).name}
+        return {"rules": tuple(rules)}
     return {"gui": True} if gui else {}
 
 
