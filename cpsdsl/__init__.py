@@ -66,7 +66,7 @@ def load(file: str | Path, path: Iterable[str | Path] = ()) -> Model:
     LangError (every diagnostic, located) for errors in the text, InputError for a missing file."""
     from .lang import load as load_file
 
-    return load_file(file, tuple(map(str, path)))
+    return load_file(_typed("load: file", file, (str, Path)), _paths(path))
 
 
 def loads(text: str, name: str = "<string>", path: Iterable[str | Path] = ()) -> Model:
@@ -75,7 +75,7 @@ def loads(text: str, name: str = "<string>", path: Iterable[str | Path] = ()) ->
     `domains/` next to or above it, then in `path`, CPSDSL_PATH and cpsdsl's domain library."""
     from .lang import load as load_file
 
-    return load_file(name, tuple(map(str, path)), text=text)
+    return load_file(_typed("loads: name", name, (str, Path)), _paths(path), text=_typed("loads: text", text, str))
 
 
 def compile(model: Model, novelty: str | None = None) -> tuple[str, str]:
@@ -83,7 +83,7 @@ def compile(model: Model, novelty: str | None = None) -> tuple[str, str]:
     world), byte for byte what `cpsdsl compile` writes."""
     from .pddl.compile import compile_model
 
-    return compile_model(model, _novelty(model, novelty))
+    return compile_model(model, _novelty(_model(model, "compile"), novelty))
 
 
 def open_world(model: Model, novelty: str | None = None, backend: str = "pybullet", *,
@@ -93,7 +93,8 @@ def open_world(model: Model, novelty: str | None = None, backend: str = "pybulle
     e.g. scenarios/kitchen.rules.yaml), `gui`: PyBullet's window.  Close it when done."""
     from .world import open_world as open_backend
 
-    return open_backend(backend, model.world(_novelty(model, novelty)), **_world_options(backend, rules, gui))
+    novelty = _novelty(_model(model, "open_world"), novelty)
+    return open_backend(backend, model.world(novelty), **_world_options(backend, rules, gui))
 
 
 def run(model: Model, novelty: str | None = None, *, options: Options | None = None, out: str | Path | None = None,
@@ -109,16 +110,14 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
     `knowledge`: a finished run directory to start from (`cpsdsl run --knowledge`);
     `emit`: "informative" or "all" learned actions in domain.learned.pddl (`--emit`);
     `jitter_seed` draws the scenario's declared jitter into the world (bench trials)."""
-    from .cps import incubate
     from .cps.agent import Options
     from .cps.run import run_scenario
 
-    options = options or Options()
-    for what, value, known in (("strategy", options.strategy, incubate.STRATEGIES),
-                               ("grid", options.grid, incubate.GRIDS),
-                               ("accept", options.accept, incubate.ACCEPT_RULES),
-                               ("emit", emit, ("informative", "all"))):
-        _check_choice(what, value, known)
+    _model(model, "run")
+    options = Options() if options is None else options
+    if not isinstance(options, Options):  # an Options checked its fields when it was made
+        raise TypeError(f"run: options must be a cpsdsl.Options, not {type(options).__name__}")
+    _check_choice("emit", emit, ("informative", "all"))
     if record is not None:
         import warnings
 
@@ -169,10 +168,36 @@ def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,
     return compare(x, y, label_a, label_b)
 
 
+def _typed(what: str, value, types):
+    """`value` if it is one of `types`, else a TypeError naming the argument (not one from deep inside)."""
+    if not isinstance(value, types):
+        names = " or ".join(t.__name__ for t in (types if isinstance(types, tuple) else (types,)))
+        raise TypeError(f"{what}: expected {names}, not {type(value).__name__}")
+    return value
+
+
+def _paths(path) -> tuple[str, ...]:
+    """`path` (folders where `use` looks) as strings; a lone string is one folder's name, not its letters."""
+    if isinstance(path, (str, Path)):
+        path = (path,)
+    return tuple(str(_typed("path", p, (str, Path))) for p in _typed("path", path, Iterable))
+
+
+def _model(model: Model, caller: str) -> Model:
+    """`model` if it is a Model, else a TypeError that says where one comes from."""
+    from .model import Model
+
+    if not isinstance(model, Model):
+        raise TypeError(f"{caller}: expected a Model (from cpsdsl.load or cpsdsl.loads), not {type(model).__name__}")
+    return model
+
+
 def _novelty(model: Model, novelty: str | None) -> str | None:
     """`novelty` if the scenario declares it (None is the original world), else InputError."""
     from .diagnostics import InputError
 
+    if novelty is not None and not isinstance(novelty, str):
+        raise TypeError(f"novelty: expected a novelty's name or None, not {type(novelty).__name__}")
     try:
         return None if novelty is None else model.check_novelty(novelty)
     except ValueError as e:
@@ -192,7 +217,11 @@ def _world_options(backend: str, rules: str | Path | None, gui: bool) -> dict[st
 
 
 def _check_choice(what: str, value: object, known: Iterable[str]) -> None:
+    """InputError for a value the CLI's choices would refuse (the rule `Options` uses)."""
+    from .cps.options import choice
     from .diagnostics import InputError
 
-    if value not in known:
-        raise InputError(f"unknown {what} `{value}` (one of: {', '.join(sorted(known))})")
+    try:
+        choice(what, value, known)
+    except ValueError as e:
+        raise InputError(str(e)) from None

@@ -244,7 +244,7 @@ def cmd_run(args) -> int:
     recording = _recording(args) if args.record else _no_recording(args)
     opts = Options(seed=args.seed, strategy=args.strategy, delta=args.delta, grid=args.grid, accept=args.accept,
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
-                   run_through=args.run_through, incubate=not args.no_incubation, planner=args.planner,
+                   max_variants=args.max_variants, max_wall_s=args.max_wall_s, run_through=args.run_through, incubate=not args.no_incubation, planner=args.planner,
                    validate=args.validate)
     view = None if args.json else LiveView()
     try:
@@ -452,20 +452,26 @@ def cmd_lsp(args) -> int:
 
 def cmd_bench(args) -> int:
     from .bench.batch import bench
+    from .cps.options import bench_size
 
     if args.rules and args.world_backend != "symbolic":
         raise InputError("--rules declares outcomes for the symbolic backend; add --world-backend symbolic")
     if args.planner is not None:
         _planner(args.planner, costs=True)
     options = tuple((k, getattr(args, k)) for k in BENCH_OPTIONS if getattr(args, k) is not None)
-    return bench(_scenario_files(args.files), args.trials, args.delta, args.workers, args.seed, args.out,
+    files = _scenario_files(args.files)
+    try:
+        bench_size(args.trials, len(files), len(args.delta), len(args.strategy))
+    except ValueError as e:
+        raise InputError(f"--trials {args.trials}: {e}") from None
+    return bench(files, args.trials, args.delta, args.workers, args.seed, args.out,
                  resume=args.resume, strategies=args.strategy, timeout_s=args.timeout_s,
                  search_path=tuple(args.path or ()), backend=args.backend, address=args.address,
                  cpus_per_trial=args.cpus_per_trial, world=args.world_backend, rules=args.rules, options=options)
 
 
 # agent options a batch may set for every trial
-BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s", "planner")
+BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s", "max_variants", "max_wall_s", "planner")
 
 
 def _scenario_files(patterns: list[str]) -> list[str]:
@@ -492,11 +498,28 @@ def _strategy_list(text: str) -> tuple[str, ...]:
     return names
 
 
+def _rule(rule, parse):
+    """An argument type: the text parsed, then held to `rule` of cps.options, the rule `Options`
+    holds its fields to (so the CLI and the API refuse the same values)."""
+    def convert(text: str):
+        try:
+            return rule(parse(text))
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+    return convert
+
+
 def _positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError("must be a number more than 0")
-    return value
+    from .cps.options import positive_float
+
+    return _rule(positive_float, _float)(text)
+
+
+def _float(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
 
 
 
@@ -538,7 +561,19 @@ def _figure_formats(text: str) -> tuple[str, ...]:
 
 def _delta_list(text: str) -> tuple[int, ...]:
     """`3,5,7` -> (3, 5, 7)."""
-    return tuple(dict.fromkeys(_positive_int(t) for t in text.split(",")))
+    return tuple(dict.fromkeys(_delta(t) for t in text.split(",")))
+
+
+def _delta(text: str) -> int:
+    from .cps.options import delta
+
+    return _rule(delta, _int)(text)
+
+
+def _sweep_points(text: str) -> int:
+    from .cps.options import sweep_points
+
+    return _rule(sweep_points, _int)(text)
 
 
 def _int(text: str) -> int:
@@ -549,10 +584,9 @@ def _int(text: str) -> int:
 
 
 def _positive_int(text: str) -> int:
-    value = _int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError("must be at least 1")
-    return value
+    from .cps.options import positive_int
+
+    return _rule(positive_int, _int)(text)
 
 
 def _pixels(text: str) -> int:
@@ -583,15 +617,14 @@ def _video_size(text: str) -> tuple[int, int]:
 
 
 def _natural(text: str) -> int:
-    value = _int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError("must be 0 or more")
-    return value
+    from .cps.options import natural
+
+    return _rule(natural, _int)(text)
 
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
-    from .cps.options import ACCEPT_RULES, GRIDS, STRATEGIES, Options
+    from .cps.options import ACCEPT_RULES, GRIDS, MAX_DELTA, MAX_SWEEP_POINTS, MAX_TRIALS, STRATEGIES, Options
     from .pddl.dialect import DIALECTS
     from .pddl.planner import DEFAULT_PLANNER
     from .world import BACKENDS, DEFAULT_BACKEND
@@ -657,8 +690,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print only the summary, as JSON")
     sp.add_argument("--strategy", default=default.strategy, choices=sorted(STRATEGIES),
                     help=f"incubation strategy (default {default.strategy})")
-    sp.add_argument("--delta", type=_positive_int, default=default.delta,
-                    help=f"Δn, the interval partition value (default {default.delta})")
+    sp.add_argument("--delta", type=_delta, default=default.delta,
+                    help=f"Δn, the interval partition value, at most {MAX_DELTA} (default {default.delta})")
     sp.add_argument("--grid", choices=GRIDS, default=default.grid,
                     help="paper: Δn+1 points from lower to upper bound; code: the authors' Δn points")
     sp.add_argument("--accept", choices=ACCEPT_RULES, default=default.accept,
@@ -669,6 +702,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help=f"budget of episodes (default {default.max_episodes})")
     sp.add_argument("--max-sim-s", type=_positive_float, default=default.max_sim_s,
                     help=f"budget of simulated seconds (default {default.max_sim_s:g})")
+    sp.add_argument("--max-variants", type=_positive_int, metavar="N", help="budget of babbled variants (default: none)")
+    sp.add_argument("--max-wall-s", type=_positive_float, metavar="S",
+                    help="budget of wall-clock seconds (default: none; a run it ends is not reproducible)")
     sp.add_argument("--run-through", action="store_true",
                     help="execute the whole plan and take the last failed action as a_f (the authors' code)")
     sp.add_argument("--no-incubation", action="store_true", help="stop after the first failed episode")
@@ -701,7 +737,8 @@ def build_parser() -> argparse.ArgumentParser:
     scenario_args(sp)
     sp.add_argument("--action", required=True, help="an action of the plan, e.g. push")
     sp.add_argument("--param", required=True, help="one of its controller parameters, e.g. rate")
-    sp.add_argument("--points", type=_positive_int, default=7, help="evenly spaced values, both bounds included")
+    sp.add_argument("--points", type=_sweep_points, default=7,
+                    help=f"evenly spaced values, both bounds included, at most {MAX_SWEEP_POINTS:,} (default 7)")
     sp.add_argument("--occurrence", type=_natural, default=0, help="which occurrence of the action in the plan (default 0)")
     backend_args(sp)
     sp.set_defaults(func=cmd_sweep)
@@ -742,9 +779,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("files", nargs="+", metavar="FILE",
                     help="scenarios (.cps) or quoted glob patterns; each runs in its first novelty")
     sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
-    sp.add_argument("--trials", type=_positive_int, default=10, help="trials per scenario and Δn (default 10)")
+    sp.add_argument("--trials", type=_positive_int, default=10,
+                    help=f"trials per scenario and Δn (default 10; at most {MAX_TRIALS:,} in all)")
     sp.add_argument("--delta", type=_delta_list, default=(default.delta,), metavar="N[,N...]",
-                    help=f"Δn values (default {default.delta})")
+                    help=f"Δn values, each at most {MAX_DELTA} (default {default.delta})")
     sp.add_argument("--workers", type=_positive_int, help="parallel worker processes (default: all cores)")
     sp.add_argument("--seed", type=_natural, default=0, help="batch seed S; trial seeds derive from it (default 0)")
     sp.add_argument("--out", metavar="DIR", required=True, help="trials.jsonl, trials.csv, runs/, summary, plots")
@@ -767,6 +805,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--sigma", type=_positive_float)
     g.add_argument("--max-episodes", type=_positive_int)
     g.add_argument("--max-sim-s", type=_positive_float)
+    g.add_argument("--max-variants", type=_positive_int)
+    g.add_argument("--max-wall-s", type=_positive_float)
     g.add_argument("--planner", metavar="NAME", help=f"as `cpsdsl run --planner` (default {DEFAULT_PLANNER})")
     sp.set_defaults(func=cmd_bench)
 

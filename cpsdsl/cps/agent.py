@@ -27,6 +27,10 @@ from .kb import COST_BASE, HERE, TOTAL_COST, TRIED, KAction, KnowledgeBase
 from .trace import Trace
 
 
+class BudgetSpent(Exception):
+    """A budget of the run is spent: the run ends, with the message as its reason."""
+
+
 @dataclass
 class Tally:
     episodes: int = 0
@@ -66,6 +70,7 @@ class Agent:
         self.solved = False
         self.success_actions: list[str] = []
         self._saved: list = []  # world tokens not yet discarded
+        self._started = time.monotonic()  # for --max-wall-s
 
     # ---- helpers ---------------------------------------------------------------------
     def _emit(self, event: str, **data) -> None:
@@ -74,6 +79,19 @@ class Agent:
 
     def _sim_spent(self) -> float:
         return self.t.exec_sim_s + self.t.final_exec_sim_s + self.t.explore_sim_s
+
+    def _check_budgets(self) -> None:
+        """BudgetSpent once any budget is spent.  Checked before each episode, AEP and variant,
+        so no budget is overrun by more than one plan's execution or one variant."""
+        o, t = self.opt, self.t
+        if t.episodes >= o.max_episodes:  # after the last episode: no episode could use what babbling finds
+            raise BudgetSpent(f"episode budget ({o.max_episodes}) spent")
+        if self._sim_spent() >= o.max_sim_s:
+            raise BudgetSpent(f"simulated-time budget ({o.max_sim_s:g} s) spent")
+        if o.max_variants is not None and t.variant_executions >= o.max_variants:
+            raise BudgetSpent(f"variant budget ({o.max_variants}) spent")
+        if o.max_wall_s is not None and time.monotonic() - self._started >= o.max_wall_s:
+            raise BudgetSpent(f"wall-clock budget ({o.max_wall_s:g} s) spent")
 
     def _progress(self) -> None:
         """The whole run so far against its budgets, for a live view's run line."""
@@ -143,8 +161,11 @@ class Agent:
 
     # ---- the loop ----------------------------------------------------------------------
     def run(self) -> dict:
+        self._started = time.monotonic()
         try:
             self._loop()
+        except BudgetSpent as e:
+            self.end_reason = str(e)
         except KeyboardInterrupt:
             self.end_reason = "interrupted"
             raise
@@ -154,12 +175,7 @@ class Agent:
 
     def _loop(self) -> None:
         while True:
-            if self.t.episodes >= self.opt.max_episodes:
-                self.end_reason = f"episode budget ({self.opt.max_episodes}) spent"
-                return
-            if self._sim_spent() >= self.opt.max_sim_s:
-                self.end_reason = f"simulated-time budget ({self.opt.max_sim_s:g} s) spent"
-                return
+            self._check_budgets()
             self.t.episodes += 1
             ep = self.t.episodes
             state = self.reset_world()
@@ -208,10 +224,11 @@ class Agent:
     def _incubate(self, inc: incubate.Incubation, ep: int) -> None:
         """Babble in the failure context until Ψ ≠ ∅ (the next episode tries the next new action):
         one AEP per failed episode, as Algorithm 1 does, or AEP after AEP if the strategy keeps
-        exploring (within the simulated-time budget)."""
+        exploring (within the budgets)."""
         while not inc.untried:
+            self._check_budgets()
             self._explore(inc, inc.queue.pop(0), ep)
-            if not self.strategy.keep_exploring or self._sim_spent() >= self.opt.max_sim_s:
+            if not self.strategy.keep_exploring:
                 return
             if not inc.untried and not inc.queue and not self._next_candidates(inc):
                 return
@@ -325,6 +342,7 @@ class Agent:
     def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], value, ep: int):
         """Run one variant from the failure context: (its outcome, accepted).  A joint AEP's
         value is a pair, one per parameter of its focus."""
+        self._check_budgets()
         settings = {**k.setting(), **dict(zip(focus, value if c.joint else (value,)))}
         before = self.restore_world(inc.contexts[c.position])
         self._emit("babble", episode=ep, aep=str(c), action=c.action, param=focus, value=value)

@@ -15,6 +15,7 @@ import numpy as np
 from ..model import Model
 from .agent import Agent, Options
 from .executor import fact_text
+from .options import sweep_points
 from .trace import Trace
 
 
@@ -39,7 +40,9 @@ class SweepResult:
 
 def sweep(model: Model, novelty: str | None, action: str, param: str, points: int, world,
           occurrence: int = 0) -> SweepResult:
-    """Run the `occurrence`-th plan step named `action` across `points` values of `param`."""
+    """Run the `occurrence`-th plan step named `action` across `points` values of `param`
+    (ValueError past MAX_SWEEP_POINTS, before anything runs)."""
+    points = sweep_points(points)
     agent = Agent(model, world, Options(run_through=True, incubate=False), Trace(None))
     state = agent.reset_world()
     plan, _ = agent.plan_episode(state)

@@ -125,16 +125,23 @@ _PROBE_PROBLEM = "(define (problem probe) (:domain cpsdsl-probe) (:objects) (:in
 def resolve(name: str, costs: bool = False) -> Planner:
     """The planner `name` names, installed (`probe` shows that it runs); `costs`: it must read
     action costs (the agent plans with them).  PlannerError 'unknown', 'missing' or 'unsupported'."""
-    prefix, sep, config = name.partition(":")
-    if not sep or prefix not in PLANNERS or not config.strip():
-        raise PlannerError("unknown", f"unknown planner `{name}`: name one as fd:ALIAS, fd:SEARCH or up:ENGINE "
-                                      f"(e.g. {DEFAULT_PLANNER}, fd:seq-opt-lmcut, up:fast-downward-opt)")
-    p = PLANNERS[prefix](name, config.strip())
+    prefix, config = split_name(name)
+    p = PLANNERS[prefix](name, config)
     if costs and not p.costs:
         raise PlannerError("unsupported", f"{name} does not read action costs, and the agent plans with them (a "
                                           f"variant that worked costs 1, every other action 10): choose one that "
                                           f"does, e.g. {DEFAULT_PLANNER} or up:fast-downward-opt")
     return p
+
+
+def split_name(name: str) -> tuple[str, str]:
+    """(prefix, config) of a planner name, without looking for the planner: PlannerError
+    'unknown' if it names none of PLANNERS (`Options` checks a name with this alone)."""
+    prefix, sep, config = name.partition(":")
+    if not sep or prefix not in PLANNERS or not config.strip():
+        raise PlannerError("unknown", f"unknown planner `{name}`: name one as fd:ALIAS, fd:SEARCH or up:ENGINE "
+                                      f"(e.g. {DEFAULT_PLANNER}, fd:seq-opt-lmcut, up:fast-downward-opt)")
+    return prefix, config.strip()
 
 
 # ---- Fast Downward ------------------------------------------------------------------------------
