@@ -551,7 +551,9 @@ class Model:
         with no short-circuit (so latches see every observation): the count is
         the product of those domain sizes, exactly.  It grows as objects to
         the power of the nesting depth, which is why `check` bounds it
-        (`MAX_EVALUATIONS`): 60 entities under 6 nested `exists` is 10^12."""
+        (`MAX_EVALUATIONS`): 60 entities under 6 nested `exists` is 10^12.
+        Each binding tried counts at least once, even where the body calls no
+        relation (`exists a: item . ... true`): the evaluator visits it all the same."""
         objs = self.objects()
         sizes: dict[str, int] = {}
 
@@ -571,7 +573,7 @@ class Model:
                     inner[g.name] = cost(preds[g.name].grounding)
                 return inner[g.name]
             if isinstance(g, (GExists, GForall)):
-                return n(g.var.type) * cost(g.body)
+                return n(g.var.type) * max(1, cost(g.body))
             return sum(cost(c) for c in children(g))
 
         out = {}
@@ -579,7 +581,7 @@ class Model:
             tuples = 1
             for par in p.params:
                 tuples *= n(par.type)
-            out[p.name] = tuples * cost(p.grounding)
+            out[p.name] = tuples * max(1, cost(p.grounding))
         return out
 
     # -- the world's view -------------------------------------------------

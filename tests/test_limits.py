@@ -102,14 +102,15 @@ def test_a_novelty_that_crowds_the_world_is_refused_too(folder):
 
 
 def test_within_the_bound_the_count_is_exactly_the_evaluators_work(folder, monkeypatch):
-    """`Model.evaluations` is the number of relation and measure calls one observation makes."""
+    """`Model.evaluations` is the number of relation and measure calls one observation makes, and
+    one for each binding it visits that calls none (`covered(o)`: an `exists` over no lid)."""
     Path("s.cps").write_text(crowd(12, 2))
     model = load("s.cps")
     calls = []
     monkeypatch.setattr(ground, "_relation", lambda name, args, snap: calls.append(name) or False)
     monkeypatch.setattr(ground, "_measure", lambda name, args, snap: calls.append(name) or None)
     Observer(model).observe(nominal_snapshot(model))
-    assert len(calls) == sum(model.evaluations().values())
+    assert len(calls) == sum(model.evaluations().values()) - 12  # covered(o) for each of the 12 boxes
     assert model.evaluations()["crowded"] == 12 ** 3 * 2  # o, a, b; two `near` each
     assert set(calls) <= set(relations.RELATIONS) | set(relations.MEASURES)
 
