@@ -203,15 +203,18 @@ def test_run_with_knowledge_and_out_writes_a_run_directory(heavy_run, tmp_path):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"options": cpsdsl.Options(strategy="clever")}, r"unknown strategy `clever` \(one of: informed, .*paper"),
-    ({"options": cpsdsl.Options(grid="fine")}, "unknown grid `fine`"),
-    ({"options": cpsdsl.Options(accept="any")}, "unknown accept `any`"),
+    ({"options": {"strategy": "clever"}}, r"unknown strategy `clever` \(one of: informed, .*paper"),
+    ({"options": {"grid": "fine"}}, "unknown grid `fine`"),
+    ({"options": {"accept": "any"}}, "unknown accept `any`"),
     ({"emit": "some"}, r"unknown emit `some` \(one of: all, informative\)"),
     ({"novelty": "lighter"}, "no novelty `lighter`"),
     ({"backend": "symbolic", "knowledge": ROOT / "scenarios"}, "domain.learned.pddl: not a file"),
 ])
 def test_run_refuses_bad_input_before_it_starts(tmp_path, kwargs, message):
+    """Options with a bad field are refused as they are made (issue 24), before any run."""
     with pytest.raises(cpsdsl.InputError, match=message):
+        if "options" in kwargs:
+            kwargs = {**kwargs, "options": cpsdsl.Options(**kwargs["options"])}
         cpsdsl.run(cpsdsl.load(HEAVY), out=tmp_path / "run", **kwargs)
     assert not (tmp_path / "run" / "summary.json").exists()
 
