@@ -244,8 +244,8 @@ def cmd_run(args) -> int:
     recording = _recording(args) if args.record else _no_recording(args)
     opts = Options(seed=args.seed, strategy=args.strategy, delta=args.delta, grid=args.grid, accept=args.accept,
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
-                   max_variants=args.max_variants, max_wall_s=args.max_wall_s, run_through=args.run_through, incubate=not args.no_incubation, planner=args.planner,
-                   validate=args.validate)
+                   max_variants=args.max_variants, max_wall_s=args.max_wall_s, run_through=args.run_through,
+                   incubate=not args.no_incubation, planner=args.planner, validate=args.validate)
     view = None if args.json else LiveView()
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
@@ -498,23 +498,6 @@ def _strategy_list(text: str) -> tuple[str, ...]:
     return names
 
 
-def _rule(rule, parse):
-    """An argument type: the text parsed, then held to `rule` of cps.options, the rule `Options`
-    holds its fields to (so the CLI and the API refuse the same values)."""
-    def convert(text: str):
-        try:
-            return rule(parse(text))
-        except ValueError as e:
-            raise argparse.ArgumentTypeError(str(e)) from None
-    return convert
-
-
-def _positive_float(text: str) -> float:
-    from .cps.options import positive_float
-
-    return _rule(positive_float, _float)(text)
-
-
 def _float(text: str) -> float:
     try:
         return float(text)
@@ -564,18 +547,6 @@ def _delta_list(text: str) -> tuple[int, ...]:
     return tuple(dict.fromkeys(_delta(t) for t in text.split(",")))
 
 
-def _delta(text: str) -> int:
-    from .cps.options import delta
-
-    return _rule(delta, _int)(text)
-
-
-def _sweep_points(text: str) -> int:
-    from .cps.options import sweep_points
-
-    return _rule(sweep_points, _int)(text)
-
-
 def _int(text: str) -> int:
     try:
         return int(text)
@@ -583,10 +554,24 @@ def _int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
 
 
-def _positive_int(text: str) -> int:
-    from .cps.options import positive_int
+def _rule(name: str, parse):
+    """An argument type: the text parsed, then held to the rule `name` of cps.options, the one
+    `Options` holds its fields to (so the CLI and the API refuse the same values)."""
+    def convert(text: str):
+        from .cps import options
 
-    return _rule(positive_int, _int)(text)
+        try:
+            return getattr(options, name)(parse(text))
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+    return convert
+
+
+_natural = _rule("natural", _int)
+_positive_int = _rule("positive_int", _int)
+_positive_float = _rule("positive_float", _float)
+_delta = _rule("delta", _int)
+_sweep_points = _rule("sweep_points", _int)
 
 
 def _pixels(text: str) -> int:
@@ -614,12 +599,6 @@ def _video_size(text: str) -> tuple[int, int]:
     if not all(map(good_side, size)):
         raise argparse.ArgumentTypeError(f"each side must be {SIDE_RULE}")
     return size
-
-
-def _natural(text: str) -> int:
-    from .cps.options import natural
-
-    return _rule(natural, _int)(text)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -8,6 +8,7 @@ evaluator's work, never a clock."""
 from __future__ import annotations
 
 import math
+from dataclasses import fields, replace
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,7 @@ import pytest
 import cpsdsl
 from cpsdsl.cli import build_parser, main
 from cpsdsl.cps.options import MAX_DELTA, MAX_SWEEP_POINTS, MAX_TRIALS, Options, bench_size
+from cpsdsl.cps.options import RULES as OPTION_RULES
 from cpsdsl.diagnostics import InputError, LangError
 from conftest import ROOT, records
 
@@ -102,6 +104,16 @@ def test_options_refuse_what_the_cli_refuses(field, flag, text, capsys):
 def test_options_accept_what_the_cli_accepts(field, flag, text):
     args = build_parser().parse_args(["run", HEAVY, flag, text])
     assert getattr(Options(**{field: _value(field, text)}), field) == getattr(args, field)
+
+
+def test_every_field_has_its_rule_and_a_field_set_later_is_held_to_it():
+    assert set(OPTION_RULES) == {f.name for f in fields(Options)}
+    options = Options()
+    with pytest.raises(InputError, match=r"Options\(delta=0\): must be at least 1"):
+        options.delta = 0
+    with pytest.raises(AttributeError, match="no field `detla`"):
+        options.detla = 3
+    assert options.delta == 3 and replace(options, max_variants=4).max_variants == 4
 
 
 def test_options_refuse_an_unknown_planner_before_a_run():

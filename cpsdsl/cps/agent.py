@@ -70,7 +70,7 @@ class Agent:
         self.solved = False
         self.success_actions: list[str] = []
         self._saved: list = []  # world tokens not yet discarded
-        self._started = time.monotonic()  # for --max-wall-s
+        self._started = time.monotonic()  # for --max-wall-s; again as `run` starts
 
     # ---- helpers ---------------------------------------------------------------------
     def _emit(self, event: str, **data) -> None:

@@ -6,7 +6,7 @@ the CLI builds its parser (`--help`, `--version`, every bad argument) and a benc
 records its settings from this module alone, without numpy or the grounding
 evaluator.  The registries are `incubate`'s and are re-exported there.
 
-The rules are here once: `Options` checks its fields on construction, and the
+The rules are here once: `Options` checks each field as it is set, and the
 CLI's argument types and the API's choices call the same functions, so the API
 and the CLI accept and refuse the same values.
 """
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from ..diagnostics import InputError
 from ..pddl.planner import DEFAULT_PLANNER, PlannerError, split_name
@@ -172,13 +172,15 @@ class Options:
     planner: str = DEFAULT_PLANNER  # a name of `pddl.planner.PLANNERS`; it must read action costs
     validate: bool = False  # VAL checks every plan before it runs
 
-    def __post_init__(self) -> None:
-        """Refuse what the CLI refuses, before a run starts (not a ZeroDivisionError within it)."""
-        for f in fields(self):
-            value = getattr(self, f.name)
-            try:
-                setattr(self, f.name, RULES[f.name](value))
-            except ValueError as e:
-                raise InputError(f"Options({f.name}={value!r}): {e}") from None
-            except TypeError as e:
-                raise TypeError(f"Options({f.name}={value!r}): {e}") from None
+    def __setattr__(self, name: str, value) -> None:
+        """Refuse what the CLI refuses, as the field is set (on construction or after), before a
+        run starts: not a ZeroDivisionError within it."""
+        if name not in RULES:
+            raise AttributeError(f"Options has no field `{name}` (it has: {', '.join(RULES)})")
+        try:
+            value = RULES[name](value)
+        except ValueError as e:
+            raise InputError(f"Options({name}={value!r}): {e}") from None
+        except TypeError as e:
+            raise TypeError(f"Options({name}={value!r}): {e}") from None
+        super().__setattr__(name, value)
