@@ -115,7 +115,7 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
 
     _model(model, "run")
     options = Options() if options is None else options
-    if not isinstance(options, Options):  # an Options checked its fields when it was made
+    if not isinstance(options, Options):  # an Options checks each field as it is set
         raise TypeError(f"run: options must be a cpsdsl.Options, not {type(options).__name__}")
     _check_choice("emit", emit, ("informative", "all"))
     if record is not None:
