@@ -276,10 +276,10 @@ def cmd_run(args) -> int:
         print(json.dumps({**summary, "run_dir": str(out), **({"report": str(page)} if page else {})},
                          indent=2, sort_keys=True))
     else:
-        view.done(summary)
-        print(f"run directory: {out}" + (f"; page: {page}" if page else ""), file=sys.stderr)
+        view.done(summary)  # the result on stdout, the progress on stderr
+        print(f"run directory: {out}" + (f"; page: {page}" if page else ""))
         if recording is not None:
-            print(f"recordings: {out / MEDIA_INDEX}", file=sys.stderr)
+            print(f"recordings: {out / MEDIA_INDEX}")
     return EXIT_OK if summary["solved"] else EXIT_FAIL
 
 
@@ -738,9 +738,13 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_render)
 
     sp = sub.add_parser("diff", help="semantic diff of two PDDL domains or problems (or run directories)")
-    sp.add_argument("a")
-    sp.add_argument("b", nargs="?")
-    sp.add_argument("--format", choices=("human", "unified", "json"), default="human")
+    sp.add_argument("a", help="a PDDL domain or problem file, or a run directory (alone: its domain.pddl against "
+                              "its domain.learned.pddl, what the run learned)")
+    sp.add_argument("b", nargs="?", help="the file or run directory to compare `a` with (a run directory: its "
+                                         "domain.learned.pddl)")
+    sp.add_argument("--format", choices=("human", "unified", "json"), default="human",
+                    help="human: by category, variants named after their parents (default); unified: a unified "
+                         "diff of the canonical texts; json: the report as data")
     sp.add_argument("--stat", action="store_true", help="one line per category")
     sp.set_defaults(func=cmd_diff)
 
@@ -800,6 +804,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--figures", type=_figure_formats, default=("png",), metavar="png,pdf,svg",
                     help="a bench's figures: their formats (default png)")
     sp.set_defaults(func=cmd_report)
+    for command in sub.choices.values():  # a mistyped option is answered with the command's own usage (`main`)
+        command.set_defaults(command_parser=command)
     return p
 
 
@@ -807,7 +813,9 @@ def main(argv: list[str] | None = None) -> int:
     import signal
 
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # the command's own usage, not the top level's: its options are what was mistyped
+        args.command_parser.error(f"unrecognized arguments: {' '.join(extra)}")
     signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args)

@@ -138,11 +138,13 @@ class LiveView:
             self.bars.stop()
             self.bars = None
 
-    def done(self, summary: dict) -> None:
+    def done(self, summary: dict, result: Console | None = None) -> None:
+        """The last run line on the progress console; the result on `result` (stdout by default:
+        what a script or a pipe keeps, while the progress goes to stderr)."""
         self.stop()
-        c = self.console
         if self.progress is not None:
-            c.print(f"run: {run_line(self.progress, self._wall(), eta=False)}")
+            self.console.print(f"run: {run_line(self.progress, self._wall(), eta=False)}")
+        c = result or output_console()
         if summary["solved"]:
             c.print(f"[bold green]solved[/bold green] after {summary['noe']} failed episode(s); "
                     f"TAC {summary['tac_sim_s']:.1f} sim s; success actions: {', '.join(summary['success_actions']) or '-'}")

@@ -102,3 +102,49 @@ def test_json_names_the_run_directory(tmp_path):
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout)["run_dir"] == str(tmp_path / "run")
     assert "run_dir" not in json.loads((tmp_path / "run" / "summary.json").read_text())  # a run dir knows where it is
+
+
+# ---- issue 27's manners ---------------------------------------------------------------------------
+
+def test_a_mistyped_option_is_answered_with_the_commands_own_usage():
+    out = cli("run", HEAVY, "--bogus")
+    assert out.returncode == 2 and out.stderr.startswith("usage: cpsdsl run ")
+    assert "unrecognized arguments: --bogus" in out.stderr
+    out = cli("check", HEAVY, "--nope")
+    assert out.returncode == 2 and out.stderr.startswith("usage: cpsdsl check ")
+
+
+def test_run_says_its_result_on_stdout_and_its_progress_on_stderr(tmp_path):
+    out = cli("run", HEAVY, "--backend", "symbolic", "--rules", str(ROOT / "scenarios/kitchen.rules.yaml"),
+              "--out", str(tmp_path / "run"))
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.splitlines() == [out.stdout.splitlines()[0], f"run directory: {tmp_path / 'run'}"]
+    assert out.stdout.startswith("solved after 3 failed episode(s)")
+    assert "episode 1 plan: push(cover, loc_a)" in out.stderr and "solved after" not in out.stderr
+
+
+def test_diff_help_says_what_a_and_b_are():
+    out = cli("diff", "--help")
+    text = " ".join(out.stdout.split())
+    assert "a PDDL domain or problem file, or a run directory" in text and "the file or run directory" in text
+    assert "unified: a unified diff" in text
+
+
+def test_the_bench_table_fits_the_terminal():
+    import io
+
+    from rich.console import Console
+
+    from cpsdsl.bench import report as rep
+
+    row = {"scenario": "heavy_cover", "novelty": "heavier", "delta": 3, "seed": 1, "strategy": "informed-no-lookahead",
+           "status": "ok", "solved": True, "noe": 1, "episodes": 2, "tac_sim_s": 30.0, "wall_s": 4.0,
+           "success_actions": ["push_orientation_90"], "trial": 1, "learned": 2, "learned_emitted": 1}
+    summary = rep.summarize([row, {**row, "trial": 2}])
+    for width, compact in ((100, True), (400, False)):
+        buf = io.StringIO()
+        Console(file=buf, width=width, force_terminal=False).print(rep.table(summary, width))
+        lines = buf.getvalue().splitlines()
+        assert max(map(len, lines)) <= width and ("compact" in buf.getvalue()) == compact
+        (body,) = [line for line in lines if "heavy_cover" in line]  # one line a group, names whole
+        assert "informed-no-lookahead" in body and "83.1" in body  # the paper's aTAC beside ours

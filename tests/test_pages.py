@@ -237,8 +237,10 @@ def test_a_piped_run_prints_plain_lines_and_its_page(tmp_path):
     assert "  learned push_orientation_120 (focused)" in lines
     assert "  focused incubation (round 1): 3 AEPs  push(cover, loc_a)[movement_magnitude], push(cover, loc_a)[rate], " \
            "push(cover, loc_a)[orientation]" in lines  # longer than 80 columns, not wrapped
-    assert re.fullmatch(r"run: episode 4/60 · NOE 3 · learned 2 · sim [\d.]+/20000 s · wall [^·]+", lines[-3])
-    assert lines[-1] == f"run directory: {tmp_path / 'run'}; page: {tmp_path / 'run' / 'report.html'}"
+    assert re.fullmatch(r"run: episode 4/60 · NOE 3 · learned 2 · sim [\d.]+/20000 s · wall [^·]+", lines[-1])
+    result = r.stdout.splitlines()  # the result on stdout, the progress on stderr (issue 27)
+    assert result[0].startswith("solved after 3 failed episode(s)")
+    assert result[-1] == f"run directory: {tmp_path / 'run'}; page: {tmp_path / 'run' / 'report.html'}"
     assert "push_orientation_120" in (tmp_path / "run" / "report.html").read_text()
 
 

@@ -132,7 +132,7 @@ def report(out_dir: Path, console=None, formats: tuple[str, ...] = ("png",), htm
         from ..view import output_console
 
         console = output_console()
-    console.print(table(summary))
+    console.print(table(summary, console.width))
     console.print(world_note(summary["world"]), highlight=False)
     shown = ", ".join(Path(f).stem + "." + "/".join(formats) for f in (FIGURE_2, FIGURE_3))
     console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {shown} in {out_dir}; page: {page}",
@@ -197,16 +197,39 @@ def table_cells(g: dict) -> tuple[str, ...]:
             f"{p['tac_sim_s']:.1f}" if p else "-", _learned(g))
 
 
-def table(summary: dict):
-    """The paper's Table IV (Exp, trials, aNOE, aTAC), per Δn, with ours beside the paper's."""
+COMPACT_COLUMNS = ("Exp", "scenario", "strategy", "Δn", "solved", "aNOE", "paper", "aTAC s", "paper")
+
+
+def compact_cells(g: dict) -> tuple[str, ...]:
+    """One group's row for a terminal too narrow for Table IV: the means beside the paper's, no intervals."""
+    full = dict(zip(TABLE_COLUMNS, table_cells(g)))
+    return (full["Exp"], g["scenario"], g["strategy"], full["Δn"], full["solved"], _mean(g["noe"], ".2f"),
+            full["paper aNOE"], _mean(g["tac_sim_s"], ".1f"), full["paper aTAC"])
+
+
+def _mean(d: dict, fmt: str) -> str:
+    return "-" if d["mean"] is None else f"{d['mean']:{fmt}}"
+
+
+def table(summary: dict, width: int | None = None):
+    """The paper's Table IV (Exp, trials, aNOE, aTAC), per Δn, with ours beside the paper's; on a
+    console narrower than that (`width`), the means only (the page and summary.json have it all)."""
+    from rich.console import Console
     from rich.table import Table
 
-    t = Table(title=TABLE_TITLE, title_justify="left")
-    for name in TABLE_COLUMNS:
-        t.add_column(name, justify="left" if name in TEXT_COLUMNS else "right", no_wrap=True)
-    for g in summary["groups"]:
-        t.add_row(*table_cells(g))
-    return t
+    def build(title: str, columns: tuple[str, ...], cells) -> Table:
+        t = Table(title=title, title_justify="left")
+        for name in columns:
+            t.add_column(name, justify="left" if name in TEXT_COLUMNS else "right", no_wrap=True)
+        for g in summary["groups"]:
+            t.add_row(*cells(g))
+        return t
+
+    full = build(TABLE_TITLE, TABLE_COLUMNS, table_cells)
+    if width is None or Console(width=10_000).measure(full).maximum <= width:
+        return full
+    return build("Table IV, compact (the terminal is narrow; `cpsdsl report DIR` writes the whole table as a page): "
+                 "ours, mean of solved trials, vs the paper", COMPACT_COLUMNS, compact_cells)
 
 
 def _learned(g: dict) -> str:
