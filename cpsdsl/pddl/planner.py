@@ -270,7 +270,7 @@ def _fd_reason(proc) -> str:
 
 # ---- Unified Planning ---------------------------------------------------------------------------
 
-def _up_environment(name: str):
+def up_environment(name: str):
     """Unified Planning's environment, quiet (it prints engine credits on stdout otherwise)."""
     try:
         from unified_planning.shortcuts import get_environment
@@ -282,7 +282,7 @@ def _up_environment(name: str):
 
 
 def _up_planner(name: str, config: str) -> Planner:
-    env = _up_environment(name)
+    env = up_environment(name)
     from unified_planning.engines import OptimalityGuarantee
     from unified_planning.engines.mixins import OneshotPlannerMixin
     from unified_planning.model import ProblemKind
@@ -300,10 +300,9 @@ def _up_planner(name: str, config: str) -> Planner:
 
 def _up_solve(domain: str, problem: str, engine: str, timeout_s: float) -> Plan:
     """Solve with the Unified Planning engine `engine`, which reads the problem UP parsed."""
-    env = _up_environment(f"up:{engine}")
+    env = up_environment(f"up:{engine}")
     from unified_planning.engines import PlanGenerationResultStatus as Status
     from unified_planning.io import PDDLReader
-    from unified_planning.model.metrics import MinimizeActionCosts
 
     start = time.perf_counter()
     try:
@@ -327,13 +326,25 @@ def _up_solve(domain: str, problem: str, engine: str, timeout_s: float) -> Plan:
     if result.plan is None:
         said = " | ".join(m.message for m in result.log_messages or ())[-300:]
         raise PlannerError("error", f"up:{engine} failed ({result.status.name}){': ' + said if said else ''}")
-    steps = tuple(Step(a.action.name.lower(), tuple(str(x.object().name if x.is_object_exp() else x).lower()
-                                                    for x in a.actual_parameters))
-                  for a in result.plan.actions)
-    metric = next((m for m in task.quality_metrics if isinstance(m, MinimizeActionCosts)), None)
-    cost = (sum(float(metric.get_action_cost(a.action).constant_value()) for a in result.plan.actions)
-            if metric is not None else float(len(steps)))
-    return Plan(steps, cost, wall)
+    return Plan(up_steps(result.plan), up_cost(result.plan, task), wall)
+
+
+def up_steps(plan) -> tuple[Step, ...]:
+    """A Unified Planning SequentialPlan's steps, named as cpsdsl's PDDL names them (lower case)."""
+    return tuple(Step(a.action.name.lower(), tuple(str(x.object().name if x.is_object_exp() else x).lower()
+                                                   for x in a.actual_parameters))
+                 for a in plan.actions)
+
+
+def up_cost(plan, task) -> float:
+    """A UP plan's cost under `task`'s action costs (`MinimizeActionCosts`); its length without them."""
+    from unified_planning.model.metrics import MinimizeActionCosts
+
+    metric = next((m for m in (task.quality_metrics if task is not None else ()) if isinstance(m, MinimizeActionCosts)),
+                  None)
+    if metric is None:
+        return float(len(plan.actions))
+    return sum(float(metric.get_action_cost(a.action).constant_value()) for a in plan.actions)
 
 
 PLANNERS: dict[str, Callable[[str, str], Planner]] = {"fd": _fd_planner, "up": _up_planner}
