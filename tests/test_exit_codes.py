@@ -12,9 +12,13 @@ the exit code they must give, whether the message carries `file:line:col:`
 cannot be stored in git (a file over 8 MiB, a name with a newline) are made
 here, at the bottom.
 
-Each case runs the real CLI in a subprocess from the checkout, with a
-timeout against hangs and a cap on its address space, so an input that makes
-cpsdsl eat memory (an alias bomb) fails fast instead of taking the machine.
+Each case runs the real CLI's `main` in-process from the checkout (the same
+argument parsing, error handling and exit codes as the console script, at a
+fraction of a subprocess's start-up), with an alarm against hangs; the first
+case of each surface and command also runs as a real subprocess, with a cap
+on its address space, so the console script itself is held to every command
+and an input that makes cpsdsl eat memory (an alias bomb, the rules' first
+case) fails fast instead of taking the machine.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ DEFAULTS = {"located": False, "names": "{case}", "message": [], "last_line": Non
 
 
 def cases():
+    smoked: set[tuple[str, str]] = set()
     for manifest_file in sorted(BAD.glob("*/manifest.yaml")):
         group = manifest_file.parent
         manifest = yaml.safe_load(manifest_file.read_text(encoding="utf-8"))
@@ -53,7 +58,9 @@ def cases():
             assert spec["exit"] in (1, 2), f"{manifest_file}: {entry.name}: a bad input exits 1 or 2"
             for command in spec["commands"]:
                 name = f"{group.name}/{entry.name}" + (f":{command[0]}" if len(spec["commands"]) > 1 else "")
-                yield pytest.param(entry, command, spec, id=name)
+                first = (group.name, command[0]) not in smoked
+                smoked.add((group.name, command[0]))
+                yield pytest.param(entry, command, spec, first, id=name)
 
 
 @pytest.fixture
@@ -66,6 +73,37 @@ def scratch():
 
 def limited():
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_BYTES, MEMORY_BYTES))
+
+
+def main_in_process(args: list[str]) -> subprocess.CompletedProcess:
+    """`cpsdsl ARGS` through `cli.main` in this process, from the checkout, stdout and stderr
+    captured; an alarm ends a case that hangs."""
+    import contextlib
+    import io
+    import signal
+
+    from cpsdsl.cli import main
+
+    def hung(signum, frame):
+        raise TimeoutError(f"cpsdsl {' '.join(args)}: still running after {TIMEOUT_S} s")
+
+    out, err = io.StringIO(), io.StringIO()
+    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGALRM)}
+    signal.signal(signal.SIGALRM, hung)
+    signal.alarm(TIMEOUT_S)
+    try:
+        with contextlib.chdir(ROOT), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(args)
+            except SystemExit as e:  # argparse's usage errors
+                code = e.code
+    except TimeoutError as e:
+        pytest.fail(str(e))
+    finally:
+        signal.alarm(0)
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
 
 
 def run_cli(args: list[str]) -> subprocess.CompletedProcess:
@@ -119,10 +157,11 @@ def assert_refused(proc: subprocess.CompletedProcess, spec: dict, values: dict[s
                     f"\n--- stderr\n{proc.stderr[-2000:]}", pytrace=False)
 
 
-@pytest.mark.parametrize("entry, command, spec", list(cases()))
-def test_bad_input_is_refused_with_a_message(entry, command, spec, scratch):
+@pytest.mark.parametrize("entry, command, spec, smoke", list(cases()))
+def test_bad_input_is_refused_with_a_message(entry, command, spec, smoke, scratch, monkeypatch):
+    monkeypatch.delenv("CPSDSL_DEBUG", raising=False)  # the output a user sees
     args, values = expand(command, entry, scratch)
-    assert_refused(run_cli(args), spec, values)
+    assert_refused((run_cli if smoke else main_in_process)(args), spec, values)
 
 
 def test_every_surface_has_cases():
