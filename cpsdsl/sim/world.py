@@ -10,7 +10,12 @@ While a skill runs the observer is fed a snapshot every OBSERVE_EVERY steps,
 so `latched` predicates catch transient events (a button pressed for a
 moment).  `save`/`restore` are exact: the PyBullet state, the motor
 commands, the observer's latch memory and the episode-start poses travel
-together in the token.
+together in the token.  A step leaves a multibody's link frames (what
+`getAABB` and `getLinkState` of a link read) one step behind its joints,
+where `restoreState` puts them at the joints; so after every step the world
+brings them up to the joints, and a state reached by stepping is seen as the
+same state restored (else a tab's box differs by its speed x dt, a pull aims
+a hair apart, and a variant replayed from its context runs otherwise).
 """
 
 from __future__ import annotations
@@ -63,9 +68,12 @@ class PyBulletWorld(Observed):
         self._hook: Callable[[], None] | None = None  # `watch`
         self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step, model.robot)
         self.arm.set_home()
+        # bodies with links (mechanisms, jointed assets): their frames are brought up to date after each step
+        self._linked = tuple(b for b in self.scene.bodies.values() if p.getNumJoints(b, physicsClientId=self.client))
         for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
             self.scene.apply_joint_forces()
             p.stepSimulation(physicsClientId=self.client)
+        self._link_frames()
         self.perception = Perception(model, self.scene)
         self.observer = Observer(model)
         self._latching = Observer(_latching_model(model), latched=self.observer.latched)
@@ -87,6 +95,7 @@ class PyBulletWorld(Observed):
     def _step(self) -> None:
         self.scene.apply_joint_forces()
         p.stepSimulation(physicsClientId=self.client)
+        self._link_frames()
         self._steps += 1
         self._skill_steps += 1
         self.sim_time = self._steps * scene_mod.TIME_STEP
@@ -96,6 +105,12 @@ class PyBulletWorld(Observed):
                 raise SkillFailure(f"the skill ran past its budget of {SKILL_BUDGET_S:g} simulated seconds")
         if self._feeding and self._skill_steps % OBSERVE_EVERY == 0 and self._latching.model.predicates:
             self._latching.observe(self.snapshot())
+
+    def _link_frames(self) -> None:
+        """Every linked body's link frames at its joints, as `restoreState` leaves them (forward
+        kinematics of one link computes the whole body's; physics does not read them)."""
+        for body in self._linked:
+            p.getLinkState(body, 0, computeForwardKinematics=True, physicsClientId=self.client)
 
     # -- the agent's interface -----------------------------------------------------
     def perceive(self) -> Snapshot:
