@@ -15,24 +15,11 @@ import os
 import sys
 from pathlib import Path
 
-from .diagnostics import InputError, LangError
+from .diagnostics import InputError, LangError, Terminated, terminate
+from .diagnostics import interrupted_exit as _interrupted
 from .sim.record import MAX_PIXELS, SIDE_RULE, good_side
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
-EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM, as shells report them
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM (`timeout`, `kill`, a batch system's pre-emption) ends a command as Ctrl-C
-    does, so everything a run has done is saved; only the exit code differs."""
-
-
-def _terminate(signum, frame):
-    raise Terminated()
-
-
-def _interrupted(e: KeyboardInterrupt) -> int:
-    return EXIT_TERMINATED if isinstance(e, Terminated) else EXIT_INTERRUPTED
 
 
 class _Parser(argparse.ArgumentParser):
@@ -785,7 +772,7 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
-    signal.signal(signal.SIGTERM, _terminate)
+    signal.signal(signal.SIGTERM, terminate)
     try:
         return args.func(args)
     except LangError as e:

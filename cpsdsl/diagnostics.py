@@ -118,6 +118,25 @@ class InputError(Exception):
     """Usage or I/O trouble (missing file, a directory, not UTF-8): exit code 2."""
 
 
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM, as shells report them
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (`timeout`, `kill`, a batch system's pre-emption) ends a command as Ctrl-C
+    does, so everything a run or a bench has done is saved; only the exit code differs.
+    Here, not in the CLI, because the bench installs the handler for its batch too."""
+
+
+def terminate(signum, frame):
+    """The SIGTERM handler of a command."""
+    raise Terminated()
+
+
+def interrupted_exit(e: KeyboardInterrupt) -> int:
+    """The exit code of a command that `e` stopped: 143 for SIGTERM, 130 for Ctrl-C."""
+    return EXIT_TERMINATED if isinstance(e, Terminated) else EXIT_INTERRUPTED
+
+
 def did_you_mean(name: str, candidates) -> str | None:
     """A hint naming the closest known name, if one is close enough."""
     if len(name) > 64:

@@ -200,7 +200,7 @@ def resumed(tmp_path_factory):
 
 def test_an_interrupted_bench_resumes_without_losing_or_redoing_trials(resumed):
     out, code, before, mtimes, done = resumed
-    assert code == 130
+    assert code == 143  # SIGTERM, as `run` and the README say (it was 130, issue 24)
     assert 1 <= len(before) < 4
     assert done.returncode == 0, done.stderr
     rows = load_rows(out)

@@ -17,13 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..diagnostics import InputError
+from ..diagnostics import InputError, Terminated, interrupted_exit, terminate
 from ..io import write_atomic
 from . import report
 from .rows import STATUSES, latest_rows, load_rows, record, row_key, start_files, warn
 from .trials import Config, Trial, plan_trials, run_batch, run_name
 
-EXIT_OK, EXIT_TROUBLE, EXIT_INTERRUPTED = 0, 1, 130
+EXIT_OK, EXIT_TROUBLE = 0, 1
 
 BACKENDS = ("local", "ray")
 
@@ -136,7 +136,7 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
     rerun = {t.key for t in todo}
     start_files(out_dir, [r for r in latest_rows(rows, warn) if row_key(r) not in rerun])  # the CSV: one row per trial
     counts = dict.fromkeys(STATUSES, 0) | {"solved": 0}
-    interrupted = False
+    interrupted = None
     with _progress(len(todo), len(planned) - len(todo)) as (bar, task, console):
         def on_row(row):
             record(out_dir, row)
@@ -146,7 +146,7 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
             bar.update(task, advance=1, status=f"solved {counts['solved']} · timeout {counts['timeout']} · "
                                                f"crashed {counts['crashed']}")
 
-        previous = signal.signal(signal.SIGTERM, _interrupt)  # `kill`, `timeout`: stop as on Ctrl-C
+        previous = signal.signal(signal.SIGTERM, terminate)  # `kill`, `timeout`: stop as on Ctrl-C, exit 143
         try:
             if backend == "ray":
                 from .ray_backend import run_batch_ray
@@ -155,20 +155,16 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
                               log=lambda text: console.print(text, highlight=False))
             else:
                 run_batch(todo, cfg, workers or os.cpu_count() or 1, timeout_s, on_row)
-        except KeyboardInterrupt:
-            interrupted = True
+        except KeyboardInterrupt as e:
+            interrupted = e
         finally:
             signal.signal(signal.SIGTERM, previous)
-    if interrupted:
-        print(f"cpsdsl: interrupted; the finished trials are in {out_dir / 'trials.jsonl'}, "
-              f"continue with --resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    if interrupted is not None:
+        print(f"cpsdsl: {'terminated' if isinstance(interrupted, Terminated) else 'interrupted'}; the finished "
+              f"trials are in {out_dir / 'trials.jsonl'}, continue with --resume", file=sys.stderr)
+        return interrupted_exit(interrupted)
     report.report(out_dir)
     return EXIT_TROUBLE if counts["timeout"] or counts["crashed"] else EXIT_OK
-
-
-def _interrupt(signum, frame):
-    raise KeyboardInterrupt
 
 
 def _row_line(row: dict) -> str:

@@ -12,7 +12,8 @@ needs DIR on a shared filesystem and cpsdsl installed on every node.
 Failure semantics, as local: a trial still running `timeout_s` after it
 started is cancelled (its worker killed) and recorded as a timeout; a worker
 or node that dies is a crashed row (re-run by `--resume`); Ctrl-C cancels
-every outstanding task and leaves the rows already written.  Only as many
+every outstanding task and leaves the rows already written, and so does SIGTERM
+(the caller's handler, which `ray.init` would replace, is kept).  Only as many
 tasks as the cluster has slots are in flight, so a task's clock starts when
 it starts, not when it was queued.
 """
@@ -20,6 +21,7 @@ it starts, not when it was queued.
 from __future__ import annotations
 
 import os
+import signal
 import time
 from collections import deque
 
@@ -46,6 +48,7 @@ def run_batch_ray(trials: list[Trial], cfg: Config, timeout_s: float, on_row, ad
     started_here = not ray.is_initialized()
     if started_here:
         begin = time.monotonic()
+        sigterm = signal.getsignal(signal.SIGTERM)
         try:
             if address:
                 ray.init(address=address, log_to_driver=False, configure_logging=False)
@@ -54,6 +57,8 @@ def run_batch_ray(trials: list[Trial], cfg: Config, timeout_s: float, on_row, ad
                          log_to_driver=False, configure_logging=False)  # its own, even if another is running
         except (ConnectionError, RuntimeError, ValueError) as e:
             raise InputError(f"ray: cannot reach a cluster at {address or 'a new local cluster'}: {e}") from None
+        finally:  # ray.init makes SIGTERM a bare sys.exit(15): the caller's handler (the bench's: exit 143) stays
+            signal.signal(signal.SIGTERM, sigterm)
         where = address or "a local cluster"
         log(f"ray: {where} with {ray.cluster_resources().get('CPU', 0):g} CPUs, "
             f"ready in {time.monotonic() - begin:.1f} s")
