@@ -8,12 +8,19 @@ otherwise.  Each mechanism shape here is moved, saved mid-motion, moved otherwis
 and must be seen and move on exactly (bit for bit) as the first time.
 """
 
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import pybullet as p
 import pytest
 
 from cpsdsl import catalog
 from cpsdsl.lang import load
-from conftest import ROOT
+from conftest import ROOT, interruptible
 
 MECHANISMS = {"lever1": "lever()", "drawer1": "drawer()", "door1": "door()", "knob1": "knob()", "btn1": "button(0.06)"}
 TYPES = {"lever1": "toggle", "drawer1": "cabinet", "door1": "cupboard", "knob1": "dial", "btn1": "switch"}
@@ -116,3 +123,95 @@ def test_a_variant_after_a_restore_is_the_variant_run_straight_on(tmp_path):
         assert (again.ok, again.sim_s, poses) == (straight.ok, straight.sim_s, first)
     finally:
         world.close()
+
+
+# ---- signals and scratch folders ------------------------------------------------------------------
+
+CPSDSL = [sys.executable, "-m", "cpsdsl"]
+SYMBOLIC = [str(ROOT / "scenarios" / "burner.cps"), "--rules", str(ROOT / "scenarios" / "kitchen.rules.yaml")]
+
+
+def _start(args: list[str], tmp: Path) -> subprocess.Popen:
+    """A cpsdsl command in a session of its own (so a Ctrl-C can be sent to its group, as a terminal
+    does), its temporary folders in `tmp`."""
+    return subprocess.Popen(CPSDSL + args, env={**os.environ, "TMPDIR": str(tmp)}, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True, preexec_fn=interruptible)
+
+
+def _wait_for(proc: subprocess.Popen, ready, within_s: float = 300.0) -> None:
+    deadline = time.monotonic() + within_s
+    while not ready():
+        assert proc.poll() is None and time.monotonic() < deadline, "the command ended before it could be stopped"
+        time.sleep(0.01)
+
+
+def _planning(tmp: Path) -> bool:
+    return any(f.name.startswith("cpsdsl-fd-") for f in tmp.iterdir())
+
+
+def _left(tmp: Path, within_s: float = 5.0) -> tuple[list[str], list[str]]:
+    """Planner folders left in `tmp`, and processes still working in one `within_s` on (a killed
+    process takes a moment to go)."""
+    deadline = time.monotonic() + within_s
+    while True:
+        inside = []
+        for d in Path("/proc").iterdir():
+            try:
+                if d.name.isdigit() and os.readlink(d / "cwd").startswith(str(tmp)):
+                    inside.append(d.name)
+            except OSError:
+                pass
+        if not inside or time.monotonic() > deadline:
+            return [f.name for f in tmp.iterdir() if f.name.startswith("cpsdsl-fd-")], inside
+        time.sleep(0.1)
+
+
+@pytest.mark.parametrize("signum, code, word", [(signal.SIGTERM, 143, "terminated"), (signal.SIGINT, 130, "interrupted")])
+def test_a_stopped_bench_exits_as_run_does_and_keeps_its_trials(tmp_path, signum, code, word):
+    """SIGTERM 143, Ctrl-C 130 (as `run` and the README say), stopped while a worker plans: the
+    finished trials stay for --resume, and no planner folder or process is left."""
+    from cpsdsl.bench.rows import load_rows
+
+    out, tmp = tmp_path / "bench", tmp_path / "tmp"
+    tmp.mkdir()
+    proc = _start(["bench", *SYMBOLIC, "--world-backend", "symbolic", "--trials", "4", "--workers", "1",
+                   "--max-episodes", "3", "--out", str(out)], tmp)
+    _wait_for(proc, lambda: load_rows(out) and _planning(tmp))
+    if signum == signal.SIGINT:
+        os.killpg(proc.pid, signum)  # Ctrl-C reaches the whole foreground group
+    else:
+        proc.send_signal(signum)  # `kill`, `timeout`: the parent only
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err
+    assert f"cpsdsl: {word};" in err and "--resume" in err and "Traceback" not in err
+    rows = load_rows(out)
+    assert 1 <= len(rows) < 4 and all(r["status"] == "ok" for r in rows)
+    assert _left(tmp) == ([], [])
+
+
+def test_a_run_stopped_while_it_plans_leaves_no_planner_folder_or_process(tmp_path):
+    out, tmp = tmp_path / "run", tmp_path / "tmp"
+    tmp.mkdir()
+    proc = _start(["run", *SYMBOLIC, "--backend", "symbolic", "--out", str(out), "--json"], tmp)
+    _wait_for(proc, lambda: (out / "trace.jsonl").exists() and _planning(tmp))  # a planner call of the run itself
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143 and "Traceback" not in err, err
+    assert _left(tmp) == ([], [])
+
+
+def test_a_planner_timeout_leaves_no_search_running(tmp_path, monkeypatch):
+    """Fast Downward's driver starts its search as a process of its own: killing the driver alone
+    (a timeout, Ctrl-C, SIGTERM) once left the search running in a removed folder."""
+    import tempfile
+
+    from cpsdsl.pddl import planner
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    n = 40  # blind search over 2^40 states
+    domain = (f"(define (domain d) (:requirements :strips) (:predicates {' '.join(f'(p{i})' for i in range(n))})"
+              + "".join(f"(:action a{i} :parameters () :precondition (and) :effect (p{i}))" for i in range(n)) + ")")
+    problem = f"(define (problem q) (:domain d) (:init) (:goal (and {' '.join(f'(p{i})' for i in range(n))})))"
+    with pytest.raises(planner.PlannerError, match="no plan within"):
+        planner.plan(domain, problem, "astar(blind())", timeout_s=3)
+    assert _left(tmp_path, within_s=1.0) == ([], [])  # killed at once, not when its next output finds no reader

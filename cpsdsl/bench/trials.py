@@ -16,6 +16,7 @@ import contextlib
 import multiprocessing as mp
 import os
 import shutil
+import signal
 import sys
 import threading
 import time
@@ -28,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..diagnostics import terminate
 from .rows import make_row
 
 def trial_seeds(seed: int, scenario: str, delta: int, index: int) -> tuple[int, int]:
@@ -151,9 +153,11 @@ def _output_to(path: Path):
 
 
 def _worker(conn) -> None:
-    """Run the trials the parent sends until it closes the pipe; die with the parent."""
+    """Run the trials the parent sends until it closes the pipe; die with the parent.  SIGTERM
+    (the parent stopping it) ends a trial as Ctrl-C does, so its temporary folders go with it."""
     parent = mp.parent_process()
     threading.Thread(target=lambda: (wait([parent.sentinel]), os._exit(1)), daemon=True).start()
+    signal.signal(signal.SIGTERM, terminate)
     try:
         while True:
             try:
@@ -191,19 +195,30 @@ class Pool:
         return _Slot(proc, parent)
 
     def replace(self, slot: _Slot) -> None:
-        slot.process.kill()
-        slot.process.join()
+        _stop(slot.process)
         slot.conn.close()
         self.slots[self.slots.index(slot)] = self._spawn()
 
     def close(self) -> None:
         for s in self.slots:
-            s.conn.close()
+            s.conn.close()  # an idle worker reads the end of its pipe and returns
             if s.trial is not None:
-                s.process.kill()
-            s.process.join(timeout=5)
+                _stop(s.process)
+            s.process.join(timeout=STOP_GRACE_S)
             if s.process.is_alive():
                 s.process.kill()
+
+
+STOP_GRACE_S = 5.0  # a stopped worker's time to end its trial as on Ctrl-C before it is killed
+
+
+def _stop(process) -> None:
+    """SIGTERM, then SIGKILL if the worker has not ended within STOP_GRACE_S (stuck in C code)."""
+    process.terminate()
+    process.join(timeout=STOP_GRACE_S)
+    if process.is_alive():
+        process.kill()
+        process.join()
 
 
 def run_batch(trials: list[Trial], cfg: Config, workers: int, timeout_s: float, on_row) -> None:

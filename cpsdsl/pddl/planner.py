@@ -17,9 +17,12 @@ No other module knows a planner: the agent, the CLI and the bench name one.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import math
+import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -234,7 +237,7 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
             cmd = [sys.executable, str(script), "--alias", search, "--overall-time-limit",
                    f"{max(1, math.ceil(timeout_s))}s", "--plan-file", "sas_plan", str(d), str(p)]
         try:
-            proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True, timeout=timeout_s)
+            proc = _run(cmd, tmp, timeout_s)
         except subprocess.TimeoutExpired:
             raise PlannerError("timeout", f"Fast Downward found no plan within {timeout_s:g} s") from None
         wall = time.perf_counter() - start
@@ -249,6 +252,22 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
             raise PlannerError("error", f"Fast Downward failed (exit {proc.returncode}): {_fd_reason(proc)}")
         steps, cost = parse_plan(plans[-1].read_text())
     return Plan(steps, cost, wall)
+
+
+def _run(cmd: list[str], cwd: str, timeout_s: float) -> subprocess.CompletedProcess:
+    """`cmd` in `cwd`, its scratch folder, in a session of its own: on any way out before it
+    ends (a timeout, Ctrl-C, SIGTERM raised by the CLI's handler) every process it started
+    (Fast Downward's translator and search) is killed and reaped before the folder is removed,
+    so none outlives the call or writes into the folder as it goes."""
+    with subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                          start_new_session=True) as proc:
+        try:
+            out, err = proc.communicate(timeout=timeout_s)
+        except BaseException:
+            with contextlib.suppress(ProcessLookupError):  # gone already if it ended as the signal came
+                os.killpg(proc.pid, signal.SIGKILL)
+            raise
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
 def _fd_reason(proc) -> str:
@@ -353,8 +372,7 @@ def validate_plan(domain: str, problem: str, p: Plan, timeout_s: float = DEFAULT
         for f, text in zip(files, (domain, problem, p.text())):
             f.write_text(text)
         try:
-            proc = subprocess.run(cmd + ["-v"] + [str(f) for f in files], cwd=tmp, capture_output=True, text=True,
-                                  timeout=timeout_s)
+            proc = _run(cmd + ["-v"] + [str(f) for f in files], tmp, timeout_s)
         except subprocess.TimeoutExpired:
             raise PlannerError("error", f"VAL did not finish within {timeout_s:g} s") from None
     said = [line.strip() for line in (proc.stdout + "\n" + proc.stderr).splitlines() if line.strip()]
