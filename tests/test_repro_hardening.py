@@ -125,6 +125,33 @@ def test_a_variant_after_a_restore_is_the_variant_run_straight_on(tmp_path):
         world.close()
 
 
+OPERATE = {"lever1": "throw_lever", "drawer1": "open_drawer", "door1": "open_door", "knob1": "turn_on",
+           "btn1": "press_switch"}
+
+
+@pytest.mark.parametrize("name", sorted(MECHANISMS))
+def test_the_symbolic_world_restores_a_moved_mechanism_exactly(tmp_path, name):
+    """The symbolic backend's token, held to the same rule: after its mechanism moved, saved,
+    everything else operated, restored: seen as saved, and the next action comes out as the first time."""
+    from cpsdsl.symbolic.rules import load_rules
+    from cpsdsl.world import open_world
+
+    path = tmp_path / "mechanisms.cps"
+    path.write_text(_scenario())
+    model = load(path, (str(ROOT / "domains"),))
+    world = open_world("symbolic", model.world(None), rules=load_rules(ROOT / "scenarios" / "workshop.rules.yaml"))
+    run = lambda n: world.execute(model.action(OPERATE[n]), (n,), {})  # noqa: E731
+    others = [n for n in sorted(MECHANISMS) if n != name]
+    run(name)
+    token, saved = world.save(), world.snapshot()
+    first = run(others[0]), world.snapshot(), world.observe()
+    for n in (name, *others):
+        run(n)
+    world.restore(token)
+    assert world.snapshot() == saved
+    assert (run(others[0]), world.snapshot(), world.observe()) == first
+
+
 # ---- signals and scratch folders ------------------------------------------------------------------
 
 CPSDSL = [sys.executable, "-m", "cpsdsl"]
