@@ -146,7 +146,13 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
             bar.update(task, advance=1, status=f"solved {counts['solved']} · timeout {counts['timeout']} · "
                                                f"crashed {counts['crashed']}")
 
-        previous = signal.signal(signal.SIGTERM, terminate)  # `kill`, `timeout`: stop as on Ctrl-C, exit 143
+        sigterm = []  # Ray's wait turns the handler's Terminated into a bare KeyboardInterrupt: remember the signal
+
+        def on_sigterm(signum, frame):  # `kill`, `timeout`: stop as on Ctrl-C, exit 143
+            sigterm.append(signum)
+            terminate(signum, frame)
+
+        previous = signal.signal(signal.SIGTERM, on_sigterm)
         try:
             if backend == "ray":
                 from .ray_backend import run_batch_ray
@@ -156,7 +162,7 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
             else:
                 run_batch(todo, cfg, workers or os.cpu_count() or 1, timeout_s, on_row)
         except KeyboardInterrupt as e:
-            interrupted = e
+            interrupted = Terminated() if sigterm else e
         finally:
             signal.signal(signal.SIGTERM, previous)
     if interrupted is not None:
