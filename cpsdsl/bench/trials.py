@@ -157,7 +157,9 @@ def _worker(conn) -> None:
     (the parent stopping it) ends a trial as Ctrl-C does, so its temporary folders go with it."""
     parent = mp.parent_process()
     threading.Thread(target=lambda: (wait([parent.sentinel]), os._exit(1)), daemon=True).start()
-    signal.signal(signal.SIGTERM, terminate)
+    signal.signal(signal.SIGTERM, _stop_trial)
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:  # a background job's stays ignored
+        signal.signal(signal.SIGINT, _stop_trial)
     try:
         while True:
             try:
@@ -167,6 +169,16 @@ def _worker(conn) -> None:
             conn.send(run_trial(trial, cfg))
     except KeyboardInterrupt:  # Ctrl-C reaches the whole process group; the parent reports it
         return
+
+
+def _stop_trial(signum, frame):
+    """Ctrl-C or SIGTERM: end the trial as on Ctrl-C, once; a second signal (the parent's SIGTERM
+    after a Ctrl-C that reached the whole group) must not cut its cleanup short."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if signum == signal.SIGTERM:
+        terminate(signum, frame)
+    raise KeyboardInterrupt
 
 
 # ---- the batch ------------------------------------------------------------------------------------
