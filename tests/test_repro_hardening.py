@@ -193,7 +193,8 @@ def _left(tmp: Path, within_s: float = 5.0) -> tuple[list[str], list[str]]:
         time.sleep(0.1)
 
 
-@pytest.mark.parametrize("signum, code, word", [(signal.SIGTERM, 143, "terminated"), (signal.SIGINT, 130, "interrupted")])
+@pytest.mark.parametrize("signum, code, word", [(signal.SIGTERM, 143, "terminated"),
+                                                (signal.SIGINT, 130, "interrupted")])
 def test_a_stopped_bench_exits_as_run_does_and_keeps_its_trials(tmp_path, signum, code, word):
     """SIGTERM 143, Ctrl-C 130 (as `run` and the README say), stopped while a worker plans: the
     finished trials stay for --resume, and no planner folder or process is left."""
