@@ -18,6 +18,7 @@ No other module knows a planner: the agent, the CLI and the bench name one.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import importlib.util
 import math
 import os
@@ -28,7 +29,8 @@ import sys
 import tempfile
 import time
 import warnings
-from dataclasses import dataclass
+from collections import OrderedDict
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 from typing import Callable
@@ -82,6 +84,10 @@ class Plan:
         return "\n".join(lines + [f"; cost = {ir.number(self.cost)}"]) + "\n"
 
 
+MEMO_SIZE = 256  # (planner, domain, problem) answers kept per process: a run's episodes, a worker's trials
+_MEMO: "OrderedDict[tuple[str, bytes, bytes], Plan | PlannerError]" = OrderedDict()
+
+
 @dataclass(frozen=True)
 class Planner:
     """A resolved planner name: what runs it, and what its plans are worth to the agent."""
@@ -94,14 +100,35 @@ class Planner:
 
     def solve(self, domain: ir.DomainIR, problem: ir.ProblemIR, timeout_s: float = DEFAULT_TIMEOUT_S,
               validate: bool = False) -> Plan:
-        """Plan `problem` in `domain`; the plan is checked against both (and by VAL if `validate`)."""
+        """Plan `problem` in `domain`; the plan is checked against both (and by VAL if `validate`).
+
+        Plans are memoised by the planner and the two texts (`MEMO_SIZE` per process): the
+        planners are deterministic, and a run asks the same question again in every episode
+        whose knowledge did not change, as a bench's trials of one scenario do.  A memoised
+        answer took no planning time (`wall_s` 0); a timeout is not remembered."""
         from .render import render_domain, render_problem
 
         domain_text, problem_text = render_domain(domain), render_problem(problem)
-        found = check_plan(self.run(domain_text, problem_text, self.config, timeout_s), domain, problem)
+        key = (self.name, hashlib.sha256(domain_text.encode()).digest(), hashlib.sha256(problem_text.encode()).digest())
+        known = _MEMO.get(key)
+        if known is None:
+            try:
+                known = check_plan(self.run(domain_text, problem_text, self.config, timeout_s), domain, problem)
+            except PlannerError as e:
+                if e.kind != "unsolvable":
+                    raise
+                known = e
+            _MEMO[key] = known
+            while len(_MEMO) > MEMO_SIZE:
+                _MEMO.popitem(last=False)
+        else:
+            _MEMO.move_to_end(key)
+            known = known if isinstance(known, PlannerError) else replace(known, wall_s=0.0)
+        if isinstance(known, PlannerError):
+            raise PlannerError(known.kind, str(known))
         if validate:
-            validate_plan(domain_text, problem_text, found)
-        return found
+            validate_plan(domain_text, problem_text, known)
+        return known
 
     def warning(self) -> str | None:
         """Why the agent may do worse with this planner, or None."""
