@@ -1,11 +1,14 @@
 """Writing outputs so that an interruption never leaves a half-written file,
-reading the YAML files cpsdsl takes as input (`load_yaml`), and the names of
+reading input files (`read_input`: regular files only, with a size cap; the YAML
+ones strictly, `load_yaml`), and the names of
 the files a run directory holds (written by `cps.run`, read by `--knowledge`,
 `diff`, the bench and its validator)."""
 
 from __future__ import annotations
 
+import errno
 import os
+import stat
 import tempfile
 from pathlib import Path
 
@@ -86,10 +89,64 @@ def append_line(path: str | Path, line: str) -> None:
         os.fsync(f.fileno())
 
 
+# The largest input files read (README, "Limits"): a scenario or module of the library is
+# under 2 KB; a learned domain or a controllers.yaml of 10,000 actions is about 1.5 MB.
+MAX_SOURCE_BYTES = 1 * 2**20  # .cps / .cpsd
+MAX_YAML_BYTES = 8 * 2**20  # rules files, controllers.yaml
+_KINDS = {stat.S_IFIFO: "a FIFO", stat.S_IFCHR: "a character device",
+          stat.S_IFBLK: "a block device", stat.S_IFSOCK: "a socket"}
+
+
+class NotReadable(OSError):
+    """An input path that is not a regular file, or one larger than cpsdsl reads: the CLI's
+    OSError handler prints `cpsdsl: error: FILE: what` and exits 2.  `size` is the size of a
+    file too large (None otherwise), for a reader that reports it its own way."""
+
+    def __init__(self, path: str | Path, what: str, size: int | None = None):
+        super().__init__(errno.EFBIG if size is not None else errno.EINVAL, what, str(path))
+        self.size = size
+
+    def __str__(self) -> str:
+        return f"{self.filename}: {self.strerror}"
+
+
+def read_input(path: str | Path, limit: int) -> bytes:
+    """The bytes of the regular file `path`, at most `limit` of them: a FIFO is never opened
+    (stat first; the open does not block either, should one appear in between), and /dev/zero,
+    a directory or a file that grows is refused before it fills memory."""
+    st = os.stat(path)
+    if not stat.S_ISREG(st.st_mode):
+        raise NotReadable(path, _not_regular(st.st_mode))
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
+    with os.fdopen(fd, "rb") as f:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):  # swapped after the stat
+            raise NotReadable(path, _not_regular(st.st_mode))
+        if st.st_size > limit:
+            raise NotReadable(path, _too_large(st.st_size, limit), st.st_size)
+        data = f.read(limit + 1)
+    if len(data) > limit:  # a file that grew, or a /proc file whose size is 0
+        raise NotReadable(path, _too_large(len(data), limit), len(data))
+    return data
+
+
+def _not_regular(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "is a directory"
+    kind = _KINDS.get(stat.S_IFMT(mode))
+    return f"not a regular file ({kind})" if kind else "not a regular file"
+
+
+def _too_large(size: int, limit: int) -> str:
+    return f"larger than the {limit / 2**20:g} MiB cpsdsl reads ({size / 2**20:.1f} MiB)"
+
+
 class SafeNoAliasLoader(yaml.SafeLoader):
     """YAML without anchors and aliases (and, as SafeLoader, no Python tags): cpsdsl
     never writes them, and an alias bomb expands a file of a few hundred bytes into
-    gigabytes.  Refused where the alias stands, before anything is expanded."""
+    gigabytes.  Refused where the alias stands, before anything is expanded.  A key
+    given twice in one mapping is refused at the second one: PyYAML would keep the last
+    silently, so a second `push:` replaced the first and the run solved another world."""
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
@@ -97,14 +154,37 @@ class SafeNoAliasLoader(yaml.SafeLoader):
             raise yaml.composer.ComposerError(None, None, "aliases are not allowed", event.start_mark)
         return super().compose_node(parent, index)
 
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.setdefault(key, key_node)
+                except TypeError:  # an unhashable key: SafeLoader's own error says so
+                    break
+                if first is not key_node:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {key!r} (first at line {first.start_mark.line + 1}; "
+                                    "give each key once)", key_node.start_mark)
+        return super().construct_mapping(node, deep=deep)
 
-def load_yaml(path: str | Path):
-    """The plain data of a YAML input file (UTF-8), read with `SafeNoAliasLoader`.
+
+def load_yaml(path: str | Path, limit: int = MAX_YAML_BYTES):
+    """The plain data of a YAML input file (UTF-8, `read_input`), read with `SafeNoAliasLoader`.
 
     Raises OSError, UnicodeDecodeError or yaml.YAMLError; YAML nested too deeply for
-    the recursive parser (thousands of `[`) is a yaml.YAMLError too, not a RecursionError."""
-    text = Path(path).read_text(encoding="utf-8")
+    the recursive parser (thousands of `[`) is a yaml.YAMLError too, not a RecursionError.
+    A YAML error reads `line 4, column 1: what` (PyYAML's own repeats the source line)."""
+    loader = SafeNoAliasLoader(read_input(path, limit).decode("utf-8"))
+    loader.name = str(path)  # errors say `in "FILE", line 3, column 1`, not `in "<unicode string>"`
     try:
-        return yaml.load(text, Loader=SafeNoAliasLoader)  # safe: a SafeLoader, no aliases
+        return loader.get_single_data()  # safe: a SafeLoader, no aliases
     except RecursionError:
         raise yaml.YAMLError("nested too deeply") from None
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        raise yaml.YAMLError(where + " ".join(x for x in (e.context, e.problem) if x)) from None
+    finally:
+        loader.dispose()

@@ -30,6 +30,7 @@ from pathlib import Path
 import lark
 from lark import Token, Transformer, v_args
 
+from ..io import NotReadable, read_input
 from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, did_you_mean, or_list, spelling
 from . import ir
 
@@ -100,8 +101,12 @@ MAX_PDDL_BYTES = 8 * 2**20
 def read_file(path: str | Path) -> ir.DomainIR | ir.ProblemIR:
     """Read a PDDL file; PDDLError if it is malformed, not UTF-8 or too large, OSError if unreadable."""
     path = Path(path)
-    _check_size(path.stat().st_size, str(path))
-    data = path.read_bytes()
+    try:
+        data = read_input(path, MAX_PDDL_BYTES)
+    except NotReadable as e:
+        if e.size is None:
+            raise
+        _check_size(e.size, str(path))
     try:
         text = data.decode("utf-8-sig")  # a byte-order mark, as some editors write, is dropped
     except UnicodeDecodeError as e:

@@ -37,7 +37,7 @@ import yaml
 
 from .. import catalog
 from ..diagnostics import InputError
-from ..io import load_yaml
+from ..io import NotReadable, load_yaml
 from ..model import Joint, Model
 
 # outcome -> what it does (the documentation of the table, and the check of a file)
@@ -111,6 +111,8 @@ def load_rules(path: Path) -> tuple[Rule, ...]:
     """Rules from a YAML file (see the module docstring); InputError naming the file and entry."""
     try:
         doc = load_yaml(path)  # no Python tags, no aliases (an alias bomb), too deep nesting a YAMLError
+    except NotReadable as e:  # a FIFO, /dev/zero, a file too large
+        raise InputError(str(e)) from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
         raise InputError(f"{path}: not a rules file ({' '.join(str(e).split())})") from None
     if not isinstance(doc, dict):

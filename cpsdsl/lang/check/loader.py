@@ -18,6 +18,7 @@ from pathlib import Path
 from ... import assets
 from ... import model as m
 from ...diagnostics import Diagnostic, InputError, did_you_mean
+from ...io import MAX_SOURCE_BYTES, NotReadable, read_input
 from .. import ast
 from ..parse import parse_text
 from .context import Checker
@@ -37,7 +38,9 @@ def read_source(path: Path, label: str | None = None) -> str:
     if path.is_dir():
         raise InputError(f"{shown}: is a directory, expected a .cps or .cpsd file")
     try:
-        data = path.read_bytes()
+        data = read_input(path, MAX_SOURCE_BYTES)
+    except NotReadable as e:
+        raise InputError(f"{shown}: {e.strerror}") from None
     except OSError as e:
         raise InputError(f"{shown}: cannot read: {e.strerror}") from None
     try:
