@@ -9,6 +9,7 @@ shows progress and stops cleanly on Ctrl-C or SIGTERM.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import signal
@@ -40,11 +41,13 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
     alone, as results arrive, whichever backend runs the trials.  `world`, `rules` and
     `options` (agent options every trial shares) are recorded in DIR/bench.json; a
     --resume with other ones is refused."""
+    from ..cps.run import scenario_digest
     from ..lang import load
     from ..sim.jitter import apply_jitter
 
     out_dir = Path(out)
     scenarios = []
+    inputs = {"scenarios": {}, "rules": None}  # what was run, by meaning: DIR/bench.json's `inputs`
     for f in files:
         model = load(f, search_path)
         novelty = model.default_novelty()
@@ -55,16 +58,17 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
         if model.name in (s[1] for s in scenarios):
             raise InputError(f"{f}: another file is also scenario `{model.name}` (trials are keyed by its name)")
         scenarios.append((str(f), model.name, novelty))
+        inputs["scenarios"][model.name] = scenario_digest(model)
     if rules is not None:
         from ..symbolic.rules import load_rules
 
-        load_rules(Path(rules))  # a bad file fails here, not per trial
+        inputs["rules"] = hashlib.sha256(repr(load_rules(Path(rules))).encode("utf-8")).hexdigest()  # fails here, not per trial
         rules = str(Path(rules).resolve())
     planned = plan_trials(scenarios, trials, deltas, seed, strategies)
     cfg = Config(str(out_dir), tuple(search_path), world, rules, tuple(options))
     out_dir.mkdir(parents=True, exist_ok=True)
     with _lock(out_dir):
-        return _run_bench(out_dir, planned, resume, cfg, timeout_s, workers, backend, address, cpus_per_trial)
+        return _run_bench(out_dir, planned, resume, cfg, timeout_s, workers, backend, address, cpus_per_trial, inputs)
 
 
 @contextlib.contextmanager
@@ -110,7 +114,7 @@ _BEFORE_SETTINGS = {"world": "pybullet", "rules": None, "options": {}}  # a DIR 
 
 
 def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, timeout_s, workers, backend, address,
-               cpus_per_trial) -> int:
+               cpus_per_trial, inputs: dict) -> int:
     """The locked part of `bench`: what DIR holds, the trials still to run, running them, the report."""
     rows = load_rows(out_dir, warn=warn)
     if rows and not resume:
@@ -122,11 +126,16 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
             held = json.loads(settings.read_text(encoding="utf-8")) if settings.exists() else _BEFORE_SETTINGS
         except (ValueError, RecursionError, OSError) as e:  # not JSON (or too deep), not UTF-8, a directory
             raise InputError(f"{settings}: not a bench settings file ({type(e).__name__}: {e})") from None
+        held_inputs = held.get("inputs") if isinstance(held, dict) else None  # None: from before they were recorded
+        if isinstance(held, dict):
+            held = {k: v for k, v in held.items() if k != "inputs"}
         if held != cfg.settings():
             raise InputError(f"{out_dir} was run with {json.dumps(held, sort_keys=True)}, not "
                              f"{json.dumps(cfg.settings(), sort_keys=True)}: resume it with the same "
                              f"--world-backend, --rules and agent options, or choose another --out")
-    write_atomic(settings, json.dumps(cfg.settings(), indent=2, sort_keys=True) + "\n")
+        if held_inputs is not None:
+            inputs = _same_inputs(out_dir, held_inputs, inputs, cfg.rules)
+    write_atomic(settings, json.dumps(cfg.settings() | {"inputs": inputs}, indent=2, sort_keys=True) + "\n")
     done = {row_key(r): r for r in rows}
     for t in planned:
         r = done.get(t.key)
@@ -165,6 +174,24 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
         return EXIT_INTERRUPTED
     report.report(out_dir)
     return EXIT_TROUBLE if counts["timeout"] or counts["crashed"] else EXIT_OK
+
+
+def _same_inputs(out_dir: Path, held, inputs: dict, rules: str | None) -> dict:
+    """The inputs DIR's rows were run with and this bench's, merged; InputError if a scenario or
+    the rules file changed at the same name (their meaning, `cps.run.scenario_digest`, not their
+    text): the rows of two worlds would be averaged into one cell of Table IV.  Refused rather
+    than started as a new group, since rows are keyed by the scenario's name alone."""
+    scenarios = held.get("scenarios") if isinstance(held, dict) else None
+    if not isinstance(scenarios, dict):
+        raise InputError(f"{out_dir / SETTINGS}: `inputs` is not what a bench writes; choose another --out")
+    for name, digest in inputs["scenarios"].items():
+        if scenarios.get(name, digest) != digest:
+            raise InputError(f"{out_dir}: scenario `{name}` has changed since this directory's trials were run: "
+                             f"its rows would mix two worlds; run it into another --out")
+    if held.get("rules") not in (None, inputs["rules"]):
+        raise InputError(f"{out_dir}: the rules file {rules} has changed since this directory's trials were run: "
+                         f"its rows would mix two worlds; run it into another --out")
+    return {"scenarios": scenarios | inputs["scenarios"], "rules": inputs["rules"]}
 
 
 def _interrupt(signum, frame):

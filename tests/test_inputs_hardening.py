@@ -1,0 +1,163 @@
+"""Inputs that are not what they claim (issue 24): a FIFO, /dev/zero or a huge file given as
+any input file, duplicate YAML keys, a bench resumed on a changed world, PDDL keywords as
+names, control and bidi characters in user text, a novelty moving both limits of a joint."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import threading
+from pathlib import Path
+
+import pytest
+
+from cpsdsl.cli import main
+
+HEAVY = Path("scenarios/heavy_cover.cps")
+RULES = Path("scenarios/kitchen.rules.yaml")
+
+
+def cli(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture
+def fifo(tmp_path):
+    """A FIFO; should a reader open it (the bug), a writer appears after a few seconds and
+    closes at once, so the reader sees an empty file and the test fails instead of hanging."""
+    path = tmp_path / "input.cps"
+    os.mkfifo(path)
+    stop = threading.Event()
+
+    def unblock():
+        while not stop.wait(3.0):
+            try:
+                os.close(os.open(path, os.O_WRONLY | os.O_NONBLOCK))  # ENXIO while nobody reads
+            except OSError:
+                continue
+
+    watchdog = threading.Thread(target=unblock, daemon=True)
+    watchdog.start()
+    yield path
+    stop.set()
+    watchdog.join()
+
+
+def commands(path: Path, tmp: Path) -> dict[str, list]:
+    """Every command that reads `path`, as the file it reads."""
+    return {
+        "check": ["check", path],
+        "fmt": ["fmt", "--diff", path],
+        "compile": ["compile", path],
+        "diff": ["diff", path, path],
+        "fmt-pddl": ["fmt-pddl", path],
+        "--rules": ["run", HEAVY, "--backend", "symbolic", "--rules", path, "--out", tmp / "run"],
+        "bench --rules": ["bench", HEAVY, "--world-backend", "symbolic", "--rules", path, "--out", tmp / "bench"],
+    }
+
+
+@pytest.mark.parametrize("command", list(commands(Path("x"), Path("y"))))
+def test_a_fifo_is_refused_unopened_by_every_reader(capsys, tmp_path, fifo, command):
+    code, _, err = cli(capsys, *commands(fifo, tmp_path)[command])
+    assert code == 2 and f"{fifo}: not a regular file (a FIFO)" in err and "Traceback" not in err, err
+    assert not (tmp_path / "run").exists() and not (tmp_path / "bench").exists()
+
+
+@pytest.mark.parametrize("command", list(commands(Path("x"), Path("y"))))
+def test_dev_zero_is_refused_by_every_reader(capsys, tmp_path, command):
+    code, _, err = cli(capsys, *commands(Path("/dev/zero"), tmp_path)[command])
+    assert code == 2 and "/dev/zero: not a regular file (a character device)" in err, err
+
+
+def test_the_python_api_and_knowledge_refuse_a_fifo(tmp_path, fifo, capsys):
+    import cpsdsl
+
+    with pytest.raises(cpsdsl.InputError, match="not a regular file"):
+        cpsdsl.load(fifo)
+    knowledge = tmp_path / "k"
+    knowledge.mkdir()
+    for name in ("domain.learned.pddl", "controllers.yaml"):
+        os.mkfifo(knowledge / name)
+    code, _, err = cli(capsys, "run", HEAVY, "--backend", "symbolic", "--knowledge", knowledge, "--out", tmp_path / "r")
+    assert code == 2 and "not a run directory (no domain.learned.pddl)" in err, err
+
+
+@pytest.mark.parametrize("suffix, limit", [(".cps", "1 MiB"), (".pddl", "8 MiB"), (".yaml", "8 MiB")])
+def test_a_file_over_its_cap_is_refused(capsys, tmp_path, suffix, limit):
+    from cpsdsl.io import MAX_SOURCE_BYTES, MAX_YAML_BYTES, NotReadable, load_yaml, read_input
+    from cpsdsl.pddl.read import MAX_PDDL_BYTES
+
+    big = tmp_path / f"big{suffix}"
+    cap = {".cps": MAX_SOURCE_BYTES, ".pddl": MAX_PDDL_BYTES, ".yaml": MAX_YAML_BYTES}[suffix]
+    with open(big, "wb") as f:
+        f.truncate(cap + 1)  # sparse: no disk, no time
+    if suffix == ".yaml":
+        with pytest.raises(NotReadable, match=f"larger than the {limit} cpsdsl reads"):
+            load_yaml(big)
+        return
+    code, _, err = cli(capsys, "check" if suffix == ".cps" else "fmt-pddl", big)
+    assert code == 2 and (f"{limit} cpsdsl reads" in err), err
+    assert read_input(big, cap + 1) == bytes(cap + 1)  # at its cap a file is read whole
+
+
+# ---- duplicate YAML keys ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("text, where", [
+    ('push:\n  - when: {target.mass: ">= 3"}\n    then: stuck\npush:\n  - then: fail\n', "line 4, column 1: duplicate key 'push' (first at line 1"),
+    ('push:\n  - when: {rate: "< 1 cm/s", rate: "> 2 cm/s"}\n    then: stuck\n', "line 2, column 30: duplicate key 'rate' (first at line 2"),
+    ('push:\n  - when: {rate: "< 1 cm/s"}\n    then: stuck\n    then: fail\n', "line 4, column 5: duplicate key 'then' (first at line 3"),
+])
+def test_a_duplicate_key_in_a_rules_file_is_a_located_error(capsys, tmp_path, text, where):
+    rules = tmp_path / "dup.rules.yaml"
+    rules.write_text(text)
+    code, _, err = cli(capsys, "run", HEAVY, "--backend", "symbolic", "--rules", rules, "--out", tmp_path / "run")
+    assert code == 2 and err == f"cpsdsl: error: {rules}: not a rules file ({where}; give each key once))\n", err
+
+
+def test_a_duplicate_key_in_controllers_yaml_is_refused(tmp_path):
+    from cpsdsl.cps.run import read_controllers
+    from cpsdsl.diagnostics import InputError
+
+    path = tmp_path / "controllers.yaml"
+    path.write_text("controllers:\n  push: {base: push}\n  push: {base: pick}\n")
+    with pytest.raises(InputError, match="line 3, column 3: duplicate key 'push'"):
+        read_controllers(path)
+    path.write_text("controllers:\n  push: {base: push}\n  pick: {base: pick}\n")  # distinct keys still read
+    assert set(read_controllers(path)) == {"push", "pick"}
+
+
+# ---- bench --resume on a changed world ----------------------------------------------------------
+
+def test_bench_resume_refuses_a_scenario_or_rules_file_changed_at_the_same_path(capsys, tmp_path):
+    scenario, rules, out = tmp_path / "heavy.cps", tmp_path / "k.rules.yaml", tmp_path / "bench"
+    shutil.copy(HEAVY, scenario)
+    shutil.copy(RULES, rules)
+    out.mkdir()
+    row = {"scenario": "heavy_cover", "novelty": "heavier", "delta": 10, "trial": 0, "seed": 7, "jitter_seed": 8,
+           "strategy": "paper", "status": "ok", "error": "", "solved": True, "end": "solved", "noe": 2,
+           "episodes": 3, "tac_sim_s": 41.5, "exec_sim_s": 20.0, "explore_sim_s": 21.5, "variant_executions": 6,
+           "variant_executions_to_success": 5, "success_actions": ["push_orientation_90"], "learned": 1,
+           "learned_emitted": 1, "planning_wall_s": 0.4, "reset_wall_s": 0.1, "wall_s": 12.0, "host": "h"}
+    (out / "trials.jsonl").write_text(json.dumps(row) + "\n")
+    (out / "bench.json").write_text(json.dumps({"world": "symbolic", "rules": str(rules.resolve()), "options": {}}))
+    bench = ("bench", scenario, "--world-backend", "symbolic", "--rules", rules, "--trials", "1", "--delta", "10",
+             "--out", out, "--resume")
+
+    def resume() -> str:
+        code, _, err = cli(capsys, *bench)
+        assert code == 2, err
+        return err
+
+    # a directory from before the digests: nothing to compare; the row's seed (7) is what stops it
+    assert "another --seed" in resume()
+    assert set(json.loads((out / "bench.json").read_text())["inputs"]) == {"scenarios", "rules"}
+    scenario.write_text(scenario.read_text() + "\n# a comment changes no world\n")
+    assert "another --seed" in resume()
+    scenario.write_text(scenario.read_text().replace("cover.mass = 6.0", "cover.mass = 7.0"))
+    assert f"{out}: scenario `heavy_cover` has changed since this directory's trials were run" in resume()
+    scenario.write_text(scenario.read_text().replace("cover.mass = 7.0", "cover.mass = 6.0"))
+    rules.write_text(rules.read_text().replace('">= 3"', '">= 2"', 1))
+    assert f"the rules file {rules.resolve()} has changed" in resume()
