@@ -161,3 +161,99 @@ def test_bench_resume_refuses_a_scenario_or_rules_file_changed_at_the_same_path(
     scenario.write_text(scenario.read_text().replace("cover.mass = 7.0", "cover.mass = 6.0"))
     rules.write_text(rules.read_text().replace('">= 3"', '">= 2"', 1))
     assert f"the rules file {rules.resolve()} has changed" in resume()
+
+
+# ---- PDDL keywords as names ---------------------------------------------------------------------
+
+NAMES_SCENARIO = """scenario {S}
+
+type {T}
+predicate {P}(o: {T}, l: location) := near(o, l, 0.05)
+action {A}(o: {T}, from: location)
+  controller push(target = o)
+  pre {P}(o, from)
+  eff not {P}(o, from)
+
+robot panda at (0.0, 0.0)
+table at (0.375, 0.0) size (0.55, 0.9) height 0.625 friction 0.5
+location {L} = (0.50, 0.00)
+entity {E} : {T} box(0.09, 0.07, 0.02) mass 0.5 friction 0.5 at {L}
+goal not {P}({E}, {L})
+"""
+
+
+def pddl_grammar_keywords() -> set[str]:
+    """The words both PDDL grammars reserve that a scenario's name (`[a-z][a-z0-9_]*`) can spell."""
+    import re
+
+    from pddl.parser.symbols import ALL_SYMBOLS
+
+    import cpsdsl.pddl.read as reader
+
+    ours = set(re.findall(r'"([a-z][a-z-]*)"i', reader.GRAMMAR.read_text()))
+    return {w for w in ALL_SYMBOLS | ours if re.fullmatch(r"[a-z][a-z0-9_]*", w)}
+
+
+def test_the_keyword_list_is_both_grammars_keywords():
+    from cpsdsl.lang.check.context import PDDL_KEYWORDS
+
+    assert PDDL_KEYWORDS == pddl_grammar_keywords() | {"number"}
+
+
+@pytest.fixture(scope="module")
+def strict():
+    from pddl.parser.domain import DomainParser
+    from pddl.parser.problem import ProblemParser
+
+    return DomainParser(), ProblemParser()  # built once: a parser takes a second to build
+
+
+def _names():
+    from hypothesis import strategies as st
+
+    from cpsdsl.lang.check.context import PDDL_KEYWORDS
+
+    return st.one_of(st.sampled_from(sorted(PDDL_KEYWORDS)), st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True))
+
+
+def test_every_name_the_checker_accepts_compiles_to_pddl_the_strict_parser_reads(strict):
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from cpsdsl import compile
+    from cpsdsl.lang.check import analyse
+    from cpsdsl.lang.check.context import PDDL_KEYWORDS
+
+    seen = {"refused": 0, "compiled": 0}
+
+    @settings(max_examples=60, deadline=None, database=None)
+    @given(st.fixed_dictionaries({k: _names() for k in "STPALE"}))
+    def prop(names):
+        text = NAMES_SCENARIO.format(**names)
+        model, report = analyse("names.cps", text=text)
+        keywords = {v for v in names.values() if v in PDDL_KEYWORDS}
+        if keywords:
+            assert model is None, names
+            said = {d.message.split("`")[1] for d in report.errors if "is a PDDL keyword and cannot name" in d.message}
+            assert said, report.render()
+            assert said <= keywords
+            seen["refused"] += 1
+        elif model is not None:
+            domain, problem = compile(model)
+            strict[0](domain)
+            strict[1](problem)
+            seen["compiled"] += 1
+
+    prop()
+    assert seen["refused"] >= 10 and seen["compiled"] >= 10, seen  # both sides drawn
+
+
+def test_a_keyword_name_is_a_located_error_with_a_hint(capsys, tmp_path):
+    path = tmp_path / "kw.cps"
+    path.write_text(NAMES_SCENARIO.format(S="s", T="t", P="p", A="a", L="define", E="and"))
+    code, _, err = cli(capsys, "check", path)
+    assert code == 1, err
+    assert f"{path}:12:10: error: `define` is a PDDL keyword and cannot name a location" in err
+    assert f"{path}:13:8: error: `and` is a PDDL keyword and cannot name an entity" in err
+    assert "hint: the compiled PDDL would not parse; rename it, e.g. `and_entity`" in err
+    assert "unknown" not in err and err.endswith("2 errors\n")  # its uses are not reported again

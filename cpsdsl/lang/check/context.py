@@ -17,6 +17,14 @@ from ...diagnostics import Diagnostic, did_you_mean
 from .. import ast
 
 RESERVED = ("table", "robot", "floor")  # the world's own bodies: an entity of that name would clash with them
+# The words of PDDL a name could spell (lower case, no `-`): the keywords of cpsdsl's PDDL
+# grammar (pddl/pddl.lark) and of the strict `pddl` package (pddl.parser.symbols), and `number`,
+# PDDL's numeric type.  A name spelt so compiles to PDDL a strict parser refuses; a test
+# holds this list to both grammars.
+PDDL_KEYWORDS = frozenset({"and", "assign", "decrease", "define", "domain", "either", "exists", "forall", "imply",
+                           "increase", "maximize", "minimize", "not", "number", "object", "oneof", "or", "problem",
+                           "when"})
+PDDL_KINDS = ("action", "predicate", "type", "entity", "object", "scenario", "domain")  # names that reach PDDL
 
 
 class Checker:
@@ -76,6 +84,8 @@ class Checker:
     def declare(self, kind: str, name: ast.Name) -> bool:
         """Record a declaration; False (and an error) if the name is taken."""
         key = (kind, name.value)
+        if not self.pddl_name(kind, name):
+            return False
         if kind in ("entity", "object", "region") and name.value in RESERVED:
             self.error(name.span, f"`{name.value}` is a body of the world itself and cannot name {an(kind)}",
                        hint=f"call it something else, e.g. `{name.value}_1`")
@@ -86,6 +96,17 @@ class Checker:
             return False
         self.first[key] = name.span
         return True
+
+    def pddl_name(self, kind: str, name: ast.Name) -> bool:
+        """False (and an error) if `name` would reach PDDL as one of its keywords."""
+        if kind not in PDDL_KINDS or name.value not in PDDL_KEYWORDS:
+            return True
+        shown = "location" if kind == "object" else kind
+        if kind in ("entity", "object"):
+            self.poisoned.add(name.value)  # reported here: a use of it is not "unknown" too
+        self.error(name.span, f"`{name.value}` is a PDDL keyword and cannot name {an(shown)}",
+                   hint=f"the compiled PDDL would not parse; rename it, e.g. `{name.value}_{shown}`")
+        return False
 
     def arity(self, name: ast.Name, want: int, got: int, kind: str) -> None:
         self.error(name.span, f"{kind} `{name.value}` takes {want} argument{'s' if want != 1 else ''}, not {got}")

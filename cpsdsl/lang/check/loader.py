@@ -167,6 +167,7 @@ def _check_header(ck: Checker, mod: ast.Module, is_main: bool) -> None:
             ck.error(span, "the file does not say what it is" if mod.items else "the file is empty",
                      expected="`scenario NAME` or `domain NAME` as its first item")
         return
+    ck.pddl_name(h.kind, h.name)  # the domain's or the problem's name
     if not is_main and h.kind != "domain":
         ck.error(h.name.span, f"`{h.name.value}` is a scenario, not a domain module",
                  hint="only domain modules (`domain NAME`, .cpsd files) can be used")

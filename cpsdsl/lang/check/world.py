@@ -41,7 +41,7 @@ def check_entities(ck: Checker) -> None:
     for it in entity_decls:
         if it.name.value in ck.entities and ck.entities[it.name.value] is None:
             ck.entities[it.name.value] = entity(ck, it)
-    ck.poisoned = {k for k, v in ck.entities.items() if v is None}
+    ck.poisoned |= {k for k, v in ck.entities.items() if v is None}
     ck.entities = {k: v for k, v in ck.entities.items() if v is not None}
     _placement_cycles(ck)
 
