@@ -209,16 +209,19 @@ def strict():
 
 
 def _names():
+    """Six names, one of them (in about half the examples) a PDDL keyword."""
     from hypothesis import strategies as st
 
     from cpsdsl.lang.check.context import PDDL_KEYWORDS
 
-    return st.one_of(st.sampled_from(sorted(PDDL_KEYWORDS)), st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True))
+    name = st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True)
+    keyword = st.tuples(st.sampled_from("STPALE"), st.sampled_from(sorted(PDDL_KEYWORDS)))
+    return st.tuples(st.fixed_dictionaries({k: name for k in "STPALE"}), st.none() | keyword).map(
+        lambda d: d[0] | dict([d[1]]) if d[1] else d[0])
 
 
 def test_every_name_the_checker_accepts_compiles_to_pddl_the_strict_parser_reads(strict):
     from hypothesis import given, settings
-    from hypothesis import strategies as st
 
     from cpsdsl import compile
     from cpsdsl.lang.check import analyse
@@ -227,7 +230,7 @@ def test_every_name_the_checker_accepts_compiles_to_pddl_the_strict_parser_reads
     seen = {"refused": 0, "compiled": 0}
 
     @settings(max_examples=60, deadline=None, database=None)
-    @given(st.fixed_dictionaries({k: _names() for k in "STPALE"}))
+    @given(_names())
     def prop(names):
         text = NAMES_SCENARIO.format(**names)
         model, report = analyse("names.cps", text=text)
