@@ -15,7 +15,7 @@ import os
 import sys
 from pathlib import Path
 
-from .diagnostics import InputError, LangError
+from .diagnostics import InputError, LangError, inert
 from .sim.record import MAX_PIXELS, SIDE_RULE, good_side
 
 EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
@@ -78,7 +78,7 @@ def cmd_check(args) -> int:
         try:
             model, report = analyse(file, tuple(args.path or ()))
         except InputError as e:
-            print(f"cpsdsl: error: {e}", file=sys.stderr)
+            print(inert(f"cpsdsl: error: {e}"), file=sys.stderr)
             status = EXIT_USAGE
             continue
         if args.strict:  # warnings are errors
@@ -89,7 +89,7 @@ def cmd_check(args) -> int:
             status = max(status, EXIT_FAIL)
             continue
         n = len(model.novelties)
-        print(f"{file}: ok ({len(model.actions)} actions, {len(model.predicates)} predicates, "
+        print(inert(f"{file}: ok") + f" ({len(model.actions)} actions, {len(model.predicates)} predicates, "
               f"{len(model.entities)} entities, {n} novelt{'y' if n == 1 else 'ies'})")
     return status
 
@@ -792,7 +792,7 @@ def main(argv: list[str] | None = None) -> int:
         print(e.render(), file=sys.stderr)
         return EXIT_FAIL
     except InputError as e:
-        print(f"cpsdsl: error: {e}", file=sys.stderr)
+        print(inert(f"cpsdsl: error: {e}"), file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt as e:
         print("cpsdsl: interrupted" if not isinstance(e, Terminated) else "cpsdsl: terminated", file=sys.stderr)
@@ -801,10 +801,10 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_OK
     except OSError as e:  # I/O trouble the stages did not name: an --out that is a file, a full disk, ...
         where = f"{e.filename}: " if e.filename else ""
-        print(f"cpsdsl: error: {where}{e.strerror or e}", file=sys.stderr)
+        print(inert(f"cpsdsl: error: {where}{e.strerror or e}"), file=sys.stderr)
         return EXIT_USAGE
     except Exception as e:  # the last line of defence: a message, not a traceback
         if os.environ.get("CPSDSL_DEBUG"):
             raise
-        print(f"cpsdsl: internal error: {type(e).__name__}: {e} (set CPSDSL_DEBUG=1 for details)", file=sys.stderr)
+        print(inert(f"cpsdsl: internal error: {type(e).__name__}: {e} (set CPSDSL_DEBUG=1 for details)"), file=sys.stderr)
         return EXIT_INTERNAL

@@ -46,7 +46,7 @@ class Diagnostic:
         `source` is the file's text or, when many diagnostics of one file
         are rendered, its lines already split (splitting once per
         diagnostic made 16,000 errors take 10 s)."""
-        out = [f"{self.file}:{self.line}:{self.col}: {self.severity}: {self.message}"]
+        out = [inert(f"{self.file}:{self.line}:{self.col}: {self.severity}: {self.message}")]
         if source is not None and self.line >= 1:
             lines = source_lines(source) if isinstance(source, str) else source
             if self.line <= len(lines):
@@ -54,10 +54,25 @@ class Diagnostic:
                 out.append("    " + text)
                 out.append("    " + " " * caret + "^")
         if self.expected:
-            out.append(f"  expected {self.expected}")
+            out.append(inert(f"  expected {self.expected}"))
         if self.hint:
-            out.append(f"  hint: {self.hint}")
+            out.append(inert(f"  hint: {self.hint}"))
         return "\n".join(out)
+
+
+def inert(text: str) -> str:
+    """`text` as a terminal may show it: every character `str.isprintable` refuses (ESC and the
+    sequences it starts, CR, BEL, bidi controls, line separators, ...) but newline and tab as an
+    escape (`\\x1b`, `\\u202e`), so a file name, comment or description cannot retitle, clear or
+    overwrite the screen.  Pages have their own rule (`pages`)."""
+    if text.isprintable():
+        return text
+    return "".join(ch if ch.isprintable() or ch in "\n\t" else _escape(ch) for ch in text)
+
+
+def _escape(ch: str) -> str:
+    n = ord(ch)
+    return f"\\x{n:02x}" if n < 0x100 else f"\\u{n:04x}" if n < 0x10000 else f"\\U{n:08x}"
 
 
 def source_lines(text: str) -> list[str]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import base64
 import hashlib
 import os
+import unicodedata
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -34,12 +35,46 @@ RECORD_HINT = ("`cpsdsl run --record` records a run's episodes and variants as v
 
 @lru_cache(maxsize=1)
 def _env() -> jinja2.Environment:
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=True,
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=True, finalize=_isolated,
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
     env.filters["num"] = _num
     script = (TEMPLATES / "page.js").read_text(encoding="utf-8")
     env.globals.update(script=markupsafe.Markup(script), script_hash=_hash(script), version=__version__)
     return env
+
+
+# Bidirectional classes that can reorder text around them: right-to-left letters and the controls.
+_BIDI = {"R", "AL", "LRE", "RLE", "LRO", "RLO", "PDF", "LRI", "RLI", "FSI", "PDI"}
+_OPENS = {"LRE": "\u202c", "RLE": "\u202c", "LRO": "\u202c", "RLO": "\u202c",
+          "LRI": "\u2069", "RLI": "\u2069", "FSI": "\u2069"}  # an initiator -> what closes it
+
+
+def _isolated(value: Any) -> Any:
+    """Every `{{ value }}` of a page (jinja's finalize, before escaping): user text with right-to-left
+    letters or bidi controls is set in an isolate (FSI ... PDI) with its own controls balanced, so a
+    U+202E in a novelty's description turns at most that description around, never the page's
+    sentence it stands in -- in element text and in attributes alike.  Pages' one rule for user
+    text; terminals have theirs (`diagnostics.inert`)."""
+    if not isinstance(value, str) or isinstance(value, markupsafe.Markup) or value.isascii():
+        return value
+    if not any(unicodedata.bidirectional(ch) in _BIDI for ch in value):
+        return value
+    out, open_ = [], []  # the closers of the embeddings and isolates open so far
+    for ch in value:
+        kind = unicodedata.bidirectional(ch)
+        if kind in _OPENS:
+            open_.append(_OPENS[kind])
+        elif kind == "PDF":  # closes an embedding, not an isolate
+            if not open_ or open_[-1] != "\u202c":
+                continue
+            open_.pop()
+        elif kind == "PDI":  # closes its isolate and the embeddings inside it
+            if "\u2069" not in open_:
+                continue  # it would close the page's isolate instead
+            while open_.pop() != "\u2069":
+                pass
+        out.append(ch)
+    return "\u2068" + "".join(out) + "".join(reversed(open_)) + "\u2069"
 
 
 def _hash(script: str) -> str:

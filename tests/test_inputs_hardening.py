@@ -260,3 +260,46 @@ def test_a_keyword_name_is_a_located_error_with_a_hint(capsys, tmp_path):
     assert f"{path}:13:8: error: `and` is a PDDL keyword and cannot name an entity" in err
     assert "hint: the compiled PDDL would not parse; rename it, e.g. `and_entity`" in err
     assert "unknown" not in err and err.endswith("2 errors\n")  # its uses are not reported again
+
+
+# ---- user text shown inert ------------------------------------------------------------------------
+
+HOSTILE = "\x1b]0;pwned\x07\x1b[2J\rFAKE \u202eevil\x9b"  # retitle, clear, overwrite, reverse, C1 CSI
+
+
+def test_terminal_text_escapes_every_control_and_keeps_lines():
+    from cpsdsl.diagnostics import inert
+
+    assert inert(HOSTILE) == "\\x1b]0;pwned\\x07\\x1b[2J\\x0dFAKE \\u202eevil\\x9b"
+    assert inert("a\n\tb é 中") == "a\n\tb é 中"
+    assert inert(inert(HOSTILE)) == inert(HOSTILE)
+
+
+def _controls(text: str) -> set[str]:
+    return {ch for ch in text if not ch.isprintable() and ch not in "\n\t"}
+
+
+def test_fmt_diff_check_and_errors_show_user_text_inert(capsys, tmp_path):
+    path = tmp_path / f"x{HOSTILE[:9]}.cps"
+    path.write_text(f"#{HOSTILE}   \n" + HEAVY.read_text())  # trailing blanks: fmt changes that line
+    code, out, err = cli(capsys, "fmt", "--diff", path)
+    assert code == 0 and not _controls(out + err), repr(out + err)
+    assert "\\x1b]0;pwned\\x07\\x1b[2J\\x0dFAKE \\u202eevil\\x9b   \n" in out  # one line, as the file has it
+    code, out, err = cli(capsys, "check", path)
+    assert code == 0 and not _controls(out + err) and "x\\x1b]0;pwned.cps: ok" in out, repr(out)
+    path.write_text(f"scenario s\n{HOSTILE}\n")
+    code, out, err = cli(capsys, "check", path)
+    assert code == 1 and not _controls(out + err), repr(err)
+    code, _, err = cli(capsys, "diff", tmp_path / f"no{HOSTILE}.pddl", tmp_path / "b.pddl")
+    assert code == 2 and not _controls(err) and "no\\x1b]0;pwned" in err, repr(err)
+
+
+def test_a_page_isolates_bidi_controls_in_user_text():
+    from cpsdsl.pages import _env
+
+    page = _env().from_string('<p title="{{ d }}">The world of <b>{{ d }}</b>: solved.</p>')
+    html = page.render(d="a\u2069\u202eevil\u2066")
+    # each value in an isolate of its own; its stray PDI dropped, its overrides closed inside it
+    assert html == ('<p title="\u2068a\u202eevil\u2066\u2069\u202c\u2069">The world of '
+                    '<b>\u2068a\u202eevil\u2066\u2069\u202c\u2069</b>: solved.</p>')
+    assert page.render(d="heavy_cover") == '<p title="heavy_cover">The world of <b>heavy_cover</b>: solved.</p>'

@@ -42,7 +42,7 @@ from pathlib import Path
 import lark
 from lark import Token, Tree
 
-from ..diagnostics import Diagnostic, InputError, LangError
+from ..diagnostics import Diagnostic, InputError, LangError, inert
 from ..model import Span
 from .parse import parse_text, split_items
 
@@ -95,6 +95,14 @@ def format_text(text: str, file: str = "<text>") -> tuple[str | None, list[Diagn
     return out, []
 
 
+def _lines(text: str) -> list[str]:
+    """Lines with their ends, cut at newlines only, as the parser counts them (splitlines also
+    cuts at a CR or form feed inside a comment, and the diff showed lines the file does not have)."""
+    lines = [line + "\n" for line in text.split("\n")]
+    lines[-1] = lines[-1][:-1]
+    return lines if lines[-1] else lines[:-1]
+
+
 def fmt_command(files: list[str], check: bool = False, diff: bool = False) -> int:
     """`cpsdsl fmt FILE...`: rewrite each file in place (atomically), or with `check` / `diff`
     only say which would change.  0 when nothing is wrong, 1 on syntax errors or (with
@@ -107,22 +115,22 @@ def fmt_command(files: list[str], check: bool = False, diff: bool = False) -> in
         try:
             text = read_source(Path(name), name)
         except InputError as e:
-            print(f"cpsdsl: error: {e}", file=sys.stderr)
+            print(inert(f"cpsdsl: error: {e}"), file=sys.stderr)
             status = 2
             continue
         out, diags = format_text(text, name)
         if out is None:
             print(LangError(diags, {name: text}).render(), file=sys.stderr)
-            print(f"{name}: not formatted (syntax errors)", file=sys.stderr)
+            print(inert(f"{name}: not formatted (syntax errors)"), file=sys.stderr)
             status = max(status, 1)
             continue
         if out == text:
             continue
         if diff:
-            sys.stdout.writelines(difflib.unified_diff(
-                text.splitlines(keepends=True), out.splitlines(keepends=True), f"{name}", f"{name} (formatted)"))
+            sys.stdout.writelines(map(inert, difflib.unified_diff(  # a comment's ESC is shown, not obeyed
+                _lines(text), _lines(out), f"{name}", f"{name} (formatted)")))
         if check:
-            print(f"{name}: would be reformatted")
+            print(inert(f"{name}: would be reformatted"))
             status = max(status, 1)
         elif not diff:
             target = Path(name).resolve()  # through a symbolic link, which stays one

@@ -28,6 +28,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.text import Text
 
+from ..diagnostics import inert
 from ..io import DOMAIN, LEARNED_DOMAIN
 from ..provenance import COMMENT_PREFIX, named_after, parse_comment
 from . import ir
@@ -586,7 +587,7 @@ def diff_command(a: str, b: str | None, fmt: str = "human", stat: bool = False, 
         print(e.render(), file=sys.stderr)
         return 2
     except Trouble as e:
-        print(f"cpsdsl diff: error: {e}", file=sys.stderr)
+        print(inert(f"cpsdsl diff: error: {e}"), file=sys.stderr)
         return 2
     console = Console(file=sys.stdout, force_terminal=color, no_color=color is False, highlight=False, soft_wrap=True)
     if fmt == "json":
@@ -611,7 +612,7 @@ def fmt_command(path: str) -> int:
         print(e.render(), file=sys.stderr)
         return 2
     except Trouble as e:
-        print(f"cpsdsl fmt-pddl: error: {e}", file=sys.stderr)
+        print(inert(f"cpsdsl fmt-pddl: error: {e}"), file=sys.stderr)
         return 2
     sys.stdout.write(render_domain(x) if isinstance(x, ir.DomainIR) else render_problem(x))
     return 0
