@@ -303,3 +303,44 @@ def test_a_page_isolates_bidi_controls_in_user_text():
     assert html == ('<p title="\u2068a\u202eevil\u2066\u2069\u202c\u2069">The world of '
                     '<b>\u2068a\u202eevil\u2066\u2069\u202c\u2069</b>: solved.</p>')
     assert page.render(d="heavy_cover") == '<p title="heavy_cover">The world of <b>heavy_cover</b>: solved.</p>'
+
+
+# ---- a novelty's changes together; what a module needs -------------------------------------------
+
+DRAWER = Path("scenarios/workshop_jammed_drawer.cps")
+
+
+@pytest.mark.parametrize("changes, error", [
+    ("drawer1.slide.lower = -0.05\n  drawer1.slide.upper = 0.0", None),  # each alone against [0, 0.12]: upper 0 fails
+    ("drawer1.slide.upper = 0.0\n  drawer1.slide.lower = -0.05", None),  # in either order
+    ("drawer1.slide.upper = 0.3\n  drawer1.slide.upper *= 4", "20:26: error: after the novelty, joint `slide` would have limits [0, 1.2]"),
+    ("drawer1.slide.lower = 0.05\n  drawer1.slide.friction = 3", "19:25: error: after the novelty, joint `slide` would have limits [0.05, 0.12]"),
+])
+def test_a_novelty_s_joint_changes_are_checked_together(tmp_path, changes, error):
+    from cpsdsl.lang.check import analyse
+
+    path = tmp_path / "drawer.cps"
+    path.write_text(DRAWER.read_text().replace("  drawer1.slide.friction = 70\n", f"  drawer1.slide.friction = 70\n  {changes}\n"))
+    model, report = analyse(path)
+    if error is None:
+        assert model is not None, report.render()
+        joint = model.world(model.default_novelty()).entity("drawer1").joint("slide")
+        assert (joint.lower, joint.upper) == (-0.05, 0.0)
+    else:
+        assert model is None and f"{path}:{error}" in report.render(), report.render()
+
+
+def test_a_module_checked_alone_says_its_scenario_declares_the_world(capsys, tmp_path):
+    module = tmp_path / "shelfy.cpsd"
+    module.write_text("domain shelfy\ntype item\npredicate stored(o: item) := inside(o, shelf)\n")
+    code, _, err = cli(capsys, "check", module)
+    assert code == 1 and f"{module}:3:40: error: unknown variable or object `shelf` in `inside`" in err
+    assert "hint: a domain module declares no world: if `shelf` is a region of the scenario that uses this module, " \
+           "check that scenario (`cpsdsl check SCENARIO.cps`)" in err, err
+    (tmp_path / "s.cps").write_text(
+        "scenario s\nuse shelfy\nrobot panda at (0.0, 0.0)\n"
+        "table at (0.375, 0.0) size (0.55, 0.9) height 0.625 friction 0.5\n"
+        "region shelf = (0.4, -0.1) .. (0.6, 0.1)\nentity cup : item box(0.05, 0.05, 0.05) mass 0.5 at (0.5, 0.0)\n"
+        "goal stored(cup)\n")
+    code, out, err = cli(capsys, "check", tmp_path / "s.cps")
+    assert code == 0, err

@@ -229,8 +229,11 @@ def _relation_arg(ck: Checker, rel: str, arg, kind: str, env) -> m.Term:
     known = list(env) + list(ck.entities)
     known += {"place": list(ck.locations), "region": list(ck.regions),
               "support": list(catalog.SUPPORT_WORDS), "other": [catalog.ROBOT_WORD]}.get(kind, [])
+    world = None if ck.is_scenario else (  # a module checked alone: its scenario declares the world's names
+        f"a domain module declares no world: if `{v}` is {words[kind].split(' or ')[0]} of the scenario that "
+        f"uses this module, check that scenario (`cpsdsl check SCENARIO.cps`), which checks the module with it")
     ck.error(arg.span, f"unknown variable or object `{v}` in `{rel}`", expected=words[kind],
-             hint=did_you_mean(v, known))
+             hint=did_you_mean(v, known) or world)
     return m.Const(v)
 
 

@@ -53,9 +53,11 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
     changes = []
     present = set(ck.entities) | ck.poisoned
     added: dict[str, m.Entity] = {}
+    joints: dict[tuple[str, str], m.Joint] = {}  # each changed joint as this novelty's changes so far leave it
+    limits: dict[tuple[str, str], m.Span] = {}  # a joint whose limits it moves -> the last such change
     for ch in it.changes:
         if isinstance(ch, ast.SetPropA) and ch.joint is not None:
-            c = _joint_change(ck, ch, present, added)
+            c = _joint_change(ck, ch, present, added, joints, limits)
             if c:
                 changes.append(c)
         elif isinstance(ch, ast.SetPropA):
@@ -111,6 +113,8 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
                 pin = _pin(ck, ch, a)
                 if pin:
                     changes.append(pin)
+    for key, span in limits.items():
+        _check_limits(ck, joints[key], span)
     _no_rule_in_a_circle(ck, it, changes)
     _no_stack_in_a_circle(ck, it, changes, {**ck.entities, **added})
     return m.Novelty(it.name.value, it.description, tuple(changes), it.name.span)
@@ -335,10 +339,13 @@ def _no_rule_in_a_circle(ck: Checker, it: ast.NoveltyDecl, changes) -> None:
                     stack.extend(uses.get(cur, ()))
 
 
-def _joint_change(ck: Checker, ch: ast.SetPropA, present, added: dict[str, m.Entity]) -> m.SetProperty | None:
+def _joint_change(ck: Checker, ch: ast.SetPropA, present, added: dict[str, m.Entity],
+                  joints: dict[tuple[str, str], m.Joint], limits: dict[tuple[str, str], m.Span]) -> m.SetProperty | None:
     """`drawer1.slide.friction = 30`: a joint the entity (declared, or added by this novelty before)
     has, a property a novelty may change, and a mechanism that stays physical (the bounds of a
-    declared joint)."""
+    declared joint).  Changes apply in order to the joint as the novelty's earlier ones left it
+    (`joints`), as `Model.world` applies them; its limits are checked once all are in
+    (`_check_limits`), so `lower` and `upper` can move together."""
     e = ck.entities.get(ch.entity.value) or added.get(ch.entity.value)
     if e is None or ch.entity.value not in present:
         if ch.entity.value not in present:
@@ -360,21 +367,27 @@ def _joint_change(ck: Checker, ch: ast.SetPropA, present, added: dict[str, m.Ent
         ck.error(ch.value.span, f"a factor on {ch.prop.value} must be positive")
         return None
     change = m.SetProperty(e.name, ch.prop.value, ch.value.value, ch.scale, joint=ch.joint.value)
-    j = m.changed(e.joint(ch.joint.value), change)
+    key = (e.name, ch.joint.value)
+    j = m.changed(joints.get(key) or e.joint(ch.joint.value), change)
     if ch.prop.value in ("lower", "upper"):
-        bound = LIMIT_BOUNDS[j.kind]
-        if not (-bound <= j.lower <= 0.0 <= j.upper <= bound and j.lower < j.upper):
-            ck.error(ch.value.span, f"after the novelty, joint `{j.name}` would have limits [{j.lower:g}, {j.upper:g}]",
-                     expected=f"lower <= 0 <= upper, lower < upper, within ±{bound:g} "
-                              f"{catalog.JOINT_DIMENSIONS[j.kind]['limits'][1]} (SI units)")
-            return None
+        limits[key] = ch.value.span
     elif not 0.0 <= getattr(j, ch.prop.value) <= JOINT_BOUNDS[ch.prop.value]:
         unit = catalog.JOINT_DIMENSIONS[j.kind][ch.prop.value][1]
         value = getattr(j, ch.prop.value)
         ck.error(ch.value.span, f"{ch.prop.value} of {value:g} {unit} after the novelty is not physical",
                  expected=f"a value in [0, {JOINT_BOUNDS[ch.prop.value]:g}] {unit} (SI units)")
         return None
+    joints[key] = j
     return change
+
+
+def _check_limits(ck: Checker, j: m.Joint, span: m.Span) -> None:
+    """The limits of joint `j` after all of a novelty's changes (reported at the last that moved one)."""
+    bound = LIMIT_BOUNDS[j.kind]
+    if not (-bound <= j.lower <= 0.0 <= j.upper <= bound and j.lower < j.upper):
+        ck.error(span, f"after the novelty, joint `{j.name}` would have limits [{j.lower:g}, {j.upper:g}]",
+                 expected=f"lower <= 0 <= upper, lower < upper, within ±{bound:g} "
+                          f"{catalog.JOINT_DIMENSIONS[j.kind]['limits'][1]} (SI units)")
 
 
 def _redefine(ck: Checker, ch: ast.RedefineA, added: dict[str, m.Entity]) -> m.Redefine | None:
