@@ -254,7 +254,7 @@ def cmd_run(args) -> int:
     except KeyboardInterrupt as e:
         if view is not None:
             view.stop()
-        print(f"cpsdsl: interrupted; what was learned so far is in {out}", file=sys.stderr)
+        print(inert(f"cpsdsl: interrupted; what was learned so far is in {out}"), file=sys.stderr)
         return _interrupted(e)
     page = None
     if args.report:
@@ -266,9 +266,9 @@ def cmd_run(args) -> int:
                          indent=2, sort_keys=True))
     else:
         view.done(summary)
-        print(f"run directory: {out}" + (f"; page: {page}" if page else ""), file=sys.stderr)
+        print(inert(f"run directory: {out}" + (f"; page: {page}" if page else "")), file=sys.stderr)
         if recording is not None:
-            print(f"recordings: {out / MEDIA_INDEX}", file=sys.stderr)
+            print(inert(f"recordings: {out / MEDIA_INDEX}"), file=sys.stderr)
     return EXIT_OK if summary["solved"] else EXIT_FAIL
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..diagnostics import InputError
-from ..io import write_atomic
+from ..io import MAX_SOURCE_BYTES, read_input, write_atomic
 from . import report
 from .rows import STATUSES, latest_rows, load_rows, record, row_key, start_files, warn
 from .trials import Config, Trial, plan_trials, run_batch, run_name
@@ -123,7 +123,7 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
     settings = out_dir / SETTINGS
     if rows:
         try:
-            held = json.loads(settings.read_text(encoding="utf-8")) if settings.exists() else _BEFORE_SETTINGS
+            held = json.loads(read_input(settings, MAX_SOURCE_BYTES)) if settings.exists() else _BEFORE_SETTINGS
         except (ValueError, RecursionError, OSError) as e:  # not JSON (or too deep), not UTF-8, a directory
             raise InputError(f"{settings}: not a bench settings file ({type(e).__name__}: {e})") from None
         held_inputs = held.get("inputs") if isinstance(held, dict) else None  # None: from before they were recorded
