@@ -338,6 +338,7 @@ def test_a_symbolic_batch_with_agent_options_is_recorded_and_resumed_only_with_t
     rows = load_rows(tmp_path)
     assert len(rows) == 2 and all(r["status"] == "ok" and r["solved"] for r in rows)
     settings = json.loads((tmp_path / "bench.json").read_text())
+    assert set(settings.pop("inputs")) == {"scenarios", "rules"}  # what was run: the resume check's digests
     assert settings == {"world": "symbolic", "rules": rules, "options": {"grid": "code", "max_episodes": 9}}
     summary = json.loads((tmp_path / "runs" / "heavy_cover-paper-d3-t0" / "summary.json").read_text())
     assert summary["grid"] == "code"  # the option reached the agent
