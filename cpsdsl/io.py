@@ -177,7 +177,6 @@ def load_yaml(path: str | Path, limit: int = MAX_YAML_BYTES):
     the recursive parser (thousands of `[`) is a yaml.YAMLError too, not a RecursionError.
     A YAML error reads `line 4, column 1: what` (PyYAML's own repeats the source line)."""
     loader = SafeNoAliasLoader(read_input(path, limit).decode("utf-8"))
-    loader.name = str(path)  # errors say `in "FILE", line 3, column 1`, not `in "<unicode string>"`
     try:
         return loader.get_single_data()  # safe: a SafeLoader, no aliases
     except RecursionError:

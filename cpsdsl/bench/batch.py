@@ -39,8 +39,8 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
     On --resume a trial whose last row is a crash (a worker or node that died) runs again;
     its new row is appended and supersedes the old one.  Rows are written by this process
     alone, as results arrive, whichever backend runs the trials.  `world`, `rules` and
-    `options` (agent options every trial shares) are recorded in DIR/bench.json; a
-    --resume with other ones is refused."""
+    `options` (agent options every trial shares) are recorded in DIR/bench.json, with the
+    digests of the scenarios and the rules; a --resume with other ones is refused."""
     from ..cps.run import scenario_digest
     from ..lang import load
     from ..sim.jitter import apply_jitter
@@ -62,7 +62,8 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
     if rules is not None:
         from ..symbolic.rules import load_rules
 
-        inputs["rules"] = hashlib.sha256(repr(load_rules(Path(rules))).encode("utf-8")).hexdigest()  # fails here, not per trial
+        loaded = load_rules(Path(rules))  # a bad file fails here, not per trial
+        inputs["rules"] = hashlib.sha256(repr(loaded).encode("utf-8")).hexdigest()
         rules = str(Path(rules).resolve())
     planned = plan_trials(scenarios, trials, deltas, seed, strategies)
     cfg = Config(str(out_dir), tuple(search_path), world, rules, tuple(options))
