@@ -253,7 +253,7 @@ def test_every_name_the_checker_accepts_compiles_to_pddl_the_strict_parser_reads
 
 def test_a_keyword_name_is_a_located_error_with_a_hint(capsys, tmp_path):
     path = tmp_path / "kw.cps"
-    path.write_text(NAMES_SCENARIO.format(S="s", T="t", P="p", A="a", L="define", E="and"))
+    path.write_text(NAMES_SCENARIO.format(S="s", T="t", P="p", A="a", L="define", E="and"))  # `at define` too
     code, _, err = cli(capsys, "check", path)
     assert code == 1, err
     assert f"{path}:12:10: error: `define` is a PDDL keyword and cannot name a location" in err
@@ -344,3 +344,10 @@ def test_a_module_checked_alone_says_its_scenario_declares_the_world(capsys, tmp
         "goal stored(cup)\n")
     code, out, err = cli(capsys, "check", tmp_path / "s.cps")
     assert code == 0, err
+
+
+def test_a_keyword_location_is_reported_once_not_again_where_it_is_used(capsys, tmp_path):
+    path = tmp_path / "kw.cps"
+    path.write_text(NAMES_SCENARIO.format(S="s", T="t", P="p", A="a", L="define", E="cup"))  # cup stands `at define`
+    code, _, err = cli(capsys, "check", path)
+    assert code == 1 and "unknown" not in err and err.endswith("\n1 error\n"), err

@@ -76,7 +76,7 @@ class Checker:
     def unknown(self, kind: str, name: ast.Name, known, listed: bool = False) -> None:
         """`unknown KIND NAME`, with the closest known name; `listed`: the known names are a short
         fixed set of the language (shapes, skills), listed as what was expected."""
-        if kind in ("entity", "object") and name.value in self.poisoned:
+        if kind in ("entity", "object", "location") and name.value in self.poisoned:
             return
         expected = ", ".join(f"`{k}`" for k in sorted(known)) if listed and known else None
         self.error(name.span, f"unknown {kind} `{name.value}`", expected=expected, hint=did_you_mean(name.value, known))
