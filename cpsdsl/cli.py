@@ -15,7 +15,7 @@ import os
 import sys
 from pathlib import Path
 
-from .diagnostics import InputError, LangError, Terminated, terminate
+from .diagnostics import InputError, LangError, Terminated, inert, terminate
 from .diagnostics import interrupted_exit as _interrupted
 from .sim.record import MAX_PIXELS, SIDE_RULE, good_side
 
@@ -76,7 +76,7 @@ def cmd_check(args) -> int:
         try:
             model, report = analyse(file, tuple(args.path or ()))
         except InputError as e:
-            print(f"cpsdsl: error: {e}", file=sys.stderr)
+            print(inert(f"cpsdsl: error: {e}"), file=sys.stderr)
             status = EXIT_USAGE
             continue
         if args.strict:  # warnings are errors
@@ -87,7 +87,7 @@ def cmd_check(args) -> int:
             status = max(status, EXIT_FAIL)
             continue
         n = len(model.novelties)
-        print(f"{file}: ok ({len(model.actions)} actions, {len(model.predicates)} predicates, "
+        print(inert(f"{file}: ok") + f" ({len(model.actions)} actions, {len(model.predicates)} predicates, "
               f"{len(model.entities)} entities, {n} novelt{'y' if n == 1 else 'ies'})")
     return status
 
@@ -252,7 +252,7 @@ def cmd_run(args) -> int:
     except KeyboardInterrupt as e:
         if view is not None:
             view.stop()
-        print(f"cpsdsl: interrupted; what was learned so far is in {out}", file=sys.stderr)
+        print(inert(f"cpsdsl: interrupted; what was learned so far is in {out}"), file=sys.stderr)
         return _interrupted(e)
     page = None
     if args.report:
@@ -264,9 +264,9 @@ def cmd_run(args) -> int:
                          indent=2, sort_keys=True))
     else:
         view.done(summary)  # the result on stdout, the progress on stderr
-        print(f"run directory: {out}" + (f"; page: {page}" if page else ""))
+        print(inert(f"run directory: {out}" + (f"; page: {page}" if page else "")))
         if recording is not None:
-            print(f"recordings: {out / MEDIA_INDEX}")
+            print(inert(f"recordings: {out / MEDIA_INDEX}"))
     return EXIT_OK if summary["solved"] else EXIT_FAIL
 
 
@@ -829,7 +829,7 @@ def main(argv: list[str] | None = None) -> int:
         print(e.render(), file=sys.stderr)
         return EXIT_FAIL
     except InputError as e:
-        print(f"cpsdsl: error: {e}", file=sys.stderr)
+        print(inert(f"cpsdsl: error: {e}"), file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt as e:
         print("cpsdsl: interrupted" if not isinstance(e, Terminated) else "cpsdsl: terminated", file=sys.stderr)
@@ -838,10 +838,10 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_OK
     except OSError as e:  # I/O trouble the stages did not name: an --out that is a file, a full disk, ...
         where = f"{e.filename}: " if e.filename else ""
-        print(f"cpsdsl: error: {where}{e.strerror or e}", file=sys.stderr)
+        print(inert(f"cpsdsl: error: {where}{e.strerror or e}"), file=sys.stderr)
         return EXIT_USAGE
     except Exception as e:  # the last line of defence: a message, not a traceback
         if os.environ.get("CPSDSL_DEBUG"):
             raise
-        print(f"cpsdsl: internal error: {type(e).__name__}: {e} (set CPSDSL_DEBUG=1 for details)", file=sys.stderr)
+        print(inert(f"cpsdsl: internal error: {type(e).__name__}: {e} (set CPSDSL_DEBUG=1 for details)"), file=sys.stderr)
         return EXIT_INTERNAL

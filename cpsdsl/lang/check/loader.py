@@ -18,6 +18,7 @@ from pathlib import Path
 from ... import assets
 from ... import model as m
 from ...diagnostics import Diagnostic, InputError, did_you_mean
+from ...io import MAX_SOURCE_BYTES, NotReadable, read_input
 from .. import ast
 from ..parse import parse_text
 from .context import Checker
@@ -37,7 +38,9 @@ def read_source(path: Path, label: str | None = None) -> str:
     if path.is_dir():
         raise InputError(f"{shown}: is a directory, expected a .cps or .cpsd file")
     try:
-        data = path.read_bytes()
+        data = read_input(path, MAX_SOURCE_BYTES)
+    except NotReadable as e:
+        raise InputError(f"{shown}: {e.strerror}") from None
     except OSError as e:
         raise InputError(f"{shown}: cannot read: {e.strerror}") from None
     try:
@@ -164,6 +167,7 @@ def _check_header(ck: Checker, mod: ast.Module, is_main: bool) -> None:
             ck.error(span, "the file does not say what it is" if mod.items else "the file is empty",
                      expected="`scenario NAME` or `domain NAME` as its first item")
         return
+    ck.pddl_name(h.kind, h.name)  # the domain's or the problem's name
     if not is_main and h.kind != "domain":
         ck.error(h.name.span, f"`{h.name.value}` is a scenario, not a domain module",
                  hint="only domain modules (`domain NAME`, .cpsd files) can be used")
