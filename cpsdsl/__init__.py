@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable
 
 if TYPE_CHECKING:
     from .diagnostics import Diagnostic, InputError, LangError
-    from .cps.agent import Options
+    from .cps.options import Options
     from .model import Model
     from .pddl import ir
     from .pddl.diff import Report
@@ -35,7 +35,7 @@ _LAZY = {
     "Diagnostic": ("diagnostics", "Diagnostic"),
     "InputError": ("diagnostics", "InputError"),
     "LangError": ("diagnostics", "LangError"),
-    "Options": ("cps.agent", "Options"),
+    "Options": ("cps.options", "Options"),
     "Model": ("model", "Model"),
     "Report": ("pddl.diff", "Report"),
     "Event": ("rundir", "Event"),
@@ -56,7 +56,8 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    """The public API and the package's own attributes, not what it imported for itself (`Path`, `Any`)."""
+    return sorted({*__all__, "__version__", *(n for n in globals() if n.startswith("__"))})
 
 
 def load(file: str | Path, path: Iterable[str | Path] = ()) -> Model:
@@ -110,7 +111,7 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
     `knowledge`: a finished run directory to start from (`cpsdsl run --knowledge`);
     `emit`: "informative" or "all" learned actions in domain.learned.pddl (`--emit`);
     `jitter_seed` draws the scenario's declared jitter into the world (bench trials)."""
-    from .cps.agent import Options
+    from .cps.options import Options
     from .cps.run import run_scenario
 
     _model(model, "run")

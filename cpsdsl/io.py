@@ -12,7 +12,6 @@ import stat
 import tempfile
 from pathlib import Path
 
-import yaml
 
 DOMAIN = "domain.pddl"  # the original domain, compiled from the scenario
 PROBLEM = "problem.pddl"  # the problem in the world the run saw at time zero
@@ -141,49 +140,10 @@ def _too_large(size: int, limit: int) -> str:
     return f"larger than the {limit / 2**20:g} MiB cpsdsl reads ({size / 2**20:.1f} MiB)"
 
 
-class SafeNoAliasLoader(yaml.SafeLoader):
-    """YAML without anchors and aliases (and, as SafeLoader, no Python tags): cpsdsl
-    never writes them, and an alias bomb expands a file of a few hundred bytes into
-    gigabytes.  Refused where the alias stands, before anything is expanded.  A key
-    given twice in one mapping is refused at the second one: PyYAML would keep the last
-    silently, so a second `push:` replaced the first and the run solved another world."""
-
-    def compose_node(self, parent, index):
-        if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()
-            raise yaml.composer.ComposerError(None, None, "aliases are not allowed", event.start_mark)
-        return super().compose_node(parent, index)
-
-    def construct_mapping(self, node, deep=False):
-        if isinstance(node, yaml.MappingNode):
-            seen = {}
-            for key_node, _ in node.value:
-                key = self.construct_object(key_node, deep=True)
-                try:
-                    first = seen.setdefault(key, key_node)
-                except TypeError:  # an unhashable key: SafeLoader's own error says so
-                    break
-                if first is not key_node:
-                    raise yaml.constructor.ConstructorError(
-                        None, None, f"duplicate key {key!r} (first at line {first.start_mark.line + 1}; "
-                                    "give each key once)", key_node.start_mark)
-        return super().construct_mapping(node, deep=deep)
-
-
 def load_yaml(path: str | Path, limit: int = MAX_YAML_BYTES):
-    """The plain data of a YAML input file (UTF-8, `read_input`), read with `SafeNoAliasLoader`.
+    """The plain data of a YAML input file (UTF-8, `read_input`), read strictly (`yamlin`:
+    no aliases, no key twice).  Raises OSError, UnicodeDecodeError or yaml.YAMLError (`line 4,
+    column 1: what`).  PyYAML is imported here, not with this module: `import cpsdsl` stays light."""
+    from .yamlin import load
 
-    Raises OSError, UnicodeDecodeError or yaml.YAMLError; YAML nested too deeply for
-    the recursive parser (thousands of `[`) is a yaml.YAMLError too, not a RecursionError.
-    A YAML error reads `line 4, column 1: what` (PyYAML's own repeats the source line)."""
-    loader = SafeNoAliasLoader(read_input(path, limit).decode("utf-8"))
-    try:
-        return loader.get_single_data()  # safe: a SafeLoader, no aliases
-    except RecursionError:
-        raise yaml.YAMLError("nested too deeply") from None
-    except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        raise yaml.YAMLError(where + " ".join(x for x in (e.context, e.problem) if x)) from None
-    finally:
-        loader.dispose()
+    return load(read_input(path, limit).decode("utf-8"))

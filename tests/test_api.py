@@ -323,3 +323,18 @@ def test_diff_refuses_what_it_cannot_compare(heavy_run, tmp_path):
     (tmp_path / "bad.pddl").write_text("(define (domain d)\n  (:predicates (p ?x)\n")
     with pytest.raises(cpsdsl.InputError, match=r"bad.pddl:\d+:\d+: error"):
         cpsdsl.diff(tmp_path / "bad.pddl", heavy_run / "domain.pddl")
+
+
+def test_dir_shows_the_public_api_and_not_what_the_package_imported_for_itself():
+    shown = {n for n in dir(cpsdsl) if not n.startswith("__")}
+    assert shown == set(cpsdsl.__all__)
+    assert "__version__" in dir(cpsdsl) and not {"Any", "Path", "TYPE_CHECKING", "Iterable"} & set(dir(cpsdsl))
+
+
+def test_reading_a_run_directory_or_filming_loads_no_yaml_until_a_yaml_file_is_read():
+    code = ("import sys, cpsdsl.rundir, cpsdsl.sim.record, cpsdsl.world, cpsdsl.cps.options; "
+            "assert 'yaml' not in sys.modules, 'yaml'; "
+            "from cpsdsl.io import load_yaml; load_yaml('scenarios/kitchen.rules.yaml'); "
+            "assert 'yaml' in sys.modules")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr

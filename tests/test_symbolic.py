@@ -207,7 +207,7 @@ def test_units_of_the_right_dimension_are_converted_and_an_empty_when_always_mat
 
 def test_the_knowledge_loader_shares_the_rules_loader_refusing_aliases_and_deep_nesting(tmp_path):
     import cpsdsl.cps.run as run_module
-    from cpsdsl.io import SafeNoAliasLoader
+    from cpsdsl.yamlin import SafeNoAliasLoader
 
     assert not [v for v in vars(run_module).values()
                 if isinstance(v, type) and issubclass(v, SafeNoAliasLoader.__mro__[1])]  # no loader of its own
