@@ -512,6 +512,10 @@ def cmd_report(args) -> int:
     out = Path(args.out) if args.out else None
     if out is not None and out.is_dir():
         raise InputError(f"--out {args.out}: a directory; give the page's file name (e.g. {out / 'report.html'})")
+    if out is not None:  # before a bench's summary and figures are written
+        from .pages import page_out
+
+        page_out(out)
     if (where / "trials.jsonl").exists():  # not a file: the bench's reader says so
         from .bench.report import report
 

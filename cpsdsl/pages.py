@@ -120,10 +120,24 @@ class Incubation:
     revised: list[Event] = field(default_factory=list)
 
 
+PAGE_SUFFIXES = (".html", ".htm")
+
+
+def page_out(out: Path) -> Path:
+    """`out`, where a page may be written: a new file or an HTML page, never over another file (a
+    run's trace.jsonl, summary.json or PDDL, a bench's trials.jsonl, anything else a user made)."""
+    target = Path(out).resolve()
+    if target.exists() and (not target.is_file() or target.suffix.lower() not in PAGE_SUFFIXES):
+        what = "a file that is not an HTML page" if target.is_file() else "not a regular file"
+        raise InputError(f"{out}: {what}, and a page is never written over one (a run's trace.jsonl, "
+                         f"summary.json, ...); give a new file's name, or an .html page's")
+    return Path(out)
+
+
 def write_run_page(run_dir: Path, out: Path | None = None) -> Path:
     """Write the page of the finished run at `run_dir` (default RUN_DIR/report.html); its path."""
+    out = page_out(out if out is not None else Path(run_dir) / REPORT)
     run = read_run(run_dir)
-    out = Path(out) if out is not None else run.path / REPORT
     write_atomic(out, run_page(run, out.parent))
     return out
 
@@ -306,7 +320,7 @@ def write_bench_page(bench_dir: Path, rows: list[dict], summary: dict, figures: 
     from .bench.rows import row_key
     from .bench.trials import run_name
 
-    out = Path(out) if out is not None else Path(bench_dir) / REPORT
+    out = page_out(out if out is not None else Path(bench_dir) / REPORT)
     trials = []
     for r in sorted(rows, key=lambda r: (scenario_order(r["scenario"]), r["strategy"], r["delta"], r["trial"])):
         run_dir = Path(bench_dir) / "runs" / run_name(*row_key(r))

@@ -12,9 +12,10 @@ loader) so that no second parser of any file exists.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 from .cps.trace import FORMAT
 from .diagnostics import InputError
@@ -23,7 +24,139 @@ from .io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, RUN_FILES, SCE
 if TYPE_CHECKING:
     from .pddl import ir as pddl_ir
 
-__all__ = ["FORMAT", "Clip", "Event", "PDDLFile", "RunDir", "read_events", "read_media", "read_run"]
+__all__ = ["FIELDS", "FORMAT", "Clip", "Event", "PDDLFile", "RunDir", "read_events", "read_media", "read_run"]
+
+
+# ---- what each file holds ------------------------------------------------------------------------
+#
+# Every field docs/run-directory.md lists, with its type in that page's words (a test holds the two to
+# each other), checked by `_check` on everything read: a required field missing or any field of the
+# wrong type is an InputError naming the file, the line and the field, so no reader trips over it
+# later.  Optional: written only sometimes, or added after format 1 (older directories lack it).
+# Fields and record types this cpsdsl does not know are left alone (additions do not bump the format).
+
+TYPES: dict[str, Callable[[Any], bool]] = {
+    "int": lambda v: isinstance(v, int) and not isinstance(v, bool),
+    "float": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v),
+    "bool": lambda v: isinstance(v, bool),
+    "string": lambda v: isinstance(v, str),
+    "list": lambda v: isinstance(v, list),
+    "mapping": lambda v: isinstance(v, dict),
+    "list of strings": lambda v: isinstance(v, list) and all(isinstance(x, str) for x in v),
+    "[int, int]": lambda v: isinstance(v, list) and len(v) == 2 and all(TYPES["int"](x) for x in v),
+    "mapping of {file, path}": lambda v: isinstance(v, dict) and all(
+        isinstance(a, dict) and all(isinstance(a.get(k), str) for k in ("file", "path")) for a in v.values()),
+}
+TYPES.update({
+    "int or null": lambda v: v is None or TYPES["int"](v),
+    "string or null": lambda v: v is None or isinstance(v, str),
+    "list of strings or null": lambda v: v is None or TYPES["list of strings"](v),
+    "string, or a list of two": lambda v: isinstance(v, str) or TYPES["list of strings"](v) and len(v) == 2,
+    "number or string, or a list of two": lambda v: _value(v) or isinstance(v, list) and len(v) == 2
+                                                    and all(map(_value, v)),
+})
+
+
+def _value(v: Any) -> bool:
+    return isinstance(v, str) or TYPES["float"](v)
+
+
+_EVENT = {"episode": "int", "incubation": "int"}  # of every record that has them, known type or not
+FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> field -> type
+    SUMMARY: {
+        "format": "int", "scenario": "string", "novelty": "string or null", "seed": "int", "strategy": "string",
+        "delta": "int", "grid": "string", "accept": "string", "planner": "string", "solved": "bool",
+        "end": "string", "interrupted": "bool", "noe": "int", "episodes": "int", "failures": "list of strings",
+        "tac_sim_s": "float", "exec_sim_s": "float", "final_exec_sim_s": "float", "explore_sim_s": "float",
+        "sim_s_total": "float", "variant_executions": "int", "variant_executions_to_success": "int or null",
+        "success_actions": "list of strings", "learned_actions": "list of strings", "learned_emitted": "int",
+        "planning_wall_s": "float", "reset_wall_s": "float", "wall_s": "float", "knowledge": "string",
+        "backend": "string", "scenario_file": "string or null", "scenario_digest": "string",
+        "assets": "mapping of {file, path}", "jitter_seed": "int or null"},
+    CONTROLLERS: {  # an entry of `controllers:` (provenance.*: inside its `provenance`)
+        "skill": "string", "base": "string", "settings": "mapping", "cost": "int", "bound": "mapping",
+        "provenance": "mapping", "provenance.parent": "string", "provenance.param": "string",
+        "provenance.value": "string", "provenance.mode": "string", "provenance.episode": "string",
+        "provenance.seed": "string"},
+    "episode": {"episode": "int", "plan": "list of strings or null", "forced": "string or null", "error": "string"},
+    "action": {
+        "episode": "int", "index": "int", "name": "string", "args": "list of strings", "params": "mapping",
+        "sim_s": "float", "observed_adds": "list of strings", "observed_deletes": "list of strings",
+        "missing": "list of strings", "unexpected_adds": "list of strings", "unexpected_deletes": "list of strings",
+        "verdict": "string", "message": "string"},
+    "unplannable": {"episode": "int", "action": "string"},
+    "incubation": {"episode": "int", "incubation": "int", "failure": "string", "action": "string",
+                   "args": "list of strings", "missing": "list of strings", "resumed": "bool"},
+    "aep_list": {"episode": "int", "incubation": "int", "mode": "string", "round": "int", "aeps": "list of strings"},
+    "aep": {"episode": "int", "incubation": "int", "aep": "string", "mode": "string", "values": "list",
+            "context_episode": "int", "context_step": "int"},
+    "refine": {"episode": "int", "incubation": "int", "aep": "string", "values": "list"},
+    "variant": {
+        "episode": "int", "incubation": "int", "aep": "string", "param": "string, or a list of two",
+        "value": "number or string, or a list of two", "sim_s": "float", "missing": "list of strings",
+        "novel_adds": "list of strings", "novel_deletes": "list of strings", "controller": "string",
+        "verdict": "string"},
+    "learned": {"episode": "int", "incubation": "int", "action": "string", "mode": "string",
+                "params": "list of strings", "pre": "list of strings", "eff": "list of strings", "settings": "mapping"},
+    "look_ahead": {"episode": "int", "incubation": "int", "action": "string", "failed_at": "int or null",
+                   "missing": "list of strings"},
+    "resolved": {"episode": "int", "incubation": "int", "failure": "string", "by": "list of strings"},
+    "revised": {"episode": "int", "incubation": "int", "action": "string", "precondition": "string",
+                "because": "string"},
+    "conditioned": {"episode": "int", "incubation": "int", "action": "string", "precondition": "string",
+                    "parent": "string"},
+    "end": {"solved": "bool", "reason": "string", "episodes": "int", "noe": "int"},
+    MEDIA_INDEX: {"format": "int", "fps": "int", "size": "[int, int]", "clips": "list"},
+    f"{MEDIA_INDEX} clip": {"kind": "string", "episode": "int", "action": "string or null",
+                             "verdict": "string or null", "file": "string", "poster": "string", "frames": "int",
+                             "sim_s": "float"},
+}
+OPTIONAL: dict[str, set[str]] = {
+    SUMMARY: {"format", "knowledge", "backend", "scenario_file", "scenario_digest", "assets", "jitter_seed"},
+    CONTROLLERS: {"bound", "provenance"},
+    MEDIA_INDEX: {"fps", "size"},  # a page does without them; a replay's recorder requires them (sim.record)
+    "episode": {"error"},
+    "aep": {"context_episode", "context_step"},
+}
+
+
+def _check(record: Any, kind: str, where: str, what: str = "") -> dict[str, Any]:
+    """`record` if it is an object with every field FIELDS[kind] requires and each field of its type;
+    else an InputError at `where` (`file`, `file:line`) naming `what` (a record, an entry) and the field."""
+    at = f"{where}: {what}: " if what else f"{where}: "
+    if not isinstance(record, dict):
+        raise InputError(f"{at}not a JSON object")
+    fields, optional = (FIELDS[kind], OPTIONAL.get(kind, set())) if kind in FIELDS else (_EVENT, set(_EVENT))
+    for name, type_ in fields.items():
+        owner, _, key = name.rpartition(".")
+        holder = record.get(owner) if owner else record
+        if owner and not isinstance(holder, dict):  # its owner is optional and absent
+            continue
+        if key not in holder:
+            if name in optional:
+                continue
+            raise InputError(f"{at}`{name}` missing ({_article(type_)}); docs/run-directory.md lists every field")
+        if not TYPES[type_](holder[key]):
+            raise InputError(f"{at}`{name}` is {_shown(holder[key])}, not {_article(type_)}")
+    return record
+
+
+def _shown(value: Any) -> str:
+    text = json.dumps(value, allow_nan=True, default=str)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _article(type_: str) -> str:
+    return type_ if type_.startswith("[") else f"an {type_}" if type_[0] in "aeiou" else f"a {type_}"
+
+
+def _json(text: str) -> Any:
+    """JSON as the run wrote it: NaN and Infinity are not JSON, and no writer of a run makes them."""
+    return json.loads(text, parse_constant=_no_constant)
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a JSON number")
 
 
 @dataclass(frozen=True)
@@ -98,9 +231,13 @@ def read_run(path: str | Path) -> RunDir:
                          f"(a run writes them all when it ends; a killed one leaves trace.jsonl only, "
                          f"which `cpsdsl.rundir.read_events` reads)")
     summary = _summary(path / SUMMARY)
-    return RunDir(path, _format(summary, path / SUMMARY), summary, read_events(path / TRACE),
-                  _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), read_controllers(path / CONTROLLERS),
-                  _text(path / SCENARIO) if (path / SCENARIO).is_file() else None)
+    version = _format(summary, path / SUMMARY)
+    _check(summary, SUMMARY, str(path / SUMMARY))
+    controllers = read_controllers(path / CONTROLLERS)
+    for name, entry in controllers.items():
+        _check(entry, CONTROLLERS, str(path / CONTROLLERS), f"`{name}`")
+    return RunDir(path, version, summary, read_events(path / TRACE), _pddl(path / DOMAIN),
+                  _pddl(path / LEARNED_DOMAIN), controllers, _text(path / SCENARIO) if (path / SCENARIO).is_file() else None)
 
 
 def read_events(path: str | Path) -> tuple[Event, ...]:
@@ -116,12 +253,13 @@ def read_events(path: str | Path) -> tuple[Event, ...]:
     events = []
     for number, text in enumerate(lines, 1):
         try:
-            record = json.loads(text)
-        except json.JSONDecodeError as e:
-            raise InputError(f"{path}:{number}: not a JSON record ({e.msg})") from None
+            record = _json(text)
+        except (ValueError, RecursionError) as e:
+            raise InputError(f"{path}:{number}: not a JSON record ({getattr(e, 'msg', e)})") from None
         if not isinstance(record, dict) or not isinstance(record.get("type"), str):
             raise InputError(f"{path}:{number}: not a trace record (a JSON object with a string `type`)")
-        events.append(Event.from_record(record, number))
+        events.append(Event.from_record(_check(record, record["type"], f"{path}:{number}", f"`{record['type']}` record"),
+                                        number))
     return tuple(events)
 
 
@@ -150,27 +288,18 @@ def read_media(path: str | Path) -> tuple[Clip, ...] | None:
     if not index.is_file():
         return None
     try:
-        doc = json.loads(_text(index))
-    except (json.JSONDecodeError, RecursionError) as e:
+        doc = _json(_text(index))
+    except (ValueError, RecursionError) as e:
         raise InputError(f"{index}: not a media index ({e})") from None
-    if not isinstance(doc, dict) or doc.get("format") != MEDIA_FORMAT or not isinstance(doc.get("clips"), list):
-        raise InputError(f"{index}: not a media index of format {MEDIA_FORMAT} "
-                         f"(an object with `format`: {MEDIA_FORMAT} and a list `clips`)")
+    if not isinstance(doc, dict) or doc.get("format") != MEDIA_FORMAT:
+        raise InputError(f"{index}: not a media index of format {MEDIA_FORMAT} (an object with `format`: {MEDIA_FORMAT})")
+    _check(doc, MEDIA_INDEX, str(index))
     return tuple(_clip(c, index, n) for n, c in enumerate(doc["clips"], 1))
-
-
-_TEXT, _WHOLE, _NAME_OR_NULL = (str, "a string"), (int, "a whole number"), ((str, type(None)), "a string or null")
-_CLIP_TYPES = {"kind": _TEXT, "episode": _WHOLE, "action": _NAME_OR_NULL, "verdict": _NAME_OR_NULL, "file": _TEXT,
-               "poster": _TEXT, "frames": _WHOLE, "sim_s": ((int, float), "a number")}
 
 
 def _clip(c: Any, index: Path, n: int) -> Clip:
     where = f"{index}: clip {n}"
-    if not isinstance(c, dict):
-        raise InputError(f"{where} is not an object")
-    for key, (kind, what) in _CLIP_TYPES.items():
-        if not isinstance(c.get(key), kind) or isinstance(c.get(key), bool):
-            raise InputError(f"{where}: `{key}` missing or not {what}")
+    _check(c, f"{MEDIA_INDEX} clip", str(index), f"clip {n}")
     if c["kind"] not in ("episode", "variant"):
         raise InputError(f"{where}: `kind` is {c['kind']!r}, not episode or variant")
     for key in ("file", "poster"):
@@ -190,8 +319,8 @@ def _text(path: Path) -> str:
 
 def _summary(path: Path) -> dict[str, Any]:
     try:
-        summary = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        summary = _json(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as e:
         raise InputError(f"{path}: not a run summary ({' '.join(str(e).split())})") from None
     if not isinstance(summary, dict):
         raise InputError(f"{path}: not a run summary (a JSON object)")

@@ -188,7 +188,7 @@ def test_a_clip_the_trace_disagrees_with_is_left_out_and_said(run_copy):
 @pytest.mark.parametrize("index, said", [
     ("{not json", "not a media index"),
     ('{"format": 2, "clips": []}', "not a media index of format 1"),
-    ('{"format": 1, "clips": [{"kind": "episode"}]}', "clip 1: `episode` missing or not a whole number"),
+    ('{"format": 1, "clips": [{"kind": "episode"}]}', "clip 1: `episode` missing"),
     ('{"format": 1, "clips": [{"kind": "episode", "episode": 1, "action": null, "verdict": null, "file": '
      '"../../etc/passwd", "poster": "media/a.png", "frames": 1, "sim_s": 1}]}', "is not a path under media/"),
 ])

@@ -26,11 +26,12 @@ from typing import Callable
 from .. import assets
 from ..diagnostics import InputError
 from ..model import Param
-from ..rundir import Event, RunDir, read_run
+from ..io import TRACE
+from ..rundir import Event, RunDir, read_media, read_run
 from .agent import Agent, Options
 from .executor import fact_text, parse_literal
 from .kb import KAction, KnowledgeBase
-from .run import load_knowledge, scenario_digest
+from .run import _settings as _checked_settings, load_knowledge, scenario_digest
 from .trace import Trace
 
 AEP = re.compile(r"(?P<name>[^(]+)\((?P<args>[^)]*)\)\[(?P<param>[^\]]+)\](?:#\d+)?(?:#probe)?")  # incubate.AEP.__str__
@@ -197,6 +198,10 @@ class Replay:
         if unknown:
             raise InputError(f"{self.run.path}: the trace runs {', '.join(unknown)}, which neither the scenario, "
                              f"nor a `learned` record, nor domain.learned.pddl defines")
+        for step in (*clip.setup, *clip.steps):  # the rule --knowledge holds controllers.yaml to
+            _checked_settings(self.kb.base_action(self.kb[step.name]), {"settings": step.settings},
+                              f"{self.run.path / TRACE}:{step.record.line}", step.name)
+        read_media(self.run.path)  # the index, checked as `cpsdsl report` checks it
         index = read_index(self.run.path)
         if index is not None and (index["fps"], index["size"]) != (recording.fps, [recording.width, recording.height]):
             w, h = index["size"]

@@ -9,7 +9,8 @@ cases:
   symbolic-run:
     message: "only a pybullet run can be replayed"
   action-without-params:
-    message: "not a run this cpsdsl can replay"
+    names: "{copy}/trace.jsonl:2"
+    message: "`action` record: `params` missing"
   index-not-an-index:
     names: "{copy}/media/index.json"
     message: "not a media index"
