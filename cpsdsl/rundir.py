@@ -125,7 +125,7 @@ def _check(record: Any, kind: str, where: str, what: str = "") -> dict[str, Any]
     else an InputError at `where` (`file`, `file:line`) naming `what` (a record, an entry) and the field."""
     at = f"{where}: {what}: " if what else f"{where}: "
     if not isinstance(record, dict):
-        raise InputError(f"{at}not a JSON object")
+        raise InputError(f"{at}not a mapping")
     fields, optional = (FIELDS[kind], OPTIONAL.get(kind, set())) if kind in FIELDS else (_EVENT, set(_EVENT))
     for name, type_ in fields.items():
         owner, _, key = name.rpartition(".")
@@ -233,11 +233,12 @@ def read_run(path: str | Path) -> RunDir:
     summary = _summary(path / SUMMARY)
     version = _format(summary, path / SUMMARY)
     _check(summary, SUMMARY, str(path / SUMMARY))
+    events = read_events(path / TRACE)
     controllers = read_controllers(path / CONTROLLERS)
     for name, entry in controllers.items():
         _check(entry, CONTROLLERS, str(path / CONTROLLERS), f"`{name}`")
-    return RunDir(path, version, summary, read_events(path / TRACE), _pddl(path / DOMAIN),
-                  _pddl(path / LEARNED_DOMAIN), controllers, _text(path / SCENARIO) if (path / SCENARIO).is_file() else None)
+    return RunDir(path, version, summary, events, _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), controllers,
+                  _text(path / SCENARIO) if (path / SCENARIO).is_file() else None)
 
 
 def read_events(path: str | Path) -> tuple[Event, ...]:

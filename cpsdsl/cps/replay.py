@@ -109,6 +109,9 @@ def _plan_clip(run: RunDir, episode: int | None, variant: str | None) -> Clip:
     name, args = m["name"], tuple(a.strip() for a in m["args"].split(",") if a.strip())
     setup = _episode_steps(run, aep["context_episode"])[:aep["context_step"]]
     base = _settings(run, name)
+    if isinstance(v["param"], list) != isinstance(v["value"], list):  # a joint search varies two, one value each
+        raise InputError(f"{run.path / TRACE}:{v.line}: `variant` record: `param` {json.dumps(v['param'])} "
+                         f"and `value` {json.dumps(v['value'])} are not one value per parameter")
     varied = dict(zip(v["param"], v["value"])) if isinstance(v["param"], list) else {v["param"]: v["value"]}  # joint
     return Clip("variant", v.episode, name, k, setup, (Step(name, args, {**base, **varied}, v),))
 
