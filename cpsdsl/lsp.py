@@ -18,16 +18,30 @@ What an editor gets, all from the parts `cpsdsl check` and `cpsdsl fmt` use:
 Positions: cpsdsl counts lines and columns from 1 in characters; LSP from 0
 in the code units the client negotiated (UTF-16 unless it asks otherwise),
 so every position goes through the document's position codec.
+
+Every request gets a reply, and no Python traceback is part of one: a request
+on a document the client never opened is answered from disk only for a `file:`
+URI of a regular file of at most MAX_DOCUMENT_BYTES (else an empty result), a
+request whose params do not parse (a negative position) gets an Invalid Params
+error, and a handler that fails answers an internal error in one line.
 """
 
 from __future__ import annotations
 
+import functools
+import logging
 import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
+from urllib.parse import unquote
 
 from lsprotocol import types
+from pygls.exceptions import JsonRpcException, JsonRpcInternalError, JsonRpcInvalidParams
+from pygls.protocol import LanguageServerProtocol
+from pygls.uris import to_fs_path
+from pygls.workspace import TextDocument
 
 try:  # pygls 2
     from pygls.lsp.server import LanguageServer
@@ -47,6 +61,8 @@ _EXTENT = re.compile(r'[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[A-Za-z_][A-Za-
 _SEVERITY = {"error": types.DiagnosticSeverity.Error, "warning": types.DiagnosticSeverity.Warning}
 _GROUNDING_WORDS = ("not", "and", "or", "exists", "forall", "latched", "true", "false")
 _PROPERTY_WORDS = ("mass", "friction", "restitution", "color", "static", "at", "on", "joint")
+MAX_DOCUMENT_BYTES = 8 * 2**20  # a scenario is a few KB; the cap cpsdsl has on every input (pddl.read)
+_log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -243,18 +259,40 @@ def _unit_at(w: Word) -> str | None:
 # The server
 
 
+class _Protocol(LanguageServerProtocol):
+    """pygls's protocol, but a request whose params do not parse (a negative or huge position)
+    gets its reply, an Invalid Params error; pygls only logs it and the client waits for good."""
+
+    def structure_message(self, data):
+        try:
+            return super().structure_message(data)
+        except JsonRpcException:
+            if isinstance(data, dict) and "id" in data and "method" in data:
+                error = JsonRpcInvalidParams(f"invalid params of {data['method']} (a position is two whole numbers "
+                                             f"from 0, below 2**31)")
+                self._send_response(data["id"], None, error.to_response_error())
+            raise
+
+
 class CpsServer(LanguageServer):
     """pygls's server with the analysis of every open document."""
 
     def __init__(self):
-        super().__init__("cpsdsl", __version__)
+        super().__init__("cpsdsl", __version__, protocol_cls=_Protocol)
         self.analyses: dict[str, Analysis] = {}
 
-    def document(self, uri: str):
-        return self.workspace.get_text_document(uri)
+    def document(self, uri: str) -> TextDocument | None:
+        """The client's document at `uri`; one it never opened, from disk (`_disk_text`); None if neither."""
+        opened = self.workspace.text_documents.get(unquote(uri))
+        if opened is not None:
+            return opened
+        text = _disk_text(uri)
+        return None if text is None else TextDocument(uri, source=text, position_codec=self.workspace.position_codec)
 
-    def analysis(self, uri: str) -> Analysis:
+    def analysis(self, uri: str) -> Analysis | None:
         doc = self.document(uri)
+        if doc is None:
+            return None
         a = self.analyses.get(uri)
         if a is None or a.text != doc.source:
             a = self.analyses[uri] = analyse(_path_of(doc), doc.source)
@@ -262,6 +300,8 @@ class CpsServer(LanguageServer):
 
     def validate(self, uri: str) -> None:
         doc = self.document(uri)
+        if doc is None:  # a change or save of a document the client never opened
+            return
         a = self.analysis(uri)
         lines = a.text.split("\n")
         out = [self._diagnostic(doc, lines, a, d) for d in a.diagnostics]
@@ -291,7 +331,43 @@ class CpsServer(LanguageServer):
 
 
 def _path_of(doc) -> Path:
-    return Path(doc.path).absolute() if doc.path else Path.cwd() / "untitled.cps"
+    """Where a document is, for its `use`: only a `file:` URI names a file (pygls reads any URI's path as one)."""
+    path = to_fs_path(doc.uri)
+    return Path(path).absolute() if path else Path.cwd() / "untitled.cps"
+
+
+def _disk_text(uri: str) -> str | None:
+    """The text of a `file:` URI's regular file of at most MAX_DOCUMENT_BYTES in UTF-8; None for
+    any other scheme, a FIFO or a device (opened without waiting for a writer), or a file too large."""
+    path = to_fs_path(uri)
+    if path is None:
+        return None
+    try:
+        with open(os.open(path, os.O_RDONLY | os.O_NONBLOCK), "rb") as f:
+            info = os.fstat(f.fileno())
+            if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_DOCUMENT_BYTES:
+                return None
+            data = f.read(MAX_DOCUMENT_BYTES + 1)
+        return data.decode("utf-8") if len(data) <= MAX_DOCUMENT_BYTES else None
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def _answers(empty=None):
+    """A request's handler that replies `empty` for a document it cannot have, and whose failure
+    is a one-line internal error (pygls would send the Python traceback); the log keeps it."""
+    def wrap(handler):
+        @functools.wraps(handler)
+        def answered(ls: CpsServer, params):
+            if ls.document(params.text_document.uri) is None:
+                return empty
+            try:
+                return handler(ls, params)
+            except Exception as e:
+                _log.exception("%s failed", handler.__name__)
+                raise JsonRpcInternalError(f"cpsdsl: internal error: {type(e).__name__}: {e}") from None
+        return answered
+    return wrap
 
 
 def _uri(label: str) -> str:
@@ -443,6 +519,7 @@ def make_server() -> CpsServer:
         ls.publish(params.text_document.uri, [], None)
 
     @ls.feature(types.TEXT_DOCUMENT_HOVER)
+    @_answers()
     def hover(ls: CpsServer, params: types.HoverParams):
         a, w = _word(ls, params.text_document.uri, params.position)
         if w is None:
@@ -458,6 +535,7 @@ def make_server() -> CpsServer:
                            _range(doc, a.text.split("\n"), w.line, w.start, w.end))
 
     @ls.feature(types.TEXT_DOCUMENT_DEFINITION)
+    @_answers()
     def definition(ls: CpsServer, params: types.DefinitionParams):
         a, w = _word(ls, params.text_document.uri, params.position)
         if w is None or builtin_doc(w) is not None:
@@ -466,6 +544,7 @@ def make_server() -> CpsServer:
         return _name_location(ls.document(params.text_document.uri), a, d.name) if d else None
 
     @ls.feature(types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[":", " ", "("]))
+    @_answers(types.CompletionList(is_incomplete=False, items=[]))
     def completion(ls: CpsServer, params: types.CompletionParams):
         a = ls.analysis(params.text_document.uri)
         pos = ls.document(params.text_document.uri).position_codec.position_from_client_units(
@@ -473,6 +552,7 @@ def make_server() -> CpsServer:
         return types.CompletionList(is_incomplete=False, items=completions(a, pos.line, pos.character))
 
     @ls.feature(types.TEXT_DOCUMENT_FORMATTING)
+    @_answers()
     def formatting(ls: CpsServer, params: types.DocumentFormattingParams):
         doc = ls.document(params.text_document.uri)
         out, _ = format_text(doc.source, str(_path_of(doc)))
