@@ -269,6 +269,22 @@ def test_replay_refuses_settings_no_controller_has(copies, kind, path, value, sa
     assert said in err, err
 
 
+@pytest.mark.parametrize("change, said", [
+    (lambda recs: [r for r in recs if r["type"] != "aep"], "no `aep` record of 'push(cover, loc_a)[movement_magnitude]'"),
+    (lambda recs: [{**r, "aep": "push[rate"} if r["type"] in ("aep", "variant") else r for r in recs],
+     "`aep` 'push[rate' is not an AEP"),
+])
+def test_replay_refuses_a_variant_its_trace_does_not_place(copies, change, said):
+    run = copies.fresh()
+    pybullet_run(run)
+    recs = change(records(run))
+    write_records(run, recs)
+    line = next(n for n, r in enumerate(recs, 1) if r["type"] == "variant")
+    code, err = copies.run("replay", str(run), "--variant", "1", "--fps", "1", "--size", "32x24")
+    assert_refused(code, err, f"{run / 'trace.jsonl'}:{line}: `variant` record: ")
+    assert said in err, err
+
+
 def test_report_and_replay_exit_2_on_a_sample_of_those_cases(copies, pristine):
     """The commands on what `read_run` refused above: a sample (every record type, the summary,
     a controllers entry), each through `cpsdsl.cli.main`, in a run that says it is a pybullet one."""

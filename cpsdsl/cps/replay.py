@@ -101,17 +101,24 @@ def _plan_clip(run: RunDir, episode: int | None, variant: str | None) -> Clip:
         if not k:
             raise InputError(f"{run.path}: `{variant}` was not learned from a variant of this run")
     v = variants[k - 1]
-    aep = [e for e in run.of_type("aep") if e.line < v.line and e["aep"] == v["aep"] and e.incubation == v.incubation][-1]
+    at = f"{run.path / TRACE}:{v.line}: `variant` record"
+    aeps = [e for e in run.of_type("aep") if e.line < v.line and e["aep"] == v["aep"] and e.incubation == v.incubation]
+    if not aeps:
+        raise InputError(f"{at}: no `aep` record of {v['aep']!r} in incubation {v.incubation} before it, which would "
+                         f"say where it ran from")
+    aep = aeps[-1]
     if "context_step" not in aep.raw:
         raise InputError(f"{run.path}: its trace does not say where variants ran from (a run of an older cpsdsl): "
                          f"only its episodes can be replayed")
     m = AEP.fullmatch(v["aep"])
+    if m is None:
+        raise InputError(f"{at}: `aep` {v['aep']!r} is not an AEP, `action(arg, ...)[param]`")
     name, args = m["name"], tuple(a.strip() for a in m["args"].split(",") if a.strip())
     setup = _episode_steps(run, aep["context_episode"])[:aep["context_step"]]
     base = _settings(run, name)
     if isinstance(v["param"], list) != isinstance(v["value"], list):  # a joint search varies two, one value each
-        raise InputError(f"{run.path / TRACE}:{v.line}: `variant` record: `param` {json.dumps(v['param'])} "
-                         f"and `value` {json.dumps(v['value'])} are not one value per parameter")
+        raise InputError(f"{at}: `param` {json.dumps(v['param'])} and `value` {json.dumps(v['value'])} are not one "
+                         f"value per parameter")
     varied = dict(zip(v["param"], v["value"])) if isinstance(v["param"], list) else {v["param"]: v["value"]}  # joint
     return Clip("variant", v.episode, name, k, setup, (Step(name, args, {**base, **varied}, v),))
 
