@@ -234,6 +234,9 @@ def read_run(path: str | Path) -> RunDir:
     version = _format(summary, path / SUMMARY)
     _check(summary, SUMMARY, str(path / SUMMARY))
     events = read_events(path / TRACE)
+    if not any(e.type == "end" for e in events):  # written however a run ended, before summary.json
+        raise InputError(f"{path / TRACE}: no `end` record, which every finished run's trace has (cut short, "
+                         f"or not this run's)")
     controllers = read_controllers(path / CONTROLLERS)
     for name, entry in controllers.items():
         _check(entry, CONTROLLERS, str(path / CONTROLLERS), f"`{name}`")

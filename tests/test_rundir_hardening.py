@@ -173,6 +173,8 @@ def test_every_trace_record_tampered_is_refused_at_its_line(copies, pristine):
     ("trace.jsonl", lambda t: t + '{"type": "end", "solved": NaN}\n', ":{next}: not a JSON record (NaN"),
     ("trace.jsonl", lambda t: t + "[" * 100000 + "\n", ":{next}: not a JSON record"),
     ("trace.jsonl", lambda t: "\xff", "cannot read"),
+    ("trace.jsonl", lambda t: "", "no `end` record"),
+    ("trace.jsonl", lambda t: t.rsplit("\n", 2)[0] + "\n", "no `end` record"),
     ("summary.json", lambda t: "", "not a run summary"),
     ("summary.json", lambda t: "[]", "not a run summary"),
     ("summary.json", lambda t: re.sub(r'"noe": \d+', '"noe": Infinity', t), "not a run summary (Infinity"),
