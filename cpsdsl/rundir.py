@@ -262,8 +262,8 @@ def read_events(path: str | Path) -> tuple[Event, ...]:
             raise InputError(f"{path}:{number}: not a JSON record ({getattr(e, 'msg', e)})") from None
         if not isinstance(record, dict) or not isinstance(record.get("type"), str):
             raise InputError(f"{path}:{number}: not a trace record (a JSON object with a string `type`)")
-        events.append(Event.from_record(_check(record, record["type"], f"{path}:{number}", f"`{record['type']}` record"),
-                                        number))
+        kind = record["type"]
+        events.append(Event.from_record(_check(record, kind, f"{path}:{number}", f"`{kind}` record"), number))
     return tuple(events)
 
 
@@ -296,7 +296,8 @@ def read_media(path: str | Path) -> tuple[Clip, ...] | None:
     except (ValueError, RecursionError) as e:
         raise InputError(f"{index}: not a media index ({e})") from None
     if not isinstance(doc, dict) or doc.get("format") != MEDIA_FORMAT:
-        raise InputError(f"{index}: not a media index of format {MEDIA_FORMAT} (an object with `format`: {MEDIA_FORMAT})")
+        raise InputError(f"{index}: not a media index of format {MEDIA_FORMAT} "
+                         f"(an object with `format`: {MEDIA_FORMAT})")
     _check(doc, MEDIA_INDEX, str(index))
     return tuple(_clip(c, index, n) for n, c in enumerate(doc["clips"], 1))
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 import os
 import queue
 import time
-from pathlib import Path
 
 import pytest
 
@@ -68,7 +67,8 @@ def test_a_never_opened_document_is_read_only_from_a_regular_file(server, tmp_pa
     at = position(SCENARIO, "near(o, l", 1)
     hover = reply(server, "textDocument/hover", {"textDocument": {"uri": real.as_uri()}, "position": at})
     assert catalog.RELATIONS["near"].doc in hover["result"]["contents"]["value"]  # a regular file is read
-    for uri in (f"http://example.com{real}", f"https://example.com{real}", f"untitled:{real}", f"vscode-remote://x{real}",
+    for uri in (f"http://example.com{real}", f"https://example.com{real}", f"untitled:{real}",
+                f"vscode-remote://x{real}",
                 (tmp_path / "missing.cps").as_uri(), tmp_path.as_uri(), fifo.as_uri(), big.as_uri(), latin.as_uri(),
                 "file:///dev/zero", "not a uri", ""):
         for method, params in requests(uri, at):
@@ -88,7 +88,8 @@ def test_a_position_that_is_no_position_gets_a_reply(server, tmp_path):
     for pos in ({"line": 10**6, "character": 5}, {"line": 0, "character": 10**6}, {"line": 2**31 - 1, "character": 0}):
         for method, params in requests(uri, pos)[:3]:
             assert "error" not in reply(server, method, params), (pos, method)
-    hover = reply(server, "textDocument/hover", {"textDocument": {"uri": uri}, "position": position(SCENARIO, "near(o, l", 1)})
+    at = position(SCENARIO, "near(o, l", 1)
+    hover = reply(server, "textDocument/hover", {"textDocument": {"uri": uri}, "position": at})
     assert catalog.RELATIONS["near"].doc in hover["result"]["contents"]["value"]  # and the server still serves
 
 

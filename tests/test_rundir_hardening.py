@@ -138,7 +138,7 @@ def test_every_summary_and_controllers_field_tampered_is_refused_by_name(copies,
     cases = list(field_cases(summary, "summary.json"))
     for (label, _, field), run in zip(cases, copies.each("summary.json", (json.dumps(c[1]) for c in cases))):
         code, err = copies.read(run)
-        assert_refused(code, err, f"{run / 'summary.json'}: ", None if "nan" in label or "inf" in label else field,
+        assert_refused(code, err, f"{run / 'summary.json'}: ", None if label.endswith(("=nan", "=inf")) else field,
                        label)
     controllers = yaml.safe_load((pristine / "controllers.yaml").read_text())["controllers"]
     learned = next(a for a, e in controllers.items() if "provenance" in e)
@@ -158,8 +158,8 @@ def test_every_trace_record_tampered_is_refused_at_its_line(copies, pristine):
     texts = ("".join(json.dumps(r) + "\n" for r in [*recs[:i], changed, *recs[i + 1:]]) for i, _, changed, _ in cases)
     for (i, label, _, field), run in zip(cases, copies.each("trace.jsonl", texts)):
         code, err = copies.read(run)
-        assert_refused(code, err, f"{run / 'trace.jsonl'}:{i + 1}: ", None if "nan" in label or "inf" in label else field,
-                       f"{recs[i]['type']} {label}")
+        named = None if label.endswith(("=nan", "=inf")) else field  # NaN and Infinity: the line is no JSON
+        assert_refused(code, err, f"{run / 'trace.jsonl'}:{i + 1}: ", named, f"{recs[i]['type']} {label}")
     assert set(first) >= {"episode", "action", "incubation", "aep_list", "aep", "variant", "learned", "resolved", "end"}
     assert len(cases) > 400
 
@@ -272,7 +272,8 @@ def test_replay_refuses_settings_no_controller_has(copies, kind, path, value, sa
 
 
 @pytest.mark.parametrize("change, said", [
-    (lambda recs: [r for r in recs if r["type"] != "aep"], "no `aep` record of 'push(cover, loc_a)[movement_magnitude]'"),
+    (lambda recs: [r for r in recs if r["type"] != "aep"],
+     "no `aep` record of 'push(cover, loc_a)[movement_magnitude]'"),
     (lambda recs: [{**r, "aep": "push[rate"} if r["type"] in ("aep", "variant") else r for r in recs],
      "`aep` 'push[rate' is not an AEP"),
 ])
@@ -294,7 +295,7 @@ def test_report_and_replay_exit_2_on_a_sample_of_those_cases(copies, pristine):
     recs = records(pristine)
     first = {r["type"]: i for i, r in reversed(list(enumerate(recs)))}
     controllers = yaml.safe_load((pristine / "controllers.yaml").read_text())
-    samples = [("summary.json", json.dumps(doc), "summary.json: ", None if "nan" in label or "inf" in label else field)
+    samples = [("summary.json", json.dumps(doc), "summary.json: ", None if label.endswith(("=nan", "=inf")) else field)
                for n, (label, doc, field) in enumerate(field_cases(summary, "summary.json")) if n % 9 == 0]
     for kind, i in first.items():
         for n, (_, changed, field) in enumerate(field_cases(recs[i], kind)):
