@@ -271,6 +271,25 @@ def test_replay_refuses_settings_no_controller_has(copies, kind, path, value, sa
     assert said in err, err
 
 
+def test_replay_refuses_what_it_cannot_rebuild_an_action_or_an_asset_folder_from(copies):
+    run = copies.fresh()
+    pybullet_run(run)
+    recs = records(run)
+    learned = next(n for n, r in enumerate(recs) if r["type"] == "learned")
+    for change, said in ((lambda r: {**r, "params": ["o"]}, "a parameter is not `name: type`"),
+                         (lambda r: {**r, "action": "nowhere"}, "controllers.yaml has no entry for it")):
+        write_records(run, [*recs[:learned], change(recs[learned]), *recs[learned + 1:]])
+        code, err = copies.run("replay", str(run), "--episode", "1", "--fps", "1", "--size", "32x24")
+        assert_refused(code, err, f"{run / 'trace.jsonl'}:{learned + 1}: `learned` record of ")
+        assert said in err, err
+    write_records(run, recs)
+    summary = json.loads((run / "summary.json").read_text())
+    (run / "summary.json").write_text(json.dumps({**summary, "assets": {"cup": {"file": "a/b/c/d/e.obj",
+                                                                               "path": "/e.obj"}}}))
+    code, err = copies.run("replay", str(run), "--episode", "1", "--fps", "1", "--size", "32x24")
+    assert_refused(code, err, f"{run / 'summary.json'}: `assets`: `cup`")
+
+
 @pytest.mark.parametrize("change, said", [
     (lambda recs: [r for r in recs if r["type"] != "aep"],
      "no `aep` record of 'push(cover, loc_a)[movement_magnitude]'"),

@@ -145,7 +145,10 @@ def knowledge(model, run: RunDir) -> KnowledgeBase:
     its domain.learned.pddl), and each it learned, from its `learned` record and controllers.yaml."""
     kb = load_knowledge(model, run.path) if "knowledge" in run.summary else KnowledgeBase.from_model(model)
     for e in run.of_type("learned"):
-        entry = run.controllers[e["action"]]
+        entry = run.controllers.get(e["action"])
+        if entry is None or any(len(p.split(": ")) != 2 for p in e["params"]):
+            why = "controllers.yaml has no entry for it" if entry is None else "a parameter is not `name: type`"
+            raise InputError(f"{run.path / TRACE}:{e.line}: `learned` record of `{e['action']}`: {why}")
         kb.actions[e["action"]] = KAction(
             e["action"], entry["base"], tuple(Param(*p.split(": ")) for p in e["params"]),
             tuple(map(parse_literal, e["pre"])), tuple(map(parse_literal, e["eff"])),
@@ -153,11 +156,16 @@ def knowledge(model, run: RunDir) -> KnowledgeBase:
     return kb
 
 
-def asset_roots(summary: dict) -> tuple[str, ...]:
+def asset_roots(summary: dict, where: str = "summary.json") -> tuple[str, ...]:
     """The folders the run found its asset files in: a replay looks there too, so a scenario kept
     elsewhere (`--scenario RUN_DIR/scenario.cps`) still finds them; the digest says whether they
     are still the same files."""
-    return tuple(dict.fromkeys(str(assets.root(a["file"], a["path"])) for a in summary.get("assets", {}).values()))
+    found = summary.get("assets", {})
+    for entity, a in found.items():
+        if not 0 < len(Path(a["file"]).parts) <= len(Path(a["path"]).parents):
+            raise InputError(f"{where}: `assets`: `{entity}` was found at {a['path']!r}, which cannot hold "
+                             f"its file {a['file']!r}")
+    return tuple(dict.fromkeys(str(assets.root(a["file"], a["path"])) for a in found.values()))
 
 
 class Replay:
@@ -178,7 +186,7 @@ class Replay:
             raise InputError(f"{run_dir}: summary.json does not say which file the scenario was; give it with --scenario FILE")
         if not file.is_file():
             raise InputError(f"{file}: no such file (the run's scenario); give it with --scenario FILE")
-        self.model = model = load(file, (*search_path, *asset_roots(s)))
+        self.model = model = load(file, (*search_path, *asset_roots(s, str(run_dir / "summary.json"))))
         if model.name != s.get("scenario"):
             raise InputError(f"{file}: scenario `{model.name}`, but the run was of `{s.get('scenario')}`")
         if s.get("scenario_digest") not in (None, scenario_digest(model)):
