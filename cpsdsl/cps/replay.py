@@ -26,11 +26,12 @@ from typing import Callable
 from .. import assets
 from ..diagnostics import InputError
 from ..model import Param
-from ..rundir import Event, RunDir, read_run
+from ..io import TRACE
+from ..rundir import Event, RunDir, read_media, read_run
 from .agent import Agent, Options
 from .executor import fact_text, parse_literal
 from .kb import KAction, KnowledgeBase
-from .run import load_knowledge, scenario_digest
+from .run import _settings as _checked_settings, load_knowledge, scenario_digest
 from .trace import Trace
 
 AEP = re.compile(r"(?P<name>[^(]+)\((?P<args>[^)]*)\)\[(?P<param>[^\]]+)\](?:#\d+)?(?:#probe)?")  # incubate.AEP.__str__
@@ -100,14 +101,24 @@ def _plan_clip(run: RunDir, episode: int | None, variant: str | None) -> Clip:
         if not k:
             raise InputError(f"{run.path}: `{variant}` was not learned from a variant of this run")
     v = variants[k - 1]
-    aep = [e for e in run.of_type("aep") if e.line < v.line and e["aep"] == v["aep"] and e.incubation == v.incubation][-1]
+    at = f"{run.path / TRACE}:{v.line}: `variant` record"
+    aeps = [e for e in run.of_type("aep") if e.line < v.line and e["aep"] == v["aep"] and e.incubation == v.incubation]
+    if not aeps:
+        raise InputError(f"{at}: no `aep` record of {v['aep']!r} in incubation {v.incubation} before it, which would "
+                         f"say where it ran from")
+    aep = aeps[-1]
     if "context_step" not in aep.raw:
         raise InputError(f"{run.path}: its trace does not say where variants ran from (a run of an older cpsdsl): "
                          f"only its episodes can be replayed")
     m = AEP.fullmatch(v["aep"])
+    if m is None:
+        raise InputError(f"{at}: `aep` {v['aep']!r} is not an AEP, `action(arg, ...)[param]`")
     name, args = m["name"], tuple(a.strip() for a in m["args"].split(",") if a.strip())
     setup = _episode_steps(run, aep["context_episode"])[:aep["context_step"]]
     base = _settings(run, name)
+    if isinstance(v["param"], list) != isinstance(v["value"], list):  # a joint search varies two, one value each
+        raise InputError(f"{at}: `param` {json.dumps(v['param'])} and `value` {json.dumps(v['value'])} are not one "
+                         f"value per parameter")
     varied = dict(zip(v["param"], v["value"])) if isinstance(v["param"], list) else {v["param"]: v["value"]}  # joint
     return Clip("variant", v.episode, name, k, setup, (Step(name, args, {**base, **varied}, v),))
 
@@ -134,7 +145,10 @@ def knowledge(model, run: RunDir) -> KnowledgeBase:
     its domain.learned.pddl), and each it learned, from its `learned` record and controllers.yaml."""
     kb = load_knowledge(model, run.path) if "knowledge" in run.summary else KnowledgeBase.from_model(model)
     for e in run.of_type("learned"):
-        entry = run.controllers[e["action"]]
+        entry = run.controllers.get(e["action"])
+        if entry is None or any(len(p.split(": ")) != 2 for p in e["params"]):
+            why = "controllers.yaml has no entry for it" if entry is None else "a parameter is not `name: type`"
+            raise InputError(f"{run.path / TRACE}:{e.line}: `learned` record of `{e['action']}`: {why}")
         kb.actions[e["action"]] = KAction(
             e["action"], entry["base"], tuple(Param(*p.split(": ")) for p in e["params"]),
             tuple(map(parse_literal, e["pre"])), tuple(map(parse_literal, e["eff"])),
@@ -142,11 +156,16 @@ def knowledge(model, run: RunDir) -> KnowledgeBase:
     return kb
 
 
-def asset_roots(summary: dict) -> tuple[str, ...]:
+def asset_roots(summary: dict, where: str = "summary.json") -> tuple[str, ...]:
     """The folders the run found its asset files in: a replay looks there too, so a scenario kept
     elsewhere (`--scenario RUN_DIR/scenario.cps`) still finds them; the digest says whether they
     are still the same files."""
-    return tuple(dict.fromkeys(str(assets.root(a["file"], a["path"])) for a in summary.get("assets", {}).values()))
+    found = summary.get("assets", {})
+    for entity, a in found.items():
+        if not 0 < len(Path(a["file"]).parts) <= len(Path(a["path"]).parents):
+            raise InputError(f"{where}: `assets`: `{entity}` was found at {a['path']!r}, which cannot hold "
+                             f"its file {a['file']!r}")
+    return tuple(dict.fromkeys(str(assets.root(a["file"], a["path"])) for a in found.values()))
 
 
 class Replay:
@@ -167,7 +186,7 @@ class Replay:
             raise InputError(f"{run_dir}: summary.json does not say which file the scenario was; give it with --scenario FILE")
         if not file.is_file():
             raise InputError(f"{file}: no such file (the run's scenario); give it with --scenario FILE")
-        self.model = model = load(file, (*search_path, *asset_roots(s)))
+        self.model = model = load(file, (*search_path, *asset_roots(s, str(run_dir / "summary.json"))))
         if model.name != s.get("scenario"):
             raise InputError(f"{file}: scenario `{model.name}`, but the run was of `{s.get('scenario')}`")
         if s.get("scenario_digest") not in (None, scenario_digest(model)):
@@ -197,6 +216,10 @@ class Replay:
         if unknown:
             raise InputError(f"{self.run.path}: the trace runs {', '.join(unknown)}, which neither the scenario, "
                              f"nor a `learned` record, nor domain.learned.pddl defines")
+        for step in (*clip.setup, *clip.steps):  # the rule --knowledge holds controllers.yaml to
+            _checked_settings(self.kb.base_action(self.kb[step.name]), {"settings": step.settings},
+                              f"{self.run.path / TRACE}:{step.record.line}", step.name)
+        read_media(self.run.path)  # the index, checked as `cpsdsl report` checks it
         index = read_index(self.run.path)
         if index is not None and (index["fps"], index["size"]) != (recording.fps, [recording.width, recording.height]):
             w, h = index["size"]
