@@ -43,6 +43,7 @@ TYPES: dict[str, Callable[[Any], bool]] = {
     "list": lambda v: isinstance(v, list),
     "mapping": lambda v: isinstance(v, dict),
     "list of strings": lambda v: isinstance(v, list) and all(isinstance(x, str) for x in v),
+    "list of mappings": lambda v: isinstance(v, list) and all(isinstance(x, dict) for x in v),
     "[int, int]": lambda v: isinstance(v, list) and len(v) == 2 and all(TYPES["int"](x) for x in v),
     "mapping of {file, path}": lambda v: isinstance(v, dict) and all(
         isinstance(a, dict) and all(isinstance(a.get(k), str) for k in ("file", "path")) for a in v.values()),
@@ -72,7 +73,7 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
         "success_actions": "list of strings", "learned_actions": "list of strings", "learned_emitted": "int",
         "planning_wall_s": "float", "reset_wall_s": "float", "wall_s": "float", "knowledge": "string",
         "backend": "string", "scenario_file": "string or null", "scenario_digest": "string",
-        "assets": "mapping of {file, path}", "jitter_seed": "int or null"},
+        "assets": "mapping of {file, path}", "jitter_seed": "int or null", "world": "mapping"},
     CONTROLLERS: {  # an entry of `controllers:` (provenance.*: inside its `provenance`)
         "skill": "string", "base": "string", "settings": "mapping", "cost": "int", "bound": "mapping",
         "provenance": "mapping", "provenance.parent": "string", "provenance.param": "string",
@@ -82,8 +83,8 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
     "action": {
         "episode": "int", "index": "int", "name": "string", "args": "list of strings", "params": "mapping",
         "sim_s": "float", "observed_adds": "list of strings", "observed_deletes": "list of strings",
-        "missing": "list of strings", "unexpected_adds": "list of strings", "unexpected_deletes": "list of strings",
-        "verdict": "string", "message": "string"},
+        "missing": "list of strings", "margins": "list of mappings", "unexpected_adds": "list of strings",
+        "unexpected_deletes": "list of strings", "verdict": "string", "message": "string"},
     "unplannable": {"episode": "int", "action": "string"},
     "incubation": {"episode": "int", "incubation": "int", "failure": "string", "action": "string",
                    "args": "list of strings", "missing": "list of strings", "resumed": "bool"},
@@ -94,12 +95,12 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
     "variant": {
         "episode": "int", "incubation": "int", "aep": "string", "param": "string, or a list of two",
         "value": "number or string, or a list of two", "sim_s": "float", "missing": "list of strings",
-        "novel_adds": "list of strings", "novel_deletes": "list of strings", "controller": "string",
+        "margins": "list of mappings", "novel_adds": "list of strings", "novel_deletes": "list of strings", "controller": "string",
         "verdict": "string"},
     "learned": {"episode": "int", "incubation": "int", "action": "string", "mode": "string",
                 "params": "list of strings", "pre": "list of strings", "eff": "list of strings", "settings": "mapping"},
     "look_ahead": {"episode": "int", "incubation": "int", "action": "string", "failed_at": "int or null",
-                   "missing": "list of strings"},
+                   "missing": "list of strings", "margins": "list of mappings"},
     "resolved": {"episode": "int", "incubation": "int", "failure": "string", "by": "list of strings"},
     "revised": {"episode": "int", "incubation": "int", "action": "string", "precondition": "string",
                 "because": "string"},
@@ -112,11 +113,12 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
                              "sim_s": "float"},
 }
 OPTIONAL: dict[str, set[str]] = {
-    SUMMARY: {"format", "knowledge", "backend", "scenario_file", "scenario_digest", "assets", "jitter_seed"},
+    SUMMARY: {"format", "knowledge", "backend", "scenario_file", "scenario_digest", "assets", "jitter_seed", "world"},
     CONTROLLERS: {"bound", "provenance"},
     MEDIA_INDEX: {"fps", "size"},  # a page does without them; a replay's recorder requires them (sim.record)
     "episode": {"error"},
     "aep": {"context_episode", "context_step"},
+    **{kind: {"margins"} for kind in ("action", "variant", "look_ahead")},  # added in the third wave
 }
 
 
