@@ -453,7 +453,16 @@ class ControllerChange:
     scale: bool = False
 
 
-Change = Union[SetProperty, Move, AddEntity, RemoveEntity, Redefine, ControllerChange]
+@dataclass(frozen=True)
+class SetPlace:
+    """A named place of the world moved, or a new one added: `location loc_b = (x, y)` or
+    `region tray = (x0, y0) .. (x1, y1)` inside a novelty (the robot knows the original ones).
+    A moved location is a mark painted elsewhere: what stood at it stays where it stood."""
+
+    place: "Location | Region"
+
+
+Change = Union[SetProperty, Move, AddEntity, RemoveEntity, Redefine, ControllerChange, SetPlace]
 
 
 @dataclass(frozen=True)
@@ -594,6 +603,7 @@ class Model:
         predicates = {p.name: p for p in self.predicates}
         ctrl = list(self.controller_changes)
         table, robot = self.table, self.robot
+        locations, regions = {p.name: p for p in self.locations}, {r.name: r for r in self.regions}
         for ch in nov.changes:
             if isinstance(ch, SetProperty) and ch.joint is not None:
                 e = entities[ch.entity]
@@ -615,6 +625,15 @@ class Model:
                 predicates[ch.predicate] = replace(predicates[ch.predicate], grounding=ch.grounding)
             elif isinstance(ch, ControllerChange):
                 ctrl.append(ch)
+            elif isinstance(ch, SetPlace) and isinstance(ch.place, Location):
+                was = locations.get(ch.place.name)
+                if was is not None:  # the mark moves, not what stood on it: those keep their coordinates
+                    for name, e in entities.items():
+                        if e.placement.kind == "location" and e.placement.ref == was.name:
+                            entities[name] = replace(e, placement=Placement("xy", x=was.x, y=was.y))
+                locations[ch.place.name] = ch.place
+            elif isinstance(ch, SetPlace):
+                regions[ch.place.name] = ch.place
         if robot.z is None and table.height != self.table.height:
             robot = replace(robot, z=self.table.height)  # a higher or lower table does not move the arm
         return replace(
@@ -622,6 +641,8 @@ class Model:
             table=table,
             robot=robot,
             entities=tuple(entities.values()),
+            locations=tuple(locations.values()),
+            regions=tuple(regions.values()),
             predicates=tuple(predicates[p.name] for p in self.predicates),
             controller_changes=tuple(ctrl),
             novelty=novelty,

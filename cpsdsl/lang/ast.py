@@ -261,7 +261,7 @@ class ControllerChangeA:
     unit: Name | None = None
 
 
-ChangeA = Union[SetPropA, AddEntityA, RemoveEntityA, RedefineA, ControllerChangeA]
+ChangeA = Union[SetPropA, AddEntityA, RemoveEntityA, RedefineA, ControllerChangeA, LocationA, RegionA]
 
 
 @dataclass(frozen=True)

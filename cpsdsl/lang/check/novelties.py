@@ -94,6 +94,10 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
             r = _redefine(ck, ch, added)
             if r:
                 changes.append(r)
+        elif isinstance(ch, (ast.LocationA, ast.RegionA)):
+            place = _place(ck, ch, present)
+            if place:
+                changes.append(place)
         elif isinstance(ch, ast.ControllerChangeA):
             a = ck.actions.get(ch.action.value)
             if a is None:
@@ -117,6 +121,7 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
         _check_limits(ck, joints[key], span)
     _no_rule_in_a_circle(ck, it, changes)
     _no_stack_in_a_circle(ck, it, changes, {**ck.entities, **added})
+    _unfixed_without_mass(ck, it, changes, {**ck.entities, **added})
     return m.Novelty(it.name.value, it.description, tuple(changes), it.name.span)
 
 
@@ -181,7 +186,8 @@ def _set(ck: Checker, ch: ast.SetPropA, entities: dict[str, m.Entity], present: 
     else:
         e = entities[body]
         dims = dict(e.shape.dims)
-        names = {**dict.fromkeys(ENTITY_PROPS), "yaw": None, **dict.fromkeys(dims), "size": None, "at": None, "on": None}
+        names = {**dict.fromkeys(ENTITY_PROPS), "yaw": None, **dict.fromkeys(dims), "size": None, "at": None, "on": None,
+                 "static": None, "color": None}
     if prop not in names:
         what = "the table" if body == m.TABLE else "the robot" if body == m.ROBOT else f"`{body}`"
         ck.error(ch.prop.span, f"`{prop}` is not a property of {what} a novelty can change",
@@ -189,6 +195,8 @@ def _set(ck: Checker, ch: ast.SetPropA, entities: dict[str, m.Entity], present: 
         return None
     what = f"`{body}.{prop}`"
     v = ch.value
+    if prop in ("static", "color"):
+        return _look_or_fixing(ck, ch, what)
     if body not in (m.TABLE, m.ROBOT) and e.shape.asset and (prop in dims or prop == "size"):
         return _rescale(ck, ch, e)
     if prop in ("at", "on") or (prop == "size" and not ch.scale):
@@ -236,6 +244,53 @@ def _set(ck: Checker, ch: ast.SetPropA, entities: dict[str, m.Entity], present: 
     if physical(ck, v.span, prop, after, " after the novelty"):
         return m.SetProperty(body, prop, value, ch.scale)
     return None
+
+
+def _place(ck: Checker, ch: "ast.LocationA | ast.RegionA", present: set[str]) -> m.SetPlace | None:
+    """A location or region of the novelty's world: one of the scenario's moved (a location stays
+    a location, a region a region), or a new one whose name nothing else has."""
+    name, kind = ch.name.value, "location" if isinstance(ch, ast.LocationA) else "region"
+    other = ck.regions if kind == "location" else ck.locations
+    if name in other or name in present or name in ck.actions or name in ck.predicates:
+        what = ("a region" if name in ck.regions else "a location" if name in ck.locations
+                else "an entity" if name in present else "taken")
+        ck.error(ch.name.span, f"novelty sets {kind} `{name}`, but that name is {what}",
+                 hint=f"a novelty moves a {kind} of the scenario, or adds one under a new name")
+        return None
+    if kind == "location":
+        x, y = xy(ck, ch.coord, ch.span)
+        return m.SetPlace(m.Location(name, x, y))
+    (x0, y0), (x1, y1) = xy(ck, ch.lo, ch.span), xy(ck, ch.hi, ch.span)
+    if x0 >= x1 or y0 >= y1:
+        ck.error(ch.span, f"region `{name}` is empty or inverted", hint="write (x0, y0) .. (x1, y1) with x0 < x1, y0 < y1")
+        return None
+    return m.SetPlace(m.Region(name, x0, y0, x1, y1))
+
+
+def _look_or_fixing(ck: Checker, ch: ast.SetPropA, what: str) -> m.SetProperty | None:
+    """`E.color = NAME` (what the camera sees) or `E.static = true | false` (fixed in place or
+    not), each a word: a colour of the catalog, or true / false."""
+    v, prop = ch.value, ch.prop.value
+    words = ("true", "false") if prop == "static" else tuple(catalog.COLORS)
+    if ch.scale or not isinstance(v, ast.Name) or v.value not in words:
+        span = v.span if isinstance(v, (ast.Name, ast.Number)) else (v[0].span if v else ch.prop.span)
+        ck.error(span, f"{what} is set to a word", expected=" or ".join(f"`{w}`" for w in words[:12])
+                 + (" ..." if len(words) > 12 else ""),
+                 hint=did_you_mean(v.value, words) if isinstance(v, ast.Name) else None)
+        return None
+    value = v.value == "true" if prop == "static" else catalog.COLORS[v.value]
+    return m.SetProperty(ch.entity.value, prop, value)
+
+
+def _unfixed_without_mass(ck: Checker, it: ast.NoveltyDecl, changes, entities: dict[str, m.Entity]) -> None:
+    """A body a novelty frees (`static = false`) needs a mass: a static one was declared without any."""
+    massed = {ch.entity for ch in changes if isinstance(ch, m.SetProperty) and ch.prop == "mass" and ch.joint is None}
+    for ch in changes:
+        if (isinstance(ch, m.SetProperty) and ch.prop == "static" and ch.value is False
+                and entities[ch.entity].static and ch.entity not in massed):
+            ck.error(it.name.span, f"novelty `{it.name.value}` frees `{ch.entity}` (static = false), which was "
+                                   f"declared static, without giving it a mass",
+                     hint=f"add `{ch.entity}.mass = KG` to the novelty")
 
 
 def _rescale(ck: Checker, ch: ast.SetPropA, e: m.Entity) -> m.SetProperty | None:
