@@ -66,11 +66,48 @@ def folder(tmp_path, monkeypatch):
 
 
 _checked: set[Path] = set()
+_schema_problems: list[str] = []  # files a run of this process wrote that their JSON Schema refuses
+
+
+@pytest.fixture(scope="session", autouse=True)
+def written_files_follow_their_schemas():
+    """Every run directory a test writes in this process is held, as it is written, to the JSON
+    Schemas cpsdsl ships (cpsdsl/schemas/): summary.json, each trace record, controllers.yaml.
+    Checked there, not by walking folders afterwards, since tests tamper with copies on purpose."""
+    import jsonschema
+    import yaml
+
+    from cpsdsl import schema
+    from cpsdsl.cps import run as run_module
+
+    check = {name: jsonschema.Draft202012Validator(schema.load(name))
+             for name in ("summary.schema.json", "trace-record.schema.json", "controllers.schema.json")}
+    real = run_module.write_outputs
+
+    def checked(trace, *args, **kwargs):
+        real(trace, *args, **kwargs)
+        out = trace.out_dir
+        if out is None:
+            return
+        docs = [("summary.json", "summary.schema.json", json.loads((out / "summary.json").read_text()))]
+        docs += [(f"trace.jsonl:{i}", "trace-record.schema.json", json.loads(line))
+                 for i, line in enumerate((out / "trace.jsonl").read_text().splitlines(), 1)]
+        docs.append(("controllers.yaml", "controllers.schema.json", yaml.safe_load((out / "controllers.yaml").read_text())))
+        for where, name, doc in docs:
+            error = next(iter(check[name].iter_errors(doc)), None)
+            if error is not None:
+                _schema_problems.append(f"{out / where}: {error.message} (at {list(error.absolute_path)})")
+
+    run_module.write_outputs = checked
+    yield
+    run_module.write_outputs = real
 
 
 @pytest.fixture(autouse=True)
 def learned_pddl_is_valid(tmp_path_factory):
     yield
+    problems, _schema_problems[:] = list(_schema_problems), []
+    assert not problems, "written files their JSON Schema refuses:\n" + "\n".join(problems)
     from pddl import parse_domain, parse_problem
 
     from cpsdsl.pddl.planner import plan

@@ -94,12 +94,12 @@ def warn(text: str) -> None:
     print(f"cpsdsl: warning: {text}", file=sys.stderr)
 
 
-_ROW_TYPES = {"scenario": str, "strategy": str, "delta": int, "trial": int, "seed": int, "status": str}
-_MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
+ROW_TYPES = {"scenario": str, "strategy": str, "delta": int, "trial": int, "seed": int, "status": str}
+MEASURES = ("noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
              "variant_executions_to_success", "learned", "learned_emitted", "planning_wall_s", "reset_wall_s", "wall_s")
-_COUNTS = ("noe", "episodes", "variant_executions", "variant_executions_to_success", "learned", "learned_emitted")
-_MOST = 1e12  # far above any trial (a year is 3.2e7 s), far below where a sum of 10^6 rows overflows
-_FINISHED = ("noe", "episodes", "tac_sim_s", "wall_s")  # what every table and figure reads of a finished trial
+COUNTS = ("noe", "episodes", "variant_executions", "variant_executions_to_success", "learned", "learned_emitted")
+MOST = 1e12  # far above any trial (a year is 3.2e7 s), far below where a sum of 10^6 rows overflows
+FINISHED = ("noe", "episodes", "tac_sim_s", "wall_s")  # what every table and figure reads of a finished trial
 
 
 def _number(v) -> bool:
@@ -112,27 +112,27 @@ def row_problem(row) -> str | None:
     for a finished trial everything the report reads of it."""
     if not isinstance(row, dict):
         return "not an object"
-    for key, kind in _ROW_TYPES.items():
+    for key, kind in ROW_TYPES.items():
         if not isinstance(row.get(key), kind) or isinstance(row.get(key), bool):
             return f"`{key}` missing or not {kind.__name__}"
     if row["status"] not in STATUSES:
         return f"unknown status `{row['status']}`"
     if "novelty" not in row or not isinstance(row["novelty"], (str, type(None))):
         return "`novelty` missing or not a name"
-    for key in _MEASURES:
+    for key in MEASURES:
         v = row.get(key)
         if v is None:
             continue
         if not _number(v):
             return f"`{key}` is {v!r}, not a finite number"
-        if key in _COUNTS and not isinstance(v, int):
+        if key in COUNTS and not isinstance(v, int):
             return f"`{key}` is {v!r}, not a count"
-        if not 0 <= v <= _MOST:
-            return f"`{key}` is {v!r}, outside [0, {_MOST:g}]"
+        if not 0 <= v <= MOST:
+            return f"`{key}` is {v!r}, outside [0, {MOST:g}]"
     if row["status"] == "ok":
         if not isinstance(row.get("solved"), bool):
             return "`solved` missing or not true/false"
-        missing = [k for k in _FINISHED if row.get(k) is None]
+        missing = [k for k in FINISHED if row.get(k) is None]
         if missing:
             return f"a finished trial without `{missing[0]}`"
         actions = row.get("success_actions")
