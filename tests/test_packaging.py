@@ -45,7 +45,8 @@ def test_the_wheel_carries_the_data_the_package_reads(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     for needed in ("cpsdsl/py.typed", "cpsdsl/grammar/cps.lark", "cpsdsl/domains/kitchen.cpsd",
                    "cpsdsl/templates/page.css", "cpsdsl/pddl/templates/domain.pddl.j2",
-                   "cpsdsl/templates/new/kitchen.cps.j2", "cpsdsl/templates/new/workshop.rules.yaml.j2"):
+                   "cpsdsl/templates/new/kitchen.cps.j2", "cpsdsl/templates/new/workshop.rules.yaml.j2",
+                   "cpsdsl/schemas/summary.schema.json", "cpsdsl/schemas/trace-record.schema.json"):
         assert needed in names, needed
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
     meta = next(n for n in names if n.endswith(".dist-info/METADATA"))
