@@ -495,7 +495,7 @@ CASES = [
         {'s.cps': W + 'goal cooking(cup)\nnovelty n "d" {\n  cover.weight = 6\n}\n'},
         [
             's.cps:8:9: error: `weight` is not a property of `cover` a novelty can change',
-            '  expected `mass`, `friction`, `restitution`, `yaw`, `sx`, `sy`, `sz`, `size`, `at`, `on`',
+            '  expected `mass`, `friction`, `restitution`, `yaw`, `sx`, `sy`, `sz`, `size`, `at`, `on`, `static`, `color`',
         ],
         id='nov_prop',
     ),
