@@ -41,7 +41,7 @@ def run(name: str, out: Path, strategy: str = "paper", seed: int = 0, novelty: s
                         backend="symbolic", world_options={"rules": RULES})
 
 
-ADDED = {"context_episode", "context_step"}  # record fields added since (issue 15): not the strategy's doing
+ADDED = {"context_episode", "context_step", "margins"}  # record fields added since (issues 15, 23): not the strategy's doing
 
 
 @pytest.mark.parametrize("name, seed, digest", [
