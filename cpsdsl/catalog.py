@@ -83,6 +83,16 @@ SKILLS: dict[str, SkillSig] = {
         "closed gripper straight down onto the target's handle at speed rate, at most movement_magnitude past "
         "contact, and no harder than force: once the contact force reaches it the poke holds where it is",
     ),
+    "motion": SkillSig(
+        ("target",),
+        {"x1": "length", "y1": "length", "z1": "length", "x2": "length", "y2": "length", "z2": "length",
+         "opening": "length", "grip": "force", "rate": "speed"},
+        "a new controller for searches to shape (issue 23): the fingertips go to waypoint 1, then in a straight "
+        "line to waypoint 2 at speed rate, the fingers held `opening` apart at force grip. Waypoints are in the "
+        "target's frame: x along the arm's base-to-target direction, y across it (to the left seen from the "
+        "base), z up from the target's top, at its centre; defaults well above everything make it a no-op",
+        {"target": "push"},
+    ),
 }
 
 # Units a controller parameter may carry, with the factor to SI and the dimension.

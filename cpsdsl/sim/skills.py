@@ -35,7 +35,7 @@ from ..catalog import WAIT_S
 from ..ground import Body
 from ..world import check_skills
 from .perceive import Perception
-from .robot import APPROACH_SPEED, GRIP_FORCE_N, TIP_BELOW_TOOL_M, Arm, yaw_for_axis
+from .robot import APPROACH_SPEED, GRIP_FORCE_N, GRIP_S, TIP_BELOW_TOOL_M, Arm, yaw_for_axis
 
 PRE_CONTACT_M = 0.05  # push: start this far before the contact surface (PHYSICS-NOTES)
 PUSH_HOLD_S = 0.5  # push: keep pressing at the end of the stroke
@@ -54,6 +54,7 @@ PULL_HOLD_S = 0.3  # pull: keep pulling at the end of the stroke
 TURN_HOLD_S = 0.3  # turn: keep the hand turned this long before letting go
 TURN_CENTRE_YAW = 0.0  # turn: the hand's yaw half-way through a turn (joint 7 has about +-2.9 rad around it)
 PRESS_HOLD_S = 0.5  # press: keep pressing at the end of the stroke
+MOTION_HOLD_S = 0.3  # motion: keep pressing toward waypoint 2 at the end of the stroke
 DOWN = np.array([0.0, 0.0, -1.0])
 
 
@@ -283,6 +284,24 @@ def press(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None
                  until=lambda: ctx.see.pressing(name) >= force)
 
 
+def motion(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """The fingertips to waypoint 1 (a free-space travel), then straight to waypoint 2 at `rate`,
+    the fingers `opening` apart at `grip`; waypoints in the target's frame (see `catalog.SKILLS`).
+    What the stroke does to whatever it meets is contact physics, as for a push."""
+    body = _body(ctx, roles["target"])
+    u = _radial(ctx, body.pos)
+    across = np.array([-u[1], u[0], 0.0])
+    top = np.array([body.pos[0], body.pos[1], body.hi[2] + TIP_BELOW_TOOL_M])
+    a, b = (top + params[f"x{i}"] * u + params[f"y{i}"] * across + np.array([0.0, 0.0, params[f"z{i}"]])
+            for i in (1, 2))
+    yaw = _tangential_yaw(u)
+    _require(ctx, (a, b), yaw, "motion")
+    ctx.arm.set_fingers(params["opening"] / 2, params["grip"])
+    ctx.arm.hold(GRIP_S)
+    ctx.arm.travel(a, yaw, ctx.see.table_top)
+    ctx.arm.move(b, params["rate"], hold_s=MOTION_HOLD_S, settle=False)
+
+
 def wait(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
     """Hold still for WAIT_S simulated seconds."""
     ctx.arm.hold(WAIT_S)
@@ -299,5 +318,6 @@ SKILLS: dict[str, Skill] = {
     "pull": pull,
     "turn": turn,
     "press": press,
+    "motion": motion,
 }
 check_skills("pybullet", SKILLS)

@@ -420,6 +420,50 @@ def press(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> fl
     return took
 
 
+def motion(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    """The fingertip's stroke from waypoint 1 to waypoint 2 (the target's frame, `catalog.SKILLS`):
+    each movable body whose box it enters slides, with its stack, by the horizontal part of the
+    stroke past the entry, then drops, as a push slides its target; a static one that it ends in
+    going down is pressed, as by a press (if a joint of it affords one)."""
+    target = r["target"]
+    w.reach(target)
+    (x, y, _), (ux, uy), top = w.pos[target], w.radial(target), w.top(target)
+    a, b = ((x + q[f"x{i}"] * ux - q[f"y{i}"] * uy, y + q[f"x{i}"] * uy + q[f"y{i}"] * ux, top + q[f"z{i}"])
+            for i in (1, 2))
+    took = SKILL_OVERHEAD_S + math.dist(a, b) / q["rate"]
+    if _common(w, target, rule):
+        return took
+    for name in sorted(w.pos):
+        lo = tuple(p - h for p, h in zip(w.pos[name], w.half[name]))
+        hi = tuple(p + h for p, h in zip(w.pos[name], w.half[name]))
+        t = _entry(a, b, lo, hi)
+        if t is None:
+            continue
+        w._touching = frozenset((name,))
+        if w.entities[name].static:
+            if b[2] < a[2] and all(low <= v <= h for v, low, h in zip(b, lo, hi)):
+                w.actuate(name, "press", lambda j: PRESS_TRAVEL_M)
+            continue
+        w.shift(w.stack(name), (1 - t) * (b[0] - a[0]), (1 - t) * (b[1] - a[1]), 0.0)
+        w.feed()
+        w.drop(name)
+    return took
+
+
+def _entry(a, b, lo, hi) -> float | None:
+    """The fraction of the segment a-b at which it enters the box lo-hi (0 if it starts inside), or None."""
+    enter, leave = 0.0, 1.0
+    for pa, pb, low, high in zip(a, b, lo, hi):
+        d = pb - pa
+        if abs(d) < 1e-12:
+            if not low <= pa <= high:
+                return None
+            continue
+        t1, t2 = sorted(((low - pa) / d, (high - pa) / d))
+        enter, leave = max(enter, t1), min(leave, t2)
+    return enter if enter <= leave else None
+
+
 SKILLS = {"push": push, "shake": shake, "pick_place": pick_place, "uncover": uncover, "wait": wait,
-          "pull": pull, "turn": turn, "press": press}
+          "pull": pull, "turn": turn, "press": press, "motion": motion}
 check_skills("symbolic", SKILLS)
