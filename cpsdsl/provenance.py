@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Mapping
 
 COMMENT_PREFIX = "learned:"
-MODES = ("focused", "defocused")
+MODES = ("focused", "defocused", "motion")
 _COMMENT = re.compile(r"^learned:\s*(.*)$")
 
 
@@ -26,7 +26,7 @@ class Provenance:
     parent: str
     params: tuple[str, ...]
     values: tuple[str, ...]  # as `format_value` writes them
-    mode: str  # "focused" | "defocused"
+    mode: str  # "focused" | "defocused" | "motion" (a new controller shaped by a search)
     episode: int | None = None
     seed: int | None = None
 

@@ -19,16 +19,16 @@ action slide(o: item, from: location, to: location)
   pre at(o, from)
   eff at(o, to) and not at(o, from)
 
-# A motion the robot has never used: by default the fingertips hover 8 cm above
+# A motion the robot has never used: by default the fingertips hover 4 cm above
 # the target's top and stay there (a no-op); a search gives it its waypoints.
 action stroke(o: item)
   controller motion(target = o) {
     x1      = 0 m    in [-0.15, 0.15]
     y1      = 0 m    in [-0.15, 0.15]
-    z1      = 0.08 m in [-0.04, 0.08]
+    z1      = 0.04 m in [-0.04, 0.04]
     x2      = 0 m    in [-0.15, 0.15]
     y2      = 0 m    in [-0.15, 0.15]
-    z2      = 0.08 m in [-0.04, 0.08]
+    z2      = 0.04 m in [-0.04, 0.04]
     opening = 0 m    in [0, 0.08]
     grip    = 20 N   in [5, 70]
     rate    = 5 cm/s in [1, 30]
@@ -49,8 +49,8 @@ novelty aside "the crate stands beside the place, across the line from the arm's
   crate.at = loc_c
 }
 
-novelty short_push "the push travels half of what it is told: a longer push suffices" {
-  controller slide.movement_magnitude *= 0.5
+novelty short_push "the push travels 30 % of what it is told: a longer push suffices" {
+  controller slide.movement_magnitude *= 0.3
 }
 
 novelty anchored "the crate is 200 kg and grips the table: nothing the arm does moves it" {

@@ -19,7 +19,7 @@ from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.compile import problem_ir
 from ..pddl.planner import Plan, PlannerError, resolve
-from . import incubate
+from . import incubate, motion_search
 from .options import Options  # noqa: F401  (re-exported: `cps.agent.Options` is where callers have found it)
 from .executor import fact_text, ground_literals, judge, literal_text, parse_literal, scored
 from ..provenance import Provenance, format_value, variant_name
@@ -319,7 +319,7 @@ class Agent:
         k = self.kb[c.action]
         focus = c.focus
         specs = tuple(self.kb.base_action(k).controller.spec(p) for p in focus)
-        spec, current = (specs, tuple(k.setting()[p] for p in focus)) if c.joint else (specs[0], k.setting()[focus[0]])
+        spec, current = (specs, tuple(k.setting()[p] for p in focus)) if c.many else (specs[0], k.setting()[focus[0]])
         tried = inc.tried.setdefault(c.target, [])
         values = self.strategy.variants(c, spec, current, list(tried), self.rng)
         self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values,
@@ -331,11 +331,15 @@ class Agent:
             values = self.strategy.refine(c, spec, current, list(tried), self.rng)
             if values:
                 self.trace.add("refine", episode=ep, incubation=inc.id, aep=str(c), values=values)
+        reason = self.strategy.ended(c, spec, list(tried))
+        if reason:
+            self.trace.add("search_end", episode=ep, incubation=inc.id, aep=str(c), tried=len(tried), reason=reason)
+            self._emit("search_end", aep=str(c), reason=reason)
 
     def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], value, ep: int):
         """Run one variant from the failure context: (its outcome, accepted).  A joint AEP's
-        value is a pair, one per parameter of its focus."""
-        settings = {**k.setting(), **dict(zip(focus, value if c.joint else (value,)))}
+        value is a pair, a motion search's a tuple: one per parameter of its focus."""
+        settings = {**k.setting(), **dict(zip(focus, value if c.many else (value,)))}
         before = self.restore_world(inc.contexts[c.position])
         self._emit("babble", episode=ep, aep=str(c), action=c.action, param=focus, value=value)
         variant = replace(k, settings=tuple(settings.items()))
@@ -343,20 +347,21 @@ class Agent:
         self.t.explore_sim_s += result.sim_s
         self.t.variant_executions += 1
         accepted = self.strategy.accept(c, verdict)
+        margins = self.margins(inc.failure.missing)
         self.trace.add(
-            "variant", episode=ep, incubation=inc.id, aep=str(c), param=list(focus) if c.joint else focus[0],
-            value=list(value) if c.joint else value, sim_s=result.sim_s,
-            missing=list(verdict.missing), margins=self.margins(inc.failure.missing),
+            "variant", episode=ep, incubation=inc.id, aep=str(c), param=list(focus) if c.many else focus[0],
+            value=list(value) if c.many else value, sim_s=result.sim_s,
+            missing=list(verdict.missing), margins=margins,
             novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
             novel_deletes=sorted(map(fact_text, verdict.unexpected.deleted)), controller=verdict.message,
             verdict="accepted" if accepted else "rejected")
         self._emit("variant", aep=str(c), param="×".join(focus),
-                   value=" × ".join(f"{v:g}" for v in value) if c.joint else value, accepted=accepted)
+                   value=" × ".join(f"{v:g}" for v in value) if c.many else value, accepted=accepted)
         if accepted:
             parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
             self._grow(inc, k, c, settings, parent_eff, after, verdict, ep)
         self._progress()
-        return (verdict.controller_ok, after), accepted
+        return incubate.Outcome(verdict.controller_ok, after, motion_search.score(margins, after), result.sim_s), accepted
 
     def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep) -> None:
         """Add the accepted variant to Σ and M, with exactly the effects observed."""
@@ -399,8 +404,8 @@ class Agent:
     def _look_ahead(self, inc: incubate.Incubation, c: incubate.AEP, new: KAction, after, ep: int) -> incubate.LookAhead:
         """Run the rest of the failed plan on from a discovery's outcome (the world as its variant
         left it): after the step it replaced (focused) or from the step before which it ran
-        (defocused).  Simulated time counts as exploration."""
-        start = c.position + 1 if c.mode == "focused" else c.position
+        (defocused; a motion, after the failing step it stands in for).  Simulated time counts as exploration."""
+        start = c.position if c.mode == "defocused" else c.position + 1  # a motion replaces a_f
         state, failed_at, missing = after, None, ()
         for i in range(start, len(inc.plan)):
             step = inc.plan[i]

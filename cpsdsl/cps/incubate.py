@@ -29,21 +29,28 @@ class AEP:
     action: str  # a KAction name
     args: tuple[str, ...]
     params: tuple[str, ...]  # the focus parameter, after any already varied on top of it
-    mode: str  # "focused" | "defocused"
+    mode: str  # "focused" | "defocused" | "motion"
     position: int  # index of the plan step whose saved state is the failure context
     sweep: int = 0  # a later pass over the same action, arguments and parameter (a finer search)
     joint: bool = False  # the last two parameters are searched together, a value being a pair
     probe: bool = False  # one value only, the one furthest from the current setting (before the grid)
+    motion: int = 0  # a motion search (`motion_search`): its seed; a value sets every parameter of `params`
+    goal: tuple[str, ...] = ()  # a motion search's target: the failing action's missing effects
+
+    @property
+    def many(self) -> bool:
+        """A value is a tuple, one per parameter of the focus."""
+        return self.joint or bool(self.motion)
 
     @property
     def key(self) -> tuple:
         """What an incubation babbles at most once."""
-        return self.action, self.args, self.params, self.sweep, self.joint, self.probe
+        return self.action, self.args, self.params, self.sweep, self.joint, self.probe, self.motion
 
     @property
     def focus(self) -> tuple[str, ...]:
         """The parameters this AEP sets: the last one, or the last two searched jointly."""
-        return self.params[-2:] if self.joint else self.params[-1:]
+        return self.params if self.motion else self.params[-2:] if self.joint else self.params[-1:]
 
     @property
     def target(self) -> tuple:
@@ -53,6 +60,18 @@ class AEP:
     def __str__(self) -> str:
         return (f"{self.action}({', '.join(self.args)})[{'×'.join(self.focus)}]"
                 + (f"#{self.sweep}" if self.sweep else "") + ("#probe" if self.probe else ""))
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a variant did from the failure context, as a search compares outcomes: the controller's
+    success and the atoms after.  The score (the missing effects' smallest margin) and the simulated
+    seconds ride along without taking part in the comparison."""
+
+    ok: bool
+    after: frozenset
+    score: float = field(default=0.0, compare=False)
+    sim_s: float = field(default=0.0, compare=False)
 
 
 @dataclass(frozen=True)
@@ -360,8 +379,7 @@ class Strategy(Protocol):
 
     def variants(self, aep: AEP, spec: ParamSpec, current, tried: list[tuple], rng: np.random.Generator) -> list:
         """Values of the focus parameter to try first; `tried` is (value, outcome, accepted) of
-        every value this incubation already tried on the AEP's target (an outcome being
-        (controller ok, atoms after))."""
+        every value this incubation already tried on the AEP's target (an `Outcome`)."""
 
     def refine(self, aep: AEP, spec: ParamSpec, current, tried: list[tuple], rng: np.random.Generator) -> list:
         """Further values once those are tried (`tried` as for `variants`, this pass's values
@@ -372,6 +390,9 @@ class Strategy(Protocol):
 
     def promote(self, inc: Incubation, found: "Discovery") -> bool:
         """Whether a learned action goes to Ψ: the next episodes force it into a plan."""
+
+    def ended(self, aep: AEP, spec, tried: list[tuple]) -> str:
+        """Why the AEP's search ended, for the trace; '' when there is nothing to say."""
 
     def conditions(self, variant: KAction, worked: list[frozenset], parent_worked: list[frozenset],
                    parent_failed: list[frozenset]) -> tuple[Literal, ...]:
@@ -445,6 +466,9 @@ class PaperStrategy:
 
     def promote(self, inc: Incubation, found: Discovery) -> bool:
         return True
+
+    def ended(self, aep: AEP, spec, tried) -> str:
+        return ""  # a grid ends where it ends
 
     def conditions(self, variant, worked, parent_worked, parent_failed):
         return ()  # the paper learns a variant's effects, never when it applies

@@ -51,6 +51,11 @@ context    a focused variant that carried out what its parent failed to gains th
            arguments that held wherever it worked and its parent failed, and nowhere its
            parent worked (or the reverse, negated), so a planner keeps the parent where
            the parent works (the paper's "context-dependent use of discovered variants").
+motion     a new controller, once every stage above is exhausted: a search (CMA-ES, or random
+           search for `informed-motion-random`) over the parameters of each `motion` action of
+           the domain on the failing action's arguments, from the failure state, scored by the
+           missing effects' margins (`motion_search`).  A rollout that meets every missing effect
+           and passes the novelty condition becomes a learned action with what it was seen to do.
 
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
@@ -65,8 +70,9 @@ import numpy as np
 from ..model import Fact, ParamSpec
 from .executor import Change, ground_literals
 from .incubate import (INFORMED_PARTS, Discovery, Incubation, LookAhead, PaperStrategy, defocused_aeps,
-                       distinguishing, focused_aeps, joint_aeps, prefix_order, variant_values)
+                       distinguishing, focused_aeps, joint_aeps, novelty, prefix_order, variant_values)
 from .kb import KnowledgeBase
+from . import motion_search
 
 REFINE_BUDGET = 32  # values one incubation tries on one action, arguments and parameter, every pass included
 DENSE_PASSES = 3  # finer passes over the first positions once round 1 is exhausted: spacing / 2, / 4, / 8
@@ -83,12 +89,14 @@ class InformedStrategy(PaperStrategy):
 
     parts: frozenset = field(default_factory=lambda: frozenset(INFORMED_PARTS))
     name: str = "informed"
+    optimizer: str = "cma"  # the motion search's (`motion_search.OPTIMIZERS`)
 
     @classmethod
     def from_options(cls, options) -> "InformedStrategy":
-        off = options.strategy.removeprefix("informed-no-") if options.strategy != "informed" else None
+        off = options.strategy.removeprefix("informed-no-") if options.strategy.startswith("informed-no-") else None
+        optimizer = "random" if options.strategy == "informed-motion-random" else "cma"
         return cls(options.sigma, options.delta, options.grid, options.accept,
-                   frozenset(p for p in INFORMED_PARTS if p != off), options.strategy)
+                   frozenset(p for p in INFORMED_PARTS if p != off), options.strategy, optimizer)
 
     @property
     def keep_exploring(self) -> bool:
@@ -109,7 +117,8 @@ class InformedStrategy(PaperStrategy):
             round1 = [("focused", None), ("defocused", None)]
         dense = [("dense", first or [failed_at])] * DENSE_PASSES if "refine" in self.parts else []
         joint = [("joint", first or [failed_at])] if "joint" in self.parts else []
-        stages = round1 + dense + joint
+        motion = [("motion", None)] if "motion" in self.parts and motion_search.has_motion(kb) else []
+        stages = round1 + dense + joint + motion
         for _ in range(len(stages) + 1):
             if inc.round == 1 and inc.stage < len(stages):
                 kind, order = stages[inc.stage]
@@ -122,6 +131,9 @@ class InformedStrategy(PaperStrategy):
                 elif kind == "joint":
                     inc.mode = "focused"
                     yield joint_aeps(plan, order, kb, inc)
+                elif kind == "motion":
+                    inc.mode = "motion"
+                    yield motion_search.motion_aeps(inc, kb, objects, rng)
                 elif kind == "dense":
                     inc.mode = "focused"
                     aeps = focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order)
@@ -139,6 +151,8 @@ class InformedStrategy(PaperStrategy):
 
     # ---- values: a convergent search ------------------------------------------------------------
     def variants(self, aep, spec: ParamSpec, current, tried, rng):
+        if aep.motion:
+            return motion_search.generation(aep, spec, tried, self.optimizer)
         if aep.joint:
             return joint_search(spec, current, tried)
         if aep.probe:
@@ -154,11 +168,24 @@ class InformedStrategy(PaperStrategy):
         return densify(spec, current, tried, REFINE_BUDGET - len(tried))
 
     def refine(self, aep, spec: ParamSpec, current, tried, rng):
+        if aep.motion:
+            return motion_search.generation(aep, spec, tried, self.optimizer)
         if aep.joint:
             return joint_search(spec, current, tried)
         if aep.probe or "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
             return []
         return bisect(spec, current, tried, REFINE_BUDGET - len(tried))
+
+    def accept(self, aep, verdict) -> bool:
+        """A motion rollout is kept once it brought about every missing effect of the failing action,
+        and then by the novelty condition (it is judged against the motion action's own effects)."""
+        if aep.motion:
+            return (verdict.controller_ok and motion_search.achieved(aep.goal, verdict.unexpected)
+                    and novelty(self.accept_rule, verdict.missing, verdict.unexpected))
+        return super().accept(aep, verdict)
+
+    def ended(self, aep, spec, tried) -> str:
+        return motion_search.ended(aep, spec, tried, self.optimizer) if aep.motion else ""
 
     # ---- Ψ: pruning and look-ahead ----------------------------------------------------------------
     def promote(self, inc: Incubation, found: Discovery) -> bool:

@@ -15,13 +15,14 @@ from ..pddl.planner import DEFAULT_PLANNER
 IPS_SIGMA = 3.0  # ORIGINAL.md: half-normal with sigma = 3 plan steps from the failure end
 ACCEPT_RULES = ("novel", "paper", "code")
 GRIDS = ("paper", "code")
-INFORMED_PARTS = ("explore", "credit", "probe", "prune", "lookahead", "refine", "joint", "context")  # each one can be switched off: an ablation
+INFORMED_PARTS = ("explore", "credit", "probe", "prune", "lookahead", "refine", "joint", "context", "motion")  # each one can be switched off: an ablation
 
 # name -> "module:class"; a class reads its variant from `options.strategy` (the informed ablations)
 STRATEGIES: dict[str, str] = {
     "paper": "cpsdsl.cps.incubate:PaperStrategy",
     "informed": "cpsdsl.cps.informed:InformedStrategy",
     **{f"informed-no-{part}": "cpsdsl.cps.informed:InformedStrategy" for part in INFORMED_PARTS},
+    "informed-motion-random": "cpsdsl.cps.informed:InformedStrategy",  # motion search by random search, not CMA-ES
 }
 
 

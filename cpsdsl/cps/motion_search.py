@@ -1,0 +1,130 @@
+"""The motion search (issue 23): a new controller when no variant of a known one works.
+
+The paper's second limitation: every discovery is a known controller with other
+numbers.  Once an informed incubation has exhausted its variants, this part
+shapes a `motion` action of the domain (a skill with waypoints in the target's
+frame, `catalog.SKILLS`) from the saved failure state: each rollout runs the
+motion on the failing action's arguments, and is scored by the failing action's
+missing effects' margins (`World.scores`: the smallest margin, >= 0 exactly when
+every missing effect holds).  CMA-ES (the `cma` package) proposes one generation
+of MOTION_POPSIZE settings at a time, independent rollouts from the same restored
+state (a parallel backend may run them together), in the declared bounds scaled
+to [0, 1] and starting at their middle; "random" draws uniformly instead, to
+measure what CMA-ES buys.  Both are seeded by the AEP, drawn from the run's seed,
+and stateless: each generation is computed again from the rollouts tried so far,
+so a search is a pure function of its history.  A search ends at an accepted
+rollout (every missing effect met, and the strategy's usual novelty condition),
+at MOTION_ROLLOUTS rollouts or MOTION_SIM_S simulated seconds, or when CMA-ES
+stops by itself; `ended` says which, for the trace.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from ..model import Fact
+from .executor import parse_literal
+from .incubate import AEP, Incubation
+from .kb import KnowledgeBase
+
+MOTION_SKILL = "motion"
+OPTIMIZERS = ("cma", "random")
+MOTION_POPSIZE = 8  # rollouts of one generation, all from the same failure state
+MOTION_ROLLOUTS = 96  # rollouts one search may spend
+MOTION_SIM_S = 1500.0  # simulated seconds one search may spend
+MOTION_SIGMA = 0.3  # CMA-ES's initial step, as a fraction of each parameter's range
+NO_SCORE = -1.0  # the score of an effect whose margin nothing measures, while it does not hold
+
+
+def motion_aeps(inc: Incubation, kb: KnowledgeBase, objects: dict[str, str], rng) -> list[AEP]:
+    """One search per `motion` action of the domain and binding of its parameters to the failing
+    action's arguments (by type), over its numeric parameters with a range; none when a missing
+    effect is no atom a margin can be measured on (a controller failure)."""
+    model = kb.model
+    known = {p.name for p in model.predicates}
+    if not inc.failure.missing or any(parse_literal(m).predicate not in known for m in inc.failure.missing):
+        return []
+    out = []
+    for action in model.actions:
+        if action.controller.skill != MOTION_SKILL:
+            continue
+        params = tuple(s.name for s in action.controller.params if s.kind != "discrete" and s.upper > s.lower)
+        choices = [[a for a in inc.failure.args if model.is_subtype(objects.get(a, ""), p.type)] for p in action.params]
+        for combo in itertools.product(*choices):
+            if params:
+                out.append(AEP(action.name, combo, params, "motion", inc.failed_at,
+                               motion=int(rng.integers(1, 2 ** 31 - 1)), goal=inc.failure.missing))
+    return out
+
+
+def has_motion(kb: KnowledgeBase) -> bool:
+    return any(a.controller.skill == MOTION_SKILL for a in kb.model.actions)
+
+
+def score(margins: list[dict], after: frozenset) -> float:
+    """The smallest margin of the missing effects (a trace's `margins`): >= 0 exactly when they
+    all hold.  An effect nothing measures counts 0 if it holds, NO_SCORE if not."""
+    out = []
+    for m in margins:
+        if m["margin"] is not None:
+            out.append(m["margin"])
+        else:
+            lit = parse_literal(m["effect"])
+            out.append(0.0 if (Fact(lit.predicate, lit.args) in after) == lit.positive else NO_SCORE)
+    return min(out) if out else NO_SCORE
+
+
+def achieved(goal: tuple[str, ...], change) -> bool:
+    """The rollout's observed `change` (`executor.Change`) brought about every missing effect."""
+    return all(Fact(lit.predicate, lit.args) in (change.added if lit.positive else change.deleted)
+               for lit in map(parse_literal, goal))
+
+
+def generation(aep: AEP, specs, tried, optimizer: str) -> list[tuple]:
+    """The next generation of settings (tuples in the specs' units), [] once the search has ended."""
+    if ended(aep, specs, tried, optimizer):
+        return []
+    lows = np.array([s.lower for s in specs])
+    spans = np.array([s.upper - s.lower for s in specs])
+    if optimizer == "random":
+        draws = np.random.default_rng(aep.motion).random((len(tried) + MOTION_POPSIZE, len(specs)))
+        xs = draws[len(tried):]
+    else:
+        xs = np.clip(np.array(_cma(aep, len(specs), tried).ask()), 0.0, 1.0)
+    return [tuple(round(float(lo + sp * x), 6) for lo, sp, x in zip(lows, spans, row)) for row in xs]
+
+
+def _cma(aep: AEP, n: int, tried):
+    """CMA-ES told every full generation tried so far (asking again gives the same settings: seeded)."""
+    import cma
+
+    es = cma.CMAEvolutionStrategy([0.5] * n, MOTION_SIGMA, {"seed": aep.motion, "popsize": MOTION_POPSIZE,
+                                                           "bounds": [0.0, 1.0], "verbose": -9,
+                                                           # a plateau (no rollout touched anything yet) is no
+                                                           # convergence: only the budgets end such a search
+                                                           "tolflatfitness": 10 ** 6, "tolfun": 0, "tolfunhist": 0,
+                                                           "tolstagnation": 10 ** 6})
+    for k in range(0, len(tried) - len(tried) % MOTION_POPSIZE, MOTION_POPSIZE):
+        asked = es.ask()
+        es.tell(asked, [-outcome.score for _, outcome, _ in tried[k:k + MOTION_POPSIZE]])
+    return es
+
+
+def ended(aep: AEP, specs, tried, optimizer: str) -> str:
+    """Why the search is over ('' while it goes on)."""
+    best = max((o.score for _, o, _ in tried), default=None)
+    best_text = "" if best is None else f"; best score {best:.4f} (the smallest margin of {', '.join(aep.goal)})"
+    if any(accepted for _, _, accepted in tried):
+        return f"a motion met every missing effect after {len(tried)} rollouts"
+    if len(tried) >= MOTION_ROLLOUTS:
+        return f"rollout budget ({MOTION_ROLLOUTS}) spent{best_text}"
+    spent = sum(o.sim_s for _, o, _ in tried)
+    if spent >= MOTION_SIM_S:
+        return f"simulated-time budget ({MOTION_SIM_S:g} s) spent after {len(tried)} rollouts{best_text}"
+    if optimizer == "cma" and tried and len(tried) % MOTION_POPSIZE == 0:
+        stop = _cma(aep, len(specs), tried).stop()
+        if stop:
+            return f"CMA-ES converged ({', '.join(sorted(stop))}) after {len(tried)} rollouts{best_text}"
+    return ""
