@@ -1,0 +1,126 @@
+"""Issue 23: the motion skill, the motion search from the failure state, and what it learns.
+
+scenarios/sideways_crate.cps: a crate must be slid onto a place across the line from the
+arm's base, which no push (the one known controller) can do.  The agent runs are
+symbolic (milliseconds a rollout); the one PyBullet test shows that contact physics,
+not the symbolic rule, lets a sideways stroke do it, and that the default is a no-op.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from cpsdsl.cps import motion_search
+from cpsdsl.cps.agent import Options
+from cpsdsl.cps.run import run_scenario
+from cpsdsl.lang import load
+from cpsdsl.symbolic.rules import load_rules
+from conftest import ROOT, records
+
+SCENARIO = ROOT / "scenarios" / "sideways_crate.cps"
+RULES = load_rules(ROOT / "scenarios" / "sideways_crate.rules.yaml")
+SIDEWAYS = {"y1": -0.11, "z1": -0.02, "y2": 0.05, "z2": -0.02}  # a stroke across the line, at the crate's side
+
+
+def run(out, novelty: str = "aside", strategy: str = "informed", seed: int = 0, **kw) -> dict:
+    return run_scenario(load(SCENARIO), novelty, Options(seed=seed, strategy=strategy), out, backend="symbolic",
+                        world_options={"rules": RULES}, **kw)
+
+
+def of_type(out, kind: str) -> list[dict]:
+    return [r for r in records(out) if r["type"] == kind]
+
+
+def rollouts(out) -> list[dict]:
+    """The motion search's variant records (a value for every parameter of the stroke)."""
+    return [r for r in of_type(out, "variant") if isinstance(r["param"], list) and "x1" in r["param"]]
+
+
+def test_no_variant_slides_the_crate_aside_but_a_motion_does(tmp_path):
+    without = run(tmp_path / "a", strategy="informed-no-motion")
+    assert not without["solved"] and without["end"] == "no candidates left to explore"
+    assert not rollouts(tmp_path / "a")
+    found = run(tmp_path / "b")
+    assert found["solved"], found["end"]
+    motion = [a for a in found["success_actions"] if a.startswith("stroke_")]
+    assert motion, found["success_actions"]
+    ends = of_type(tmp_path / "b", "search_end")
+    assert len(ends) == 1 and ends[0]["reason"].startswith("a motion met every missing effect")
+    # the search began only after every other stage: the variants tried before it are the same
+    first = of_type(tmp_path / "b", "variant").index(rollouts(tmp_path / "b")[0])
+    assert first == without["variant_executions"]
+    learned = next(r for r in of_type(tmp_path / "b", "learned") if r["action"] == motion[0])
+    assert learned["mode"] == "motion" and "at(crate, loc_b)" in learned["eff"]
+    assert "mode=motion" in (tmp_path / "b" / "domain.learned.pddl").read_text()
+
+
+def test_the_motion_search_does_not_start_where_a_variant_suffices(tmp_path):
+    summary = run(tmp_path, novelty="short_push")
+    assert summary["solved"] and not of_type(tmp_path, "search_end")
+    assert all("stroke" not in a for a in summary["learned_actions"])
+
+
+def test_a_world_no_motion_solves_ends_unsolved_within_the_budget_saying_why(tmp_path):
+    summary = run(tmp_path, novelty="anchored")
+    assert not summary["solved"] and summary["end"] == "no candidates left to explore"
+    (end,) = of_type(tmp_path, "search_end")
+    assert end["tried"] == motion_search.MOTION_ROLLOUTS
+    assert end["reason"].startswith(f"rollout budget ({motion_search.MOTION_ROLLOUTS}) spent; best score")
+    tried = rollouts(tmp_path)
+    assert len(tried) == motion_search.MOTION_ROLLOUTS and all(r["margins"] for r in tried)
+
+
+def test_the_same_seed_gives_the_same_trace_and_learned_domain_and_another_seed_another_search(tmp_path):
+    run(tmp_path / "a")
+    run(tmp_path / "b")
+    run(tmp_path / "c", seed=1)
+    strip = lambda out: [json.dumps({k: v for k, v in r.items() if "wall" not in k}, sort_keys=True)  # noqa: E731
+                         for r in records(out)]
+    assert strip(tmp_path / "a") == strip(tmp_path / "b")
+    for f in ("domain.learned.pddl", "controllers.yaml"):
+        assert (tmp_path / "a" / f).read_bytes() == (tmp_path / "b" / f).read_bytes()
+    values = lambda out: [r["value"] for r in rollouts(out)][:motion_search.MOTION_POPSIZE]  # noqa: E731
+    assert values(tmp_path / "a") != values(tmp_path / "c")
+
+
+def test_random_search_is_the_other_optimiser_within_the_same_bounds_and_budget(tmp_path):
+    run(tmp_path / "cma", novelty="anchored")
+    run(tmp_path / "random", novelty="anchored", strategy="informed-motion-random")
+    stroke = load(SCENARIO).action("stroke").controller
+    cma, rnd = rollouts(tmp_path / "cma"), rollouts(tmp_path / "random")
+    assert len(rnd) == len(cma) == motion_search.MOTION_ROLLOUTS
+    assert [r["value"] for r in rnd] != [r["value"] for r in cma]
+    for r in rnd + cma:
+        for name, v in zip(r["param"], r["value"]):
+            spec = stroke.spec(name)
+            assert spec.lower <= v <= spec.upper
+
+
+def test_a_learned_motion_is_reused_from_knowledge_at_noe_0(tmp_path):
+    run(tmp_path / "first")
+    again = run(tmp_path / "again", knowledge=tmp_path / "first")
+    assert again["solved"] and again["noe"] == 0 and any(a.startswith("stroke_") for a in again["success_actions"])
+
+
+def test_the_default_motion_is_a_no_op_and_a_sideways_stroke_slides_the_crate_in_pybullet():
+    pytest.importorskip("pybullet")
+    import cpsdsl
+
+    model = load(SCENARIO)
+    world = cpsdsl.open_world(model, "aside", backend="pybullet")
+    try:
+        stroke, start = model.action("stroke"), world.save()
+        before = world.observe()
+        assert world.execute(stroke, ("crate",), {}).ok
+        assert world.observe() == before
+        world.restore(start)
+        result = world.execute(stroke, ("crate",), SIDEWAYS)
+        after = {(f.predicate, f.args) for f in world.observe()}
+        assert result.ok and ("at", ("crate", "loc_b")) in after and ("at", ("crate", "loc_c")) not in after
+        world.restore(start)
+        world.execute(model.action("slide"), ("crate", "loc_c", "loc_b"), {"orientation": 180})
+        assert ("at", ("crate", "loc_b")) not in {(f.predicate, f.args) for f in world.observe()}
+    finally:
+        world.close()
