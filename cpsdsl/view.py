@@ -105,6 +105,8 @@ class LiveView:
             c.print(f"    variant {d['aep']} = {value}: {verdict}")
         elif event == "learned":
             c.print(f"  [green]learned {d['action']}[/green] ({d['mode']})")
+        elif event == "search_end":
+            c.print(f"  search {d['aep']} ended: {d['reason']}")
         elif event == "revised":
             c.print(f"  [green]revised {d['action']}: now requires {d['precondition']}[/green]")
 
