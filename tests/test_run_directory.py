@@ -82,7 +82,7 @@ def runs(tmp_path_factory) -> dict[str, Path]:
     """Real runs on the symbolic backend, between them every event type but `unplannable`
     and every optional field: resumed incubations, look_ahead (informed), refine (the narrow window),
     revised preconditions and bound variants (the burner's button), a conditioned variant
-    (tall_block), knowledge."""
+    (tall_block), a learned motion (sideways_crate), knowledge."""
     base = tmp_path_factory.mktemp("spec-runs")
     out = {}
     for scenario, strategy in (("heavy_cover", "paper"), ("two_novelties", "informed"), ("burner", "informed")):
@@ -100,6 +100,10 @@ def runs(tmp_path_factory) -> dict[str, Path]:
     assert cpsdsl.run(model, model.default_novelty(), options=cpsdsl.Options(strategy="informed"),
                       out=out["narrow_window"], backend="symbolic",
                       rules=ROOT / "scenarios/narrow_window.rules.yaml")["solved"]
+    model = cpsdsl.load(ROOT / "scenarios/sideways_crate.cps")  # a motion search: search_end, mode=motion
+    out["sideways_crate"] = base / "sideways_crate"
+    assert cpsdsl.run(model, "aside", options=cpsdsl.Options(strategy="informed"), out=out["sideways_crate"],
+                      backend="symbolic", rules=ROOT / "scenarios/sideways_crate.rules.yaml")["solved"]
     model = cpsdsl.load(ROOT / "scenarios/heavy_cover.cps")
     out["knowledge"] = base / "knowledge"
     cpsdsl.run(model, "heavier", out=out["knowledge"], knowledge=out["heavy_cover"], backend="symbolic", rules=RULES)
