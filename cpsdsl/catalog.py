@@ -85,10 +85,10 @@ SKILLS: dict[str, SkillSig] = {
     ),
     "motion": SkillSig(
         ("target",),
-        {"x1": "length", "y1": "length", "z1": "length", "x2": "length", "y2": "length", "z2": "length",
+        {"x_from": "length", "y_from": "length", "z_from": "length", "x_to": "length", "y_to": "length", "z_to": "length",
          "opening": "length", "grip": "force", "rate": "speed"},
-        "a new controller for searches to shape (issue 23): the fingertips go to waypoint 1, then in a straight "
-        "line to waypoint 2 at speed rate, the fingers held `opening` apart at force grip. Waypoints are in the "
+        "a new controller for searches to shape (issue 23): the fingertips go to the waypoint (x, y, z)_from, then "
+        "in a straight line to (x, y, z)_to at speed rate, the fingers held `opening` apart at force grip. Waypoints are in the "
         "target's frame: x along the arm's base-to-target direction, y across it (to the left seen from the "
         "base), z up from the target's top, at its centre; defaults well above everything make it a no-op",
         {"target": "push"},

@@ -1,7 +1,8 @@
 """Issue 23: the motion skill, the motion search from the failure state, and what it learns.
 
 scenarios/sideways_crate.cps: a crate must be slid onto a place across the line from the
-arm's base, which no push (the one known controller) can do.  The agent runs are
+arm's base, which no push (the one known controller) can do; crate_short_push.cps, a
+control a push variant solves; anchored_crate.cps, a control no motion solves.  The agent runs are
 symbolic (milliseconds a rollout); the one PyBullet test shows that contact physics,
 not the symbolic rule, lets a sideways stroke do it, and that the default is a no-op.
 """
@@ -20,13 +21,14 @@ from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
 SCENARIO = ROOT / "scenarios" / "sideways_crate.cps"
-RULES = load_rules(ROOT / "scenarios" / "sideways_crate.rules.yaml")
-SIDEWAYS = {"y1": -0.11, "z1": -0.02, "y2": 0.05, "z2": -0.02}  # a stroke across the line, at the crate's side
+RULES = load_rules(ROOT / "scenarios" / "crates.rules.yaml")
+SIDEWAYS = {"y_from": -0.11, "z_from": -0.02, "y_to": 0.05, "z_to": -0.02}  # a stroke across the line, at the crate's side
 
 
-def run(out, novelty: str = "aside", strategy: str = "informed", seed: int = 0, **kw) -> dict:
-    return run_scenario(load(SCENARIO), novelty, Options(seed=seed, strategy=strategy), out, backend="symbolic",
-                        world_options={"rules": RULES}, **kw)
+def run(out, scenario: str = "sideways_crate", strategy: str = "informed", seed: int = 0, **kw) -> dict:
+    model = load(ROOT / "scenarios" / f"{scenario}.cps")
+    return run_scenario(model, model.default_novelty(), Options(seed=seed, strategy=strategy), out,
+                        backend="symbolic", world_options={"rules": RULES}, **kw)
 
 
 def of_type(out, kind: str) -> list[dict]:
@@ -35,7 +37,7 @@ def of_type(out, kind: str) -> list[dict]:
 
 def rollouts(out) -> list[dict]:
     """The motion search's variant records (a value for every parameter of the stroke)."""
-    return [r for r in of_type(out, "variant") if isinstance(r["param"], list) and "x1" in r["param"]]
+    return [r for r in of_type(out, "variant") if isinstance(r["param"], list) and "x_from" in r["param"]]
 
 
 def test_no_variant_slides_the_crate_aside_but_a_motion_does(tmp_path):
@@ -57,13 +59,13 @@ def test_no_variant_slides_the_crate_aside_but_a_motion_does(tmp_path):
 
 
 def test_the_motion_search_does_not_start_where_a_variant_suffices(tmp_path):
-    summary = run(tmp_path, novelty="short_push")
+    summary = run(tmp_path, scenario="crate_short_push")
     assert summary["solved"] and not of_type(tmp_path, "search_end")
     assert all("stroke" not in a for a in summary["learned_actions"])
 
 
 def test_a_world_no_motion_solves_ends_unsolved_within_the_budget_saying_why(tmp_path):
-    summary = run(tmp_path, novelty="anchored")
+    summary = run(tmp_path, scenario="anchored_crate")
     assert not summary["solved"] and summary["end"] == "no candidates left to explore"
     (end,) = of_type(tmp_path, "search_end")
     assert end["tried"] == motion_search.MOTION_ROLLOUTS
@@ -86,8 +88,8 @@ def test_the_same_seed_gives_the_same_trace_and_learned_domain_and_another_seed_
 
 
 def test_random_search_is_the_other_optimiser_within_the_same_bounds_and_budget(tmp_path):
-    run(tmp_path / "cma", novelty="anchored")
-    run(tmp_path / "random", novelty="anchored", strategy="informed-motion-random")
+    run(tmp_path / "cma", scenario="anchored_crate")
+    run(tmp_path / "random", scenario="anchored_crate", strategy="informed-motion-random")
     stroke = load(SCENARIO).action("stroke").controller
     cma, rnd = rollouts(tmp_path / "cma"), rollouts(tmp_path / "random")
     assert len(rnd) == len(cma) == motion_search.MOTION_ROLLOUTS

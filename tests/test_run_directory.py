@@ -103,7 +103,7 @@ def runs(tmp_path_factory) -> dict[str, Path]:
     model = cpsdsl.load(ROOT / "scenarios/sideways_crate.cps")  # a motion search: search_end, mode=motion
     out["sideways_crate"] = base / "sideways_crate"
     assert cpsdsl.run(model, "aside", options=cpsdsl.Options(strategy="informed"), out=out["sideways_crate"],
-                      backend="symbolic", rules=ROOT / "scenarios/sideways_crate.rules.yaml")["solved"]
+                      backend="symbolic", rules=ROOT / "scenarios/crates.rules.yaml")["solved"]
     model = cpsdsl.load(ROOT / "scenarios/heavy_cover.cps")
     out["knowledge"] = base / "knowledge"
     cpsdsl.run(model, "heavier", out=out["knowledge"], knowledge=out["heavy_cover"], backend="symbolic", rules=RULES)

@@ -54,7 +54,7 @@ PULL_HOLD_S = 0.3  # pull: keep pulling at the end of the stroke
 TURN_HOLD_S = 0.3  # turn: keep the hand turned this long before letting go
 TURN_CENTRE_YAW = 0.0  # turn: the hand's yaw half-way through a turn (joint 7 has about +-2.9 rad around it)
 PRESS_HOLD_S = 0.5  # press: keep pressing at the end of the stroke
-MOTION_HOLD_S = 0.3  # motion: keep pressing toward waypoint 2 at the end of the stroke
+MOTION_HOLD_S = 0.3  # motion: keep pressing toward the `_to` waypoint at the end of the stroke
 DOWN = np.array([0.0, 0.0, -1.0])
 
 
@@ -285,15 +285,15 @@ def press(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None
 
 
 def motion(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
-    """The fingertips to waypoint 1 (a free-space travel), then straight to waypoint 2 at `rate`,
+    """The fingertips to the `_from` waypoint (a free-space travel), then straight to `_to` at `rate`,
     the fingers `opening` apart at `grip`; waypoints in the target's frame (see `catalog.SKILLS`).
     What the stroke does to whatever it meets is contact physics, as for a push."""
     body = _body(ctx, roles["target"])
     u = _radial(ctx, body.pos)
     across = np.array([-u[1], u[0], 0.0])
     top = np.array([body.pos[0], body.pos[1], body.hi[2] + TIP_BELOW_TOOL_M])
-    a, b = (top + params[f"x{i}"] * u + params[f"y{i}"] * across + np.array([0.0, 0.0, params[f"z{i}"]])
-            for i in (1, 2))
+    a, b = (top + params[f"x_{end}"] * u + params[f"y_{end}"] * across + np.array([0.0, 0.0, params[f"z_{end}"]])
+            for end in ("from", "to"))
     yaw = _tangential_yaw(u)
     _require(ctx, (a, b), yaw, "motion")
     ctx.arm.set_fingers(params["opening"] / 2, params["grip"])

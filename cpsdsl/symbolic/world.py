@@ -421,15 +421,15 @@ def press(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> fl
 
 
 def motion(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    """The fingertip's stroke from waypoint 1 to waypoint 2 (the target's frame, `catalog.SKILLS`):
+    """The fingertip's stroke from the `_from` waypoint to the `_to` one (the target's frame, `catalog.SKILLS`):
     each movable body whose box it enters slides, with its stack, by the horizontal part of the
     stroke past the entry, then drops, as a push slides its target; a static one that it ends in
     going down is pressed, as by a press (if a joint of it affords one)."""
     target = r["target"]
     w.reach(target)
     (x, y, _), (ux, uy), top = w.pos[target], w.radial(target), w.top(target)
-    a, b = ((x + q[f"x{i}"] * ux - q[f"y{i}"] * uy, y + q[f"x{i}"] * uy + q[f"y{i}"] * ux, top + q[f"z{i}"])
-            for i in (1, 2))
+    a, b = ((x + q[f"x_{e}"] * ux - q[f"y_{e}"] * uy, y + q[f"x_{e}"] * uy + q[f"y_{e}"] * ux, top + q[f"z_{e}"])
+            for e in ("from", "to"))
     took = SKILL_OVERHEAD_S + math.dist(a, b) / q["rate"]
     if _common(w, target, rule):
         return took

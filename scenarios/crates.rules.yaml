@@ -1,4 +1,4 @@
-# sideways_crate in the symbolic backend.  Under `anchored` the crate is 200 kg and grips
+# The crates scenarios in the symbolic backend.  Under `anchored` (anchored_crate.cps) the crate is 200 kg and grips
 # the table: PyBullet's contact physics holds it still under any push or stroke of the arm;
 # here that is declared.  The first rule that matches decides.
 push:
