@@ -1,0 +1,82 @@
+"""The motion search alone, from a scenario's failure state: CMA-ES vs random search at equal rollouts.
+
+    python bench/motion_search.py scenarios/sideways_crate.cps --backend pybullet --seeds 0 1 2
+
+Runs the first plan step of the novel world (which fails), then the informed strategy's motion
+search (`cpsdsl.cps.motion_search`, the same AEPs, generations, scores and stop rule as in a
+run) from the state before it, for each optimiser and seed, and prints one JSON line per search:
+rollouts until a rollout met every missing effect (or the budget), its simulated seconds, the
+best score.  It skips the variants of the known controllers that a run tries first (in
+sideways_crate none of them works), so the optimisers can be compared at a cost a run's
+grid would dwarf.  The agent's own acceptance adds the novelty condition, met by any rollout
+that brings about a missing effect.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+import cpsdsl
+from cpsdsl.cps import incubate, motion_search
+from cpsdsl.cps.agent import Agent, Options
+from cpsdsl.cps.executor import judge
+from cpsdsl.cps.trace import Trace
+
+
+def search(model, world, optimizer: str, seed: int) -> dict:
+    agent = Agent(model, world, Options(seed=seed, strategy="informed"), Trace(None))
+    start = agent.reset_world()
+    plan = agent.make_plan(start, None)
+    token = world.save()
+    step = plan.steps[0]
+    _, _, verdict = agent.run_action(agent.kb[step.name], step.args, start)
+    assert not verdict.ok, "the first step must fail in this world"
+    inc = incubate.Incubation(1, incubate.diagnose(agent.kb, step, verdict.missing), plan=list(plan.steps),
+                              failed_at=0)
+    (aep,) = motion_search.motion_aeps(inc, agent.kb, agent.objects, np.random.default_rng(seed))  # its seed from `seed`
+    action = model.action(aep.action)
+    specs = tuple(action.controller.spec(p) for p in aep.focus)
+    tried = []
+    while True:
+        values = motion_search.generation(aep, specs, tried, optimizer)
+        if not values:
+            break
+        for value in values:
+            before = agent.restore_world(token)
+            r = world.execute(action, aep.args, dict(zip(aep.focus, value)))
+            seen = world.observe()
+            margins = agent.margins(aep.goal)
+            v = judge((), before, seen, r.ok, r.message)
+            ok = r.ok and motion_search.achieved(aep.goal, v.unexpected)
+            tried.append((value, incubate.Outcome(r.ok, seen, motion_search.score(margins, seen), r.sim_s), ok))
+    return {"optimizer": optimizer, "seed": seed, "solved": any(a for _, _, a in tried), "rollouts": len(tried),
+            "sim_s": round(sum(o.sim_s for _, o, _ in tried), 1),
+            "best": round(max(o.score for _, o, _ in tried), 4),
+            "reason": motion_search.ended(aep, specs, tried, optimizer)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("scenario")
+    ap.add_argument("--backend", default="pybullet")
+    ap.add_argument("--rules")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
+    ap.add_argument("--optimizers", nargs="+", default=list(motion_search.OPTIMIZERS))
+    a = ap.parse_args()
+    model = cpsdsl.load(a.scenario)
+    for optimizer in a.optimizers:
+        for seed in a.seeds:
+            world = cpsdsl.open_world(model, model.default_novelty(), backend=a.backend,
+                                      **({"rules": a.rules} if a.rules else {}))
+            try:
+                print(json.dumps(search(model, world, optimizer, seed)), flush=True)
+            finally:
+                world.close()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
