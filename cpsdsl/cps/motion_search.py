@@ -60,6 +60,7 @@ def motion_aeps(inc: Incubation, kb: KnowledgeBase, objects: dict[str, str], rng
 
 
 def has_motion(kb: KnowledgeBase) -> bool:
+    """Does the domain declare a motion to shape?  Without one the stage is left out (traces unchanged)."""
     return any(a.controller.skill == MOTION_SKILL for a in kb.model.actions)
 
 
