@@ -28,6 +28,9 @@ target, theta = the approach angle as in `sim.skills`):
 * turn: a joint the turn operates (a knob's dial) turns by `angle`.
 * press: a joint the press operates (a button's plunger) goes in by
   movement_magnitude, at most PRESS_TRAVEL_M.
+* motion: the fingertip's stroke slides each movable body whose box it enters
+  (by the stroke's horizontal part past the entry, then drops it), and presses
+  a static one it ends in going down.
 
 A moved joint stays within its limits, and one with a spring or a detent
 springs back to rest once the latch feed has seen it moved.
