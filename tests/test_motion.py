@@ -126,3 +126,34 @@ def test_the_default_motion_is_a_no_op_and_a_sideways_stroke_slides_the_crate_in
         assert ("at", ("crate", "loc_b")) not in {(f.predicate, f.args) for f in world.observe()}
     finally:
         world.close()
+
+
+def test_the_score_is_the_smallest_margin_and_an_unmeasured_effect_counts_by_whether_it_holds():
+    from cpsdsl.model import Fact
+
+    held = frozenset({Fact("at", ("crate", "loc_b"))})
+    margins = [{"effect": "at(crate, loc_b)", "margin": None}, {"effect": "not at(crate, loc_c)", "margin": -0.02}]
+    assert motion_search.score(margins, held) == -0.02
+    assert motion_search.score(margins[:1], held) == 0.0
+    assert motion_search.score(margins[:1], frozenset()) == motion_search.NO_SCORE
+
+
+def test_a_generation_is_a_pure_function_of_the_rollouts_tried_and_the_budgets_end_it():
+    from cpsdsl.cps.incubate import AEP, Outcome
+
+    stroke = load(SCENARIO).action("stroke").controller
+    specs = tuple(stroke.params)
+    aep = AEP("stroke", ("crate",), tuple(s.name for s in specs), "motion", 0, motion=5, goal=("at(crate, loc_b)",))
+    first = motion_search.generation(aep, specs, [], "cma")
+    assert len(first) == motion_search.MOTION_POPSIZE and first == motion_search.generation(aep, specs, [], "cma")
+    assert all(s.lower <= v <= s.upper for row in first for s, v in zip(specs, row))
+    tried = [(v, Outcome(True, frozenset(), -0.05 + 0.001 * i, 1.0), False) for i, v in enumerate(first)]
+    second = motion_search.generation(aep, specs, tried, "cma")
+    assert second != first and second == motion_search.generation(aep, specs, list(tried), "cma")
+    spent = [(v, Outcome(True, frozenset(), -0.05, 1.0), False) for v in first] * (motion_search.MOTION_ROLLOUTS // 8)
+    assert motion_search.generation(aep, specs, spent, "cma") == []
+    assert motion_search.ended(aep, specs, spent, "cma").startswith("rollout budget")
+    slow = [(v, Outcome(True, frozenset(), -0.05, motion_search.MOTION_SIM_S), False) for v in first[:1]]
+    assert motion_search.ended(aep, specs, slow, "random").startswith("simulated-time budget")
+    done = [(first[0], Outcome(True, frozenset(), 0.01, 1.0), True)]
+    assert motion_search.generation(aep, specs, done, "random") == []
