@@ -83,6 +83,16 @@ SKILLS: dict[str, SkillSig] = {
         "closed gripper straight down onto the target's handle at speed rate, at most movement_magnitude past "
         "contact, and no harder than force: once the contact force reaches it the poke holds where it is",
     ),
+    "motion": SkillSig(
+        ("target",),
+        {"x_from": "length", "y_from": "length", "z_from": "length", "x_to": "length", "y_to": "length", "z_to": "length",
+         "opening": "length", "grip": "force", "rate": "speed"},
+        "a new controller for searches to shape (issue 23): the fingertips go to the waypoint (x, y, z)_from, then "
+        "in a straight line to (x, y, z)_to at speed rate, the fingers held `opening` apart at force grip. Waypoints are in the "
+        "target's frame: x along the arm's base-to-target direction, y across it (to the left seen from the "
+        "base), z up from the target's top, at its centre; defaults well above everything make it a no-op",
+        {"target": "push"},
+    ),
 }
 
 # Units a controller parameter may carry, with the factor to SI and the dimension.
