@@ -52,9 +52,9 @@ TYPES.update({
     "int or null": lambda v: v is None or TYPES["int"](v),
     "string or null": lambda v: v is None or isinstance(v, str),
     "list of strings or null": lambda v: v is None or TYPES["list of strings"](v),
-    "string, or a list of two": lambda v: isinstance(v, str) or TYPES["list of strings"](v) and len(v) == 2,
-    "number or string, or a list of two": lambda v: _value(v) or isinstance(v, list) and len(v) == 2
-                                                    and all(map(_value, v)),
+    "string, or a list of strings": lambda v: isinstance(v, str) or TYPES["list of strings"](v) and len(v) >= 2,
+    "number or string, or a list of them": lambda v: _value(v) or isinstance(v, list) and len(v) >= 2
+                                                     and all(map(_value, v)),
 })
 
 
@@ -93,8 +93,8 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
             "context_episode": "int", "context_step": "int"},
     "refine": {"episode": "int", "incubation": "int", "aep": "string", "values": "list"},
     "variant": {
-        "episode": "int", "incubation": "int", "aep": "string", "param": "string, or a list of two",
-        "value": "number or string, or a list of two", "sim_s": "float", "missing": "list of strings",
+        "episode": "int", "incubation": "int", "aep": "string", "param": "string, or a list of strings",
+        "value": "number or string, or a list of them", "sim_s": "float", "missing": "list of strings",
         "margins": "list of mappings", "novel_adds": "list of strings", "novel_deletes": "list of strings", "controller": "string",
         "verdict": "string"},
     "learned": {"episode": "int", "incubation": "int", "action": "string", "mode": "string",
@@ -106,6 +106,7 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
                 "because": "string"},
     "conditioned": {"episode": "int", "incubation": "int", "action": "string", "precondition": "string",
                     "parent": "string"},
+    "search_end": {"episode": "int", "incubation": "int", "aep": "string", "tried": "int", "reason": "string"},
     "end": {"solved": "bool", "reason": "string", "episodes": "int", "noe": "int"},
     MEDIA_INDEX: {"format": "int", "fps": "int", "size": "[int, int]", "clips": "list"},
     f"{MEDIA_INDEX} clip": {"kind": "string", "episode": "int", "action": "string or null",

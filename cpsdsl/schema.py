@@ -38,9 +38,8 @@ TYPE_SCHEMAS: dict[str, dict[str, Any]] = {  # docs/run-directory.md's type word
     "int or null": {"type": ["integer", "null"]},
     "string or null": {"type": ["string", "null"]},
     "list of strings or null": {"anyOf": [_STRINGS, {"type": "null"}]},
-    "string, or a list of two": {"anyOf": [{"type": "string"}, {**_STRINGS, "minItems": 2, "maxItems": 2}]},
-    "number or string, or a list of two": {"anyOf": [_VALUE, {"type": "array", "items": _VALUE, "minItems": 2,
-                                                               "maxItems": 2}]},
+    "string, or a list of strings": {"anyOf": [{"type": "string"}, {**_STRINGS, "minItems": 2}]},
+    "number or string, or a list of them": {"anyOf": [_VALUE, {"type": "array", "items": _VALUE, "minItems": 2}]},
 }
 
 

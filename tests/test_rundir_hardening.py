@@ -256,7 +256,7 @@ def _set(rec: dict, path: tuple, value) -> dict:
     ("variant", ("param",), "force", "`push` sets ['force', 'movement_magnitude', 'orientation', 'rate']"),
     ("variant", ("param",), ["rate", "force"], "`param` [\"rate\", \"force\"] and `value` 0.01 are not one value"),
     ("variant", ("value",), [1.0, 2.0], "`param` \"movement_magnitude\" and `value` [1.0, 2.0] are not one value"),
-    ("variant", ("param",), ["rate"], "`param` is [\"rate\"], not a string, or a list of two"),
+    ("variant", ("param",), ["rate"], "`param` is [\"rate\"], not a string, or a list of strings"),
 ])
 def test_replay_refuses_settings_no_controller_has(copies, kind, path, value, said):
     run = copies.fresh()
