@@ -111,12 +111,14 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
     `jitter_seed` draws the scenario's declared jitter into the world (bench trials)."""
     from .cps import incubate
     from .cps.agent import Options
+    from .cps.options import KNOWLEDGE_FORMS
     from .cps.run import run_scenario
 
     options = options or Options()
     for what, value, known in (("strategy", options.strategy, incubate.STRATEGIES),
                                ("grid", options.grid, incubate.GRIDS),
                                ("accept", options.accept, incubate.ACCEPT_RULES),
+                               ("knowledge_form", options.knowledge_form, KNOWLEDGE_FORMS),
                                ("emit", emit, ("informative", "all"))):
         _check_choice(what, value, known)
     if record is not None:

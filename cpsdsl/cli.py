@@ -245,7 +245,7 @@ def cmd_run(args) -> int:
     opts = Options(seed=args.seed, strategy=args.strategy, delta=args.delta, grid=args.grid, accept=args.accept,
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
                    run_through=args.run_through, incubate=not args.no_incubation, planner=args.planner,
-                   validate=args.validate)
+                   validate=args.validate, knowledge_form=args.knowledge_form)
     view = None if args.json else LiveView()
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
@@ -591,7 +591,7 @@ def _natural(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
-    from .cps.options import ACCEPT_RULES, GRIDS, STRATEGIES, Options
+    from .cps.options import ACCEPT_RULES, GRIDS, KNOWLEDGE_FORMS, STRATEGIES, Options
     from .pddl.dialect import DIALECTS
     from .pddl.planner import DEFAULT_PLANNER
     from .world import BACKENDS, DEFAULT_BACKEND
@@ -678,6 +678,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--emit", choices=("informative", "all"), default="informative",
                     help="learned actions in domain.learned.pddl: those that add something (default), or every "
                          "accepted variant (controllers.yaml always has them all)")
+    sp.add_argument("--knowledge-form", choices=KNOWLEDGE_FORMS, default=default.knowledge_form,
+                    help="what domain.learned.pddl carries: learned preconditions and predicates that any planner "
+                         "reads, costs breaking ties (context, default), or the paper's costs alone (costs)")
     sp.add_argument("--report", action="store_true", help="write the run's HTML page, RUN_DIR/report.html, "
                                                           "when it ends (as `cpsdsl report RUN_DIR` does)")
     planner_args(sp, "the agent's planner; it must read action costs")

@@ -15,6 +15,7 @@ DOMAIN = "domain.pddl"  # the original domain, compiled from the scenario
 PROBLEM = "problem.pddl"  # the problem in the world the run saw at time zero
 LEARNED_DOMAIN = "domain.learned.pddl"  # Σ': the original actions and what was learned, with action costs
 LEARNED_PROBLEM = "problem.learned.pddl"  # the problem for it (the total-cost metric)
+LEARNED_MODULE = "learned.cpsd"  # the predicates the learner invented, in the scenario language (when it did)
 CONTROLLERS = "controllers.yaml"  # M': every action's skill, base action, settings, cost, provenance
 TRACE = "trace.jsonl"  # one record per event of the loop
 SUMMARY = "summary.json"  # the run's measures

@@ -177,4 +177,10 @@ MEASURES: dict[str, Measure] = {
         ("entity",), "m",
         "height of the entity's centre above the table top (negative once fallen off)",
         "height(o) < 0", lambda body, args, snap: body.pos[2] - snap.table_top),
+    **{f"size_{axis}": Measure(
+        ("entity",), "m",
+        f"extent of the entity's bounding box along {axis}, as the camera sees it (what predicates "
+        f"invented by the learner compare, docs/run-directory.md)",
+        f"size_{axis}(o) >= 0.1", lambda body, args, snap, i=i: body.hi[i] - body.lo[i])
+       for i, axis in enumerate("xyz")},
 }

@@ -259,9 +259,9 @@ def test_a_variant_is_tried_where_it_was_found_and_learns_where_it_applies(tmp_p
     rules = load_rules(ROOT / "scenarios" / "tall_block.rules.yaml")
     model = load(ROOT / "scenarios" / "tall_block.cps")
 
-    def go(strategy, out, knowledge=None):
-        return run_scenario(model, "sand", Options(seed=0, strategy=strategy), out, backend="symbolic",
-                            world_options={"rules": rules}, knowledge=knowledge)
+    def go(strategy, out, knowledge=None, form="context"):
+        return run_scenario(model, "sand", Options(seed=0, strategy=strategy, knowledge_form=form), out,
+                            backend="symbolic", world_options={"rules": rules}, knowledge=knowledge)
 
     for s in ("paper", "informed-no-context", "informed"):
         assert go(s, tmp_path / s)["solved"]
@@ -273,7 +273,10 @@ def test_a_variant_is_tried_where_it_was_found_and_learns_where_it_applies(tmp_p
     assert not records(tmp_path / "informed-no-context", "conditioned")
     reused = go("informed", tmp_path / "reuse", tmp_path / "informed")
     assert reused["solved"] and reused["noe"] == 0
-    assert not go("informed", tmp_path / "reuse-blind", tmp_path / "informed-no-context")["solved"]
+    # the paper's cost-only knowledge cannot say where the variant applies (issue 22: the lessons
+    # of cps/lessons.py, written for every strategy by default, can; tests/test_knowledge_meaning.py)
+    go("informed-no-context", tmp_path / "costs-only", form="costs")
+    assert not go("informed", tmp_path / "reuse-blind", tmp_path / "costs-only")["solved"]
 
 
 def test_a_probe_tries_the_furthest_grid_value_and_the_grid_does_not_repeat_it():

@@ -23,7 +23,7 @@ HEAVY = "scenarios/heavy_cover.cps"
 @pytest.fixture(scope="module")
 def heavy_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("heavy")
-    assert run_scenario(load(HEAVY), "heavier", Options(seed=0), out)["solved"]
+    assert run_scenario(load(HEAVY), "heavier", Options(seed=0, knowledge_form="costs"), out)["solved"]  # the paper's files
     return out
 
 

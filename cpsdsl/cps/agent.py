@@ -19,7 +19,7 @@ from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.compile import problem_ir
 from ..pddl.planner import Plan, PlannerError, resolve
-from . import incubate
+from . import incubate, lessons
 from .options import Options  # noqa: F401  (re-exported: `cps.agent.Options` is where callers have found it)
 from .executor import fact_text, ground_literals, judge, literal_text
 from ..provenance import Provenance, format_value, variant_name
@@ -61,6 +61,8 @@ class Agent:
         self.found_at: dict[str, int] = {}  # learned action -> variant executions when found
         self.found_on: dict[str, tuple[str, ...]] = {}  # learned action -> the arguments it was found on
         self.contexts: dict[tuple[str, bool], list] = {}  # (action, it worked) -> contexts of its plan steps
+        self.seen: list[lessons.Seen] = []  # every execution, the evidence of the lessons (cps/lessons.py)
+        self.resolutions: list[tuple[str, ...]] = []  # the learned actions that resolved each failure
         self.end_reason = ""
         self.diverged = False  # the world stopped being physical in this episode (or babbling step)
         self.solved = False
@@ -108,12 +110,15 @@ class Agent:
             self.diverged = True
             after, result = frozenset(), replace(result, ok=False, message=str(e))
         effects = ground_literals(k.eff, tuple(p.name for p in k.params), args)
-        return result, after, judge(effects, before, after, result.ok, result.message)
+        verdict = judge(effects, before, after, result.ok, result.message)
+        undone = any(set(f.args) & set(args) for f in verdict.unexpected.deleted)
+        self.seen.append(lessons.Seen(k, args, before, verdict.ok and not undone))
+        return result, after, verdict
 
     # ---- planning ----------------------------------------------------------------------
     def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
         domain = self.kb.domain(forced=forced, costs=True, objects=self.objects)
-        facts = state | frozenset(self.model.problem.init)
+        facts = state | frozenset(self.model.problem.init) | self.kb.facts
         goal_extra = (ir.Atom(TRIED),) if forced else ()
         here = (ir.Atom(HERE, self.found_on[forced]),) if forced and self.kb[forced].params else ()
         problem = problem_ir(self.model, facts, constants=domain.constants, goal_extra=goal_extra,
@@ -432,6 +437,7 @@ class Agent:
             fixes = [(i, s) for i, s in enumerate(steps[:at + 1]) if self.found_in.get(s.name) is inc]
             for _, s in fixes:
                 self.kb.prefer(s.name)
+            self.resolutions.append(tuple(dict.fromkeys(s.name for _, s in fixes)))
             self.trace.add("resolved", episode=ep, incubation=inc.id, failure=str(inc.failure),
                            by=sorted({s.name for _, s in fixes}))
             self._emit("resolved", incubation=inc.id, failure=str(inc.failure))
@@ -458,6 +464,12 @@ class Agent:
                 self.trace.add("conditioned", episode=ep, incubation=inc.id, action=k.name,
                                precondition=literal_text(lit), parent=k.parent)
                 self._emit("revised", action=k.name, precondition=literal_text(lit))
+
+    def teach(self, snapshot) -> None:
+        """Write what this run learned into K as preconditions and facts (cps/lessons.py), unless
+        the paper's cost-only knowledge is asked for (`knowledge_form`)."""
+        if self.opt.knowledge_form == "context":
+            self.kb.lessons += tuple(lessons.teach(self.kb, self.seen, self.resolutions, snapshot))
 
     def summary(self) -> dict:
         t = self.t

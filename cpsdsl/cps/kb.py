@@ -66,6 +66,9 @@ class KAction:
 class KnowledgeBase:
     model: Model
     actions: dict[str, KAction] = field(default_factory=dict)
+    predicates: dict[str, object] = field(default_factory=dict)  # name -> lessons.LearnedPredicate
+    facts: frozenset = frozenset()  # the learned predicates' facts in this run's world (`ground`)
+    lessons: tuple[str, ...] = ()  # the preconditions lessons.teach wrote, one line each
 
     @staticmethod
     def from_model(model: Model) -> "KnowledgeBase":
@@ -114,6 +117,24 @@ class KnowledgeBase:
         self.actions[name] = replace(k, pre=k.pre + (lit,))
         return True
 
+    def learn_predicate(self, pred) -> None:
+        """Declare a learned predicate (lessons.LearnedPredicate); the same name again replaces it."""
+        self.predicates[pred.name] = pred
+
+    def free_name(self, name: str, params, grounding=None) -> str:
+        """`name`, or `name_2`, `name_3`, ... if a predicate of another meaning has it."""
+        taken = {p.name for p in self.model.predicates}
+        n, out = 1, name
+        while out in taken or (out in self.predicates and (self.predicates[out].params, self.predicates[out].grounding)
+                               != (tuple(params), grounding)):
+            n += 1
+            out = f"{name}_{n}"
+        return out
+
+    def ground(self, snapshot, world: Model) -> None:
+        """The learned predicates' facts in `world`, seen in `snapshot` (what plans rely on)."""
+        self.facts = frozenset().union(*(p.holds(snapshot, world) for p in self.predicates.values()))
+
     def informative(self, k: KAction) -> bool:
         """Does the learned action `k` say something its parent does not: other effects,
         or a part in a plan that worked (its lower cost)?  Focused variants keep their
@@ -159,6 +180,9 @@ class KnowledgeBase:
             ))
         d = domain_ir(self.model, actions=actions, extra_functions=(("total-cost", ()),) if costs else (),
                       objects=objects)
+        if self.predicates:
+            d = replace(d, predicates=d.predicates + tuple(
+                (p.name, tuple(("?" + x.name, x.type) for x in p.params)) for _, p in sorted(self.predicates.items())))
         if forced is not None:
             here = tuple((f"?x{i}", p.type) for i, p in enumerate(self.actions[forced].params))
             d = replace(d, predicates=d.predicates + ((TRIED, ()),) + (((HERE, here),) if here else ()))
@@ -170,10 +194,16 @@ class KnowledgeBase:
         """The comment that opens domain.learned.pddl: how to plan it, and what it leaves out."""
         learned = self.learned()
         left_out = [k for k in learned if not self.informative(k)]
-        lines = [f"learned by cpsdsl: {len(learned)} accepted variants of the original actions",
-                 "it relies on :action-costs to prefer what was discovered (a variant that worked costs "
-                 f"{COST_PREFERRED}, every other action {COST_BASE}):",
-                 "plan it cost-optimally with the metric of problem.learned.pddl, e.g. Fast Downward astar(lmcut())"]
+        lines = [f"learned by cpsdsl: {len(learned)} accepted variants of the original actions"]
+        if self.lessons:
+            lines += [f"{len(self.lessons)} learned preconditions say where a failing action fails and where its "
+                      "discovery works (learned_* predicates: their facts in problem.learned.pddl);",
+                      f"any planner can plan it, costs only break ties (a variant that worked costs {COST_PREFERRED}, "
+                      f"every other action {COST_BASE})"]
+        else:
+            lines += ["it relies on :action-costs to prefer what was discovered (a variant that worked costs "
+                      f"{COST_PREFERRED}, every other action {COST_BASE}):",
+                      "plan it cost-optimally with the metric of problem.learned.pddl, e.g. Fast Downward astar(lmcut())"]
         if emit != "all" and left_out:
             lines.append(f"{len(left_out)} variants whose effects equal their parent's are only in controllers.yaml "
                          "(`cpsdsl run --emit all` writes them here too)")

@@ -15,6 +15,7 @@ from ..pddl.planner import DEFAULT_PLANNER
 IPS_SIGMA = 3.0  # ORIGINAL.md: half-normal with sigma = 3 plan steps from the failure end
 ACCEPT_RULES = ("novel", "paper", "code")
 GRIDS = ("paper", "code")
+KNOWLEDGE_FORMS = ("context", "costs")  # context: learned preconditions and facts, costs break ties; costs: the paper's
 INFORMED_PARTS = ("explore", "credit", "probe", "prune", "lookahead", "refine", "joint", "context")  # each one can be switched off: an ablation
 
 # name -> "module:class"; a class reads its variant from `options.strategy` (the informed ablations)
@@ -40,3 +41,4 @@ class Options:
     planner_timeout_s: float = 60.0
     planner: str = DEFAULT_PLANNER  # a name of `pddl.planner.PLANNERS`; it must read action costs
     validate: bool = False  # VAL checks every plan before it runs
+    knowledge_form: str = "context"  # a name of KNOWLEDGE_FORMS: what domain.learned.pddl carries (cps/lessons.py)

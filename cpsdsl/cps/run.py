@@ -16,7 +16,8 @@ import numpy as np
 import yaml
 
 from ..ground import WorldDiverged
-from ..io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_PROBLEM, PROBLEM, SCENARIO, SUMMARY, load_yaml
+from ..io import (CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_MODULE, LEARNED_PROBLEM, PROBLEM, SCENARIO, SUMMARY,
+                  load_yaml)
 from ..diagnostics import InputError
 from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
 from ..pddl.validate import InvalidPDDL
@@ -27,6 +28,7 @@ from ..pddl.render import render_domain, render_problem
 from ..sim.jitter import apply_jitter
 from ..world import DEFAULT_BACKEND, backend_class
 from .agent import Agent, Options
+from . import lessons
 from .kb import TOTAL_COST, KAction, KnowledgeBase
 from .trace import FORMAT, Trace
 
@@ -66,6 +68,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
         view = filming(recorder, view)
     agent = Agent(model, world, options, trace, kb=kb, view=view)
     initial = world.observe()
+    seen = world.snapshot()  # what the camera shows at the start: learned predicates hold or not in it
+    kb.ground(seen, world_model)
     interrupted: KeyboardInterrupt | None = None  # Ctrl-C, or SIGTERM as the CLI's `Terminated`
     try:
         summary = agent.run()
@@ -78,6 +82,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
         if recorder is not None:
             recorder.abort()  # a clip cut short is not kept (nothing, if the run ended)
         world.close()
+    agent.teach(seen)
+    kb.ground(seen, world_model)
     summary["novelty"] = world_model.novelty
     summary["wall_s"] = time.perf_counter() - start
     summary["interrupted"] = interrupted is not None
@@ -131,12 +137,15 @@ def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeB
     d0 = domain_ir(model)
     trace.write(DOMAIN, render_domain(d0))
     facts = initial | frozenset(model.problem.init)
+    module = lessons.module_text(kb)
+    if module is not None:
+        trace.write(LEARNED_MODULE, module)
     trace.write(PROBLEM, render_problem(problem_ir(world_model, facts, constants=d0.constants)))
     learned = kb.domain(costs=True, objects=world_model.objects(), emit=emit)
     learned = replace(learned, comment=learned.comment + kb.learned_header(emit))
     trace.write(LEARNED_DOMAIN, render_domain(learned))
     trace.write(LEARNED_PROBLEM, render_problem(problem_ir(
-        world_model, facts, constants=learned.constants, metric="minimize (total-cost)",
+        world_model, facts | kb.facts, constants=learned.constants, metric="minimize (total-cost)",
         init_extra=(ir.InitNum(TOTAL_COST, 0.0),))))
     summary["learned_emitted"] = sum(1 for a in learned.actions if a.comment)
     summary["format"] = FORMAT
@@ -169,6 +178,8 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     types = {t.name for t in model.types} | {LOCATION_TYPE, ROOT_TYPE}
     objects = {o for n in (None, *(x.name for x in model.novelties)) for o in model.world(n).objects()}  # any world's
     kb = KnowledgeBase(model)
+    for pred in read_learned_predicates(run_dir, domain, model, types):
+        kb.learn_predicate(pred)
     bases = {x.name for x in model.actions}
     for a in domain.actions:
         where = f"{domain_file}: action `{a.name}`"
@@ -208,6 +219,39 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     except KeyError as e:
         raise InputError(f"{domain_file}: not this domain's knowledge: {' '.join(str(e).split())}") from None
     return kb
+
+
+def read_learned_predicates(run_dir: Path, domain: ir.DomainIR, model: Model, types: set[str]):
+    """The learned predicates a learned domain declares: an invented one with its grounding
+    from learned.cpsd (read by the scenario language's checker), an object-level one with its
+    facts from problem.learned.pddl (InputError naming the file if either is missing or wrong)."""
+    from ..lang import LangError
+    from ..pddl.read import PDDLError, read_file
+
+    own = {p.name for p in model.predicates}
+    declared = [(n, ps) for n, ps in domain.predicates if n not in own]
+    if not declared:
+        return []
+    module, problem_file = run_dir / LEARNED_MODULE, run_dir / LEARNED_PROBLEM
+    try:
+        groundings = lessons.read_module(module, model) if module.is_file() else {}
+        problem = read_file(problem_file)
+    except LangError as e:
+        raise InputError(f"{module}: not a learned module of this domain ({' '.join(str(e).split())})") from None
+    except (PDDLError, OSError) as e:
+        raise InputError(e.render() if isinstance(e, PDDLError) else f"{problem_file}: {e}") from None
+    out = []
+    for name, params in declared:
+        if not name.startswith(lessons.PREFIX) or not all(t in types for _, t in params):
+            raise InputError(f"{run_dir / LEARNED_DOMAIN}: predicate `{name}` is neither of domain `{model.domain}` "
+                             f"nor a learned one of it")
+        ps = tuple(Param(n.lstrip("?"), t) for n, t in params)
+        if name in groundings:
+            out.append(lessons.LearnedPredicate(name, ps, groundings[name]))
+        else:
+            facts = frozenset(f.args for f in getattr(problem, "init", ()) if isinstance(f, ir.Atom) and f.predicate == name)
+            out.append(lessons.LearnedPredicate(name, ps, facts=facts))
+    return out
 
 
 def read_controllers(path: Path) -> dict:
