@@ -196,8 +196,9 @@ class KnowledgeBase:
         left_out = [k for k in learned if not self.informative(k)]
         lines = [f"learned by cpsdsl: {len(learned)} accepted variants of the original actions"]
         if self.lessons:
+            facts = " (learned_* predicates: their facts in problem.learned.pddl)" if self.predicates else ""
             lines += [f"{len(self.lessons)} learned preconditions say where a failing action fails and where its "
-                      "discovery works (learned_* predicates: their facts in problem.learned.pddl);",
+                      f"discovery works{facts};",
                       f"any planner can plan it, costs only break ties (a variant that worked costs {COST_PREFERRED}, "
                       f"every other action {COST_BASE})"]
         else:
