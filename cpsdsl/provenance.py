@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Mapping
 
 COMMENT_PREFIX = "learned:"
+PREDICATE_PREFIX = "learned_"  # a predicate the learner added (cps/lessons.py writes it, pddl.diff names it)
 MODES = ("focused", "defocused")
 _COMMENT = re.compile(r"^learned:\s*(.*)$")
 

@@ -130,3 +130,12 @@ def test_a_broken_learned_module_is_refused_with_the_file_named(runs, tmp_path):
                            "--rules", "scenarios/kitchen.rules.yaml", "--knowledge", str(d), "--out",
                            str(tmp_path / "out")], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert proc.returncode == 2 and str(d / "learned.cpsd") in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_diff_names_the_learned_predicates_and_preconditions(runs):
+    report = cpsdsl.diff(runs / "mixed_covers")  # domain.pddl against domain.learned.pddl
+    lessons = {(e.kind, e.text) for e in report.categories["lessons"]}
+    discovery = next(v.name for v in report.variants)
+    assert lessons == {("added", "predicate (learned_wide ?o - item)"), ("added", "push requires (not (learned_wide ?o))"),
+                       ("added", f"{discovery} requires (learned_wide ?o)")}
+    assert not cpsdsl.diff(runs / "heavy_costs").categories["lessons"]

@@ -32,10 +32,10 @@ from pathlib import Path
 
 from ..ground import Observer, Snapshot
 from ..model import LOCATION_TYPE, Fact, GCompare, Literal, Model, Param, Predicate, Var
+from ..provenance import PREDICATE_PREFIX as PREFIX
 from .executor import literal_text
 from .incubate import context_of, distinguishing
 
-PREFIX = "learned_"  # every learned predicate's name starts so (`cpsdsl diff` names them)
 # the perceivable features an invented predicate may compare: measure, and the word for above / below
 FEATURES = (("size_x", "wide", "narrow"), ("size_y", "deep", "shallow"), ("size_z", "thick", "thin"))
 

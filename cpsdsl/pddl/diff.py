@@ -29,7 +29,7 @@ from rich.console import Console
 from rich.text import Text
 
 from ..io import DOMAIN, LEARNED_DOMAIN
-from ..provenance import COMMENT_PREFIX, named_after, parse_comment
+from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, named_after, parse_comment
 from . import ir
 from .render import render_domain, render_problem
 from .read import PDDLError, read_file
@@ -386,9 +386,24 @@ def compare_domains(a: ir.DomainIR, b: ir.DomainIR, label_a: str, label_b: str) 
         "predicates": _declarations(a.predicates, b.predicates),
         "functions": _declarations(a.functions, b.functions),
         "actions": actions,
+        "lessons": _lessons(a, b),
     }
     texts = (render_domain(_uncommented(a)), render_domain(_uncommented(align(b, a))))
     return Report("domain", label_a, label_b, {k: tuple(v) for k, v in categories.items()}, tuple(variants), texts)
+
+
+def _lessons(a: ir.DomainIR, b: ir.DomainIR) -> list[Entry]:
+    """The learner's predicates (`learned_*`) and the preconditions over them that each action
+    gained or lost: what a learned domain says beyond its costs, named once (cps/lessons.py)."""
+    def learned(d):
+        out = {f"predicate {_signature(n, ps)}": f"predicate {_signature(n, ps)}"
+               for n, ps in d.predicates if n.startswith(PREDICATE_PREFIX)}
+        for x in d.actions:
+            for c in ir.conjuncts(ir.canonical_formula(x.pre)):
+                if any(atom.predicate.startswith(PREDICATE_PREFIX) for atom in ir.atoms(c)):
+                    out[f"{x.name} {ir.sexpr(ir.canonical_formula(_alpha(c)))}"] = f"{x.name} requires {ir.sexpr(c)}"
+        return out
+    return _set_changes(learned(a), learned(b))
 
 
 def align(b: ir.DomainIR, a: ir.DomainIR) -> ir.DomainIR:
