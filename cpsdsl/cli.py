@@ -272,6 +272,35 @@ def cmd_run(args) -> int:
     return EXIT_OK if summary["solved"] else EXIT_FAIL
 
 
+def cmd_campaign(args) -> int:
+    import json
+
+    from .cps.agent import Options
+    from .cps.run import run_campaign
+
+    steps = []
+    for spec in args.files:
+        file, _, world = spec.partition("@")
+        args.file = file
+        model = _load(args, warn=True)
+        if world and world != "original" and world not in {n.name for n in model.novelties}:
+            raise InputError(f"{spec}: `{model.name}` has no novelty `{world}` "
+                             f"(its worlds: original, {', '.join(n.name for n in model.novelties) or 'none'})")
+        steps.append((model, None if world == "original" else world or model.default_novelty()))
+    if len({m.domain for m, _ in steps}) > 1:
+        raise InputError(f"a campaign's worlds share one domain: {', '.join(sorted({m.domain for m, _ in steps}))}")
+    _planner(args.planner, costs=True)
+    opts = Options(seed=args.seed, strategy=args.strategy, planner=args.planner, knowledge_form=args.knowledge_form)
+    try:
+        rows = run_campaign(steps, opts, Path(args.out), backend=args.backend, world_options=_world_options(args),
+                            knowledge=Path(args.knowledge) if args.knowledge else None)
+    except KeyboardInterrupt as e:
+        return _interrupted(e)
+    for r in rows:
+        print(json.dumps(r, sort_keys=True))
+    return EXIT_OK if all(r["solved"] for r in rows) else EXIT_FAIL
+
+
 def _no_recording(args) -> None:
     """`run` without --record: --fps, --size and --video would be ignored, so they are refused."""
     given = [f"--{name}" for name in ("fps", "size", "video") if getattr(args, name) is not None]
@@ -688,6 +717,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help="film every episode and babbled variant into DIR/media/ (pybullet; pip install 'cpsdsl[record]')")
     record_args(sp, "with --record: ")
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("campaign", help="worlds one after another, each from the knowledge the previous left")
+    sp.add_argument("files", nargs="+", metavar="FILE[@WORLD]",
+                    help="scenarios of one domain, each in its first novelty's world, or @original / @NOVELTY")
+    sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
+    sp.add_argument("--out", metavar="DIR", required=True, help="the campaign directory: one run directory per world")
+    sp.add_argument("--seed", type=_natural, default=default.seed, help=f"seed of every run (default {default.seed})")
+    sp.add_argument("--strategy", default=default.strategy, choices=sorted(STRATEGIES),
+                    help=f"incubation strategy (default {default.strategy})")
+    sp.add_argument("--knowledge", metavar="RUN_DIR", help="the knowledge the first world starts from")
+    sp.add_argument("--knowledge-form", choices=KNOWLEDGE_FORMS, default=default.knowledge_form,
+                    help="what each learned domain carries (as for `run`)")
+    backend_args(sp)
+    planner_args(sp, "the agent's planner; it must read action costs")
+    sp.set_defaults(func=cmd_campaign)
 
     sp = sub.add_parser("replay", help="simulate one episode or variant of a run again, as its trace has it, and film it")
     sp.add_argument("run_dir", metavar="RUN_DIR", help="a finished run directory (of the pybullet backend)")

@@ -469,7 +469,7 @@ class Agent:
         """Write what this run learned into K as preconditions and facts (cps/lessons.py), unless
         the paper's cost-only knowledge is asked for (`knowledge_form`)."""
         if self.opt.knowledge_form == "context":
-            self.kb.lessons += tuple(lessons.teach(self.kb, self.seen, self.resolutions, snapshot))
+            lessons.teach(self.kb, self.seen, self.resolutions, snapshot)
 
     def summary(self) -> dict:
         t = self.t

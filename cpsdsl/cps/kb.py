@@ -68,7 +68,8 @@ class KnowledgeBase:
     actions: dict[str, KAction] = field(default_factory=dict)
     predicates: dict[str, object] = field(default_factory=dict)  # name -> lessons.LearnedPredicate
     facts: frozenset = frozenset()  # the learned predicates' facts in this run's world (`ground`)
-    lessons: tuple[str, ...] = ()  # the preconditions lessons.teach wrote, one line each
+    lessons: tuple = ()  # (action, Literal): the preconditions cps/lessons.py wrote
+    cases: dict = field(default_factory=dict)  # action -> [lessons.Case]: the evidence of the lessons
 
     @staticmethod
     def from_model(model: Model) -> "KnowledgeBase":
@@ -116,6 +117,15 @@ class KnowledgeBase:
             return False
         self.actions[name] = replace(k, pre=k.pre + (lit,))
         return True
+
+    def remove_precondition(self, name: str, lit: Literal) -> None:
+        k = self.actions[name]
+        self.actions[name] = replace(k, pre=tuple(x for x in k.pre if x != lit))
+
+    def drop_unused_predicates(self) -> None:
+        """Forget the learned predicates no action requires any more (a revised lesson)."""
+        used = {x.predicate for k in self.actions.values() for x in k.pre}
+        self.predicates = {n: p for n, p in self.predicates.items() if n in used}
 
     def learn_predicate(self, pred) -> None:
         """Declare a learned predicate (lessons.LearnedPredicate); the same name again replaces it."""

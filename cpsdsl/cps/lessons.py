@@ -27,13 +27,14 @@ paper's cost-only domain instead.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..ground import Observer, Snapshot
 from ..model import LOCATION_TYPE, Fact, GCompare, Literal, Model, Param, Predicate, Var
 from ..provenance import PREDICATE_PREFIX as PREFIX
-from .executor import literal_text
+from .executor import literal_text, parse_literal
 from .incubate import context_of, distinguishing
 
 # the perceivable features an invented predicate may compare: measure, and the word for above / below
@@ -92,69 +93,125 @@ def same_controller(a, b) -> bool:
     return (a.base, a.settings, a.params, a.bound) == (b.base, b.settings, b.params, b.bound)
 
 
-def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> list[str]:
-    """Write into `kb` what each resolution (the learned actions that resolved a failure)
-    teaches: preconditions of each focused discovery and of its parent, and the learned
-    predicates they use.  Returns the lessons, one line each."""
+@dataclass(frozen=True)
+class Case:
+    """One execution of an action's own (default) controller, as lessons compare them, in this
+    run or an earlier one (lessons.json): its entity arguments, the atoms over its arguments
+    before it ran (lifted to its parameters), what the camera saw of each entity, the outcome."""
+
+    entities: tuple[str, ...]
+    context: frozenset[Literal]
+    features: tuple[tuple[tuple[str, float], ...], ...]
+    ok: bool
+
+    def as_json(self) -> dict:
+        return {"entities": list(self.entities), "context": sorted(map(literal_text, self.context)),
+                "features": [dict(f) for f in self.features], "ok": self.ok}
+
+    @staticmethod
+    def from_json(d: dict) -> "Case":
+        return Case(tuple(d["entities"]), frozenset(map(parse_literal, d["context"])),
+                    tuple(tuple(sorted((str(k), float(v)) for k, v in f.items())) for f in d["features"]), bool(d["ok"]))
+
+
+def record(kb, seen: list[Seen], snapshot: Snapshot | None) -> None:
+    """Add to `kb.cases` every execution of an action of the original domain with its own setting."""
     seen_features = features(snapshot) if snapshot is not None else {}
-    out = []
-    for fixes in resolutions:
-        for name in fixes:
-            d = kb[name]
-            if d.provenance.mode != "focused" or d.parent not in kb.actions:
-                continue
-            parent = kb[d.parent]
-            runs = [s for s in seen if same_controller(s.action, parent)]
-            failed, worked = [s for s in runs if not s.ok], [s for s in runs if s.ok]
-            where = context(kb, parent, failed, worked, seen_features) if failed else None
-            if where is None:
-                continue  # the parent never failed here as itself (a later step did): costs alone
-            lit, pred = where
-            if pred is not None:
-                kb.learn_predicate(pred)
-            against = Literal(lit.predicate, lit.args, not lit.positive)
-            for k, x in ((parent, against), (d, lit)):
-                if kb.add_precondition(k.name, x):
-                    out.append(f"{k.name}: {literal_text(x)}")
-    return out
+    for s in seen:
+        parent = kb.actions.get(s.action.base)
+        if parent is None or not same_controller(s.action, parent):
+            continue
+        entities = tuple(a for a, p in zip(s.args, parent.params) if p.type != LOCATION_TYPE)
+        case = Case(entities, context_of(s.before, parent, s.args, kb.model),
+                    tuple(tuple(sorted(seen_features.get(e, {}).items())) for e in entities), s.ok)
+        kb.cases.setdefault(parent.name, []).append(case)
 
 
-def context(kb, parent, failed: list[Seen], worked: list[Seen], seen_features):
+def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> None:
+    """Write into `kb` what this run and the runs its knowledge came from teach: for each parent
+    of a focused discovery that resolved a failure now or carries a lesson from before, the
+    preconditions of the parent and its discoveries, recomputed from all the cases (a lesson
+    contradicted by new evidence is revised, not stacked), and the learned predicates they use."""
+    record(kb, seen, snapshot)
+    fixed = {n for fixes in resolutions for n in fixes} | {a for a, _ in kb.lessons}
+    discoveries: dict[str, list] = {}
+    for name in sorted(fixed):
+        d = kb.actions.get(name)
+        if d is not None and d.learned and d.provenance.mode == "focused" and d.parent in kb.actions:
+            discoveries.setdefault(d.parent, []).append(d.name)
+    for parent_name, names in sorted(discoveries.items()):
+        mine = {parent_name, *names}
+        inherited = {lit for action, lit in kb.lessons if action == parent_name}  # a variant babbled from it
+        for action, lit in kb.lessons:
+            if action in mine:
+                kb.remove_precondition(action, lit)
+        for k in [k for k in kb.actions.values() if k.learned and k.parent == parent_name]:
+            for lit in k.pre:
+                if lit in inherited or lit.predicate.startswith(PREFIX):
+                    kb.remove_precondition(k.name, lit)
+        kb.lessons = tuple(x for x in kb.lessons if x[0] not in mine)
+        kb.drop_unused_predicates()
+        parent = kb[parent_name]
+        cases = kb.cases.get(parent_name, [])
+        failed, worked = [c for c in cases if not c.ok], [c for c in cases if c.ok]
+        where = context(kb, parent, failed, worked) if failed else None
+        if where is None:
+            continue  # the parent never failed as itself (a later step did), or nothing tells: costs alone
+        lit, pred = where
+        if pred is not None:
+            kb.learn_predicate(pred)
+        against = Literal(lit.predicate, lit.args, not lit.positive)
+        for action, x in ((parent_name, against), *((n, lit) for n in names)):
+            if kb.add_precondition(action, x):
+                kb.lessons += ((action, x),)
+    now = {n for fixes in resolutions for n in fixes}
+    for parent_name, names in sorted(discoveries.items()):
+        _merge_twins(kb, sorted(names, key=lambda n: (n not in now, n)))
+
+
+def _merge_twins(kb, names: list[str]) -> None:
+    """Discoveries that revision made the same action (one controller, one context: an earlier
+    run's and this run's find of one setting) are kept once, the first of `names`."""
+    kept = []
+    for n in names:
+        if any(kb[n].same_as(kb[k]) for k in kept):
+            del kb.actions[n]
+            kb.lessons = tuple(x for x in kb.lessons if x[0] != n)
+        else:
+            kept.append(n)
+
+
+def context(kb, parent, failed: list[Case], worked: list[Case]):
     """The literal over `parent`'s parameters that holds where it failed and not where it worked,
     and the learned predicate it needs (None for an existing one); None if nothing can be said."""
-    where = [context_of(s.before, parent, s.args, kb.model) for s in failed]
-    elsewhere = [context_of(s.before, parent, s.args, kb.model) for s in worked]
-    found = distinguishing(where, elsewhere)
+    found = distinguishing([c.context for c in failed], [c.context for c in worked])
     if found:
         return found[0], None
-    entities = [i for i, p in enumerate(parent.params) if p.type != LOCATION_TYPE]
-    bad = {tuple(s.args[i] for i in entities) for s in failed}
-    good = {tuple(s.args[i] for i in entities) for s in worked}
-    if not entities or bad & good:
-        return None  # the same entities worked and failed: nothing about them tells the two apart
-    invented = invent(kb, parent, entities, bad, good, seen_features)
+    positions = [i for i, p in enumerate(parent.params) if p.type != LOCATION_TYPE]
+    if not positions:
+        return None
+    invented = invent(kb, parent, positions, failed, worked)
     if invented is not None:
         return invented
-    params = tuple(parent.params[i] for i in entities)
+    bad, good = {c.entities for c in failed}, {c.entities for c in worked}
+    if bad & good:
+        return None  # the same entities worked and failed: nothing about them tells the two apart
+    params = tuple(parent.params[i] for i in positions)
     name = kb.free_name(f"{PREFIX}resists_{parent.name}", params)
-    old = kb.predicates.get(name)
-    pred = LearnedPredicate(name, params, facts=frozenset(bad) | (old.facts if old else frozenset()))
-    return Literal(name, tuple(p.name for p in params)), pred
+    return Literal(name, tuple(p.name for p in params)), LearnedPredicate(name, params, facts=frozenset(bad))
 
 
-def invent(kb, parent, entities: list[int], bad: set, good: set, seen_features):
+def invent(kb, parent, positions: list[int], failed: list[Case], worked: list[Case]):
     """The single-feature threshold with the widest relative margin that puts every entity the
     parent failed on on one side and every one it worked on on the other (one argument at a
     time, in FEATURES order on a tie); None if none does, or nothing worked to compare with."""
     best = None
-    for i, pos in enumerate(entities):
-        b = {t[i] for t in bad}
-        g = {t[i] for t in good}
-        if not g or not all(x in seen_features for x in b | g):
-            continue
+    for i, pos in enumerate(positions):
         for measure, above, below in FEATURES:
-            bv = [seen_features[x][measure] for x in b]
-            gv = [seen_features[x][measure] for x in g]
+            bv = [dict(c.features[i]).get(measure) for c in failed]
+            gv = [dict(c.features[i]).get(measure) for c in worked]
+            if not gv or None in bv + gv:
+                continue
             for lo, hi, op, word in ((max(gv), min(bv), ">=", above), (max(bv), min(gv), "<=", below)):
                 if hi > lo:
                     margin = (hi - lo) / hi
@@ -167,6 +224,26 @@ def invent(kb, parent, entities: list[int], bad: set, good: set, seen_features):
     grounding = GCompare(measure, (Var(p.name),), op, threshold)
     name = kb.free_name(f"{PREFIX}{word}", (p,), grounding)
     return Literal(name, (p.name,)), LearnedPredicate(name, (p,), grounding)
+
+
+def evidence_json(kb) -> dict:
+    """lessons.json: the lessons written into the domain and every case they were drawn from,
+    so a later run with this knowledge revises them on all the evidence."""
+    return {"format": 1, "lessons": [[a, literal_text(lit)] for a, lit in kb.lessons],
+            "cases": {a: [c.as_json() for c in cs] for a, cs in sorted(kb.cases.items())},
+            "facts": {p.name: sorted(map(list, p.facts)) for p in kb.predicates.values() if p.grounding is None}}
+
+
+def read_evidence(path: Path) -> tuple[tuple, dict, dict]:
+    """(lessons, cases, object-level facts by predicate) of a lessons.json; ValueError if it is not one."""
+    d = json.loads(path.read_text(encoding="utf-8"))
+    try:
+        lessons = tuple((str(a), parse_literal(str(t))) for a, t in d["lessons"])
+        cases = {str(a): [Case.from_json(c) for c in cs] for a, cs in d["cases"].items()}
+        facts = {str(p): frozenset(tuple(map(str, args)) for args in fs) for p, fs in d.get("facts", {}).items()}
+    except (KeyError, TypeError, ValueError, AttributeError) as e:
+        raise ValueError(f"not a lessons file ({type(e).__name__}: {e})") from None
+    return lessons, cases, facts
 
 
 def module_text(kb) -> str | None:

@@ -8,6 +8,7 @@ learned domains, the problems, controllers.yaml, trace.jsonl, summary.json.
 from __future__ import annotations
 
 import hashlib
+import json
 import time
 from dataclasses import fields, is_dataclass, replace
 from pathlib import Path
@@ -16,8 +17,8 @@ import numpy as np
 import yaml
 
 from ..ground import WorldDiverged
-from ..io import (CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_MODULE, LEARNED_PROBLEM, PROBLEM, SCENARIO, SUMMARY,
-                  load_yaml)
+from ..io import (CAMPAIGN, CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_MODULE, LEARNED_PROBLEM, LESSONS, PROBLEM,
+                  SCENARIO, SUMMARY, load_yaml, write_atomic)
 from ..diagnostics import InputError
 from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
 from ..pddl.validate import InvalidPDDL
@@ -29,6 +30,7 @@ from ..sim.jitter import apply_jitter
 from ..world import DEFAULT_BACKEND, backend_class
 from .agent import Agent, Options
 from . import lessons
+from .executor import literal_text
 from .kb import TOTAL_COST, KAction, KnowledgeBase
 from .trace import FORMAT, Trace
 
@@ -101,6 +103,27 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     return summary
 
 
+def run_campaign(steps, options: Options, out_dir: Path, backend: str = DEFAULT_BACKEND,
+                 world_options: dict | None = None, knowledge: Path | None = None) -> list[dict]:
+    """Worlds one after another, each from the knowledge the previous one left (issue 22): `steps`
+    are (model, novelty) pairs of one domain; step i runs into out_dir/NN-SCENARIO-WORLD, which is
+    the knowledge after it.  Lessons are recomputed on all the cases so far (lessons.json), so one
+    that a later world contradicts is revised.  Returns (and writes as campaign.json) one row a step."""
+    rows = []
+    for i, (model, novelty) in enumerate(steps, 1):
+        run_dir = out_dir / f"{i:02d}-{model.name}-{novelty or 'original'}"
+        summary = run_scenario(model, novelty, options, run_dir, knowledge=knowledge, backend=backend,
+                               world_options=world_options)
+        taught = lessons.read_evidence(run_dir / LESSONS)[0] if (run_dir / LESSONS).is_file() else ()
+        rows.append({"step": i, "run_dir": run_dir.name, "scenario": model.name, "novelty": novelty,
+                     "knowledge": knowledge.name if knowledge else None, "solved": summary["solved"],
+                     "noe": summary["noe"], "success_actions": summary["success_actions"],
+                     "lessons": [f"{a}: {literal_text(lit)}" for a, lit in taught]})
+        knowledge = run_dir
+    write_atomic(out_dir / CAMPAIGN, json.dumps({"steps": rows}, indent=2, sort_keys=True) + "\n")
+    return rows
+
+
 def filming(recorder, view=None):
     """The agent's events for `view`, cutting `recorder`'s clips on the way: an episode from
     its plan (the world just reset) to its failure or the run's end, a variant from the
@@ -140,6 +163,8 @@ def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeB
     module = lessons.module_text(kb)
     if module is not None:
         trace.write(LEARNED_MODULE, module)
+    if kb.cases or kb.lessons:
+        trace.write_json(LESSONS, lessons.evidence_json(kb))
     trace.write(PROBLEM, render_problem(problem_ir(world_model, facts, constants=d0.constants)))
     learned = kb.domain(costs=True, objects=world_model.objects(), emit=emit)
     learned = replace(learned, comment=learned.comment + kb.learned_header(emit))
@@ -208,6 +233,17 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         strangers = [o for _, o in kb.actions[a.name].bound if o not in objects]
         if strangers:
             raise InputError(f"{ctrl_file}: `{a.name}` binds `{strangers[0]}`, which is no object of this scenario")
+    if (run_dir / LESSONS).is_file():
+        try:
+            kb.lessons, kb.cases, facts = lessons.read_evidence(run_dir / LESSONS)
+        except (ValueError, OSError) as e:  # json's own errors are ValueErrors
+            raise InputError(f"{run_dir / LESSONS}: {' '.join(str(e).split())}") from None
+        strangers = sorted({a for a, _ in kb.lessons if a not in kb.actions} | (kb.cases.keys() - kb.actions.keys()))
+        if strangers:
+            raise InputError(f"{run_dir / LESSONS}: lessons of `{strangers[0]}`, which {domain_file.name} does not have")
+        for name, known in facts.items():  # every object's, not only those of the world problem.learned.pddl was of
+            if name in kb.predicates and kb.predicates[name].grounding is None:
+                kb.learn_predicate(replace(kb.predicates[name], facts=known))
     missing = [x.name for x in model.actions if x.name not in kb.actions]
     if missing:
         raise InputError(f"{domain_file}: the domain's own action(s) {', '.join(missing)} are missing")
