@@ -23,7 +23,7 @@ from cpsdsl.cps.agent import Agent, Options
 from cpsdsl.cps.run import load_knowledge, run_scenario
 from cpsdsl.cps.trace import Trace
 from cpsdsl.lang import load
-from cpsdsl.pddl.dialect import strips_domain, strips_problem
+from cpsdsl.pddl.dialect import DialectError, strips_domain, strips_problem
 from cpsdsl.pddl.planner import PlannerError, resolve
 from cpsdsl.pddl.read import read_file
 from cpsdsl.world import open_world, world_options
@@ -36,11 +36,16 @@ SCENARIOS = {  # name -> (novelty, symbolic rules)
 }
 
 
-def pyperplan_succeeds(model, novelty, run: Path, backend: str, wopt: dict) -> bool:
-    """pyperplan's plan of the strips dialect of the run's learned domain, executed in the world."""
+def pyperplan_succeeds(model, novelty, run: Path, backend: str, wopt: dict) -> bool | None:
+    """pyperplan's plan of the strips dialect of the run's learned domain, executed in the world
+    (None: the problem has no strips form, e.g. a negative goal no precondition negates)."""
     d, p = read_file(run / "domain.learned.pddl"), read_file(run / "problem.learned.pddl")
     try:
-        plan = resolve("up:pyperplan").solve(strips_domain(d), strips_problem(p, d), timeout_s=120)
+        strips = strips_domain(d), strips_problem(p, d)
+    except DialectError:
+        return None
+    try:
+        plan = resolve("up:pyperplan").solve(*strips, timeout_s=120)
     except PlannerError:
         return False
     kb = load_knowledge(model, run)
@@ -91,8 +96,9 @@ def main() -> None:
             mine = [r for r in rows if r["scenario"] == name and r["form"] == form]
             solved = [r for r in mine if r["solved"]]
             lama = sum(r["lama_noe0"] for r in solved)
-            pyp = sum(r["pyperplan_ok"] for r in solved)
-            print(f"| `{name}` | {form} | {len(solved)}/{len(mine)} | {lama}/{len(solved)} | {pyp}/{len(solved)} |")
+            strips = [r for r in solved if r["pyperplan_ok"] is not None]
+            pyp = f"{sum(r['pyperplan_ok'] for r in strips)}/{len(strips)}" if strips else "no strips form"
+            print(f"| `{name}` | {form} | {len(solved)}/{len(mine)} | {lama}/{len(solved)} | {pyp} |")
 
 
 if __name__ == "__main__":

@@ -261,7 +261,8 @@ def module_text(kb) -> str | None:
     for p in preds:
         if p.grounding is None:
             facts = ", ".join(f"{p.name}({', '.join(a)})" for a in sorted(p.facts))
-            lines.append(f"# object-level, nothing perceivable told these apart: {facts}")
+            lines.append(f"# object-level (nothing perceivable told them from where the action worked, or it never "
+                         f"worked): {facts}")
     return "\n".join(lines) + "\n"
 
 
