@@ -17,6 +17,7 @@ import pytest
 import cpsdsl
 from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import run_scenario
+from cpsdsl.diagnostics import InputError
 from cpsdsl.lang import load
 from cpsdsl.pddl.dialect import strips_domain, strips_problem
 from cpsdsl.pddl.planner import resolve
@@ -160,3 +161,16 @@ def test_a_campaign_revises_a_lesson_a_later_world_contradicts(tmp_path):
     facts = json.loads((second / "lessons.json").read_text())["facts"]["learned_resists_push"]
     assert facts == [["heavy_twin"], ["wide_cover"]]  # every object's, not only this world's
     assert rows[2]["noe"] == 0  # the mixed world again, from the revised knowledge
+
+
+def test_bad_campaign_and_knowledge_form_arguments_are_refused_before_anything_runs(tmp_path, capsys):
+    from cpsdsl.cli import main
+
+    assert main(["campaign", "scenarios/mixed_covers.cps@colder", "--out", str(tmp_path / "c")]) == 2
+    assert "`mixed_covers` has no novelty `colder`" in capsys.readouterr().err
+    assert main(["campaign", "scenarios/mixed_covers.cps", "scenarios/workshop_stiff_door.cps", "--out",
+                 str(tmp_path / "c")]) == 2
+    assert "share one domain" in capsys.readouterr().err
+    assert not (tmp_path / "c").exists()
+    with pytest.raises(InputError, match="unknown knowledge_form `facts`"):
+        cpsdsl.run(load(ROOT / "scenarios" / "heavy_cover.cps"), options=Options(knowledge_form="facts"))
