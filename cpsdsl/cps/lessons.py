@@ -14,7 +14,7 @@ its arguments, whether it did what it says.  The context is, in this order:
 2. a predicate *invented* from what the camera sees of the arguments (their
    bounding boxes, `size_x/y/z`): the single threshold with the widest margin
    between the entities the parent failed on and those it worked on, e.g.
-   `predicate learned_wide(o: item) := size_x(o) >= 0.105`;
+   `predicate learned_wide(o: item) := size_x(o) >= 0.11`;
 3. where nothing perceivable separates them (or the parent never worked), an
    object-level fact, `learned_resists_push(cover)`: knowledge about that object,
    not about a kind.
@@ -22,7 +22,9 @@ its arguments, whether it did what it says.  The context is, in this order:
 Every strategy learns this way, after its search (the agent hands over its
 evidence when the run's outputs are written), so the paper strategy's episodes,
 variants and acceptance stay the paper's.  `--knowledge-form costs` writes the
-paper's cost-only domain instead.
+paper's cost-only domain instead.  The cases are kept (lessons.json), so a run
+from this knowledge recomputes the lessons on all of them: a lesson a later
+world contradicts is revised, not stacked (`cpsdsl campaign`).
 """
 
 from __future__ import annotations
