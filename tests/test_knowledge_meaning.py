@@ -26,7 +26,7 @@ from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
 KITCHEN = load_rules(ROOT / "scenarios" / "kitchen.rules.yaml")
-OUTPUTS = ("domain.learned.pddl", "problem.learned.pddl", "learned.cpsd", "controllers.yaml")
+OUTPUTS = ("domain.learned.pddl", "problem.learned.pddl", "learned.cpsd", "lessons.json", "controllers.yaml")
 
 
 def go(name, out, novelty="heavier", knowledge=None, form="context", planner="fd:astar(lmcut())", rules=KITCHEN):
