@@ -25,7 +25,8 @@ if TYPE_CHECKING:
 __version__ = "0.1.0"
 
 __all__ = ["Diagnostic", "Event", "EventCallback", "InputError", "LangError", "Model", "Options", "PDDLFile",
-           "Recording", "Report", "RunDir", "compile", "diff", "load", "loads", "open_world", "read_run", "run"]
+           "Recording", "Report", "RunDir", "campaign", "compile", "diff", "load", "loads", "open_world", "read_run",
+           "run"]
 
 # The agent calls it as `on_event(name, **fields)`, synchronously; the events: docs/api.md.
 EventCallback = Callable[..., None]
@@ -109,18 +110,12 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
     `knowledge`: a finished run directory to start from (`cpsdsl run --knowledge`);
     `emit`: "informative" or "all" learned actions in domain.learned.pddl (`--emit`);
     `jitter_seed` draws the scenario's declared jitter into the world (bench trials)."""
-    from .cps import incubate
     from .cps.agent import Options
-    from .cps.options import KNOWLEDGE_FORMS
     from .cps.run import run_scenario
 
     options = options or Options()
-    for what, value, known in (("strategy", options.strategy, incubate.STRATEGIES),
-                               ("grid", options.grid, incubate.GRIDS),
-                               ("accept", options.accept, incubate.ACCEPT_RULES),
-                               ("knowledge_form", options.knowledge_form, KNOWLEDGE_FORMS),
-                               ("emit", emit, ("informative", "all"))):
-        _check_choice(what, value, known)
+    _check_options(options)
+    _check_choice("emit", emit, ("informative", "all"))
     if record is not None:
         import warnings
 
@@ -135,6 +130,25 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
                         view=on_event, knowledge=None if knowledge is None else Path(knowledge),
                         jitter_seed=jitter_seed, emit=emit, backend=backend,
                         world_options=_world_options(backend, rules, gui), record=record)
+
+
+def campaign(steps: Iterable[tuple[Model, str | None]], out: str | Path, *, options: Options | None = None,
+             backend: str = "pybullet", rules: str | Path | None = None,
+             knowledge: str | Path | None = None) -> list[dict[str, Any]]:
+    """Worlds one after another, each from the knowledge the previous left (`cpsdsl campaign`):
+    `steps` are (model, novelty) pairs of one domain (None: the original world); `out` gets one run
+    directory per step and campaign.json; returns its rows.  `knowledge`: where the first starts."""
+    from .cps.agent import Options
+    from .cps.run import run_campaign
+    from .diagnostics import InputError
+
+    steps = [(m, _novelty(m, n)) for m, n in steps]
+    if len({m.domain for m, _ in steps}) > 1:
+        raise InputError(f"a campaign's worlds share one domain: {', '.join(sorted({m.domain for m, _ in steps}))}")
+    options = options or Options()
+    _check_options(options)
+    return run_campaign(steps, options, Path(out), backend=backend, world_options=_world_options(backend, rules, False),
+                        knowledge=None if knowledge is None else Path(knowledge))
 
 
 def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,
@@ -191,6 +205,16 @@ def _world_options(backend: str, rules: str | Path | None, gui: bool) -> dict[st
         return world_options(backend, rules, gui)
     except ValueError as e:
         raise InputError(str(e)) from None
+
+
+def _check_options(options: Options) -> None:
+    """An unknown strategy, grid, acceptance rule or knowledge form: InputError before anything runs."""
+    from .cps.options import ACCEPT_RULES, GRIDS, KNOWLEDGE_FORMS, STRATEGIES
+
+    for what, value, known in (("strategy", options.strategy, STRATEGIES), ("grid", options.grid, GRIDS),
+                               ("accept", options.accept, ACCEPT_RULES),
+                               ("knowledge_form", options.knowledge_form, KNOWLEDGE_FORMS)):
+        _check_choice(what, value, known)
 
 
 def _check_choice(what: str, value: object, known: Iterable[str]) -> None:

@@ -275,8 +275,8 @@ def cmd_run(args) -> int:
 def cmd_campaign(args) -> int:
     import json
 
+    from . import campaign
     from .cps.agent import Options
-    from .cps.run import run_campaign
 
     steps = []
     for spec in args.files:
@@ -287,13 +287,10 @@ def cmd_campaign(args) -> int:
             raise InputError(f"{spec}: `{model.name}` has no novelty `{world}` "
                              f"(its worlds: original, {', '.join(n.name for n in model.novelties) or 'none'})")
         steps.append((model, None if world == "original" else world or model.default_novelty()))
-    if len({m.domain for m, _ in steps}) > 1:
-        raise InputError(f"a campaign's worlds share one domain: {', '.join(sorted({m.domain for m, _ in steps}))}")
     _planner(args.planner, costs=True)
     opts = Options(seed=args.seed, strategy=args.strategy, planner=args.planner, knowledge_form=args.knowledge_form)
     try:
-        rows = run_campaign(steps, opts, Path(args.out), backend=args.backend, world_options=_world_options(args),
-                            knowledge=Path(args.knowledge) if args.knowledge else None)
+        rows = campaign(steps, args.out, options=opts, backend=args.backend, rules=args.rules, knowledge=args.knowledge)
     except KeyboardInterrupt as e:
         return _interrupted(e)
     for r in rows:

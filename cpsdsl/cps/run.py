@@ -265,8 +265,8 @@ def read_learned_predicates(run_dir: Path, domain: ir.DomainIR, model: Model, ty
     from ..pddl.read import PDDLError, read_file
 
     own = {p.name for p in model.predicates}
-    declared = [(n, ps) for n, ps in domain.predicates if n not in own]
-    if not declared:
+    declared = [(n, ps) for n, ps in domain.predicates if n not in own and n.startswith(lessons.PREFIX)]
+    if not declared:  # any other predicate is no declared one: the domain's check says so
         return []
     module, problem_file = run_dir / LEARNED_MODULE, run_dir / LEARNED_PROBLEM
     try:
@@ -278,9 +278,9 @@ def read_learned_predicates(run_dir: Path, domain: ir.DomainIR, model: Model, ty
         raise InputError(e.render() if isinstance(e, PDDLError) else f"{problem_file}: {e}") from None
     out = []
     for name, params in declared:
-        if not name.startswith(lessons.PREFIX) or not all(t in types for _, t in params):
-            raise InputError(f"{run_dir / LEARNED_DOMAIN}: predicate `{name}` is neither of domain `{model.domain}` "
-                             f"nor a learned one of it")
+        if not all(t in types for _, t in params):
+            raise InputError(f"{run_dir / LEARNED_DOMAIN}: learned predicate `{name}` is over a type domain "
+                             f"`{model.domain}` does not have")
         ps = tuple(Param(n.lstrip("?"), t) for n, t in params)
         if name in groundings:
             out.append(lessons.LearnedPredicate(name, ps, groundings[name]))
