@@ -354,6 +354,7 @@ class Agent:
 
     def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep) -> None:
         """Add the accepted variant to Σ and M, with exactly the effects observed."""
+        k = self.kb.without_lessons(k)
         varied = c.params
         parent = k.parent
         prov = Provenance(parent, varied, tuple(format_value(settings[p]) for p in varied), c.mode, ep, self.opt.seed)

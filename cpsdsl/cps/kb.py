@@ -118,6 +118,12 @@ class KnowledgeBase:
         self.actions[name] = replace(k, pre=k.pre + (lit,))
         return True
 
+    def without_lessons(self, k: KAction) -> KAction:
+        """`k` without the preconditions lessons gave it or its parent: what a variant babbled
+        from it starts with (a lesson says where `k` works, not where its variants may be tried)."""
+        taught = {lit for a, lit in self.lessons if a in (k.name, k.parent)}
+        return replace(k, pre=tuple(x for x in k.pre if x not in taught))
+
     def remove_precondition(self, name: str, lit: Literal) -> None:
         k = self.actions[name]
         self.actions[name] = replace(k, pre=tuple(x for x in k.pre if x != lit))

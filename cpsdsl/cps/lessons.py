@@ -143,13 +143,12 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> None:
             discoveries.setdefault(d.parent, []).append(d.name)
     for parent_name, names in sorted(discoveries.items()):
         mine = {parent_name, *names}
-        inherited = {lit for action, lit in kb.lessons if action == parent_name}  # a variant babbled from it
         for action, lit in kb.lessons:
             if action in mine:
                 kb.remove_precondition(action, lit)
         for k in [k for k in kb.actions.values() if k.learned and k.parent == parent_name]:
             for lit in k.pre:
-                if lit in inherited or lit.predicate.startswith(PREFIX):
+                if lit.predicate.startswith(PREFIX):  # an earlier lesson's, inherited before they were not
                     kb.remove_precondition(k.name, lit)
         kb.lessons = tuple(x for x in kb.lessons if x[0] not in mine)
         kb.drop_unused_predicates()
