@@ -25,7 +25,8 @@ if TYPE_CHECKING:
 __version__ = "0.1.0"
 
 __all__ = ["Diagnostic", "Event", "EventCallback", "InputError", "LangError", "Model", "Options", "PDDLFile",
-           "Recording", "Report", "RunDir", "compile", "diff", "load", "loads", "open_world", "read_run", "run"]
+           "Recording", "Report", "RunDir", "campaign", "compile", "diff", "load", "loads", "open_world", "read_run",
+           "run"]
 
 # The agent calls it as `on_event(name, **fields)`, synchronously; the events: docs/api.md.
 EventCallback = Callable[..., None]
@@ -133,6 +134,26 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
                         view=on_event, knowledge=None if knowledge is None else Path(knowledge),
                         jitter_seed=jitter_seed, emit=emit, backend=backend,
                         world_options=_world_options(backend, rules, gui), record=record)
+
+
+def campaign(steps: Iterable[tuple[Model, str | None]], out: str | Path, *, options: Options | None = None,
+             backend: str = "pybullet", rules: str | Path | None = None,
+             knowledge: str | Path | None = None) -> list[dict[str, Any]]:
+    """Worlds one after another, each from the knowledge the previous left (`cpsdsl campaign`):
+    `steps` are (model, novelty) pairs of one domain (None: the original world); `out` gets one run
+    directory per step and campaign.json; returns its rows.  `knowledge`: where the first starts."""
+    from .cps.options import Options
+    from .cps.run import run_campaign
+    from .diagnostics import InputError
+
+    steps = [(m, _novelty(m, n)) for m, n in steps]
+    if len({m.domain for m, _ in steps}) > 1:
+        raise InputError(f"a campaign's worlds share one domain: {', '.join(sorted({m.domain for m, _ in steps}))}")
+    options = Options() if options is None else options
+    if not isinstance(options, Options):  # an Options checks each field as it is set
+        raise TypeError(f"campaign: options must be a cpsdsl.Options, not {type(options).__name__}")
+    return run_campaign(steps, options, Path(out), backend=backend, world_options=_world_options(backend, rules, False),
+                        knowledge=None if knowledge is None else Path(knowledge))
 
 
 def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,

@@ -243,7 +243,8 @@ def cmd_run(args) -> int:
     opts = Options(seed=args.seed, strategy=args.strategy, delta=args.delta, grid=args.grid, accept=args.accept,
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
                    max_variants=args.max_variants, max_wall_s=args.max_wall_s, run_through=args.run_through,
-                   incubate=not args.no_incubation, planner=args.planner, validate=args.validate)
+                   incubate=not args.no_incubation, planner=args.planner, validate=args.validate,
+                   knowledge_form=args.knowledge_form)
     view = None if args.json else LiveView()
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
@@ -268,6 +269,32 @@ def cmd_run(args) -> int:
         if recording is not None:
             print(inert(f"recordings: {out / MEDIA_INDEX}"))
     return EXIT_OK if summary["solved"] else EXIT_FAIL
+
+
+def cmd_campaign(args) -> int:
+    import json
+
+    from . import campaign
+    from .cps.agent import Options
+
+    steps = []
+    for spec in args.files:
+        file, _, world = spec.partition("@")
+        args.file = file
+        model = _load(args, warn=True)
+        if world and world != "original" and world not in {n.name for n in model.novelties}:
+            raise InputError(f"{spec}: `{model.name}` has no novelty `{world}` "
+                             f"(its worlds: original, {', '.join(n.name for n in model.novelties) or 'none'})")
+        steps.append((model, None if world == "original" else world or model.default_novelty()))
+    _planner(args.planner, costs=True)
+    opts = Options(seed=args.seed, strategy=args.strategy, planner=args.planner, knowledge_form=args.knowledge_form)
+    try:
+        rows = campaign(steps, args.out, options=opts, backend=args.backend, rules=args.rules, knowledge=args.knowledge)
+    except KeyboardInterrupt as e:
+        return _interrupted(e)
+    for r in rows:
+        print(json.dumps(r, sort_keys=True))
+    return EXIT_OK if all(r["solved"] for r in rows) else EXIT_FAIL
 
 
 def _no_recording(args) -> None:
@@ -609,7 +636,7 @@ def _video_size(text: str) -> tuple[int, int]:
 
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
-    from .cps.options import ACCEPT_RULES, GRIDS, MAX_DELTA, MAX_SWEEP_POINTS, MAX_TRIALS, STRATEGIES, Options
+    from .cps.options import ACCEPT_RULES, GRIDS, KNOWLEDGE_FORMS, MAX_DELTA, MAX_SWEEP_POINTS, MAX_TRIALS, STRATEGIES, Options
     from .pddl.dialect import DIALECTS
     from .pddl.planner import DEFAULT_PLANNER
     from .world import BACKENDS, DEFAULT_BACKEND
@@ -707,6 +734,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--emit", choices=("informative", "all"), default="informative",
                     help="learned actions in domain.learned.pddl: those that add something (default), or every "
                          "accepted variant (controllers.yaml always has them all)")
+    sp.add_argument("--knowledge-form", choices=KNOWLEDGE_FORMS, default=default.knowledge_form,
+                    help="what domain.learned.pddl carries: learned preconditions and predicates that any planner "
+                         "reads, costs breaking ties (context, default), or the paper's costs alone (costs)")
     sp.add_argument("--report", action="store_true", help="write the run's HTML page, RUN_DIR/report.html, "
                                                           "when it ends (as `cpsdsl report RUN_DIR` does)")
     planner_args(sp, "the agent's planner; it must read action costs")
@@ -714,6 +744,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help="film every episode and babbled variant into DIR/media/ (pybullet; pip install 'cpsdsl[record]')")
     record_args(sp, "with --record: ")
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("campaign", help="worlds one after another, each from the knowledge the previous left")
+    sp.add_argument("files", nargs="+", metavar="FILE[@WORLD]",
+                    help="scenarios of one domain, each in its first novelty's world, or @original / @NOVELTY")
+    sp.add_argument("--path", action="append", metavar="DIR", help="another folder to look for `use`d modules in")
+    sp.add_argument("--out", metavar="DIR", required=True, help="the campaign directory: one run directory per world")
+    sp.add_argument("--seed", type=_natural, default=default.seed, help=f"seed of every run (default {default.seed})")
+    sp.add_argument("--strategy", default=default.strategy, choices=sorted(STRATEGIES),
+                    help=f"incubation strategy (default {default.strategy})")
+    sp.add_argument("--knowledge", metavar="RUN_DIR", help="the knowledge the first world starts from")
+    sp.add_argument("--knowledge-form", choices=KNOWLEDGE_FORMS, default=default.knowledge_form,
+                    help="what each learned domain carries (as for `run`)")
+    backend_args(sp)
+    planner_args(sp, "the agent's planner; it must read action costs")
+    sp.set_defaults(func=cmd_campaign)
 
     sp = sub.add_parser("replay", help="simulate one episode or variant of a run again, as its trace has it, and film it")
     sp.add_argument("run_dir", metavar="RUN_DIR", help="a finished run directory (of the pybullet backend)")

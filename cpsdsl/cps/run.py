@@ -8,6 +8,7 @@ learned domains, the problems, controllers.yaml, trace.jsonl, summary.json.
 from __future__ import annotations
 
 import hashlib
+import json
 import time
 from dataclasses import fields, is_dataclass, replace
 from pathlib import Path
@@ -16,7 +17,8 @@ import numpy as np
 import yaml
 
 from ..ground import WorldDiverged
-from ..io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_PROBLEM, PROBLEM, SCENARIO, SUMMARY, load_yaml
+from ..io import (CAMPAIGN, CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_MODULE, LEARNED_PROBLEM, LESSONS, PROBLEM,
+                  SCENARIO, SUMMARY, load_yaml, write_atomic)
 from ..diagnostics import InputError
 from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
 from ..pddl.validate import InvalidPDDL
@@ -27,6 +29,8 @@ from ..pddl.render import render_domain, render_problem
 from ..sim.jitter import apply_jitter
 from ..world import DEFAULT_BACKEND, backend_class
 from .agent import Agent, Options
+from . import lessons
+from .executor import literal_text
 from .kb import TOTAL_COST, KAction, KnowledgeBase
 from .trace import FORMAT, Trace
 
@@ -67,6 +71,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     agent = Agent(model, world, options, trace, kb=kb, view=view)
     initial = world.observe()
     described = world.describe()
+    seen = world.snapshot()  # what the camera shows at the start: learned predicates hold or not in it
+    kb.ground(seen, world_model)
     interrupted: KeyboardInterrupt | None = None  # Ctrl-C, or SIGTERM as the CLI's `Terminated`
     try:
         summary = agent.run()
@@ -79,6 +85,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
         if recorder is not None:
             recorder.abort()  # a clip cut short is not kept (nothing, if the run ended)
         world.close()
+    agent.teach(seen)
+    kb.ground(seen, world_model)
     summary["novelty"] = world_model.novelty
     summary["wall_s"] = time.perf_counter() - start
     summary["interrupted"] = interrupted is not None
@@ -95,6 +103,27 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     if interrupted is not None:
         raise interrupted  # the same one: the CLI's exit code tells SIGTERM from Ctrl-C
     return summary
+
+
+def run_campaign(steps, options: Options, out_dir: Path, backend: str = DEFAULT_BACKEND,
+                 world_options: dict | None = None, knowledge: Path | None = None) -> list[dict]:
+    """Worlds one after another, each from the knowledge the previous one left (issue 22): `steps`
+    are (model, novelty) pairs of one domain; step i runs into out_dir/NN-SCENARIO-WORLD, which is
+    the knowledge after it.  Lessons are recomputed on all the cases so far (lessons.json), so one
+    that a later world contradicts is revised.  Returns (and writes as campaign.json) one row a step."""
+    rows = []
+    for i, (model, novelty) in enumerate(steps, 1):
+        run_dir = out_dir / f"{i:02d}-{model.name}-{novelty or 'original'}"
+        summary = run_scenario(model, novelty, options, run_dir, knowledge=knowledge, backend=backend,
+                               world_options=world_options)
+        taught = lessons.read_evidence(run_dir / LESSONS)[0] if (run_dir / LESSONS).is_file() else ()
+        rows.append({"step": i, "run_dir": run_dir.name, "scenario": model.name, "novelty": novelty,
+                     "knowledge": knowledge.name if knowledge else None, "solved": summary["solved"],
+                     "noe": summary["noe"], "success_actions": summary["success_actions"],
+                     "lessons": [f"{a}: {literal_text(lit)}" for a, lit in taught]})
+        knowledge = run_dir
+    write_atomic(out_dir / CAMPAIGN, json.dumps({"steps": rows}, indent=2, sort_keys=True) + "\n")
+    return rows
 
 
 def filming(recorder, view=None):
@@ -133,12 +162,17 @@ def write_outputs(trace: Trace, model: Model, world_model: Model, kb: KnowledgeB
     d0 = domain_ir(model)
     trace.write(DOMAIN, render_domain(d0))
     facts = initial | frozenset(model.problem.init)
+    module = lessons.module_text(kb)
+    if module is not None:
+        trace.write(LEARNED_MODULE, module)
+    if kb.cases or kb.lessons:
+        trace.write_json(LESSONS, lessons.evidence_json(kb))
     trace.write(PROBLEM, render_problem(problem_ir(world_model, facts, constants=d0.constants)))
     learned = kb.domain(costs=True, objects=world_model.objects(), emit=emit)
     learned = replace(learned, comment=learned.comment + kb.learned_header(emit))
     trace.write(LEARNED_DOMAIN, render_domain(learned))
     trace.write(LEARNED_PROBLEM, render_problem(problem_ir(
-        world_model, facts, constants=learned.constants, metric="minimize (total-cost)",
+        world_model, facts | kb.facts, constants=learned.constants, metric="minimize (total-cost)",
         init_extra=(ir.InitNum(TOTAL_COST, 0.0),))))
     summary["learned_emitted"] = sum(1 for a in learned.actions if a.comment)
     summary["format"] = FORMAT
@@ -171,6 +205,8 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     types = {t.name for t in model.types} | {LOCATION_TYPE, ROOT_TYPE}
     objects = {o for n in (None, *(x.name for x in model.novelties)) for o in model.world(n).objects()}  # any world's
     kb = KnowledgeBase(model)
+    for pred in read_learned_predicates(run_dir, domain, model, types):
+        kb.learn_predicate(pred)
     bases = {x.name for x in model.actions}
     for a in domain.actions:
         where = f"{domain_file}: action `{a.name}`"
@@ -199,6 +235,17 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         strangers = [o for _, o in kb.actions[a.name].bound if o not in objects]
         if strangers:
             raise InputError(f"{ctrl_file}: `{a.name}` binds `{strangers[0]}`, which is no object of this scenario")
+    if (run_dir / LESSONS).is_file():
+        try:
+            kb.lessons, kb.cases, facts = lessons.read_evidence(run_dir / LESSONS)
+        except (ValueError, OSError) as e:  # json's own errors are ValueErrors
+            raise InputError(f"{run_dir / LESSONS}: {' '.join(str(e).split())}") from None
+        strangers = sorted({a for a, _ in kb.lessons if a not in kb.actions} | (kb.cases.keys() - kb.actions.keys()))
+        if strangers:
+            raise InputError(f"{run_dir / LESSONS}: lessons of `{strangers[0]}`, which {domain_file.name} does not have")
+        for name, known in facts.items():  # every object's, not only those of the world problem.learned.pddl was of
+            if name in kb.predicates and kb.predicates[name].grounding is None:
+                kb.learn_predicate(replace(kb.predicates[name], facts=known))
     missing = [x.name for x in model.actions if x.name not in kb.actions]
     if missing:
         raise InputError(f"{domain_file}: the domain's own action(s) {', '.join(missing)} are missing")
@@ -210,6 +257,39 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
     except KeyError as e:
         raise InputError(f"{domain_file}: not this domain's knowledge: {' '.join(str(e).split())}") from None
     return kb
+
+
+def read_learned_predicates(run_dir: Path, domain: ir.DomainIR, model: Model, types: set[str]):
+    """The learned predicates a learned domain declares: an invented one with its grounding
+    from learned.cpsd (read by the scenario language's checker), an object-level one with its
+    facts from problem.learned.pddl (InputError naming the file if either is missing or wrong)."""
+    from ..lang import LangError
+    from ..pddl.read import PDDLError, read_file
+
+    own = {p.name for p in model.predicates}
+    declared = [(n, ps) for n, ps in domain.predicates if n not in own and n.startswith(lessons.PREFIX)]
+    if not declared:  # any other predicate is no declared one: the domain's check says so
+        return []
+    module, problem_file = run_dir / LEARNED_MODULE, run_dir / LEARNED_PROBLEM
+    try:
+        groundings = lessons.read_module(module, model) if module.is_file() else {}
+        problem = read_file(problem_file)
+    except LangError as e:
+        raise InputError(f"{module}: not a learned module of this domain ({' '.join(str(e).split())})") from None
+    except (PDDLError, OSError) as e:
+        raise InputError(e.render() if isinstance(e, PDDLError) else f"{problem_file}: {e}") from None
+    out = []
+    for name, params in declared:
+        if not all(t in types for _, t in params):
+            raise InputError(f"{run_dir / LEARNED_DOMAIN}: learned predicate `{name}` is over a type domain "
+                             f"`{model.domain}` does not have")
+        ps = tuple(Param(n.lstrip("?"), t) for n, t in params)
+        if name in groundings:
+            out.append(lessons.LearnedPredicate(name, ps, groundings[name]))
+        else:
+            facts = frozenset(f.args for f in getattr(problem, "init", ()) if isinstance(f, ir.Atom) and f.predicate == name)
+            out.append(lessons.LearnedPredicate(name, ps, facts=facts))
+    return out
 
 
 def read_controllers(path: Path) -> dict:
