@@ -84,11 +84,17 @@ def _above(body, args, snap) -> bool:
             and other.lo[0] <= body.pos[0] <= other.hi[0] and other.lo[1] <= body.pos[1] <= other.hi[1])
 
 
-def _inside(body, args, snap) -> bool:
-    r = snap.regions.get(args[1])
-    if r is None and args[1] in snap.bodies:
-        o = snap.bodies[args[1]]
+def _region(name: str, snap):
+    """A region's rectangle (x0, y0, x1, y1), or an entity's footprint; None if neither."""
+    r = snap.regions.get(name)
+    if r is None and name in snap.bodies:
+        o = snap.bodies[name]
         r = (o.lo[0], o.lo[1], o.hi[0], o.hi[1])
+    return r
+
+
+def _inside(body, args, snap) -> bool:
+    r = _region(args[1], snap)
     if r is None:
         return False
     x0, y0, x1, y1 = r
@@ -129,10 +135,7 @@ def _above_margin(body, args, snap) -> float:
 
 
 def _inside_margin(body, args, snap) -> float:
-    r = snap.regions.get(args[1])
-    if r is None and args[1] in snap.bodies:
-        o = snap.bodies[args[1]]
-        r = (o.lo[0], o.lo[1], o.hi[0], o.hi[1])
+    r = _region(args[1], snap)
     if r is None:
         return -math.inf
     return _footprint_margin(body.pos[0], body.pos[1], r[:2], r[2:])
