@@ -191,7 +191,8 @@ def test_run_calls_back_every_event_with_its_documented_fields(tmp_path):
     assert summary["solved"] and summary["format"] == FORMAT
     for event, fields in heard:
         assert set(fields) == documented[event], event
-    assert {e for e, _ in heard} == set(documented)  # the burner, informed, meets every one
+    # the burner, informed, meets every one but a motion search's end (tests/test_motion.py has it)
+    assert {e for e, _ in heard} == set(documented) - {"search_end"}
     assert [f for e, f in heard if e == "revised"] == [{"action": "cook", "precondition": "powered(h)"}]
 
 
