@@ -39,7 +39,8 @@ def assert_valid_run_directory(out: Path) -> list[str]:
     d = read_file(domain)
     check_domain(d)
     check_problem(read_file(problem), d)
-    assert "relies on :action-costs" in domain.read_text()
+    header = domain.read_text()  # how to plan it: with costs (the paper's form), or with any planner (lessons)
+    assert "relies on :action-costs" in header or "any planner can plan it, costs only break ties" in header
     return [s.name for s in plan(domain.read_text(), problem.read_text(), search="astar(lmcut())").steps]
 
 

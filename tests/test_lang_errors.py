@@ -226,7 +226,7 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\naction a(o: item) controller shak(target = o)\n'},
         [
             'm.cpsd:3:30: error: unknown skill `shak`',
-            '  expected `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`',
+            '  expected `motion`, `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`',
             '  hint: did you mean `shake`?',
         ],
         id='unknown_skill',
@@ -320,7 +320,7 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\npredicate p(o: item) := visible(o) > 0\n'},
         [
             'm.cpsd:3:25: error: unknown measure `visible`',
-            '  hint: `visible` is true or false, not a number; measures are joint, opening, distance, height',
+            '  hint: `visible` is true or false, not a number; measures are joint, opening, distance, height, size_x, size_y, size_z',
         ],
         id='relation_compared',
     ),
