@@ -198,6 +198,9 @@ def test_support_words_and_region_or_entity_arguments(tmp_path):
         ("distance", "o, l", (m.Var("o"), m.Var("l"))),
         ("height", "o", (m.Var("o"),)),
         ("opening", "o, slide", (m.Var("o"), m.Str("slide"))),
+        ("size_x", "o", (m.Var("o"),)),
+        ("size_y", "o", (m.Var("o"),)),
+        ("size_z", "o", (m.Var("o"),)),
     ],
 )
 def test_each_measure_and_comparison_checks(tmp_path, measure, args, terms, op):
@@ -209,7 +212,7 @@ def test_each_measure_and_comparison_checks(tmp_path, measure, args, terms, op):
 
 
 def test_measure_cases_cover_the_catalog():
-    assert {"joint", "distance", "height", "opening"} == set(catalog.MEASURES)
+    assert {"joint", "distance", "height", "opening", "size_x", "size_y", "size_z"} == set(catalog.MEASURES)
 
 
 def test_connectives_quantifiers_and_latched(tmp_path):

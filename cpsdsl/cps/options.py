@@ -153,7 +153,7 @@ RULES = {
     "planner_timeout_s": positive_float,
     "planner": planner,
     "validate": flag,
-    "knowledge_form": lambda v: choice("knowledge form", v, KNOWLEDGE_FORMS),
+    "knowledge_form": lambda v: choice("knowledge_form", v, KNOWLEDGE_FORMS),
 }
 
 
