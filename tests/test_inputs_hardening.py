@@ -351,3 +351,21 @@ def test_a_keyword_location_is_reported_once_not_again_where_it_is_used(capsys, 
     path.write_text(NAMES_SCENARIO.format(S="s", T="t", P="p", A="a", L="define", E="cup"))  # cup stands `at define`
     code, _, err = cli(capsys, "check", path)
     assert code == 1 and "unknown" not in err and err.endswith("\n1 error\n"), err
+
+
+def test_a_knowledge_lessons_file_over_its_cap_is_refused_naming_it(tmp_path, capsys):
+    """lessons.json, read back by --knowledge, goes through the one capped reader too."""
+    import shutil
+
+    from cpsdsl.cps.lessons import MAX_EVIDENCE_BYTES
+
+    rules = "scenarios/kitchen.rules.yaml"
+    code, _, _ = cli(capsys, "run", HEAVY, "--backend", "symbolic", "--rules", rules, "--out", tmp_path / "run")
+    assert code == 0 and (tmp_path / "run" / "lessons.json").is_file()
+    knowledge = tmp_path / "k"
+    shutil.copytree(tmp_path / "run", knowledge)
+    with open(knowledge / "lessons.json", "wb") as f:
+        f.truncate(MAX_EVIDENCE_BYTES + 1)  # sparse
+    code, _, err = cli(capsys, "run", HEAVY, "--backend", "symbolic", "--rules", rules, "--knowledge", knowledge,
+                       "--out", tmp_path / "again")
+    assert code == 2 and "lessons.json" in err and "larger than the 64 MiB cpsdsl reads" in err, err

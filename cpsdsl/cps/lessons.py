@@ -34,12 +34,14 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..ground import Observer, Snapshot
+from ..io import read_input
 from ..model import LOCATION_TYPE, Fact, GCompare, Literal, Model, Param, Predicate, Var
 from ..provenance import PREDICATE_PREFIX as PREFIX
 from .executor import literal_text, parse_literal
 from .incubate import context_of, distinguishing
 
 # the perceivable features an invented predicate may compare: measure, and the word for above / below
+MAX_EVIDENCE_BYTES = 64 * 2**20  # lessons.json: every execution a run saw (about 1 KB each)
 FEATURES = (("size_x", "wide", "narrow"), ("size_y", "deep", "shallow"), ("size_z", "thick", "thin"))
 
 
@@ -237,7 +239,7 @@ def evidence_json(kb) -> dict:
 
 def read_evidence(path: Path) -> tuple[tuple, dict, dict]:
     """(lessons, cases, object-level facts by predicate) of a lessons.json; ValueError if it is not one."""
-    d = json.loads(path.read_text(encoding="utf-8"))
+    d = json.loads(read_input(path, MAX_EVIDENCE_BYTES).decode("utf-8"))  # a regular file, capped (OSError)
     try:
         lessons = tuple((str(a), parse_literal(str(t))) for a, t in d["lessons"])
         cases = {str(a): [Case.from_json(c) for c in cs] for a, cs in d["cases"].items()}
