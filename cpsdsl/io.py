@@ -94,7 +94,8 @@ def append_line(path: str | Path, line: str) -> None:
 # The largest input files read (README, "Limits"): a scenario or module of the library is
 # under 2 KB; a learned domain or a controllers.yaml of 10,000 actions is about 1.5 MB.
 MAX_SOURCE_BYTES = 1 * 2**20  # .cps / .cpsd
-MAX_YAML_BYTES = 8 * 2**20  # rules files, controllers.yaml
+MAX_YAML_BYTES = 8 * 2**20  # rules files, controllers.yaml; a run's summary.json, a media index
+MAX_RECORDS_BYTES = 256 * 2**20  # trace.jsonl, trials.jsonl: a record a line (a long run writes a few MB)
 _KINDS = {stat.S_IFIFO: "a FIFO", stat.S_IFCHR: "a character device",
           stat.S_IFBLK: "a block device", stat.S_IFSOCK: "a socket"}
 

@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING, Any, Callable
 
 from .cps.trace import FORMAT
 from .diagnostics import InputError
-from .io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, RUN_FILES, SCENARIO, SUMMARY, TRACE
+from .io import (CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MAX_RECORDS_BYTES, MAX_SOURCE_BYTES, MAX_YAML_BYTES, MEDIA_INDEX,
+                 RUN_FILES, SCENARIO, SUMMARY, TRACE, read_input)
 
 if TYPE_CHECKING:
     from .pddl import ir as pddl_ir
@@ -228,6 +229,9 @@ def read_run(path: str | Path) -> RunDir:
         raise InputError(f"{path}: no such run directory")
     if not path.is_dir():
         raise InputError(f"{path}: not a directory (a run directory holds {', '.join(RUN_FILES)})")
+    strange = next((path / name for name in RUN_FILES if (path / name).exists() and not (path / name).is_file()), None)
+    if strange is not None:  # a FIFO or a folder where a run writes a file: never opened, so never a hang
+        raise InputError(f"{strange}: not a regular file (a run writes each of {', '.join(RUN_FILES)} as one)")
     missing = [name for name in RUN_FILES if not (path / name).is_file()]
     if missing:
         raise InputError(f"{path}: not a finished run directory, it has no {', '.join(missing)} "
@@ -244,7 +248,7 @@ def read_run(path: str | Path) -> RunDir:
     for name, entry in controllers.items():
         _check(entry, CONTROLLERS, str(path / CONTROLLERS), f"`{name}`")
     return RunDir(path, version, summary, events, _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), controllers,
-                  _text(path / SCENARIO) if (path / SCENARIO).is_file() else None)
+                  _text(path / SCENARIO, MAX_SOURCE_BYTES) if (path / SCENARIO).exists() else None)
 
 
 def read_events(path: str | Path) -> tuple[Event, ...]:
@@ -254,7 +258,7 @@ def read_events(path: str | Path) -> tuple[Event, ...]:
     if path.is_dir():
         path = path / TRACE
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = read_input(path, MAX_RECORDS_BYTES).decode("utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: cannot read the trace ({getattr(e, 'strerror', None) or e})") from None
     events = []
@@ -295,7 +299,7 @@ def read_media(path: str | Path) -> tuple[Clip, ...] | None:
     if not index.is_file():
         return None
     try:
-        doc = _json(_text(index))
+        doc = _json(_text(index, MAX_YAML_BYTES))
     except (ValueError, RecursionError) as e:
         raise InputError(f"{index}: not a media index ({e})") from None
     if not isinstance(doc, dict) or doc.get("format") != MEDIA_FORMAT:
@@ -318,16 +322,16 @@ def _clip(c: Any, index: Path, n: int) -> Clip:
                 float(c["sim_s"]))
 
 
-def _text(path: Path) -> str:
+def _text(path: Path, limit: int) -> str:
     try:
-        return path.read_text(encoding="utf-8")
+        return read_input(path, limit).decode("utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from None
 
 
 def _summary(path: Path) -> dict[str, Any]:
     try:
-        summary = _json(path.read_text(encoding="utf-8"))
+        summary = _json(read_input(path, MAX_YAML_BYTES).decode("utf-8"))
     except (OSError, UnicodeDecodeError, ValueError, RecursionError) as e:
         raise InputError(f"{path}: not a run summary ({' '.join(str(e).split())})") from None
     if not isinstance(summary, dict):
@@ -346,10 +350,10 @@ def _format(summary: dict[str, Any], path: Path) -> int:
 
 
 def _pddl(path: Path) -> PDDLFile:
-    from .pddl.read import PDDLError, read_file
+    from .pddl.read import MAX_PDDL_BYTES, PDDLError, read_file
 
     try:
-        return PDDLFile(path, path.read_text(encoding="utf-8"), read_file(path))
+        return PDDLFile(path, read_input(path, MAX_PDDL_BYTES).decode("utf-8-sig"), read_file(path))
     except PDDLError as e:
         raise InputError(e.render()) from None
     except (OSError, UnicodeDecodeError) as e:

@@ -4,6 +4,7 @@ names, control and bidi characters in user text, a novelty moving both limits of
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -24,11 +25,11 @@ def cli(capsys, *argv: str) -> tuple[int, str, str]:
     return code, out, err
 
 
-@pytest.fixture
-def fifo(tmp_path):
-    """A FIFO; should a reader open it (the bug), a writer appears after a few seconds and
-    closes at once, so the reader sees an empty file and the test fails instead of hanging."""
-    path = tmp_path / "input.cps"
+@contextlib.contextmanager
+def fifo_at(path: Path):
+    """A FIFO at `path`; should a reader open it (the bug), a writer appears after a few seconds
+    and closes at once, so the reader sees an empty file and the test fails instead of hanging.
+    Removed afterwards: the suite's own checks after each test read the run directories left."""
     os.mkfifo(path)
     stop = threading.Event()
 
@@ -41,9 +42,19 @@ def fifo(tmp_path):
 
     watchdog = threading.Thread(target=unblock, daemon=True)
     watchdog.start()
-    yield path
-    stop.set()
-    watchdog.join()
+    try:
+        yield path
+    finally:
+        stop.set()
+        watchdog.join()
+        if path.is_fifo():
+            path.unlink()
+
+
+@pytest.fixture
+def fifo(tmp_path):
+    with fifo_at(tmp_path / "input.cps") as path:
+        yield path
 
 
 def commands(path: Path, tmp: Path) -> dict[str, list]:
@@ -369,3 +380,53 @@ def test_a_knowledge_lessons_file_over_its_cap_is_refused_naming_it(tmp_path, ca
     code, _, err = cli(capsys, "run", HEAVY, "--backend", "symbolic", "--rules", rules, "--knowledge", knowledge,
                        "--out", tmp_path / "again")
     assert code == 2 and "lessons.json" in err and "larger than the 64 MiB cpsdsl reads" in err, err
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    """A finished symbolic run and a one-trial bench of heavy_cover, copied by each test that
+    puts a FIFO in place of one of their files."""
+    root = tmp_path_factory.mktemp("finished")
+    assert main(["run", str(HEAVY), "--backend", "symbolic", "--rules", str(RULES), "--out", str(root / "run")]) == 0
+    assert main(["bench", str(HEAVY), "--world-backend", "symbolic", "--rules", str(RULES), "--trials", "1",
+                 "--out", str(root / "bench")]) == 0
+    return root
+
+
+@pytest.mark.parametrize("where, name, argv", [
+    ("run", "summary.json", ["report", "{dir}", "--out", "{tmp}/page.html"]),
+    ("run", "trace.jsonl", ["report", "{dir}", "--out", "{tmp}/page.html"]),
+    ("run", "scenario.cps", ["report", "{dir}", "--out", "{tmp}/page.html"]),
+    ("run", "lessons.json", ["run", str(HEAVY), "--backend", "symbolic", "--rules", str(RULES), "--knowledge", "{dir}",
+                             "--out", "{tmp}/again"]),
+    ("bench", "bench.json", ["report", "{dir}"]),
+    ("bench", "bench.json", ["bench", str(HEAVY), "--world-backend", "symbolic", "--rules", str(RULES), "--trials", "1",
+                             "--out", "{dir}", "--resume"]),
+])
+def test_a_fifo_among_a_run_s_or_bench_s_own_files_is_an_error_naming_it(capsys, tmp_path, finished, where, name,
+                                                                          argv):
+    """What cpsdsl wrote and reads back goes through the one reader of regular files too: a FIFO
+    put there (by a user, a sync tool) is refused unopened, naming it, never a hang or silently
+    left out (a lessons.json that is not a file used to be ignored: knowledge lost without a word)."""
+    folder = tmp_path / where
+    shutil.copytree(finished / where, folder)
+    (folder / name).unlink()
+    with fifo_at(folder / name):
+        code, _, err = cli(capsys, *[a.format(dir=folder, tmp=tmp_path) for a in argv])
+    assert code == 2 and str(folder / name) in err and "not a regular file" in err and "Traceback" not in err, err
+
+
+def test_a_figure_is_written_whole_over_whatever_held_its_name(capsys, tmp_path, finished):
+    """Figures are drawn in memory and renamed into place (a killed report leaves no half figure);
+    a FIFO at a figure's name is replaced, not written into (which failed: 'not seekable')."""
+    from cpsdsl.bench.report import FIGURE_2
+
+    folder = tmp_path / "bench"
+    shutil.copytree(finished / "bench", folder)
+    figure = (folder / FIGURE_2).with_suffix(".png")
+    figure.unlink()
+    with fifo_at(figure):
+        code, _, err = cli(capsys, "report", folder)
+    assert code == 0, err
+    assert figure.is_file() and figure.read_bytes().startswith(b"\x89PNG")
+    assert not [p for p in folder.iterdir() if p.name.startswith(".")]

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from ..diagnostics import InputError, Terminated, interrupted_exit, terminate
-from ..io import MAX_SOURCE_BYTES, read_input, write_atomic
+from ..io import write_atomic
 from . import report
-from .rows import SETTINGS, STATUSES, latest_rows, load_rows, record, row_key, start_files, warn
+from .rows import SETTINGS, STATUSES, latest_rows, load_rows, read_settings, record, row_key, start_files, warn
 from .trials import Config, Trial, plan_trials, run_batch, run_name
 
 EXIT_OK, EXIT_TROUBLE = 0, 1
@@ -122,13 +122,9 @@ def _run_bench(out_dir: Path, planned: list[Trial], resume: bool, cfg: Config, t
                          f"or choose another --out")
     settings = out_dir / SETTINGS
     if rows:
-        try:
-            held = json.loads(read_input(settings, MAX_SOURCE_BYTES)) if settings.exists() else _BEFORE_SETTINGS
-        except (ValueError, RecursionError, OSError) as e:  # not JSON (or too deep), not UTF-8, a directory
-            raise InputError(f"{settings}: not a bench settings file ({type(e).__name__}: {e})") from None
-        held_inputs = held.get("inputs") if isinstance(held, dict) else None  # None: from before they were recorded
-        if isinstance(held, dict):
-            held = {k: v for k, v in held.items() if k != "inputs"}
+        held = read_settings(out_dir) or _BEFORE_SETTINGS
+        held_inputs = held.get("inputs")  # None: from before they were recorded
+        held = {k: v for k, v in held.items() if k != "inputs"}
         if held != cfg.settings():
             raise InputError(f"{out_dir} was run with {json.dumps(held, sort_keys=True)}, not "
                              f"{json.dumps(cfg.settings(), sort_keys=True)}: resume it with the same "

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..io import write_atomic
 from ..diagnostics import InputError
-from .rows import SETTINGS, latest_rows, load_rows, warn
+from .rows import SETTINGS, latest_rows, load_rows, read_settings, warn
 
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 0  # the report is a pure function of the rows
@@ -164,13 +164,8 @@ PAPER_WORLD = "a Baxter robot in a 3D physics simulation (the paper, §IV)"
 def bench_world(out_dir: Path) -> dict:
     """The world every trial of the bench ran in, from DIR/bench.json (a bench from before it
     existed ran in PyBullet): its backend and, for the symbolic one, its rules file's name."""
-    try:
-        settings = json.loads((out_dir / SETTINGS).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        settings = {"world": "pybullet", "rules": None}
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise InputError(f"{out_dir / SETTINGS}: not a bench settings file ({type(e).__name__}: {e})") from None
-    if not isinstance(settings, dict) or not isinstance(settings.get("world"), str):
+    settings = read_settings(out_dir) or {"world": "pybullet", "rules": None}
+    if not isinstance(settings.get("world"), str):
         raise InputError(f"{out_dir / SETTINGS}: not a bench settings file (no `world`)")
     rules = settings.get("rules")
     return {"backend": settings["world"], "rules_file": Path(rules).name if isinstance(rules, str) else None,
@@ -261,8 +256,10 @@ def figures(rows: list[dict], out_dir: Path, formats: tuple[str, ...]) -> tuple[
     shown = []
     for draw, name in ((figure_delta, FIGURE_2), (figure_success_actions, FIGURE_3)):
         fig = draw(rows)
-        for f in formats:
-            fig.savefig((Path(out_dir) / name).with_suffix("." + f), dpi=110, metadata=_UNDATED.get(f))
+        for f in formats:  # drawn in memory, then renamed into place: a killed report leaves no half figure
+            data = io.BytesIO()
+            fig.savefig(data, format=f, dpi=110, metadata=_UNDATED.get(f))
+            write_atomic((Path(out_dir) / name).with_suffix("." + f), data.getvalue())
         buf = io.StringIO()
         fig.savefig(buf, format="svg", metadata=_UNDATED["svg"])
         plt.close(fig)

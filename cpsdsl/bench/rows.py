@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from ..diagnostics import InputError
-from ..io import append_line, write_atomic
+from ..io import MAX_RECORDS_BYTES, MAX_SOURCE_BYTES, append_line, read_input, write_atomic
 
 COLUMNS = ("scenario", "novelty", "delta", "trial", "seed", "jitter_seed", "strategy", "status", "error", "solved",
            "end", "noe", "episodes", "tac_sim_s", "exec_sim_s", "explore_sim_s", "variant_executions",
@@ -54,6 +54,22 @@ def make_row(trial, status: str, summary: dict | None = None, error: str = "",
 
 # ---- the rows on disk ----------------------------------------------------------------------------
 
+def read_settings(out: Path) -> dict | None:
+    """DIR/bench.json, the settings every trial of DIR shares; None where DIR has none (a bench
+    from before it existed).  Read as every input is (a regular file, capped): a FIFO there is an
+    error naming it, never a hang."""
+    path = Path(out) / SETTINGS
+    if not path.exists():
+        return None
+    try:
+        held = json.loads(read_input(path, MAX_SOURCE_BYTES))
+    except (ValueError, RecursionError, OSError) as e:  # not JSON (or too deep), not UTF-8, not a regular file
+        raise InputError(f"{path}: not a bench settings file ({getattr(e, 'strerror', None) or e})") from None
+    if not isinstance(held, dict):
+        raise InputError(f"{path}: not a bench settings file (a JSON object)")
+    return held
+
+
 def load_rows(out: Path, warn=None) -> list[dict]:
     """The rows of DIR/trials.jsonl.  A torn last line (a kill mid-write) is not a row,
     nor is a line that is not a well-formed row (`warn`, if given, hears of each): it
@@ -85,8 +101,7 @@ def load_rows(out: Path, warn=None) -> list[dict]:
 def _read(path: Path) -> str:
     """The file's text as written: no newline translation (a \\r is no line end, and
     cutting a torn line must not rewrite the others), undecodable bytes replaced."""
-    with open(path, encoding="utf-8", errors="replace", newline="") as f:
-        return f.read()
+    return read_input(path, MAX_RECORDS_BYTES).decode("utf-8", errors="replace")
 
 
 def warn(text: str) -> None:

@@ -235,11 +235,11 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         strangers = [o for _, o in kb.actions[a.name].bound if o not in objects]
         if strangers:
             raise InputError(f"{ctrl_file}: `{a.name}` binds `{strangers[0]}`, which is no object of this scenario")
-    if (run_dir / LESSONS).is_file():
+    if (run_dir / LESSONS).exists():  # a FIFO or folder there is an error, not knowledge silently left out
         try:
             kb.lessons, kb.cases, facts = lessons.read_evidence(run_dir / LESSONS)
         except (ValueError, OSError) as e:  # json's own errors are ValueErrors
-            raise InputError(f"{run_dir / LESSONS}: {' '.join(str(e).split())}") from None
+            raise InputError(f"{run_dir / LESSONS}: {getattr(e, 'strerror', None) or ' '.join(str(e).split())}") from None
         strangers = sorted({a for a, _ in kb.lessons if a not in kb.actions} | (kb.cases.keys() - kb.actions.keys()))
         if strangers:
             raise InputError(f"{run_dir / LESSONS}: lessons of `{strangers[0]}`, which {domain_file.name} does not have")
