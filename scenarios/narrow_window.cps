@@ -16,8 +16,8 @@ location loc_a = (0.50, 0.00)
 location loc_c = (0.45, -0.20)
 
 entity cup    : container cylinder(r=0.035, h=0.08)  mass 1.0  friction 1.0  at loc_a  color blue
-entity cover  : lid       box(0.09, 0.07, 0.02)      mass 0.3  friction 0.5  on cup   color green
-entity burner : heater    plate(0.12, 0.12)          static                  at loc_c  color red
+entity cover  : lid       box(0.09, 0.07, 0.02)      mass 0.3  friction 0.5  on cup    color green
+entity burner : heater    plate(0.12, 0.12)          static  at loc_c  color red
 
 goal cooking(cup)
 

@@ -13,12 +13,12 @@ table at (0.375, 0.0) size (0.55, 0.9) height 0.625 friction 0.5
 location loc_a = (0.50, 0.00)
 location loc_c = (0.45, -0.20)
 
-entity cup     : container cylinder(r=0.035, h=0.08)  mass 1.0  friction 1.0  at loc_a      color blue
-entity cover   : lid       box(0.09, 0.07, 0.02)      mass 0.3  friction 0.5  on cup        color green
-entity burner  : heater    plate(0.12, 0.12)          static                  at loc_c      color red
-entity mug     : container cylinder(r=0.035, h=0.08)  mass 1.0  friction 1.0  at (0.42, 0.22)  color white
-entity mug_lid : lid       box(0.08, 0.08, 0.015)     mass 0.2  friction 0.5  on mug        color yellow
-entity cap     : lid       box(0.04, 0.04, 0.015)     mass 0.05 friction 0.5  at (0.56, 0.30)  color orange
+entity cup     : container cylinder(r=0.035, h=0.08)  mass 1.0  friction 1.0  at loc_a  color blue
+entity cover   : lid       box(0.09, 0.07, 0.02)      mass 0.3  friction 0.5  on cup    color green
+entity burner  : heater    plate(0.12, 0.12)          static  at loc_c  color red
+entity mug     : container cylinder(r=0.035, h=0.08)  mass 1.0   friction 1.0  at (0.42, 0.22)  color white
+entity mug_lid : lid       box(0.08, 0.08, 0.015)     mass 0.2   friction 0.5  on mug           color yellow
+entity cap     : lid       box(0.04, 0.04, 0.015)     mass 0.05  friction 0.5  at (0.56, 0.30)  color orange
 
 goal cooking(cup)
 

@@ -17,10 +17,10 @@ location loc_d = (0.32, -0.12)
 location loc_e = (0.32, -0.30)
 
 entity cup    : container cylinder(r=0.035, h=0.08)  mass 1.0  friction 1.0  at loc_a  color blue
-entity cover  : lid       box(0.09, 0.07, 0.02)      mass 0.3  friction 0.5  on cup   color green
-entity burner : heater    plate(0.12, 0.12)          static                  at loc_c  color red
-entity l_btn  : button    button(0.06)               static                  at loc_d  color white
-entity r_btn  : button    button(0.06)               static                  at loc_e  color white
+entity cover  : lid       box(0.09, 0.07, 0.02)      mass 0.3  friction 0.5  on cup    color green
+entity burner : heater    plate(0.12, 0.12)          static  at loc_c  color red
+entity l_btn  : button    button(0.06)               static  at loc_d  color white
+entity r_btn  : button    button(0.06)               static  at loc_e  color white
 
 goal cooking(cup)
 

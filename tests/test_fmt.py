@@ -24,7 +24,8 @@ from cpsdsl.lang.parse import parse_text
 from cpsdsl.model import Span
 from conftest import ROOT
 
-SHIPPED = sorted((ROOT / "scenarios").glob("*.cps")) + sorted((ROOT / "domains").glob("*.cpsd"))
+SHIPPED = sorted((ROOT / "scenarios").glob("*.cps")) + sorted((ROOT / "scenarios").glob("*.cpsd")) \
+    + sorted((ROOT / "domains").glob("*.cpsd"))
 SOURCES = {p.name: p.read_text(encoding="utf-8") for p in SHIPPED}
 DOC_BLOCKS = re.findall(r"^```\n(.*?)^```", (ROOT / "docs" / "language.md").read_text(encoding="utf-8"), re.M | re.S)
 
@@ -69,13 +70,11 @@ def test_shipped_files_format_idempotently_to_the_same_model(path, layout):
     assert [line.strip() for line in out.splitlines() if line.lstrip().startswith("#")] == comments
 
 
-def test_shipped_files_are_near_fixed_points():
-    # the canonical style is the shipped files' own, up to a few hand-aligned columns
-    changed = sum(a != b for name, text in SOURCES.items()
-                  for a, b in zip(text.splitlines(), fmt(text, name).splitlines()))
-    total = sum(len(text.splitlines()) for text in SOURCES.values())
-    assert all(len(text.splitlines()) == len(fmt(text, name).splitlines()) for name, text in SOURCES.items())
-    assert changed <= total // 10, (changed, total)
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_every_shipped_file_is_clean_under_fmt_check(path):
+    """The library is written in the canonical style it teaches (`cpsdsl fmt --check` passes on
+    each file): a new scenario is formatted before it ships."""
+    assert fmt(SOURCES[path.name], path.name) == SOURCES[path.name], f"run `cpsdsl fmt {path.relative_to(ROOT)}`"
 
 
 def test_the_examples_of_the_language_reference(tmp_path):
