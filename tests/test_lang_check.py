@@ -661,3 +661,78 @@ def test_walk_visits_a_grounding_in_source_order():
     kinds = [type(n).__name__ for n in m.walk(g)]
     assert kinds == ["GAnd", "GNot", "GRel", "GExists", "GOr", "GPred", "GLatched", "GTrue"]
     assert m.children(m.GRel("a", ())) == ()
+
+
+def _table(doc: str, header: str) -> list[list[str]]:
+    """The body rows of the Markdown table whose header row starts with `header`, as cells
+    (a cell that continues the row above, empty in column 1, is kept as it is)."""
+    lines = doc.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(header))
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([c.strip() for c in line.strip().strip("|").split("|")])
+    return rows
+
+
+def _codes(cell: str) -> list[str]:
+    return re.findall(r"`([^`]+)`", cell)
+
+
+def _number(text: str) -> float:
+    return float(text.replace("−", "-"))
+
+
+def test_the_language_reference_tables_match_the_catalogue_cell_by_cell():
+    """Names, their order, arguments, units, roles, parameters and their dimensions, sizes and
+    their defaults, joints and their kinds, axes and limits: each table of docs/language.md is a
+    view of the catalogue, so a change to one without the other fails here (issue 26)."""
+    import math
+
+    doc = (ROOT / "docs" / "language.md").read_text(encoding="utf-8")
+    relations = _table(doc, "| relation | arguments |")
+    assert [_codes(r[0])[0] for r in relations] == list(catalog.RELATIONS)
+    for name, args, _, example in relations:
+        rel = catalog.RELATIONS[name.strip("`")]
+        assert len(args.strip("()").split(",")) == len(rel.args), name
+        assert _codes(example) == [rel.example], name
+    margins = [n for r in _table(doc, "| relation | margin |") for n in _codes(r[0])]
+    assert sorted(margins) == sorted(catalog.RELATIONS)
+    measures = _table(doc, "| measure | arguments |")
+    assert [_codes(r[0])[0] for r in measures] == list(catalog.MEASURES)
+    for name, args, unit, _, example in measures:
+        me = catalog.MEASURES[name.strip("`")]
+        assert len(args.strip("()").split(",")) == len(me.args) and unit == me.unit, name
+        assert _codes(example) == [me.example], name
+    skills = _table(doc, "| skill | roles |")
+    assert [_codes(r[0])[0] for r in skills] == list(catalog.SKILLS)
+    for name, roles, params, _ in skills:
+        sig = catalog.SKILLS[name.strip("`")]
+        assert tuple(_codes(roles)) == sig.roles and (roles == "none") == (not sig.roles), name
+        documented = {}
+        for group in re.findall(r"((?:`\w+`(?:, )?)+) \((\w+)\)", params):
+            documented |= dict.fromkeys(_codes(group[0]), group[1])
+        assert documented == sig.params and (params == "none") == (not sig.params), name
+    shapes = _table(doc, "| shape | sizes |")
+    assert [_codes(r[0])[0] for r in shapes] == list(catalog.SHAPES)
+    for name, sizes, _ in shapes:
+        shape = catalog.SHAPES[name.strip("`")]
+        if shape.file:
+            continue
+        assert tuple(_codes(sizes)) == shape.dims, name
+        defaults = re.search(r"\(([\d., ]+)\)", sizes)
+        assert (tuple(map(float, defaults.group(1).split(","))) if defaults else ()) == shape.defaults, name
+    joints = _table(doc, "| shape | joint | kind |")
+    with_joints = [(n, s) for n, s in catalog.SHAPES.items() if s.joints]
+    assert [(_codes(r[0])[0], _codes(r[1])[0]) for r in joints] == [(n, j.name) for n, s in with_joints
+                                                                        for j in s.joints]
+    for row in joints:
+        joint = next(j for j in catalog.SHAPES[row[0].strip("`")].joints if j.name == row[1].strip("`"))
+        assert row[2] == joint.kind and tuple(a.strip() for a in row[3].split(",")) == joint.axes, row
+        lo, hi, unit = re.fullmatch(r"\[(\S+), (\S+)\] (m|deg)", row[4]).groups()
+        scale = math.radians(1) if unit == "deg" else 1.0
+        assert math.isclose(_number(lo) * scale, joint.lower, abs_tol=1e-12), row
+        assert math.isclose(_number(hi) * scale, joint.upper, abs_tol=1e-12), row
+        for cell, value in zip(row[5:9], (joint.friction, joint.damping, joint.spring, joint.detent)):
+            assert math.isclose(_number(cell.split()[0]), value), (row, cell)
