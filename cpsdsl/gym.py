@@ -57,7 +57,7 @@ from .ground import DIVERGED_M, WorldDiverged
 from .lang import load
 from .model import LOCATION_TYPE, Fact, Model, Param, ParamSpec
 from .pddl.planner import Step
-from .sim.jitter import apply_jitter
+from .jitter import apply_jitter
 from .symbolic.rules import Rule
 from .world import BACKENDS, DEFAULT_BACKEND, open_world, world_options
 

@@ -22,7 +22,7 @@ from cpsdsl.cli import main
 from cpsdsl.lang import load
 from cpsdsl.layout import nominal_poses
 from cpsdsl.model import Jitter, Placement
-from cpsdsl.sim.jitter import apply_jitter
+from cpsdsl.jitter import apply_jitter
 from conftest import ROOT
 
 HEAVY = str(ROOT / "scenarios" / "heavy_cover.cps")

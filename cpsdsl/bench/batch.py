@@ -43,7 +43,7 @@ def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int |
     digests of the scenarios and the rules; a --resume with other ones is refused."""
     from ..cps.run import scenario_digest
     from ..lang import load
-    from ..sim.jitter import apply_jitter
+    from ..jitter import apply_jitter
 
     out_dir = Path(out)
     scenarios = []

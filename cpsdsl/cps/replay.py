@@ -174,7 +174,7 @@ class Replay:
 
     def __init__(self, run_dir: Path, scenario: Path | None = None, search_path: tuple[str, ...] = ()):
         from ..lang import load
-        from ..sim.jitter import apply_jitter
+        from ..jitter import apply_jitter
 
         self.run = run = read_run(run_dir)
         s = run.summary

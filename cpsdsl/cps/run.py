@@ -26,7 +26,7 @@ from ..provenance import Provenance, named_after
 from ..pddl import ir
 from ..pddl.compile import domain_ir, problem_ir
 from ..pddl.render import render_domain, render_problem
-from ..sim.jitter import apply_jitter
+from ..jitter import apply_jitter
 from ..world import DEFAULT_BACKEND, backend_class
 from .agent import Agent, Options
 from . import lessons

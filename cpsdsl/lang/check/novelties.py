@@ -3,7 +3,7 @@
 Last, because a novelty may touch everything before it: entities' properties,
 entities it adds or removes, predicates it redefines (a hidden rule) and
 actions' controllers.  What a novelty sets must stay physical, and what
-jitter perturbs must be something `sim.jitter` can perturb at run time.
+jitter perturbs must be something `cpsdsl.jitter` can perturb at run time.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ def check_novelties(ck: Checker) -> None:
 
 
 def _jitter_moved(ck: Checker) -> None:
-    """`sim.jitter` moves an entity in x/y only if it stands on the table in that world: a
+    """`jitter` moves an entity in x/y only if it stands on the table in that world: a
     novelty that puts a jittered entity `on` another would be refused at run time."""
     jittered = {j.entity for j in ck.jitter if j and j.prop in ("x", "y")}
     for nov in ck.novelties:
@@ -478,7 +478,7 @@ def _jitter(ck: Checker, it: ast.JitterDecl) -> m.Jitter | None:
     if amount <= 0:
         ck.error(it.amount.span, "a jitter amount must be positive")
         return None
-    # what sim.jitter would refuse at run time is refused here
+    # what jitter would refuse at run time is refused here
     e = ck.entities.get(it.entity.value)
     if it.prop.value in ("x", "y") and e is not None and e.placement.kind == "on":
         ck.error(it.prop.span, f"cannot jitter `{it.entity.value}.{it.prop.value}`: it stands on `{e.placement.ref}`",

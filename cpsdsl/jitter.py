@@ -14,8 +14,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..layout import nominal_poses
-from ..model import Model, Placement
+from .layout import nominal_poses
+from .model import Model, Placement
 
 ABSOLUTE = ("x", "y")  # metres, +- amount
 RELATIVE = ("mass", "friction")  # scaled by 1 +- amount
