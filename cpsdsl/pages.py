@@ -373,26 +373,35 @@ TRIAL_COLUMNS = (("scenario", "scenario"), ("strategy", "strategy"), ("delta", "
                  ("success_actions", "success actions"), ("wall_s", "wall s"), ("end", "end"))
 
 
-def write_bench_page(bench_dir: Path, rows: list[dict], summary: dict, figures: tuple[str, str],
-                     out: Path | None = None) -> Path:
+@dataclass(frozen=True)
+class BenchTable:
+    """What a bench page shows, as `bench.report` computes it (the page renders, it computes nothing):
+    Table IV's title, columns and each group's cells, the summary, the world sentence, and each
+    trial as (its run's name, its run directory, its row), in the order shown."""
+
+    title: str
+    columns: tuple[str, ...]
+    text_columns: tuple[str, ...]
+    groups: list[tuple[dict, tuple[str, ...]]]
+    summary: dict
+    world_note: str
+    trials: list[tuple[str, Path, dict]]
+
+
+def write_bench_page(bench_dir: Path, table: BenchTable, figures: tuple[str, str], out: Path | None = None) -> Path:
     """Write the page of a bench (default DIR/report.html): Table IV beside the paper's, Figures 2
     and 3 (`figures`: their SVG text, embedded), every trial's row, sortable, linked to its run."""
-    from .bench.report import TABLE_COLUMNS, TABLE_TITLE, TEXT_COLUMNS, scenario_order, table_cells, world_note
-    from .bench.rows import row_key
-    from .bench.trials import run_name
-
     out = page_out(out if out is not None else Path(bench_dir) / REPORT)
     trials = []
-    for r in sorted(rows, key=lambda r: (scenario_order(r["scenario"]), r["strategy"], r["delta"], r["trial"])):
-        run_dir = Path(bench_dir) / "runs" / run_name(*row_key(r))
+    for name, run_dir, row in table.trials:
         page = run_dir / REPORT
         link = _link(page, out.parent) if page.is_file() else _link(run_dir, out.parent) + "/" if run_dir.is_dir() \
             else None
-        trials.append((run_name(*row_key(r)), link, r))
+        trials.append((name, link, row))
     html = _env().get_template("bench.html.j2").render(
-        name=Path(bench_dir).resolve().name, title=TABLE_TITLE, columns=TABLE_COLUMNS, text_columns=TEXT_COLUMNS,
-        groups=[(g, table_cells(g)) for g in summary["groups"]], summary=summary, trials=trials,
-        trial_columns=TRIAL_COLUMNS, figures=[_svg_uri(f) for f in figures], world_note=world_note(summary["world"]))
+        name=Path(bench_dir).resolve().name, title=table.title, columns=table.columns,
+        text_columns=table.text_columns, groups=table.groups, summary=table.summary, trials=trials,
+        trial_columns=TRIAL_COLUMNS, figures=[_svg_uri(f) for f in figures], world_note=table.world_note)
     write_atomic(out, html)
     return out
 

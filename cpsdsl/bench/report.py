@@ -18,7 +18,7 @@ import numpy as np
 
 from ..io import write_atomic
 from ..diagnostics import InputError
-from .rows import SETTINGS, latest_rows, load_rows, read_settings, warn
+from .rows import SETTINGS, latest_rows, load_rows, read_settings, row_key, warn
 
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 0  # the report is a pure function of the rows
@@ -127,7 +127,8 @@ def report(out_dir: Path, console=None, formats: tuple[str, ...] = ("png",), htm
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
     summary = {**summarize(rows), "world": bench_world(Path(out_dir))}
     write_atomic(Path(out_dir) / "summary.json", json.dumps(summary, indent=2) + "\n")
-    page = write_bench_page(Path(out_dir), rows, summary, figures(rows, Path(out_dir), formats), html)
+    page = write_bench_page(Path(out_dir), bench_table(Path(out_dir), rows, summary),
+                            figures(rows, Path(out_dir), formats), html)
     if console is None:
         from ..view import output_console
 
@@ -138,6 +139,18 @@ def report(out_dir: Path, console=None, formats: tuple[str, ...] = ("png",), htm
     console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {shown} in {out_dir}; page: {page}",
                   highlight=False)
     return summary
+
+
+def bench_table(out_dir: Path, rows: list[dict], summary: dict):
+    """The page's data (pages.BenchTable): Table IV as the console prints it, and each trial with
+    its run directory, in the table's order."""
+    from ..pages import BenchTable
+    from .trials import run_name
+
+    ordered = sorted(rows, key=lambda r: (scenario_order(r["scenario"]), r["strategy"], r["delta"], r["trial"]))
+    trials = [(run_name(*row_key(r)), out_dir / "runs" / run_name(*row_key(r)), r) for r in ordered]
+    return BenchTable(TABLE_TITLE, TABLE_COLUMNS, TEXT_COLUMNS, [(g, table_cells(g)) for g in summary["groups"]],
+                      summary, world_note(summary["world"]), trials)
 
 
 def _mean_ci(d: dict, fmt: str) -> str:
