@@ -40,7 +40,6 @@ import importlib
 import os
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from .catalog import UNITS
@@ -90,6 +89,17 @@ class Observed:
 
     model: Model
     observer: Observer
+    WINDOW = False  # `gui=True` opens a window (PyBullet's)
+
+    @classmethod
+    def options(cls, backend: str, rules=None, gui: bool = False) -> dict[str, Any]:
+        """The constructor options for declared outcome `rules` and a `gui` window; ValueError
+        where this backend takes neither.  A backend that reads rules overrides it (symbolic)."""
+        if rules is not None:
+            raise ValueError(f"rules declare outcomes for the symbolic backend, not {backend}")
+        if gui and not cls.WINDOW:
+            raise ValueError(f"a window needs the pybullet backend (the {backend} world has nothing to show)")
+        return {"gui": True} if gui else {}
 
     def perceive(self) -> Snapshot:
         raise NotImplementedError
@@ -130,18 +140,9 @@ def open_world(backend: str, model: Model, **options) -> World:
 def world_options(backend: str, rules=None, gui: bool = False) -> dict[str, Any]:
     """The constructor options of `backend` for declared outcome `rules` (a YAML file or
     `Rule`s; symbolic only) and a `gui` window (pybullet only); ValueError for a mismatch.
-    The CLI, the Python API and the Gymnasium environment all build worlds through it."""
-    if rules is not None and backend != "symbolic":
-        raise ValueError(f"rules declare outcomes for the symbolic backend, not {backend}")
-    if gui and backend != "pybullet":
-        raise ValueError(f"a window needs the pybullet backend (the {backend} world has nothing to show)")
-    if rules is not None:
-        from .symbolic.rules import load_rules
-
-        if isinstance(rules, (str, Path)):
-            return {"rules": load_rules(Path(rules)), "rules_file": Path(rules).name}
-        return {"rules": tuple(rules)}
-    return {"gui": True} if gui else {}
+    The CLI, the Python API and the Gymnasium environment all build worlds through it; each
+    backend says what it takes (`Observed.options`), so this module imports none of them."""
+    return backend_class(backend).options(backend, rules, gui)
 
 
 def backend_class(backend: str):

@@ -52,6 +52,8 @@ class Token:
 class PyBulletWorld(Observed):
     """A scene in its own PyBullet client, with a clock, perception and skills."""
 
+    WINDOW = True
+
     def __init__(self, model: Model, gui: bool = False):
         self.model = model
         self.client = p.connect(p.GUI if gui else p.DIRECT)

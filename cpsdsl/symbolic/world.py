@@ -51,13 +51,14 @@ import hashlib
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 from .. import catalog, layout
 from ..ground import Body, Observer, Snapshot, WorldDiverged, joint_ranges
 from ..model import Action, Model
 from ..world import Observed, SkillResult, check_skills, controller_values, roles
 from ..relations import ON_TABLE_TOL_M, REACH_M
-from .rules import Rule, outcome
+from .rules import Rule, load_rules, outcome
 
 PRESS_SIN = 0.7  # an approach at least this steep presses a button (about 45 deg from horizontal)
 PRESS_TRAVEL_M = 0.008  # a press moves a plunger this far down (the PyBullet button's soft stop is 0.010)
@@ -85,6 +86,16 @@ class Token:
 
 class SymbolicWorld(Observed):
     """A world model's entities moved kinematically, observed through the groundings."""
+
+    @classmethod
+    def options(cls, backend: str, rules=None, gui: bool = False) -> dict:
+        """Declared outcome `rules`, a YAML file (named in reports) or `Rule`s; no window."""
+        super().options(backend, None, gui)  # refuses a window
+        if rules is None:
+            return {}
+        if isinstance(rules, (str, Path)):
+            return {"rules": load_rules(Path(rules)), "rules_file": Path(rules).name}
+        return {"rules": tuple(rules)}
 
     def __init__(self, model: Model, rules: tuple[Rule, ...] = (), gui: bool = False, rules_file: str | None = None):
         """`rules_file`: the name the rules were read from, for reports (`describe`)."""
