@@ -25,9 +25,22 @@ def pytest_addoption(parser):
                      help="also run the tests marked slow (long physics runs; CPSDSL_SLOW=1 does the same)")
 
 
+TIERS = ("unit", "integration", "physics")  # README, "Tests": what each may start, checked as it runs
+
+
+def tier(item) -> str | None:
+    """The test's tier: its own marker, else its class's, else its module's `pytestmark`."""
+    return next((m.name for m in item.iter_markers() if m.name in TIERS), None)
+
+
 def pytest_collection_modifyitems(config, items):
-    """The default run (CI's) keeps a bounded subset of the end-to-end physics: every test
-    not marked slow.  The slow ones (minutes each) run with --run-slow."""
+    """Every test has a tier (a module's `pytestmark`, or the test's own marker), so `-m unit`
+    is the fast loop.  The default run (CI's) keeps a bounded subset of the end-to-end physics:
+    every test not marked slow.  The slow ones (minutes each) run with --run-slow."""
+    untiered = sorted({item.location[0] for item in items if tier(item) is None})
+    if untiered:
+        raise pytest.UsageError(f"tests without a tier ({', '.join(TIERS)}): {', '.join(untiered)}; "
+                                f"give the module a `pytestmark = pytest.mark.TIER` (README, Tests)")
     if config.getoption("--run-slow") or os.environ.get("CPSDSL_SLOW") == "1":
         return
     skip = pytest.mark.skip(reason="slow: run with --run-slow (or CPSDSL_SLOW=1)")
@@ -129,3 +142,38 @@ def learned_pddl_is_valid(tmp_path_factory):
             if summary.exists() and json.loads(summary.read_text()).get("solved"):
                 steps = {s.name for s in plan(domain.read_text(), problem.read_text(), search="astar(lmcut())").steps}
                 assert set(json.loads(summary.read_text())["success_actions"]) <= steps, (domain, steps)
+
+
+@pytest.fixture(autouse=True)
+def tier_is_kept(request):
+    """A unit test starts no process (no planner, no CLI, no asset measured in a child) and no
+    PyBullet world; an integration test no PyBullet world.  A test that does fails, naming the
+    tier to give it, so `-m unit` stays fast and `-m "not physics"` free of physics.  Set up after
+    the checks above, so their planning after the test is not held to the test's tier."""
+    kind = tier(request.node)
+    if kind == "physics":
+        yield
+        return
+    import subprocess
+
+    import pybullet
+
+    broken: list[str] = []
+
+    def refuse(what: str, needs: str):
+        def refused(*args, **kwargs):
+            broken.append(what)
+            pytest.fail(f"a {kind} test {what}: mark it {needs} (tests/conftest.py TIERS)", pytrace=False)
+        return refused
+
+    saved = [(pybullet, "connect", pybullet.connect)]
+    pybullet.connect = refuse("opened a PyBullet world", "physics")
+    if kind == "unit":
+        saved.append((subprocess.Popen, "__init__", subprocess.Popen.__init__))
+        subprocess.Popen.__init__ = refuse("started a process", "integration")
+    try:
+        yield
+    finally:
+        for owner, name, value in saved:
+            setattr(owner, name, value)
+    assert not broken, broken  # even where the code under test caught the failure

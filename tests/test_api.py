@@ -18,6 +18,8 @@ from cpsdsl.cps.trace import FORMAT
 from cpsdsl.io import RUN_FILES
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 API_DOC = ROOT / "docs" / "api.md"
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 HEAVY = ROOT / "scenarios" / "heavy_cover.cps"

@@ -18,6 +18,8 @@ from cpsdsl.cps import incubate
 from cpsdsl.cps.incubate import STRATEGIES, Strategy
 from cpsdsl.world import BACKENDS, backend_class
 
+pytestmark = pytest.mark.integration
+
 
 def loaded_by(module: str) -> set[str]:
     code = f"import json, sys, {module}; print(json.dumps(sorted(m for m in sys.modules if m.startswith('cpsdsl'))))"

@@ -20,6 +20,8 @@ from cpsdsl.cps.run import scenario_digest
 from cpsdsl.lang import LangError, load
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 WEDGE = ROOT / "scenarios" / "wedge.obj"
 
 

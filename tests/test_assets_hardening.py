@@ -25,6 +25,8 @@ from cpsdsl.lang import load
 from conftest import ROOT
 from test_assets import cuboid, errors, located, scenario
 
+pytestmark = pytest.mark.physics
+
 CUBE = "".join(f"v {x:g} {y:g} {z:g}\n" for x in (-0.025, 0.025) for y in (-0.025, 0.025) for z in (0, 0.05)) + \
     "f 1 2 4 3\nf 5 6 8 7\nf 1 2 6 5\nf 3 4 8 7\nf 1 3 7 5\nf 2 4 8 6\n"
 INERTIAL = '<inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>'

@@ -12,6 +12,8 @@ from cpsdsl.diagnostics import LangError
 from cpsdsl.model import Location, Placement, Region
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 HEAD = """scenario s
 use kitchen
 robot panda at (0.0, 0.0)
@@ -80,6 +82,7 @@ def test_a_place_a_novelty_cannot_set_is_a_located_error(changes, words):
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 
 
+@pytest.mark.integration
 def test_the_library_worlds_run_as_they_say_in_the_symbolic_world(tmp_path):
     fixed = cpsdsl.load(ROOT / "scenarios" / "fixed_cover.cps")
     summary = cpsdsl.run(fixed, "fixed", out=tmp_path / "fixed", backend="symbolic", rules=RULES)

@@ -25,6 +25,8 @@ from cpsdsl.model import Jitter, Placement
 from cpsdsl.jitter import apply_jitter
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 HEAVY = str(ROOT / "scenarios" / "heavy_cover.cps")
 CPSDSL = [sys.executable, "-m", "cpsdsl"]
 

@@ -16,6 +16,8 @@ import pytest
 from cpsdsl.bench.rows import latest_rows, load_rows
 from conftest import interruptible
 
+pytestmark = pytest.mark.integration
+
 pytest.importorskip("ray")
 
 CPSDSL = [sys.executable, "-m", "cpsdsl"]

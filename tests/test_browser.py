@@ -25,8 +25,9 @@ from test_pages import burner_run, record_stand_in
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 CHROMEDRIVER = shutil.which("chromedriver")
-pytestmark = pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER),
-                                reason="no headless browser: apt-get install chromium chromium-driver")
+pytestmark = [pytest.mark.physics,
+              pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER),
+                                 reason="no headless browser: apt-get install chromium chromium-driver")]
 webdriver = pytest.importorskip("selenium.webdriver", reason="selenium is not installed: pip install 'cpsdsl[test]'")
 SHOTS = ROOT / "docs" / "img" if os.environ.get("CPSDSL_SCREENSHOTS") == "1" else None
 WIDTH, HEIGHT = 1280, 1800

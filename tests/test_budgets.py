@@ -20,6 +20,8 @@ from cpsdsl.cps.options import RULES as OPTION_RULES
 from cpsdsl.diagnostics import InputError, LangError
 from conftest import ROOT, records
 
+pytestmark = pytest.mark.physics
+
 HEAVY = str(ROOT / "scenarios" / "heavy_cover.cps")
 RULES = str(ROOT / "scenarios" / "kitchen.rules.yaml")
 

@@ -18,6 +18,8 @@ import pytest
 import cpsdsl
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 HEAVY = str(ROOT / "scenarios" / "heavy_cover.cps")
 
 

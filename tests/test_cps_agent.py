@@ -14,6 +14,8 @@ from cpsdsl.lang import load
 from cpsdsl.pddl.planner import plan
 from conftest import interruptible
 
+pytestmark = pytest.mark.physics
+
 HEAVY = "scenarios/heavy_cover.cps"
 
 

@@ -13,6 +13,8 @@ from cpsdsl.lang import load
 from cpsdsl.model import Fact, Literal, Param, ParamSpec
 from cpsdsl.pddl.planner import Step
 
+pytestmark = pytest.mark.unit
+
 BURNER = "scenarios/burner.cps"
 
 

@@ -7,6 +7,8 @@ import tempfile
 from dataclasses import replace
 from pathlib import Path
 
+import pytest
+
 from pddl import parse_domain, parse_problem
 
 from cpsdsl.cps.agent import novel_effects, precondition_lessons
@@ -19,6 +21,8 @@ from cpsdsl.pddl import ir
 from cpsdsl.pddl.compile import problem_ir
 from cpsdsl.pddl.planner import plan
 from cpsdsl.pddl.render import render_domain, render_problem
+
+pytestmark = pytest.mark.unit
 
 BURNER = "scenarios/burner.cps"
 PRESS = "push_orientation_90_r_btn"
@@ -54,6 +58,7 @@ def test_variant_names_are_pddl_names():
     assert re.fullmatch(r"[a-z][a-z0-9_]*", variant_name("push", {"rate": 50.6666667}, ("rate",)))
 
 
+@pytest.mark.integration
 def test_an_untried_action_is_forced_into_the_next_plan():
     model, world, facts, kb = _setup()
     kb.add(_press(kb))
@@ -63,6 +68,7 @@ def test_an_untried_action_is_forced_into_the_next_plan():
     assert steps[0] == PRESS and steps[-1] == "cook" and steps.count(PRESS) == 1
 
 
+@pytest.mark.integration
 def test_a_preferred_variant_is_cheaper_than_its_parent():
     heavy = load("scenarios/heavy_cover.cps")
     hkb = KnowledgeBase.from_model(heavy)
@@ -79,6 +85,7 @@ def test_a_preferred_variant_is_cheaper_than_its_parent():
     assert steps == ["push"]  # the assertion above is about costs, not name order
 
 
+@pytest.mark.integration
 def test_precondition_revision_makes_the_learned_domain_plan_the_press_before_cook():
     model, world, facts, kb = _setup()
     kb.add(_press(kb))
@@ -105,6 +112,7 @@ def test_lessons_fall_back_to_grounded_effects_when_none_involves_a_f():
     assert precondition_lessons(novel, kb["cook"], ("cup", "burner")) == [Literal("pressed", ("l_btn",))]
 
 
+@pytest.mark.integration
 def test_a_lifted_discovery_is_grounded_through_its_instance_never_by_parameter_name():
     """Seed 1 of the burner once wrote `(pressed o)` into cook: the discovery was
     lifted (pressed ?o) and the lesson copied the parameter name as a constant."""

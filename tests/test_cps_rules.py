@@ -25,6 +25,8 @@ from cpsdsl.pddl.read import read_file
 from cpsdsl.pddl.validate import check_domain, check_problem
 from conftest import records
 
+pytestmark = pytest.mark.physics
+
 RUN_FILES = ("domain.pddl", "problem.pddl", "domain.learned.pddl", "problem.learned.pddl", "controllers.yaml",
              "trace.jsonl", "summary.json")
 

@@ -3,9 +3,13 @@
 import subprocess
 import sys
 
+import pytest
+
 from cpsdsl.world import open_world
 from cpsdsl.cps.sweep import sweep
 from cpsdsl.lang import load
+
+pytestmark = pytest.mark.physics
 
 
 def test_sweep_maps_where_the_heavy_cover_comes_off():

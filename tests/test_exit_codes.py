@@ -37,6 +37,8 @@ import yaml
 
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 BAD = ROOT / "tests" / "data" / "bad"
 TIMEOUT_S = 120
 MEMORY_BYTES = 2**29  # a case needs a fraction of this, a symbolic run and its Fast Downward child included
@@ -60,7 +62,8 @@ def cases():
                 name = f"{group.name}/{entry.name}" + (f":{command[0]}" if len(spec["commands"]) > 1 else "")
                 first = (group.name, command[0]) not in smoked
                 smoked.add((group.name, command[0]))
-                yield pytest.param(entry, command, spec, first, id=name)
+                yield pytest.param(entry, command, spec, first, id=name,  # render opens its world in-process
+                                   marks=pytest.mark.physics if command[0] == "render" else ())
 
 
 @pytest.fixture

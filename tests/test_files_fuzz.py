@@ -37,6 +37,8 @@ from cpsdsl.pddl.render import render_domain
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 HEAVY = load(ROOT / "scenarios" / "heavy_cover.cps")
 FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

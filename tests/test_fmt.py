@@ -24,6 +24,8 @@ from cpsdsl.lang.parse import parse_text
 from cpsdsl.model import Span
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 SHIPPED = sorted((ROOT / "scenarios").glob("*.cps")) + sorted((ROOT / "scenarios").glob("*.cpsd")) \
     + sorted((ROOT / "domains").glob("*.cpsd"))
 SOURCES = {p.name: p.read_text(encoding="utf-8") for p in SHIPPED}
@@ -56,6 +58,7 @@ def layout(tmp_path):
     return tmp_path
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_shipped_files_format_idempotently_to_the_same_model(path, layout):
     out = fmt(SOURCES[path.name], path.name)

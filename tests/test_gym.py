@@ -18,6 +18,8 @@ from cpsdsl.model import Fact, Jitter, ParamSpec
 from cpsdsl.pddl.planner import Step
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 HEAVY = str(ROOT / "scenarios/heavy_cover.cps")
 RULES = str(ROOT / "scenarios/kitchen.rules.yaml")
 PUSH = "push(cover, loc_a)"

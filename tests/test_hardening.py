@@ -22,6 +22,8 @@ from cpsdsl.lang import LangError, load
 from cpsdsl.model import ControllerChange, Novelty, SetProperty
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 HEAVY = (ROOT / "scenarios" / "heavy_cover.cps").read_text()
 
 

@@ -6,8 +6,12 @@ from __future__ import annotations
 import json
 import re
 
+import pytest
+
 from cpsdsl.cli import main
 from conftest import ROOT
+
+pytestmark = pytest.mark.physics
 
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 

@@ -32,6 +32,8 @@ from cpsdsl.rundir import read_run
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
+pytestmark = pytest.mark.physics
+
 RULES = load_rules(ROOT / "scenarios" / "kitchen.rules.yaml")
 
 

@@ -15,6 +15,8 @@ import pytest
 
 from cpsdsl.cli import main
 
+pytestmark = pytest.mark.integration
+
 HEAVY = Path("scenarios/heavy_cover.cps")
 RULES = Path("scenarios/kitchen.rules.yaml")
 

@@ -19,6 +19,8 @@ from cpsdsl.pddl.compile import compile_model, initial_facts
 from cpsdsl.pddl.planner import plan
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 TWO_LIDS = ROOT / "scenarios" / "two_lids.cps"
 OTHER_LIDS = ("cap", "mug_lid")
 PLAN = [
@@ -92,6 +94,7 @@ def test_pddl_package_accepts_the_compiled_two_lids(model, tmp_path):
         assert len(p.init) == len(init_atoms(problem))
 
 
+@pytest.mark.physics
 def test_the_original_two_lids_world_is_solved_at_noe_zero(model, tmp_path):
     from cpsdsl.cps.agent import Options
     from cpsdsl.cps.run import run_scenario

@@ -17,6 +17,8 @@ from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
 
+pytestmark = pytest.mark.physics
+
 HEAVY = "scenarios/heavy_cover.cps"
 
 

@@ -25,6 +25,8 @@ from cpsdsl.pddl.read import read_file
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
+pytestmark = pytest.mark.integration
+
 KITCHEN = load_rules(ROOT / "scenarios" / "kitchen.rules.yaml")
 OUTPUTS = ("domain.learned.pddl", "problem.learned.pddl", "learned.cpsd", "lessons.json", "controllers.yaml")
 

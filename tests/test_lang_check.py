@@ -17,6 +17,8 @@ from cpsdsl.lang import LangError, load
 from cpsdsl.lang.check import library, search_dirs
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 DOMAINS = ROOT / "domains"
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.cps"))
 
@@ -71,6 +73,7 @@ def messages(exc: LangError) -> list[str]:
 # ---- the shipped files ---------------------------------------------------------------
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
 def test_shipped_scenarios_check_clean(path):
     model = load(path)
@@ -545,6 +548,7 @@ def test_resolution_order(tmp_path, monkeypatch):
     assert dirs[-3:] == [places["path"], places["env"], library()]
 
 
+@pytest.mark.integration
 def test_path_option_through_the_cli(tmp_path):
     _module(tmp_path / "lib", "extra")
     scen = _user(tmp_path / "work", "extra")
@@ -609,6 +613,7 @@ def test_documented_thresholds_match_the_code():
         assert f"`{name}` = {getattr(catalog, name)!r}" in doc, name
 
 
+@pytest.mark.integration
 def test_the_docs_complete_example_works(tmp_path):
     from cpsdsl.pddl.compile import compile_model
     from cpsdsl.pddl.planner import plan
@@ -638,6 +643,7 @@ def test_the_docs_examples_parse():
         assert diags == [], (b, [d.render(b) for d in diags])
 
 
+@pytest.mark.integration
 def test_reading_pddl_loads_no_scenario_language():
     """The diagnostics are a leaf: the PDDL reader gets them without the checker or the scenario grammar."""
     code = ("import sys, cpsdsl.pddl.read\n"

@@ -20,6 +20,8 @@ import pytest
 from cpsdsl.lang import LangError, load
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 SHIPPED = sorted((ROOT / "scenarios").glob("*.cps"))
 TIMEOUT_S = 60
 
@@ -900,6 +902,7 @@ def cli(*args, cwd=None, timeout=TIMEOUT_S) -> subprocess.CompletedProcess:
                           timeout=timeout, env=env)
 
 
+@pytest.mark.integration
 def test_exit_0_on_a_clean_file():
     r = cli("check", str(ROOT / "scenarios" / "burner.cps"))
     assert r.returncode == 0, r.stderr
@@ -907,6 +910,7 @@ def test_exit_0_on_a_clean_file():
     assert r.stderr == b""
 
 
+@pytest.mark.integration
 def test_exit_1_on_errors(folder):
     Path("s.cps").write_text(W + "goal cookin(cup)\n")
     r = cli("check", "s.cps", cwd=folder)
@@ -916,22 +920,26 @@ def test_exit_1_on_errors(folder):
     assert r.stderr.decode().endswith("1 error\n")
 
 
+@pytest.mark.integration
 def test_exit_2_on_a_missing_file(folder):
     r = cli("check", "nope.cps", cwd=folder)
     assert (r.returncode, r.stderr.decode()) == (2, "cpsdsl: error: nope.cps: no such file\n")
 
 
+@pytest.mark.integration
 def test_exit_2_on_a_directory(folder):
     r = cli("check", "domains", cwd=folder)
     assert (r.returncode, r.stderr.decode()) == (2, "cpsdsl: error: domains: is a directory, expected a .cps or .cpsd file\n")
 
 
+@pytest.mark.integration
 def test_exit_2_on_non_utf8(folder):
     Path("latin.cps").write_bytes("scenario s\n# caf\u00e9\n".encode("latin-1"))
     r = cli("check", "latin.cps", cwd=folder)
     assert (r.returncode, r.stderr.decode()) == (2, "cpsdsl: error: latin.cps: not a UTF-8 text file (byte 16)\n")
 
 
+@pytest.mark.integration
 def test_exit_2_on_usage_errors(folder):
     assert cli("check", cwd=folder).returncode == 2
     assert cli("frobnicate", cwd=folder).returncode == 2
@@ -940,6 +948,7 @@ def test_exit_2_on_usage_errors(folder):
     assert r.stderr.decode().endswith("no novelty `nope` (it has: needs_button)\n")
 
 
+@pytest.mark.integration
 def test_exit_1_from_compile_on_errors(folder):
     Path("s.cps").write_text(W + "goal cookin(cup)\n")
     r = cli("compile", "s.cps", "--out", "out", cwd=folder)
@@ -957,12 +966,14 @@ def no_crash(path: Path, cwd: Path) -> subprocess.CompletedProcess:
     return r
 
 
+@pytest.mark.integration
 def test_binary_garbage(folder):
     rng = random.Random(7)
     Path("garbage.cps").write_bytes(bytes(rng.randrange(256) for _ in range(20000)))
     assert no_crash(Path("garbage.cps"), folder).returncode == 2
 
 
+@pytest.mark.integration
 def test_utf8_garbage(folder):
     rng = random.Random(11)
     text = "".join(chr(rng.choice([rng.randrange(32, 127), rng.randrange(0x80, 0x3000), 10, 0]))
@@ -971,6 +982,7 @@ def test_utf8_garbage(folder):
     assert no_crash(Path("garbage.cps"), folder).returncode == 1
 
 
+@pytest.mark.integration
 def test_a_20000_character_name(folder):
     name = "a" * 20000
     Path("long.cps").write_text(f"scenario s\nuse kitchen\nlocation {name} = (0, 0)\ngoal cooking({name})\n")
@@ -981,6 +993,7 @@ def test_a_20000_character_name(folder):
     assert max(len(line) for line in lines) < 300
 
 
+@pytest.mark.integration
 def test_5000_nested_parentheses(folder):
     Path("deep.cps").write_text("scenario s\nuse kitchen\npredicate p(o: item) := " + "(" * 5000
                                 + "visible(o)" + ")" * 5000 + "\ngoal cooking(cup)\n")
@@ -988,6 +1001,7 @@ def test_5000_nested_parentheses(folder):
     assert r.stderr.decode().splitlines()[0] == "deep.cps:3:89: error: this item is nested too deeply"
 
 
+@pytest.mark.integration
 def test_5000_stacked_nots(folder):
     Path("nots.cps").write_text("scenario s\nuse kitchen\npredicate p(o: item) := " + "not " * 5000
                                 + "visible(o)\ngoal cooking(cup)\n")
@@ -995,18 +1009,21 @@ def test_5000_stacked_nots(folder):
     assert r.stderr.decode().splitlines()[0] == f"nots.cps:3:{25 + 4 * 64}: error: this item is nested too deeply"
 
 
+@pytest.mark.integration
 def test_5000_nested_quantifiers_and_latches(folder):
     body = "".join(f"exists v{i}: item . latched " for i in range(2500)) + "visible(o)"
     Path("q.cps").write_text(f"scenario s\nuse kitchen\npredicate p(o: item) := {body}\ngoal cooking(cup)\n")
     no_crash(Path("q.cps"), folder)
 
 
+@pytest.mark.integration
 def test_a_very_long_flat_conjunction_is_fine(folder):
     Path("flat.cps").write_text(W + "goal " + " and ".join(["covered(cup)"] * 5000) + "\n")
     r = cli("check", "flat.cps", cwd=folder, timeout=30)
     assert r.returncode == 0, r.stderr.decode()[-500:]
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_truncated_scenarios(folder, path):
     text = path.read_text(encoding="utf-8")

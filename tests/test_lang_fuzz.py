@@ -22,6 +22,8 @@ from cpsdsl.lang import LangError, load
 from cpsdsl.pddl.compile import compile_model
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 SOURCES = {p.name: p.read_text(encoding="utf-8") for p in sorted((ROOT / "scenarios").glob("*.cps"))}
 SOURCES["kitchen.cpsd"] = (ROOT / "domains" / "kitchen.cpsd").read_text(encoding="utf-8")
 KITCHEN = SOURCES["kitchen.cpsd"]

@@ -10,6 +10,8 @@ from cpsdsl.lang.parse import MAX_NESTING, parse_text, split_items
 from cpsdsl.model import Span
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 SHIPPED = sorted((ROOT / "scenarios").glob("*.cps")) + [ROOT / "domains" / "kitchen.cpsd"]
 
 

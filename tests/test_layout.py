@@ -31,6 +31,8 @@ from cpsdsl.symbolic.world import SymbolicWorld
 from cpsdsl.world import controller_values
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 HEAD = """scenario s
 use kitchen
 robot panda at (0.0, 0.0)
@@ -68,6 +70,7 @@ def report(tmp_path, text):
 # ---- the domain library -------------------------------------------------------------------------
 
 
+@pytest.mark.integration
 def test_a_scenario_in_any_folder_uses_the_shipped_kitchen(tmp_path):
     shutil.copy(ROOT / "scenarios" / "heavy_cover.cps", tmp_path)
     env = {k: v for k, v in os.environ.items() if k != "CPSDSL_PATH"}
@@ -149,6 +152,7 @@ def test_a_novelty_changes_the_table_the_robot_and_any_entity(tmp_path):
     assert compile_model(model, "everything")[0] == compile_model(model, None)[0]
 
 
+@pytest.mark.physics
 def test_both_backends_build_the_changed_world(tmp_path):
     from cpsdsl.sim.world import PyBulletWorld
 
@@ -234,6 +238,7 @@ def test_a_novelty_that_puts_bodies_inside_each_other_is_an_error(tmp_path):
                       "inside each other")]
 
 
+@pytest.mark.integration
 def test_check_strict_turns_warnings_into_errors(tmp_path):
     p = write(tmp_path, HEAD.replace("goal", "entity near : item box(0.04, 0.04, 0.04) at (0.20, -0.35)\ngoal"))
     plain, strict = cli("check", p), cli("check", "--strict", p)
@@ -243,6 +248,7 @@ def test_check_strict_turns_warnings_into_errors(tmp_path):
     assert strict.stderr.rstrip().endswith("1 error")
 
 
+@pytest.mark.integration
 def test_a_run_shows_the_warnings_check_would(tmp_path):
     p = write(tmp_path, HEAD.replace("goal", "entity near : item box(0.04, 0.04, 0.04) at (0.20, -0.35)\ngoal"))
     out = cli("run", p, "--original", "--backend", "symbolic", "--rules", ROOT / "scenarios/kitchen.rules.yaml",
@@ -251,6 +257,7 @@ def test_a_run_shows_the_warnings_check_would(tmp_path):
     assert ": warning: `near` is 0.40 m from the arm's base" in out.stderr and "1 warning" in out.stderr
 
 
+@pytest.mark.integration
 def test_the_shipped_scenarios_check_clean_under_strict():
     files = sorted((ROOT / "scenarios").glob("*.cps"))
     out = cli("check", "--strict", *files)
@@ -258,6 +265,7 @@ def test_the_shipped_scenarios_check_clean_under_strict():
     assert out.stdout.count(": ok") == len(files)
 
 
+@pytest.mark.physics
 def test_the_envelope_is_where_the_skills_work(tmp_path):
     """The documented envelope against the real skill: the checker warns where the grasp fails
     (0.40 m at -60 deg, inside `within_reach`), not where it works (0.70 m at -60 deg)."""

@@ -29,6 +29,8 @@ from cpsdsl.pddl.read import MAX_PDDL_BYTES, PDDLError, read_file, read_text
 from cpsdsl.provenance import named_after
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 HEAVY = (ROOT / "scenarios" / "heavy_cover.cps").read_text()
 
 
@@ -52,6 +54,7 @@ def test_many_errors_show_the_first_and_count_the_rest(folder):
     assert shown == sorted(shown) and shown[0] == HEAVY.count("\n") + 1  # the first ones, in file order
 
 
+@pytest.mark.integration
 def test_a_file_with_an_error_on_every_line_is_one_screenful(folder):
     Path("s.cps").write_text(HEAVY + "".join(f"entity e{i} : nosuchtype box(0.1, 0.1, 0.1) at loc_a\n"
                                              for i in range(3000)))
@@ -77,6 +80,7 @@ def crowd(n: int, depth: int, novelty: str = "") -> str:
     return "\n".join(lines) + "\n"
 
 
+@pytest.mark.integration
 def test_a_quantifier_product_too_large_is_refused_at_its_declaration(folder):
     Path("s.cps").write_text(crowd(60, 6))  # `compile` of this never finished
     with pytest.raises(LangError) as e:
@@ -115,6 +119,7 @@ def test_within_the_bound_the_count_is_exactly_the_evaluators_work(folder, monke
     assert set(calls) <= set(relations.RELATIONS) | set(relations.MEASURES)
 
 
+@pytest.mark.integration
 def test_the_shipped_scenarios_are_far_inside_the_bound():
     for path in sorted((ROOT / "scenarios").glob("*.cps")):
         model = load(path)
@@ -158,6 +163,7 @@ def test_the_variant_name_rule_is_the_documented_pattern(parent, rest):
         assert named_after(name, parent) == expected
 
 
+@pytest.mark.integration
 def test_a_file_larger_than_the_reader_takes_is_refused_before_parsing(tmp_path):
     big = tmp_path / "big.pddl"
     big.write_text(domain(1) + ";" + "x" * MAX_PDDL_BYTES + "\n")

@@ -24,6 +24,8 @@ from cpsdsl.lang.fmt import format_text
 from cpsdsl.lang.parse import parser
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 KITCHEN = ROOT / "domains" / "kitchen.cpsd"
 BURNER_TEXT = (ROOT / "scenarios" / "burner.cps").read_text(encoding="utf-8")
 TIMEOUT_S = 20

@@ -15,6 +15,8 @@ from cpsdsl.lsp import MAX_DOCUMENT_BYTES
 from conftest import ROOT
 from test_lsp import KITCHEN, TIMEOUT_S, Client, open_doc, position
 
+pytestmark = pytest.mark.unit
+
 SCENARIO = KITCHEN.read_text(encoding="utf-8")
 FORMATTING = {"tabSize": 2, "insertSpaces": True}
 

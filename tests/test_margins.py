@@ -25,6 +25,8 @@ from cpsdsl.relations import RELATIONS
 
 from conftest import ROOT, records
 
+pytestmark = pytest.mark.unit
+
 NAMES = ("a", "b", "c")
 def grid_or_float(lo: float, hi: float):
     """Numbers on a 1/64 grid (exact in binary: ties, where a boolean and its margin part ways
@@ -121,6 +123,7 @@ def _perturbed(snap: Snapshot, rng) -> Snapshot:
                    visible=frozenset(n for n in snap.visible if rng.random() < 0.7 and n not in drop))
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
 def test_every_predicate_margin_agrees_with_its_atoms_in_every_shipped_world(path):
     import numpy as np
@@ -182,6 +185,7 @@ def _run(tmp_path: Path, scenario: str, *extra: str) -> Path:
     return out
 
 
+@pytest.mark.integration
 def test_a_failed_step_and_every_variant_carry_the_missing_effects_margins(tmp_path):
     out = _run(tmp_path, "burner.cps", "--strategy", "informed")
     failed = [r for r in records(out, "action") if r["verdict"] == "fail"]
@@ -197,6 +201,7 @@ def test_a_failed_step_and_every_variant_carry_the_missing_effects_margins(tmp_p
     assert all(m["effect"] == "cooking(cup)" for v in variants for m in v["margins"])
 
 
+@pytest.mark.integration
 def test_sweep_reports_each_missing_effects_margin(tmp_path):
     from cpsdsl.cps.sweep import sweep
     from cpsdsl.symbolic.rules import load_rules
@@ -216,6 +221,7 @@ def test_sweep_reports_each_missing_effects_margin(tmp_path):
             assert m["margin"] < 0
 
 
+@pytest.mark.integration
 def test_the_trace_stays_json_without_infinities(tmp_path):
     out = _run(tmp_path, "heavy_cover.cps")
     for line in (out / "trace.jsonl").read_text().splitlines():

@@ -25,6 +25,8 @@ from cpsdsl.symbolic.rules import load_rules
 from cpsdsl.world import open_world
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 WORKSHOP = ["workshop_jammed_drawer", "workshop_stiff_knob", "workshop_stiff_switch", "workshop_stiff_door"]
 HEAD = "scenario s\nuse workshop\nrobot panda\n"
 GOAL = "goal drawer_open(d)\n"

@@ -20,6 +20,8 @@ from cpsdsl.lang import load
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
+pytestmark = pytest.mark.physics
+
 SCENARIO = ROOT / "scenarios" / "sideways_crate.cps"
 RULES = load_rules(ROOT / "scenarios" / "crates.rules.yaml")
 SIDEWAYS = {"y_from": -0.11, "z_from": -0.02, "y_to": 0.05, "z_to": -0.02}  # a stroke across the line, at the crate's side

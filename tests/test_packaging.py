@@ -18,6 +18,8 @@ import yaml
 import cpsdsl
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 KEEP = ("cpsdsl", "grammar", "domains", "pyproject.toml", "README.md", "LICENSE")
 
 

@@ -26,6 +26,8 @@ from cpsdsl.view import duration, run_line
 from conftest import ROOT, records
 from test_bench import row
 
+pytestmark = pytest.mark.physics
+
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 BURNER = ROOT / "scenarios" / "burner.cps"
 HEAVY = ROOT / "scenarios" / "heavy_cover.cps"

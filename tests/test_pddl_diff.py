@@ -22,6 +22,8 @@ from cpsdsl.pddl.read import read_text
 from test_pddl_read import domains
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 DATA = Path(__file__).parent / "data" / "pddl"
 DOMAINS = ["blocksworld", "gripper", "logistics", "briefcase", "kitchen", "kitchen.learned"]
 
@@ -409,6 +411,7 @@ def cli(*args, cwd=ROOT):
     return subprocess.run([sys.executable, "-m", "cpsdsl", *args], cwd=cwd, capture_output=True, text=True, env=env, timeout=120)
 
 
+@pytest.mark.integration
 def test_the_cli_runs_diff_and_fmt_with_diff_exit_codes():
     same = cli("diff", str(DATA / "blocksworld.pddl"), str(DATA / "blocksworld-renamed.pddl"))
     assert (same.returncode, same.stdout) == (0, "")
@@ -420,6 +423,7 @@ def test_the_cli_runs_diff_and_fmt_with_diff_exit_codes():
     assert fmt.returncode == 0 and fmt.stdout.startswith("; Gripper, typed")
 
 
+@pytest.mark.integration
 def test_git_diff_is_semantic_with_the_documented_textconv(tmp_path):
     # the `cpsdsl` console script installed next to this interpreter
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}

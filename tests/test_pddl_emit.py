@@ -33,6 +33,8 @@ from cpsdsl.pddl.compile import compile_model, domain_ir, initial_facts
 from cpsdsl.pddl.planner import PlannerError, plan
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 GOLDEN = Path(__file__).resolve().parent / "golden"
 NAMES = ("heavy_cover", "light_cover", "burner")
 
@@ -73,6 +75,7 @@ def test_golden_domain_and_problems(name):
     assert domain_o == domain
 
 
+@pytest.mark.integration
 def test_the_cli_writes_the_golden_bytes(tmp_path):
     for name in NAMES:
         for flags, problem in (([], "problem.pddl"), (["--original"], "problem.original.pddl")):
@@ -84,6 +87,7 @@ def test_the_cli_writes_the_golden_bytes(tmp_path):
             assert (out / "problem.pddl").read_bytes() == (GOLDEN / name / problem).read_bytes()
 
 
+@pytest.mark.integration
 def test_novelty_flag_selects_the_world(tmp_path):
     r = subprocess.run([sys.executable, "-m", "cpsdsl", "compile", str(ROOT / "scenarios" / "burner.cps"),
                         "--novelty", "needs_button", "--dump", "pddl"], capture_output=True, text=True, timeout=60)
@@ -127,6 +131,7 @@ def test_compiling_twice_gives_the_same_bytes(name):
     assert compiled(name, True) == compiled(name, True)
 
 
+@pytest.mark.integration
 def test_same_bytes_across_processes_and_hash_seeds(tmp_path):
     outs = []
     for seed in ("1", "2", "12345"):
@@ -239,6 +244,7 @@ def test_initial_facts_are_observed_plus_declared(tmp_path):
     assert Fact("covered", ("cup",)) in plain and Fact("at", ("cover", "loc_a")) in plain
 
 
+@pytest.mark.integration
 def test_a_removed_entity_named_by_the_goal_is_still_declared(tmp_path):
     """The goal names `cover`; a novelty removing it must not leave an undeclared object."""
     shutil.copytree(ROOT / "domains", tmp_path / "domains")
@@ -286,6 +292,7 @@ def test_an_action_without_pre_or_eff_and_no_predicates(tmp_path):
     parse_domain(tmp_path / "idle.pddl")
 
 
+@pytest.mark.integration
 def test_fast_downward_accepts_actions_without_pre_or_eff(tmp_path):
     text = _domain_of(tmp_path, "predicate done() := true\naction idle() controller wait\n"
                                 "action finish() controller wait eff done()\n")
@@ -296,6 +303,7 @@ def test_fast_downward_accepts_actions_without_pre_or_eff(tmp_path):
 # ---- Fast Downward returns the paper's plans ----------------------------------------------------------
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("file", ["problem.pddl", "problem.original.pddl"])
 def test_fast_downward_finds_the_papers_plan(name, file):
@@ -304,6 +312,7 @@ def test_fast_downward_finds_the_papers_plan(name, file):
     assert result.cost == len(PAPER_PLANS[name]) and result.wall_s > 0
 
 
+@pytest.mark.integration
 def test_planner_unsolvable():
     domain = golden("burner", "domain.pddl")
     problem = golden("burner", "problem.pddl").replace("(:goal (cooking cup))", "(:goal (pressed r_btn))")
@@ -312,6 +321,7 @@ def test_planner_unsolvable():
     assert e.value.kind == "unsolvable"
 
 
+@pytest.mark.integration
 def test_planner_unsolvable_by_a_contradiction():
     domain = golden("heavy_cover", "domain.pddl")
     problem = golden("heavy_cover", "problem.pddl").replace(
@@ -321,12 +331,14 @@ def test_planner_unsolvable_by_a_contradiction():
     assert e.value.kind == "unsolvable"
 
 
+@pytest.mark.integration
 def test_planner_timeout():
     with pytest.raises(PlannerError) as e:
         plan(golden("burner", "domain.pddl"), golden("burner", "problem.pddl"), timeout_s=0.001)
     assert e.value.kind == "timeout" and "0.001 s" in str(e.value)
 
 
+@pytest.mark.integration
 def test_planner_error_on_broken_pddl():
     with pytest.raises(PlannerError) as e:
         plan(golden("heavy_cover", "domain.pddl"), golden("heavy_cover", "problem.pddl").replace("cup - container", ""))
@@ -341,6 +353,7 @@ def test_plan_file_parsing():
 # ---- --dump shows each stage ----------------------------------------------------------------------
 
 
+@pytest.mark.integration
 def test_dump_stages():
     import yaml
 

@@ -19,6 +19,8 @@ from cpsdsl.pddl.planner import fast_downward_script
 from cpsdsl.pddl.read import MAX_NESTING, MAX_NUMBER, SUBSET, PDDLError, read_file, read_text
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 DATA = Path(__file__).parent / "data" / "pddl"
 GOOD = sorted(DATA.glob("*.pddl")) + sorted(DATA.glob("runs/*/*.pddl"))
 PROBLEMS = {p.name for p in GOOD if "-p1" in p.name}
@@ -283,6 +285,7 @@ def test_a_lone_cost_effect_is_printed_inside_and():
     assert render_domain(read_text(text)) == text
 
 
+@pytest.mark.integration
 def test_an_action_without_eff_is_planned_in_the_learned_domain(tmp_path):
     """A scenario action with `pre` and no `eff` gets only its cost in the learned domain:
     `(increase (total-cost) 10)` alone, which Fast Downward's translator refused bare."""
@@ -453,6 +456,7 @@ def test_printed_fixtures_are_accepted_by_the_pddl_package(path, tmp_path):
     "domain, problem, plan_length",
     [("blocksworld", "blocksworld-p1", 6), ("briefcase", "briefcase-p1", 1), ("logistics", "logistics-p1", 9)],
 )
+@pytest.mark.integration
 def test_printed_fixtures_are_solved_by_fast_downward(domain, problem, plan_length, tmp_path):
     (tmp_path / "domain.pddl").write_text(render_domain(read_file(DATA / f"{domain}.pddl")))
     (tmp_path / "problem.pddl").write_text(render_problem(read_file(DATA / f"{problem}.pddl")))

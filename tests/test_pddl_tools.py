@@ -31,6 +31,8 @@ from cpsdsl.pddl.render import render_domain, render_problem
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 SCENARIOS = sorted(p.stem for p in (ROOT / "scenarios").glob("*.cps"))
 
 

@@ -17,6 +17,8 @@ from cpsdsl.pddl.read import read_file, read_text
 from cpsdsl.pddl.validate import InvalidPDDL, check_domain, check_problem, domain_problems, problem_problems
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 DATA = Path(__file__).parent / "data" / "pddl"
 SCENARIOS = [ROOT / "scenarios" / f"{n}.cps" for n in ("burner", "heavy_cover", "light_cover")]
 

@@ -16,6 +16,8 @@ from cpsdsl.pddl.compile import domain_ir, initial_facts, problem_ir
 from cpsdsl.pddl.planner import PlannerError, resolve
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 HEAVY = ROOT / "scenarios" / "heavy_cover.cps"
 
 

@@ -31,6 +31,8 @@ from cpsdsl.pddl.read import read_file
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
+pytestmark = pytest.mark.integration
+
 GOLDEN = ROOT / "tests" / "golden"
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 SEVEN = ["push(cover, loc_a)", "uncover_obj(cup, cover, loc_a)", "shake(cup)", "prep_food(cup)",

@@ -27,6 +27,8 @@ from PIL import Image, ImageSequence
 from conftest import ROOT, interruptible, records
 from test_run_directory import SPEC_TABLES, written_files
 
+pytestmark = pytest.mark.physics
+
 HEAVY = str(ROOT / "scenarios" / "heavy_cover.cps")
 FAST = ["--fps", "1", "--size", "64x48"]  # a frame per simulated second: the tests pay for physics, not pictures
 RUN = ["run", HEAVY, "--seed", "0", "--strategy", "informed", "--json"]

@@ -22,6 +22,8 @@ from cpsdsl import catalog
 from cpsdsl.lang import load
 from conftest import ROOT, interruptible
 
+pytestmark = pytest.mark.physics
+
 MECHANISMS = {"lever1": "lever()", "drawer1": "drawer()", "door1": "door()", "knob1": "knob()", "btn1": "button(0.06)"}
 TYPES = {"lever1": "toggle", "drawer1": "cabinet", "door1": "cupboard", "knob1": "dial", "btn1": "switch"}
 AT = {"lever1": (0.45, 0.30), "drawer1": (0.50, 0.10), "door1": (0.50, -0.15), "knob1": (0.32, -0.30),

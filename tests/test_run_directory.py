@@ -21,6 +21,8 @@ from cpsdsl.io import RUN_FILES
 from cpsdsl.provenance import Provenance
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 SPEC = ROOT / "docs" / "run-directory.md"
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 WALL = {"planning_wall_s", "reset_wall_s", "wall_s"}

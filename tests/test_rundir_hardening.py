@@ -29,6 +29,8 @@ from cpsdsl.cli import main
 from cpsdsl.rundir import FIELDS, OPTIONAL, TYPES
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 WRONG = (None, "x", 1.5, 7, [], ["a", 1], {}, {"a": 1}, True)  # each case uses those its field's type refuses
 

@@ -17,6 +17,8 @@ import cpsdsl
 from cpsdsl.cps.agent import Options
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 DOC = ROOT / "docs" / "scenarios.md"
 FAST_NOVELTIES = ("sticky_cover", "wedge_push", "workshop_jammed_drawer")  # the novelties the default suite runs (each under 10 s)
 

@@ -16,6 +16,8 @@ from cpsdsl.diagnostics import InputError
 from cpsdsl.rundir import read_run
 from conftest import ROOT
 
+pytestmark = pytest.mark.unit
+
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 
 

@@ -18,6 +18,8 @@ from cpsdsl.sim.world import PyBulletWorld as World
 from cpsdsl.world import SkillResult
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 PUSH = ("push", ("cover", "loc_a"))
 PLAN_COOK = (
     PUSH,

@@ -12,6 +12,8 @@ from cpsdsl.sim.render import render
 from cpsdsl.sim.world import PyBulletWorld as World
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 
 def scenario(name: str):
     return load(str(ROOT / "scenarios" / f"{name}.cps"))

@@ -26,6 +26,8 @@ from cpsdsl.symbolic.world import SymbolicWorld
 from cpsdsl.world import open_world
 from conftest import ROOT, records
 
+pytestmark = pytest.mark.physics
+
 RULES = load_rules(ROOT / "scenarios/kitchen.rules.yaml")  # PHYSICS-NOTES, facts 1 and 2
 
 

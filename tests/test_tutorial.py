@@ -14,6 +14,8 @@ from cpsdsl.cli import main
 from cpsdsl.new import DOMAINS
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 TUTORIAL = ROOT / "docs" / "tutorial.md"
 
 

@@ -10,6 +10,8 @@ from cpsdsl.cli import main
 from cpsdsl.pddl.planner import Step
 from conftest import ROOT
 
+pytestmark = pytest.mark.integration
+
 up = pytest.importorskip("unified_planning")
 bridge = pytest.importorskip("cpsdsl.up")
 HEAVY = ROOT / "scenarios" / "heavy_cover.cps"

@@ -15,6 +15,8 @@ from cpsdsl.model import ControllerChange, Fact
 from cpsdsl.world import BACKENDS, World, controller_values, open_world
 from conftest import ROOT
 
+pytestmark = pytest.mark.physics
+
 BURNER = load(ROOT / "scenarios/burner.cps")
 
 
