@@ -61,6 +61,8 @@ from .sim.jitter import apply_jitter
 from .symbolic.rules import Rule
 from .world import BACKENDS, DEFAULT_BACKEND, open_world, world_options
 
+__all__ = ["CPSEnv", "ENV_ID", "GOAL_REWARD", "INAPPLICABLE_COST", "MAX_STEPS", "RENDER_SIZE", "STEP_COST"]
+
 ENV_ID = "cpsdsl/Scenario-v0"
 GOAL_REWARD = 1.0
 STEP_COST = -0.01  # every step that does not reach the goal: shorter solutions are better

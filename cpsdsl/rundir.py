@@ -15,14 +15,12 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import Any, Callable
 
 from .cps.trace import FORMAT
 from .diagnostics import InputError
 from .io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, RUN_FILES, SCENARIO, SUMMARY, TRACE
-
-if TYPE_CHECKING:
-    from .pddl import ir as pddl_ir
+from .pddl import ir as pddl_ir  # the IR's classes only (no parser): PDDLFile's hints resolve
 
 __all__ = ["FIELDS", "FORMAT", "Clip", "Event", "PDDLFile", "RunDir", "read_events", "read_media", "read_run"]
 

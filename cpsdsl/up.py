@@ -9,18 +9,20 @@ no second compiler to drift.  `pip install 'cpsdsl[planners]'` brings UP.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-from .pddl.planner import Plan, Step, up_cost, up_environment, up_steps
+from .model import Model
+from .pddl.planner import EXTRA, Plan, Step, up_cost, up_environment, up_steps
 
-if TYPE_CHECKING:
+try:  # the module is the bridge: without UP there is nothing to bridge to (and its hints name UP's classes)
     from unified_planning.model import Problem
     from unified_planning.plans import SequentialPlan
+except ImportError as e:
+    raise ImportError(f"cpsdsl.up needs Unified Planning, which is not installed: {EXTRA}") from e
 
-    from .model import Model
+__all__ = ["from_plan", "learned", "problem", "to_plan", "validate"]
 
 
-def problem(model: "Model", novelty: str | None = None) -> "Problem":
+def problem(model: Model, novelty: str | None = None) -> Problem:
     """The UP Problem of `model` in the world of `novelty` (None: the original world): its
     compiled domain and problem, read by UP's PDDL reader."""
     from . import compile as compile_model
@@ -28,7 +30,7 @@ def problem(model: "Model", novelty: str | None = None) -> "Problem":
     return _read(*compile_model(model, novelty))
 
 
-def learned(run_dir: str | Path) -> "Problem":
+def learned(run_dir: str | Path) -> Problem:
     """The UP Problem of a finished run's knowledge: domain.learned.pddl with problem.learned.pddl
     (action costs included, as `MinimizeActionCosts`)."""
     from .io import LEARNED_PROBLEM, read_input
@@ -40,15 +42,15 @@ def learned(run_dir: str | Path) -> "Problem":
     return _read(run.learned_domain.text, problem_text)
 
 
-def to_plan(plan: "SequentialPlan", task: "Problem | None" = None) -> Plan:
+def to_plan(plan: SequentialPlan, task: Problem | None = None) -> Plan:
     """A UP plan as cpsdsl's `Plan` (the steps the agent runs; with `task`, its action costs)."""
     return Plan(up_steps(plan), up_cost(plan, task), 0.0)
 
 
-def from_plan(plan: Plan | tuple[Step, ...], task: "Problem") -> "SequentialPlan":
+def from_plan(plan: Plan | tuple[Step, ...], task: Problem) -> SequentialPlan:
     """cpsdsl's plan (or its steps) as a UP SequentialPlan over `task`'s actions and objects, for
     UP's validator and tools; KeyError naming a step `task` has no action or object for."""
-    from unified_planning.plans import ActionInstance, SequentialPlan
+    from unified_planning.plans import ActionInstance
 
     actions = {a.name.lower(): a for a in task.actions}
     objects = {o.name.lower(): o for o in task.all_objects}
@@ -59,14 +61,14 @@ def from_plan(plan: Plan | tuple[Step, ...], task: "Problem") -> "SequentialPlan
         raise KeyError(f"{e.args[0]}: not an action or object of {task.name}") from None
 
 
-def validate(plan: Plan | tuple[Step, ...], task: "Problem") -> bool:
+def validate(plan: Plan | tuple[Step, ...], task: Problem) -> bool:
     """Whether UP's sequential plan validator finds `plan` valid for `task`."""
     env = up_environment("the UP bridge")
     with env.factory.PlanValidator(problem_kind=task.kind) as check:
         return check.validate(task, from_plan(plan, task)).status.name == "VALID"
 
 
-def _read(domain: str, problem_text: str) -> "Problem":
+def _read(domain: str, problem_text: str) -> Problem:
     from unified_planning.io import PDDLReader
 
     return PDDLReader(environment=up_environment("the UP bridge")).parse_problem_string(domain, problem_text)

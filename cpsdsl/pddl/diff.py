@@ -22,7 +22,7 @@ import itertools
 import json
 import math
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 
 from rich.console import Console
@@ -34,6 +34,7 @@ from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, named_after, parse_co
 from . import ir
 from .render import render_domain, render_problem
 from .read import PDDLError, read_file
+from .report import Entry, Report, Variant
 
 # Requirements that stand for several others (PDDL 1.2 and 3.1).
 _REQUIREMENT_PARTS = {
@@ -48,59 +49,6 @@ MAX_GROUNDINGS = 4096  # bindings tried for a variant that fixed arguments; beyo
 
 class Trouble(Exception):
     """Arguments that cannot be compared: exit code 2."""
-
-
-@dataclass(frozen=True)
-class Entry:
-    """One difference: `kind` is added, removed or changed (then `new` is the second file's form)."""
-
-    kind: str
-    text: str
-    new: str | None = None
-    part: str | None = None  # parameters / precondition / effect, inside a changed action
-    details: tuple["Entry", ...] = ()
-
-    def as_json(self) -> dict:
-        out = {"kind": self.kind, "text": self.text}
-        if self.new is not None:
-            out["new"] = self.new
-        if self.part is not None:
-            out["part"] = self.part
-        if self.details:
-            out["details"] = [d.as_json() for d in self.details]
-        return out
-
-
-@dataclass(frozen=True)
-class Variant:
-    """A learned action, its parent, whether it was added / removed / changed, and how it differs from the parent."""
-
-    name: str
-    parent: str
-    kind: str
-    summary: str
-    provenance: dict = field(default_factory=dict)
-    details: tuple[Entry, ...] = ()
-
-    def as_json(self) -> dict:
-        out = {"name": self.name, "parent": self.parent, "kind": self.kind, "summary": self.summary, "provenance": self.provenance}
-        if self.details:
-            out["details"] = [d.as_json() for d in self.details]
-        return out
-
-
-@dataclass(frozen=True)
-class Report:
-    kind: str  # "domain" | "problem"
-    a: str
-    b: str
-    categories: dict  # category -> tuple[Entry, ...], in display order
-    variants: tuple[Variant, ...]
-    texts: tuple[str, str]  # canonical texts, the second aligned to the first's names
-
-    @property
-    def equal(self) -> bool:
-        return not self.variants and not any(self.categories.values())
 
 
 # --------------------------------------------------------------------------

@@ -1,0 +1,92 @@
+"""The package's type hints (issue 27): cpsdsl ships `py.typed`, so its public hints must
+resolve at run time (`typing.get_type_hints`, which documentation tools, pydantic-style
+validators and IDEs call), and the whole package must pass mypy in the mode pyproject.toml
+configures."""
+
+import importlib
+import inspect
+import subprocess
+import sys
+import types
+import typing
+
+import pytest
+
+from conftest import ROOT
+
+PUBLIC_MODULES = ["cpsdsl", "cpsdsl.up", "cpsdsl.gym", "cpsdsl.rundir"]
+
+
+def own_hints(cls: type) -> dict:
+    """The hints a class declares itself, resolved in its module.  `get_type_hints(cls)` also
+    resolves every base class's, and a third-party base may name a class it imports only for
+    type checkers (gymnasium.Env's `spec: EnvSpec`): not ours to fix, so not held against us."""
+    module = sys.modules[cls.__module__]
+    holder = types.SimpleNamespace(__annotations__=dict(cls.__dict__.get("__annotations__", {})),
+                                   __globals__=vars(module))
+    return typing.get_type_hints(holder)
+
+
+def hinted(module_name: str):
+    """(name, object) for every public function, class and public method of a module's `__all__`."""
+    module = importlib.import_module(module_name)
+    for name in module.__all__:
+        obj = getattr(module, name)
+        if inspect.isfunction(obj):
+            yield f"{module_name}.{name}", obj
+        elif inspect.isclass(obj) and obj.__module__.startswith("cpsdsl"):
+            yield f"{module_name}.{name}", obj
+            for attr, member in vars(obj).items():
+                if attr.startswith("_") and attr != "__init__":
+                    continue
+                member = getattr(member, "__func__", member)  # classmethod, staticmethod
+                member = getattr(member, "fget", member)  # property
+                if inspect.isfunction(member):
+                    yield f"{module_name}.{name}.{attr}", member
+
+
+def test_every_public_module_says_what_it_exports():
+    for module_name in PUBLIC_MODULES:
+        module = importlib.import_module(module_name)
+        assert all(hasattr(module, n) for n in module.__all__), module_name
+
+
+@pytest.mark.parametrize("module_name", PUBLIC_MODULES)
+def test_the_public_type_hints_resolve(module_name):
+    if module_name == "cpsdsl.up":
+        pytest.importorskip("unified_planning")
+    if module_name == "cpsdsl.gym":
+        pytest.importorskip("gymnasium")
+    unresolved, seen = [], 0
+    for name, obj in hinted(module_name):
+        seen += 1
+        try:
+            in_package = all(b.__module__.startswith(("cpsdsl", "builtins")) for b in getattr(obj, "__mro__", ()))
+            typing.get_type_hints(obj) if in_package else own_hints(obj)
+        except Exception as e:  # noqa: BLE001 -- every failure is listed, whatever it is
+            unresolved.append(f"{name}: {type(e).__name__}: {e}")
+    assert seen and not unresolved, "\n".join(unresolved)
+
+
+def test_the_api_hints_name_the_real_classes():
+    import cpsdsl
+
+    hints = typing.get_type_hints(cpsdsl.run)
+    assert hints["model"] is cpsdsl.Model and hints["return"] == dict[str, typing.Any]
+    assert typing.get_type_hints(cpsdsl.diff)["return"] is cpsdsl.Report
+    assert typing.get_type_hints(cpsdsl.open_world)["return"] is importlib.import_module("cpsdsl.world").World
+
+
+def test_resolving_the_hints_loads_nothing_heavy():
+    """The hints resolve without the scenario language or PDDL's parser: `import cpsdsl`, then
+    the API's hints, loads none of lark, yaml, numpy, rich, pybullet."""
+    code = """
+import inspect, sys, typing, cpsdsl
+for name in cpsdsl.__all__:
+    if inspect.isfunction(obj := getattr(cpsdsl, name)):
+        typing.get_type_hints(obj)
+heavy = {m.split(".")[0] for m in sys.modules} & {"numpy", "lark", "yaml", "pybullet", "rich"}
+assert not heavy and "cpsdsl.lang" not in sys.modules, heavy
+"""
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
