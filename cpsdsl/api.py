@@ -132,19 +132,21 @@ def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,
             raise InputError(str(e)) from None
         except PDDLError as e:
             raise InputError(e.render()) from None
-    parsed = []
-    for x, label in ((a, "a"), (b, "b")):
-        if isinstance(x, PDDLFile):
-            x, label = x.ir, str(x.path)
-        if not isinstance(x, (ir.DomainIR, ir.ProblemIR)):
+    parsed: list[tuple[ir.DomainIR | ir.ProblemIR, str]] = []
+    for given, label in ((a, "a"), (b, "b")):
+        if isinstance(given, PDDLFile):
+            label = str(given.path)
+            given = given.ir
+        if not isinstance(given, (ir.DomainIR, ir.ProblemIR)):
             raise InputError("diff compares two paths (PDDL files or run directories) or two parsed "
                              f"domains or problems, not {type(a).__name__} and {type(b).__name__}")
-        parsed.append((x, label))
+        parsed.append((given, label))
     (x, label_a), (y, label_b) = parsed
-    if type(x) is not type(y):
-        raise InputError(f"{label_a} and {label_b}: compare two domains or two problems, not one of each")
-    compare = pddl_diff.compare_domains if isinstance(x, ir.DomainIR) else pddl_diff.compare_problems
-    return compare(x, y, label_a, label_b)
+    if isinstance(x, ir.DomainIR) and isinstance(y, ir.DomainIR):
+        return pddl_diff.compare_domains(x, y, label_a, label_b)
+    if isinstance(x, ir.ProblemIR) and isinstance(y, ir.ProblemIR):
+        return pddl_diff.compare_problems(x, y, label_a, label_b)
+    raise InputError(f"{label_a} and {label_b}: compare two domains or two problems, not one of each")
 
 
 def _typed(what: str, value, types):

@@ -130,7 +130,7 @@ def _check(record: Any, kind: str, where: str, what: str = "") -> dict[str, Any]
     fields, optional = (FIELDS[kind], OPTIONAL.get(kind, set())) if kind in FIELDS else (_EVENT, set(_EVENT))
     for name, type_ in fields.items():
         owner, _, key = name.rpartition(".")
-        holder = record.get(owner) if owner else record
+        holder: Any = record.get(owner) if owner else record
         if owner and not isinstance(holder, dict):  # its owner is optional and absent
             continue
         if key not in holder:

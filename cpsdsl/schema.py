@@ -70,8 +70,8 @@ def _trace() -> dict[str, Any]:
 def _bench_row() -> dict[str, Any]:
     """trials.jsonl's rows, from the rules `bench.rows.row_problem` reads them by."""
     json_type = {str: "string", int: "integer"}
-    measure = {"type": ["number", "null"], "minimum": 0, "maximum": rows.MOST}
-    props = {k: {"type": json_type[t]} for k, t in rows.ROW_TYPES.items()}
+    measure: dict[str, Any] = {"type": ["number", "null"], "minimum": 0, "maximum": rows.MOST}
+    props: dict[str, Any] = {k: {"type": json_type[t]} for k, t in rows.ROW_TYPES.items()}
     props["status"] = {"enum": list(rows.STATUSES)}
     props["novelty"] = {"type": ["string", "null"]}
     props |= {k: {**measure, "type": ["integer", "null"]} if k in rows.COUNTS else measure for k in rows.MEASURES}

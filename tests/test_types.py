@@ -90,3 +90,13 @@ assert not heavy and "cpsdsl.lang" not in sys.modules, heavy
 """
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
+
+
+def test_mypy_finds_no_error_in_the_package(tmp_path):
+    """mypy over the whole package, in the mode and with the per-module relaxations that
+    pyproject.toml's [tool.mypy] sets and explains (a fresh cache: about 40 s)."""
+    pytest.importorskip("mypy")
+    proc = subprocess.run([sys.executable, "-m", "mypy", "--cache-dir", str(tmp_path / "cache")], cwd=ROOT,
+                          capture_output=True, text=True, timeout=600)
+    errors = [line for line in proc.stdout.splitlines() if ": error:" in line]
+    assert proc.returncode == 0 and not errors, "\n".join(errors[:40]) or proc.stdout + proc.stderr

@@ -147,7 +147,8 @@ def latest_rows(rows: list[dict], warn=None) -> list[dict]:
     Two `ok` rows of one trial mean it ran twice to the end (two benches on
     one DIR before bench.lock, or a hand-merged file): it is counted once,
     and `warn`, if given, hears of it."""
-    by_trial, finished = {}, {}
+    by_trial: dict[tuple[str, str, int, int], dict] = {}
+    finished: dict[tuple[str, str, int, int], int] = {}
     for r in rows:
         by_trial.pop(row_key(r), None)
         by_trial[row_key(r)] = r

@@ -39,8 +39,8 @@ class Trace:
             (out_dir / TRACE).write_text("")
             for stale in (out_dir / PLANS).glob("episode-*.plan"):  # a run again into the same folder
                 stale.unlink()
-            for stale in (SCENARIO, REPORT):  # another run's: this one writes its own, or none
-                (out_dir / stale).unlink(missing_ok=True)
+            for name in (SCENARIO, REPORT):  # another run's: this one writes its own, or none
+                (out_dir / name).unlink(missing_ok=True)
             for stale in (out_dir / MEDIA).glob("*"):  # its clips would pass for this run's
                 if stale == out_dir / MEDIA_INDEX or stale.name.startswith(("episode-", "variant-")):
                     stale.unlink()

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from itertools import product
+from typing import cast
 
 from . import ir
 
@@ -47,11 +48,16 @@ def _literals(f, where: str, effects: bool = False) -> tuple:
     return tuple(out)
 
 
+def _atom(literal: ir.Formula) -> ir.Atom:
+    """The atom of a literal `_literals` accepted: itself, or what it negates (an atom there)."""
+    return cast(ir.Atom, literal.body if isinstance(literal, ir.Not) else literal)
+
+
 def complements(d: ir.DomainIR) -> dict[str, str]:
     """Predicate -> the name of its complement, for each predicate a precondition negates."""
     taken = {name for name, _ in d.predicates}
     out = {}
-    for p in sorted({c.body.predicate for a in d.actions
+    for p in sorted({_atom(c).predicate for a in d.actions
                      for c in _literals(a.pre, f"action `{a.name}`") if isinstance(c, ir.Not)}):
         name = "not-" + p
         while name in taken:
@@ -63,8 +69,8 @@ def complements(d: ir.DomainIR) -> dict[str, str]:
 
 def _positive(c, comp: dict[str, str]):
     """A negative literal as its complement's atom; any other literal as it is."""
-    if isinstance(c, ir.Not) and c.body.predicate in comp:
-        return ir.Atom(comp[c.body.predicate], c.body.args)
+    if isinstance(c, ir.Not) and (atom := _atom(c)).predicate in comp:
+        return ir.Atom(comp[atom.predicate], atom.args)
     return c
 
 
@@ -80,7 +86,7 @@ def strips_domain(d: ir.DomainIR) -> ir.DomainIR:
             if isinstance(c, ir.Increase):
                 continue
             eff.append(c)
-            atom = c.body if isinstance(c, ir.Not) else c
+            atom = _atom(c)
             if atom.predicate in comp:
                 twin = ir.Atom(comp[atom.predicate], atom.args)
                 eff.append(twin if isinstance(c, ir.Not) else ir.Not(twin))
@@ -96,9 +102,9 @@ def strips_problem(p: ir.ProblemIR, d: ir.DomainIR) -> ir.ProblemIR:
     comp = complements(d)
     goal = []
     for c in _literals(p.goal, "the goal"):
-        if isinstance(c, ir.Not) and c.body.predicate not in comp:
+        if isinstance(c, ir.Not) and _atom(c).predicate not in comp:
             raise DialectError(f"the goal `{ir.sexpr(c)}` has no STRIPS form: no precondition of the domain "
-                               f"negates `{c.body.predicate}`, so it has no complement")
+                               f"negates `{_atom(c).predicate}`, so it has no complement")
         goal.append(_positive(c, comp))
     parent = dict(d.types)
     objects = tuple(p.objects) + tuple(d.constants)

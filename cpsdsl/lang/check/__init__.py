@@ -49,7 +49,7 @@ PHASES = (
 __all__ = ["PHASES", "Checker", "Loaded", "MODULE_SUFFIX", "analyse", "check", "check_loaded", "library", "load", "load_modules", "read_source", "search_dirs"]
 
 
-def check(modules: list[ast.Module], main_file: str, broken: set[str] = frozenset(),
+def check(modules: list[ast.Module], main_file: str, broken: frozenset[str] | set[str] = frozenset(),
           asset_dirs: list[Path] | None = None) -> tuple[m.Model | None, list[Diagnostic]]:
     """Run the phases over parsed modules (dependencies first, the main file last).
 

@@ -30,7 +30,7 @@ PDDL_KINDS = ("action", "predicate", "type", "entity", "object", "scenario", "do
 class Checker:
     """What the phases have resolved so far, and the diagnostics they recorded."""
 
-    def __init__(self, modules: list[ast.Module], main_file: str, broken: set[str] = frozenset(),
+    def __init__(self, modules: list[ast.Module], main_file: str, broken: frozenset[str] | set[str] = frozenset(),
                  asset_dirs: list[Path] | None = None):
         self.modules = modules
         self.main_file = main_file
