@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Any, Mapping
 
 COMMENT_PREFIX = "learned:"
 PREDICATE_PREFIX = "learned_"  # a predicate the learner added (cps/lessons.py writes it, pddl.diff names it)
 MODES = ("focused", "defocused", "motion")
 _COMMENT = re.compile(r"^learned:\s*(.*)$")
+_WHOLE = re.compile(r"-?[0-9]+")
+_NUMBER = re.compile(r"-?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?")
 
 
 @dataclass(frozen=True)
@@ -59,7 +61,7 @@ class Provenance:
         whole = {}
         for k in ("episode", "seed"):
             if k in pairs:
-                if not re.fullmatch(r"-?[0-9]+", pairs[k]):
+                if not _WHOLE.fullmatch(pairs[k]):
                     raise ValueError(f"provenance {k} must be a whole number, not {pairs[k]!r}")
                 whole[k] = int(pairs[k])
         return cls(pairs["parent"], params, values, pairs["mode"], whole.get("episode"), whole.get("seed"))
@@ -71,6 +73,24 @@ def parse_comment(line: str) -> dict[str, str]:
     if not m:
         return {}
     return dict(kv.split("=", 1) for kv in m.group(1).split() if "=" in kv)
+
+
+def typed(pairs: Mapping[str, str]) -> dict[str, Any]:
+    """`pairs` as a reader hands them on: the files keep every value as text (the `; learned:`
+    line, controllers.yaml), a reader gives numbers as numbers.  `episode` and `seed` become
+    ints, each value a float (a discrete choice's value is a name, and stays one); several varied
+    parameters give a list of names and a list of values, as a trace's `variant` record does.
+    A value that does not read as its kind (a hand-written file's) stays the text it was."""
+    out: dict[str, Any] = dict(pairs)
+    for k in ("episode", "seed"):
+        if k in out and _WHOLE.fullmatch(out[k]):
+            out[k] = int(out[k])
+    if "param" in out and "value" in out:
+        params, values = out["param"].split("+"), out["value"].split("+")
+        if len(params) == len(values):
+            numbers = [float(v) if _NUMBER.fullmatch(v) else v for v in values]
+            out["param"], out["value"] = (params[0], numbers[0]) if len(params) == 1 else (params, numbers)
+    return out
 
 
 def format_value(v: float | str) -> str:

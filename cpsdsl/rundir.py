@@ -21,6 +21,7 @@ from .cps.trace import FORMAT
 from .diagnostics import InputError
 from .io import CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, RUN_FILES, SCENARIO, SUMMARY, TRACE
 from .pddl import ir as pddl_ir  # the IR's classes only (no parser): PDDLFile's hints resolve
+from .provenance import typed
 
 __all__ = ["FIELDS", "FORMAT", "Clip", "Event", "PDDLFile", "RunDir", "read_events", "read_media", "read_run"]
 
@@ -208,7 +209,8 @@ class RunDir:
     events: tuple[Event, ...]  # trace.jsonl, in order
     domain: PDDLFile  # domain.pddl: the original domain
     learned_domain: PDDLFile  # domain.learned.pddl: Σ', original and learned actions with costs
-    controllers: dict[str, dict[str, Any]]  # controllers.yaml: action name -> its entry (skill, base, settings, ...)
+    controllers: dict[str, dict[str, Any]]  # controllers.yaml: action name -> its entry (skill, base, settings, ...;
+    # a learned action's `provenance` typed by `provenance.typed`)
     scenario: str | None = None  # scenario.cps: the scenario's text as the run read it; None if it has none
 
     def of_type(self, kind: str) -> tuple[Event, ...]:
@@ -241,6 +243,8 @@ def read_run(path: str | Path) -> RunDir:
     controllers = read_controllers(path / CONTROLLERS)
     for name, entry in controllers.items():
         _check(entry, CONTROLLERS, str(path / CONTROLLERS), f"`{name}`")
+        if "provenance" in entry:  # text in the file, numbers once read (episode 3, not '3')
+            entry["provenance"] = typed(entry["provenance"])
     return RunDir(path, version, summary, events, _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), controllers,
                   _text(path / SCENARIO) if (path / SCENARIO).is_file() else None)
 

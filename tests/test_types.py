@@ -100,3 +100,47 @@ def test_mypy_finds_no_error_in_the_package(tmp_path):
                           capture_output=True, text=True, timeout=600)
     errors = [line for line in proc.stdout.splitlines() if ": error:" in line]
     assert proc.returncode == 0 and not errors, "\n".join(errors[:40]) or proc.stdout + proc.stderr
+
+
+# ---- typed provenance ----------------------------------------------------------------------------
+
+def test_provenance_read_back_is_typed_and_written_back_the_same():
+    from cpsdsl.provenance import Provenance, typed
+
+    written = Provenance("push", ("orientation",), ("120",), "focused", 3, 0)
+    assert typed(dict(written.pairs())) == {"parent": "push", "param": "orientation", "value": 120.0,
+                                            "mode": "focused", "episode": 3, "seed": 0}
+    several = typed(dict(Provenance("push", ("rate", "side"), ("76.5", "left"), "motion").pairs()))
+    assert several["param"] == ["rate", "side"] and several["value"] == [76.5, "left"]  # a choice stays a name
+    assert typed({"parent": "push", "param": "rate", "value": "7", "mode": "focused", "episode": "x"})["episode"] == "x"
+
+
+@pytest.fixture(scope="module")
+def learned_run(tmp_path_factory):
+    import cpsdsl
+
+    out = tmp_path_factory.mktemp("typed") / "heavy"
+    cpsdsl.run(cpsdsl.load(ROOT / "scenarios/heavy_cover.cps"), "heavier", options=cpsdsl.Options(seed=0), out=out,
+               backend="symbolic", rules=ROOT / "scenarios/kitchen.rules.yaml")
+    return out
+
+
+def test_read_run_and_diff_give_provenance_numbers_as_numbers(learned_run):
+    import cpsdsl
+    from cpsdsl.pddl.diff import origin
+    from cpsdsl.provenance import format_value, parse_comment
+
+    run = cpsdsl.read_run(learned_run)
+    emitted = {a.name for a in run.learned_domain.ir.actions}
+    learned = next(e for e in run.of_type("learned") if e.action in emitted)
+    prov = run.controllers[learned.action]["provenance"]
+    assert prov["episode"] == learned.episode and isinstance(prov["episode"], int) and prov["seed"] == 0
+    assert prov["value"] == learned.settings[prov["param"]] and isinstance(prov["value"], float)
+    assert "episode: '" in (learned_run / "controllers.yaml").read_text()  # the file keeps its text
+    report = cpsdsl.diff(learned_run)
+    variant = next(v for v in report.variants if v.name == learned.action)
+    assert variant.provenance == prov
+    action = next(a for a in run.learned_domain.ir.actions if a.name == learned.action)
+    raw = next(parse_comment(line) for line in action.comment if parse_comment(line))  # its `; learned:` line
+    assert raw["value"] == format_value(prov["value"])  # the file keeps the text, the reader gives the number
+    assert origin(variant.provenance) == f"{raw['param']}={raw['value']}, {raw['mode']}, episode {raw['episode']}, seed 0"

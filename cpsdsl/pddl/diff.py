@@ -24,13 +24,14 @@ import math
 import sys
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from rich.console import Console
 from rich.text import Text
 
 from ..diagnostics import inert
 from ..io import DOMAIN, LEARNED_DOMAIN
-from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, named_after, parse_comment
+from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, format_value, named_after, parse_comment, typed
 from . import ir
 from .render import render_domain, render_problem
 from .read import PDDLError, read_file
@@ -324,7 +325,8 @@ def compare_domains(a: ir.DomainIR, b: ir.DomainIR, label_a: str, label_b: str) 
         home, parent = next(((d, acts[p]) for d, acts in (own, other) if p in acts), (own[0], None))
         with_costs = _has_costs(own[0]) and _has_costs(home)
         kind = "changed" if details else ("added" if vb else "removed")
-        variants.append(Variant(n, p, kind, _summary(vb or va, parent, p, with_costs), provenance(vb or va), details))
+        variants.append(Variant(n, p, kind, _summary(vb or va, parent, p, with_costs), typed(provenance(vb or va)),
+                                details))
 
     ea, eb = _requirements(a.requirements), _requirements(b.requirements)
     categories = {
@@ -494,9 +496,13 @@ def human_lines(report: Report) -> list[Text]:
     return lines
 
 
-def origin(prov: dict[str, str]) -> str:
-    """`rate=76.5, focused, episode 2, seed 0` from a provenance comment's pairs."""
-    words = [f"{prov['param']}={prov['value']}"] if "param" in prov and "value" in prov else []
+def origin(prov: dict[str, Any]) -> str:
+    """`rate=76.5, focused, episode 2, seed 0` from a variant's provenance (`provenance.typed`),
+    each value written back as its `; learned:` line has it."""
+    def text(v: Any) -> str:
+        return "+".join(map(format_value, v)) if isinstance(v, list) else format_value(v)
+
+    words = [f"{text(prov['param'])}={text(prov['value'])}"] if "param" in prov and "value" in prov else []
     words += [prov["mode"]] if "mode" in prov else []
     words += [f"{k} {prov[k]}" for k in ("episode", "seed") if k in prov]
     words += [f"{k}={val}" for k, val in prov.items() if k not in ("parent", "param", "value", "mode", "episode", "seed")]
