@@ -144,3 +144,24 @@ def test_read_run_and_diff_give_provenance_numbers_as_numbers(learned_run):
     raw = next(parse_comment(line) for line in action.comment if parse_comment(line))  # its `; learned:` line
     assert raw["value"] == format_value(prov["value"])  # the file keeps the text, the reader gives the number
     assert origin(variant.provenance) == f"{raw['param']}={raw['value']}, {raw['mode']}, episode {raw['episode']}, seed 0"
+
+
+# ---- the generated API reference -----------------------------------------------------------------
+
+def test_the_api_reference_is_what_its_script_writes():
+    """docs/reference.md is generated from the signatures and docstrings (`python docs/reference.py`):
+    a changed signature or docstring without the page regenerated fails here."""
+    pytest.importorskip("unified_planning")
+    pytest.importorskip("gymnasium")
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("reference", ROOT / "docs" / "reference.py")
+    reference = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(reference)
+    text = reference.page()
+    assert (ROOT / "docs" / "reference.md").read_text(encoding="utf-8") == text
+    import cpsdsl
+
+    for name in cpsdsl.__all__:  # every public name has its entry, with its signature
+        assert f"### `cpsdsl.{name}" in text
+    assert "### `cpsdsl.run(model: Model, novelty: str | None = None, *, options: Options | None = None" in text
