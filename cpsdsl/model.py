@@ -261,13 +261,15 @@ class Location:
 
 @dataclass(frozen=True)
 class Region:
-    """An axis-aligned rectangle on the table, for `inside(o, region)`."""
+    """An axis-aligned rectangle on the table, for `inside(o, region)`; with a `friction`, also a
+    patch of the table top with that surface friction (an icy spot), where it lies on the table."""
 
     name: str
     x0: float
     y0: float
     x1: float
     y1: float
+    friction: float | None = None  # None: the table's own surface
 
 
 @dataclass(frozen=True)

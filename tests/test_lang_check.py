@@ -75,7 +75,7 @@ def messages(exc: LangError) -> list[str]:
 def test_shipped_scenarios_check_clean(path):
     model = load(path)
     own = {"tall_block": "blocks", "sideways_crate": "crates", "crate_short_push": "crates",
-           "anchored_crate": "crates"}  # scenarios with a domain module of their own, beside them
+           "anchored_crate": "crates", "icy_patch": "crates"}  # scenarios with a domain module of their own, beside them
     expected = "workshop" if path.stem.startswith("workshop_") else own.get(path.stem, "kitchen")
     assert model.name == path.stem and model.domain == expected
     if model.domain == "blocks":

@@ -598,6 +598,14 @@ CASES = [
         id='region_empty',
     ),
     pytest.param(
+        {'s.cps': W + 'region ice = (0.5, -0.1) .. (0.6, 0.1) friction 150\ngoal cooking(cup)\n'},
+        [
+            's.cps:6:49: error: friction of 150 of region `ice` is not physical',
+            '  expected a value in [0, 100]',
+        ],
+        id='region_friction',
+    ),
+    pytest.param(
         {'m.cpsd': 'domain m\ntype a : b\ntype b : a\n'},
         [
             'm.cpsd:2:6: error: type `a` is its own ancestor',

@@ -171,6 +171,7 @@ class RegionA:
     lo: tuple[Number, ...]
     hi: tuple[Number, ...]
     span: Span
+    friction: Number | None = None  # the table's surface has this friction there (an icy patch)
 
 
 @dataclass(frozen=True)

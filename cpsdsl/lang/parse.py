@@ -395,7 +395,7 @@ class ToAst(Transformer):
         return ast.LocationA(c[0], c[1], c[0].span)
 
     def region(self, c):
-        return ast.RegionA(c[0], c[1], c[2], c[0].span)
+        return ast.RegionA(c[0], c[1], c[2], c[0].span, c[3])
 
     def sarg(self, c):
         return (c[0], c[1])

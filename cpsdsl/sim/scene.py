@@ -48,7 +48,7 @@ import pybullet_data
 
 from .. import assets, catalog, layout
 from ..catalog import SHAPES
-from ..model import Entity, Joint, Model
+from ..model import Entity, Joint, Model, Region, Table
 
 STEPS_PER_S = 240  # fixed time step 1/240 s (PHYSICS-NOTES: the light-cover fact depends on it; frozen)
 TIME_STEP = 1.0 / STEPS_PER_S
@@ -56,6 +56,8 @@ GRAVITY = 9.81
 SPAWN_GAP_M = 0.001  # bodies start this far above their support, then settle
 
 PEDESTAL_M = 0.20  # the arm stands on a static block this wide, its top level with the table top
+PATCH_SHOWN_M = 0.0005  # a patch's slab (drawn, never touched) lies this thin on the table top
+ON_PATCH_M = 0.005  # a body whose bottom is this close to the table top, centre over a patch, slides on it
 
 BUTTON_PLUNGER_MASS = 0.02
 HANDLE_LINK = "handle"  # the link of a mechanism a skill grasps or pokes (the button's plunger)
@@ -89,6 +91,10 @@ class Scene:
     robot_base: tuple[float, float, float]
     handles: dict[str, int] = field(default_factory=dict)  # entity -> index of its HANDLE_LINK
     sprung: tuple[Sprung, ...] = ()  # every joint with a spring or damping
+    patches: tuple[Region, ...] = ()  # the regions with their own friction
+    surface: dict[int, tuple[float, int]] = field(default_factory=dict)  # movable body -> (its friction, links)
+    table_top: float = 0.0
+    table_friction: float = 0.0
 
     def apply_joint_forces(self) -> None:
         """The springs' torques and the dampers' motors for the next step (PyBullet clears torques after each)."""
@@ -99,6 +105,24 @@ class Scene:
                                         physicsClientId=self.client)
             if j.joint.damping:
                 _hold(j.body, j.index, j.joint, j.joint.damping * abs(v), self.client)
+
+    def apply_surfaces(self) -> None:
+        """The friction of a patch under each body that rests there, for the next step.  Bullet
+        gives a contact the product of its two bodies' frictions, so a body whose centre is over a
+        patch, its bottom on the table top, has its own friction scaled by patch / table while it is
+        there: against the table it slides as on the patch (and grips the fingers that much less)."""
+        for body, (own, links) in self.surface.items():
+            (x, y, _), _ = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+            bottom = p.getAABB(body, physicsClientId=self.client)[0][2]
+            wanted = own
+            for r in self.patches:
+                if r.friction is not None and r.x0 <= x <= r.x1 and r.y0 <= y <= r.y1:
+                    if bottom <= self.table_top + ON_PATCH_M and self.table_friction > 0:
+                        wanted = own * r.friction / self.table_friction
+                    break
+            if not math.isclose(p.getDynamicsInfo(body, -1, physicsClientId=self.client)[1], wanted, rel_tol=1e-6):
+                for link in range(-1, links):
+                    p.changeDynamics(body, link, lateralFriction=wanted, physicsClientId=self.client)
 
 
 @dataclass(frozen=True)
@@ -279,6 +303,22 @@ def urdf(e: Entity) -> tuple[str, float]:
     return URDF[e.shape.kind](e, dict(e.shape.dims), {"name": e.name, "mass": mass, "rgba": _rgba(e.color)})
 
 
+def _patch(r: Region, t: Table, tmp: Path, client: int) -> None:
+    """The slab that shows a region with its own friction on the table, where it lies on it.  Nothing collides with it: a slab proud of the table top, however thin, stops a
+    box pushed against its edge; `Scene.apply_surfaces` gives the friction instead."""
+    x0, y0 = max(r.x0, t.x - t.sx / 2), max(r.y0, t.y - t.sy / 2)
+    x1, y1 = min(r.x1, t.x + t.sx / 2), min(r.y1, t.y + t.sy / 2)
+    if x0 >= x1 or y0 >= y1:
+        return
+    path = tmp / f"patch-{r.name}.urdf"
+    path.write_text(_TEMPLATES.get_template("box.urdf.j2").render(
+        name=f"patch_{r.name}", mass=0.0, rgba=_rgba((0.75, 0.9, 1.0, 1.0)), sx=x1 - x0, sy=y1 - y0,
+        sz=PATCH_SHOWN_M, inertia=(0.0, 0.0, 0.0)))
+    at = ((x0 + x1) / 2, (y0 + y1) / 2, t.height + PATCH_SHOWN_M / 2)
+    body = p.loadURDF(str(path), at, useFixedBase=True, physicsClientId=client)
+    p.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=client)
+
+
 def build(model: Model, client: int) -> Scene:
     """Load floor, table, arm and entities into `client` (bodies not yet settled)."""
     data = pybullet_data.getDataPath()
@@ -307,6 +347,9 @@ def build(model: Model, client: int) -> Scene:
         path = Path(tmp) / "pedestal.urdf"
         path.write_text(pedestal_text)
         pedestal = p.loadURDF(str(path), (base[0], base[1], base[2] / 2), useFixedBase=True, physicsClientId=client)
+        patches = tuple(r for r in model.regions if r.friction is not None)
+        for r in patches:
+            _patch(r, t, Path(tmp), client)
         for e in model.entities:
             source, base_z = urdf(e)
             from_file = _urdf_asset(e)
@@ -342,7 +385,10 @@ def build(model: Model, client: int) -> Scene:
                     sprung.append(Sprung(body, i, j))
     names = {robot: "robot", table: "table", pedestal: "table", floor: "floor"}  # the pedestal is furniture
     names.update({b: n for n, b in bodies.items()})
-    return Scene(client, robot, table, floor, bodies, joints, names, base, handles, tuple(sprung))
+    surface = {bodies[e.name]: (e.friction, p.getNumJoints(bodies[e.name], physicsClientId=client))
+               for e in model.entities if not e.static} if patches else {}
+    return Scene(client, robot, table, floor, bodies, joints, names, base, handles, tuple(sprung), patches, surface,
+                 t.height, t.friction)
 
 
 def _urdf_asset(e: Entity) -> bool:

@@ -72,6 +72,7 @@ class PyBulletWorld(Observed):
         self._linked = tuple(b for b in self.scene.bodies.values() if p.getNumJoints(b, physicsClientId=self.client))
         for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
             self.scene.apply_joint_forces()
+            self.scene.apply_surfaces()
             p.stepSimulation(physicsClientId=self.client)
         self._link_frames()
         self.perception = Perception(model, self.scene)
@@ -94,6 +95,7 @@ class PyBulletWorld(Observed):
 
     def _step(self) -> None:
         self.scene.apply_joint_forces()
+        self.scene.apply_surfaces()
         p.stepSimulation(physicsClientId=self.client)
         self._link_frames()
         self._steps += 1

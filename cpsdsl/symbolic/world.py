@@ -14,7 +14,9 @@ target, theta = the approach angle as in `sim.skills`):
 * push: a static body with a joint (a button) is pressed when the approach is
   steep (sin theta >= PRESS_SIN); a movable body and everything resting on it
   slides movement_magnitude * cos theta along u, then drops onto whatever is
-  beneath its centre (another entity, the table, or the floor off the table).
+  beneath its centre (another entity, the table, or the floor off the table);
+  on a patch of the table with its own friction (a region's `friction`) it then
+  coasts v^2 / (2 mu g) further (`_coast`).
 * shake: a movable body is lifted LIFT_M and put back where it was; a static
   button is pressed from above as by push; another static body cannot be held.
 * pick_place: the object (and what rests on it) is set on top of `onto`.
@@ -68,6 +70,7 @@ BESIDE_FREE_M = 0.10  # ... on a spot no other entity's centre is this close to
 SKILL_OVERHEAD_S = 2.0  # simulated seconds a skill takes besides its travel (approach, grasp, way home)
 APPROACH_SPEED = 0.10  # m/s for travel that no rate governs (as the arm's approach speed)
 SUPPORT_TOL_M = 0.005  # a body rests on one whose top is this close below its bottom
+GRAVITY = 9.81  # m/s^2, as sim.scene's
 
 
 class SkillFailure(Exception):
@@ -314,7 +317,35 @@ def push(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> flo
         return took
     travel = magnitude * math.cos(theta) * (rule.factor if rule else 1.0)
     _slide(w, target, travel)
+    coast = _coast(w, target, rate, travel >= 0)
+    if coast > 0:
+        _slide(w, target, coast if travel >= 0 else -coast)
     return took
+
+
+def _coast(w: SymbolicWorld, target: str, speed: float, forward: bool) -> float:
+    """How far a pushed body slides on once the stroke stops, on a patch of the table with its own
+    friction (a region's `friction`): v^2 / (2 mu g), v the push's rate and mu the patch's friction
+    times the body's (PyBullet's product of the two), until it leaves the patch, where the table's
+    friction stops it (or the table ends).  0 on the table's own surface, where it is a millimetre
+    at most at the rates the domains declare, which the kinematics leaves out."""
+    x, y, _ = w.pos[target]
+    patch = next((r for r in w.model.regions if r.friction is not None and r.x0 <= x <= r.x1 and r.y0 <= y <= r.y1), None)
+    if patch is None or patch.friction is None or w.support.get(target) != "table":
+        return 0.0
+    ux, uy = (k if forward else -k for k in w.radial(target))
+    # the distance along (ux, uy) to the patch's edge, and to the table's (past it, the body falls)
+    t = w.model.table
+    to_patch = min(_exit(x, patch.x0, patch.x1, ux), _exit(y, patch.y0, patch.y1, uy))
+    to_table = min(_exit(x, t.x - t.sx / 2, t.x + t.sx / 2, ux), _exit(y, t.y - t.sy / 2, t.y + t.sy / 2, uy))
+    mu = patch.friction * w.entities[target].friction
+    coast = speed ** 2 / (2 * mu * GRAVITY) if mu > 0 else math.inf
+    return min(coast, to_patch) if to_patch < to_table else min(coast, to_table + max(w.half[target][:2]))
+
+
+def _exit(at: float, lo: float, hi: float, u: float) -> float:
+    """How far from `at` along a direction whose component is `u` the interval [lo, hi] ends."""
+    return (hi - at) / u if u > 1e-12 else (lo - at) / u if u < -1e-12 else math.inf
 
 
 def shake(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:

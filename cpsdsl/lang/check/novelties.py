@@ -17,7 +17,7 @@ from .. import ast
 from .context import Checker, an
 from .actions import in_unit
 from .groundings import grounding
-from .world import JOINT_BOUNDS, LIMIT_BOUNDS, asset_scale, entity, physical, physical_size, xy
+from .world import JOINT_BOUNDS, LIMIT_BOUNDS, asset_scale, entity, physical, physical_size, surface, xy
 
 ENTITY_PROPS = m.Entity.PROPERTIES
 JOINT_PROPS = m.Joint.PROPERTIES
@@ -264,7 +264,7 @@ def _place(ck: Checker, ch: "ast.LocationA | ast.RegionA", present: set[str]) ->
     if x0 >= x1 or y0 >= y1:
         ck.error(ch.span, f"region `{name}` is empty or inverted", hint="write (x0, y0) .. (x1, y1) with x0 < x1, y0 < y1")
         return None
-    return m.SetPlace(m.Region(name, x0, y0, x1, y1))
+    return m.SetPlace(m.Region(name, x0, y0, x1, y1, surface(ck, ch)))
 
 
 def _look_or_fixing(ck: Checker, ch: ast.SetPropA, what: str) -> m.SetProperty | None:

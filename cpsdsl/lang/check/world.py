@@ -80,7 +80,14 @@ def _region(ck: Checker, it: ast.RegionA) -> None:
         (x0, y0), (x1, y1) = xy(ck, it.lo, it.span), xy(ck, it.hi, it.span)
         if len(it.lo) == len(it.hi) == 2 and (x0 >= x1 or y0 >= y1):
             ck.error(it.span, f"region `{it.name.value}` is empty or inverted", hint="write (x0, y0) .. (x1, y1) with x0 < x1, y0 < y1")
-        ck.regions[it.name.value] = m.Region(it.name.value, x0, y0, x1, y1)
+        ck.regions[it.name.value] = m.Region(it.name.value, x0, y0, x1, y1, surface(ck, it))
+
+
+def surface(ck: Checker, it: ast.RegionA) -> float | None:
+    """A region's own surface friction (None: the table's), held to the bounds of any friction."""
+    if it.friction is None or not physical(ck, it.friction.span, "friction", it.friction.value, f" of region `{it.name.value}`"):
+        return None
+    return float(it.friction.value)
 
 
 def entity(ck: Checker, it: ast.EntityDecl, extra_names=()) -> m.Entity | None:
