@@ -15,15 +15,14 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable
+from typing import Any, Callable
 
 from .cps.trace import FORMAT
 from .diagnostics import InputError
 from .io import (CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MAX_RECORDS_BYTES, MAX_SOURCE_BYTES, MAX_YAML_BYTES, MEDIA_INDEX,
                  RUN_FILES, SCENARIO, SUMMARY, TRACE, read_input)
-
-if TYPE_CHECKING:
-    from .pddl import ir as pddl_ir
+from .pddl import ir as pddl_ir  # the IR's classes only (no parser): PDDLFile's hints resolve
+from .provenance import typed
 
 __all__ = ["FIELDS", "FORMAT", "Clip", "Event", "PDDLFile", "RunDir", "read_events", "read_media", "read_run"]
 
@@ -133,7 +132,7 @@ def _check(record: Any, kind: str, where: str, what: str = "") -> dict[str, Any]
     fields, optional = (FIELDS[kind], OPTIONAL.get(kind, set())) if kind in FIELDS else (_EVENT, set(_EVENT))
     for name, type_ in fields.items():
         owner, _, key = name.rpartition(".")
-        holder = record.get(owner) if owner else record
+        holder: Any = record.get(owner) if owner else record
         if owner and not isinstance(holder, dict):  # its owner is optional and absent
             continue
         if key not in holder:
@@ -211,7 +210,8 @@ class RunDir:
     events: tuple[Event, ...]  # trace.jsonl, in order
     domain: PDDLFile  # domain.pddl: the original domain
     learned_domain: PDDLFile  # domain.learned.pddl: Σ', original and learned actions with costs
-    controllers: dict[str, dict[str, Any]]  # controllers.yaml: action name -> its entry (skill, base, settings, ...)
+    controllers: dict[str, dict[str, Any]]  # controllers.yaml: action name -> its entry (skill, base, settings, ...;
+    # a learned action's `provenance` typed by `provenance.typed`)
     scenario: str | None = None  # scenario.cps: the scenario's text as the run read it; None if it has none
 
     def of_type(self, kind: str) -> tuple[Event, ...]:
@@ -247,6 +247,8 @@ def read_run(path: str | Path) -> RunDir:
     controllers = read_controllers(path / CONTROLLERS)
     for name, entry in controllers.items():
         _check(entry, CONTROLLERS, str(path / CONTROLLERS), f"`{name}`")
+        if "provenance" in entry:  # text in the file, numbers once read (episode 3, not '3')
+            entry["provenance"] = typed(entry["provenance"])
     return RunDir(path, version, summary, events, _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), controllers,
                   _text(path / SCENARIO, MAX_SOURCE_BYTES) if (path / SCENARIO).exists() else None)
 

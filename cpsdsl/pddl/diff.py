@@ -22,18 +22,20 @@ import itertools
 import json
 import math
 import sys
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from rich.console import Console
 from rich.text import Text
 
 from ..diagnostics import inert
 from ..io import DOMAIN, LEARNED_DOMAIN
-from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, named_after, parse_comment
+from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, format_value, named_after, parse_comment, typed
 from . import ir
 from .render import render_domain, render_problem
 from .read import PDDLError, read_file
+from .report import Entry, Report, Variant
 
 # Requirements that stand for several others (PDDL 1.2 and 3.1).
 _REQUIREMENT_PARTS = {
@@ -48,59 +50,6 @@ MAX_GROUNDINGS = 4096  # bindings tried for a variant that fixed arguments; beyo
 
 class Trouble(Exception):
     """Arguments that cannot be compared: exit code 2."""
-
-
-@dataclass(frozen=True)
-class Entry:
-    """One difference: `kind` is added, removed or changed (then `new` is the second file's form)."""
-
-    kind: str
-    text: str
-    new: str | None = None
-    part: str | None = None  # parameters / precondition / effect, inside a changed action
-    details: tuple["Entry", ...] = ()
-
-    def as_json(self) -> dict:
-        out = {"kind": self.kind, "text": self.text}
-        if self.new is not None:
-            out["new"] = self.new
-        if self.part is not None:
-            out["part"] = self.part
-        if self.details:
-            out["details"] = [d.as_json() for d in self.details]
-        return out
-
-
-@dataclass(frozen=True)
-class Variant:
-    """A learned action, its parent, whether it was added / removed / changed, and how it differs from the parent."""
-
-    name: str
-    parent: str
-    kind: str
-    summary: str
-    provenance: dict = field(default_factory=dict)
-    details: tuple[Entry, ...] = ()
-
-    def as_json(self) -> dict:
-        out = {"name": self.name, "parent": self.parent, "kind": self.kind, "summary": self.summary, "provenance": self.provenance}
-        if self.details:
-            out["details"] = [d.as_json() for d in self.details]
-        return out
-
-
-@dataclass(frozen=True)
-class Report:
-    kind: str  # "domain" | "problem"
-    a: str
-    b: str
-    categories: dict  # category -> tuple[Entry, ...], in display order
-    variants: tuple[Variant, ...]
-    texts: tuple[str, str]  # canonical texts, the second aligned to the first's names
-
-    @property
-    def equal(self) -> bool:
-        return not self.variants and not any(self.categories.values())
 
 
 # --------------------------------------------------------------------------
@@ -376,7 +325,8 @@ def compare_domains(a: ir.DomainIR, b: ir.DomainIR, label_a: str, label_b: str) 
         home, parent = next(((d, acts[p]) for d, acts in (own, other) if p in acts), (own[0], None))
         with_costs = _has_costs(own[0]) and _has_costs(home)
         kind = "changed" if details else ("added" if vb else "removed")
-        variants.append(Variant(n, p, kind, _summary(vb or va, parent, p, with_costs), provenance(vb or va), details))
+        variants.append(Variant(n, p, kind, _summary(vb or va, parent, p, with_costs), typed(provenance(vb or va)),
+                                details))
 
     ea, eb = _requirements(a.requirements), _requirements(b.requirements)
     categories = {
@@ -546,9 +496,13 @@ def human_lines(report: Report) -> list[Text]:
     return lines
 
 
-def origin(prov: dict[str, str]) -> str:
-    """`rate=76.5, focused, episode 2, seed 0` from a provenance comment's pairs."""
-    words = [f"{prov['param']}={prov['value']}"] if "param" in prov and "value" in prov else []
+def origin(prov: dict[str, Any]) -> str:
+    """`rate=76.5, focused, episode 2, seed 0` from a variant's provenance (`provenance.typed`),
+    each value written back as its `; learned:` line has it."""
+    def text(v: Any) -> str:
+        return "+".join(map(format_value, v)) if isinstance(v, list) else format_value(v)
+
+    words = [f"{text(prov['param'])}={text(prov['value'])}"] if "param" in prov and "value" in prov else []
     words += [prov["mode"]] if "mode" in prov else []
     words += [f"{k} {prov[k]}" for k in ("episode", "seed") if k in prov]
     words += [f"{k}={val}" for k, val in prov.items() if k not in ("parent", "param", "value", "mode", "episode", "seed")]
