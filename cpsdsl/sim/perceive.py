@@ -1,5 +1,9 @@
 """Perception: one `ground.Snapshot` from the PyBullet state, cheaply.
 
+`Perceiving` is what every simulator backend shares (the MuJoCo one too): the
+Snapshot, supports and the head camera's view from a few engine readings,
+which `Perception` takes from PyBullet.
+
 Poses and bounding boxes come from `getAABB` (a body's centre is the centre
 of its box, as in `layout`), contacts from one `getContactPoints` call,
 joints from `getJointState`.  A contact counts when its distance is at most
@@ -47,85 +51,69 @@ def head_camera(model: Model) -> tuple[list[float], list[float]]:
     return list(view), list(proj)
 
 
-class Perception:
-    """Builds Snapshots of one scene; construction precomputes what never changes."""
+class Perceiving:
+    """What perception is in every simulator backend, given the engine's few readings (a body's
+    and a handle's box, the arm's force on a body, raw contacts, joint positions, a box's sides):
+    the Snapshot, supports, what the head camera sees.  `scene` has `bodies` and `handles`."""
 
-    def __init__(self, model: Model, scene: Scene):
+    def __init__(self, model: Model, scene):
         self.scene = scene
-        self.client = scene.client
         self.table_top = model.table.height
         self.robot_base = (model.robot.x, model.robot.y)
         self.locations = {loc.name: (loc.x, loc.y) for loc in model.locations}
         self.regions = {r.name: (r.x0, r.y0, r.x1, r.y1) for r in model.regions}
         self.joint_ranges = joint_ranges(model)
-        self._links = {
-            name: tuple(range(-1, p.getNumJoints(b, physicsClientId=self.client))) for name, b in scene.bodies.items()
-        }
         view, proj = head_camera(model)
         self._camera = (np.array(proj).reshape(4, 4).T @ np.array(view).reshape(4, 4).T).tolist()  # world -> clip
         poses = layout.nominal_poses(model)
         static = {e.name for e in model.entities if e.static}
-        self._static: dict[str, Body] = {}
-        self._static = {n: self.body(n) for n in static if len(self._links[n]) == 1}
         self._fixed = frozenset(
             (n, poses[n].support) for n in static if poses[n].support == "table" or poses[n].support in static
         )
 
+    # the engine's readings
     def body(self, name: str) -> Body:
-        """Centre and bounding box of an entity (all its links; a static one's never changes)."""
-        if name in self._static:
-            return self._static[name]
-        b = self.scene.bodies[name]
-        los, his = [], []
-        for link in self._links[name]:
-            lo, hi = p.getAABB(b, link, physicsClientId=self.client)
-            los.append(lo)
-            his.append(hi)
-        lo = tuple(min(v[i] for v in los) for i in range(3))
-        hi = tuple(max(v[i] for v in his) for i in range(3))
-        return Body(tuple((lo[i] + hi[i]) / 2 for i in range(3)), lo, hi)
+        """Centre and bounding box of an entity (all its links)."""
+        raise NotImplementedError
 
     def handle(self, name: str) -> Body:
         """Centre and box of the part of a mechanism a skill grasps or pokes (its `handle` link);
         a body without one is its own handle."""
-        if name not in self.scene.handles:
-            return self.body(name)
-        lo, hi = p.getAABB(self.scene.bodies[name], self.scene.handles[name], physicsClientId=self.client)
-        return Body(tuple((lo[i] + hi[i]) / 2 for i in range(3)), tuple(lo), tuple(hi))
+        raise NotImplementedError
 
     def pressing(self, name: str) -> float:
         """Total normal force (N) the arm exerts on an entity now."""
-        contacts = p.getContactPoints(self.scene.robot, self.scene.bodies[name], physicsClientId=self.client)
-        return sum(c[9] for c in contacts)
+        raise NotImplementedError
 
+    def touches(self):
+        """(a, b, nz) of every contact within CONTACT_M between two named bodies a != b (entity,
+        "robot", "table" or "floor"), nz the normal's z pointing from b towards a."""
+        raise NotImplementedError
+
+    def joints(self) -> dict[tuple[str, str], float]:
+        raise NotImplementedError
+
+    def box_axes(self, name: str, link=None) -> list[tuple[float, float, float]] | None:
+        """Horizontal half-extent vectors of a box-shaped entity's (or link's) sides that lie roughly
+        flat (from its collision shape and orientation); None for other shapes."""
+        raise NotImplementedError
+
+    # what follows from them
     def bodies(self) -> dict[str, Body]:
         return {name: self.body(name) for name in self.scene.bodies}
 
     def contacts(self) -> tuple[frozenset[frozenset[str]], frozenset[tuple[str, str]]]:
         """Touching pairs and support pairs (a, b) = a rests on b."""
-        names = self.scene.names
         entities = self.scene.bodies
         touching, supports = set(), set(self._fixed)
-        for c in p.getContactPoints(physicsClientId=self.client):
-            if c[8] > CONTACT_M:
-                continue
-            a, b = names.get(c[1]), names.get(c[2])
-            if a is None or b is None or a == b:
-                continue
+        for a, b, nz in self.touches():
             touching.add(frozenset((a, b)))
-            nz = c[7][2]  # normal on b, pointing from b towards a
             if nz >= SUPPORT_NORMAL_Z and a in entities:
                 supports.add((a, b))
             elif nz <= -SUPPORT_NORMAL_Z and b in entities:
                 supports.add((b, a))
         touching.update(frozenset(s) for s in self._fixed)
         return frozenset(touching), frozenset(supports)
-
-    def joints(self) -> dict[tuple[str, str], float]:
-        return {
-            key: p.getJointState(self.scene.bodies[key[0]], j, physicsClientId=self.client)[0]
-            for key, j in self.scene.joints.items()
-        }
 
     def visible(self, bodies: dict[str, Body]) -> frozenset[str]:
         """Entities whose centre the head camera sees (frustum, not fallen below the table top)."""
@@ -155,9 +143,64 @@ class Perception:
             joint_ranges=self.joint_ranges,
         )
 
+    def resting_on(self, support: str) -> tuple[str, ...]:
+        """Entities resting on `support` now, sorted by name."""
+        return tuple(sorted(a for a, b in self.contacts()[1] if b == support))
+
+
+class Perception(Perceiving):
+    """Builds Snapshots of one PyBullet scene; construction precomputes what never changes."""
+
+    def __init__(self, model: Model, scene: Scene):
+        super().__init__(model, scene)
+        self.client = scene.client
+        self._links = {
+            name: tuple(range(-1, p.getNumJoints(b, physicsClientId=self.client))) for name, b in scene.bodies.items()
+        }
+        self._static: dict[str, Body] = {}
+        self._static = {e.name: self.body(e.name) for e in model.entities if e.static and len(self._links[e.name]) == 1}
+
+    def body(self, name: str) -> Body:
+        """Centre and bounding box of an entity (all its links; a static one's never changes)."""
+        if name in self._static:
+            return self._static[name]
+        b = self.scene.bodies[name]
+        los, his = [], []
+        for link in self._links[name]:
+            lo, hi = p.getAABB(b, link, physicsClientId=self.client)
+            los.append(lo)
+            his.append(hi)
+        lo = tuple(min(v[i] for v in los) for i in range(3))
+        hi = tuple(max(v[i] for v in his) for i in range(3))
+        return Body(tuple((lo[i] + hi[i]) / 2 for i in range(3)), lo, hi)
+
+    def handle(self, name: str) -> Body:
+        """Centre and box of the part of a mechanism a skill grasps or pokes (its `handle` link);
+        a body without one is its own handle."""
+        if name not in self.scene.handles:
+            return self.body(name)
+        lo, hi = p.getAABB(self.scene.bodies[name], self.scene.handles[name], physicsClientId=self.client)
+        return Body(tuple((lo[i] + hi[i]) / 2 for i in range(3)), tuple(lo), tuple(hi))
+
+    def pressing(self, name: str) -> float:
+        """Total normal force (N) the arm exerts on an entity now."""
+        contacts = p.getContactPoints(self.scene.robot, self.scene.bodies[name], physicsClientId=self.client)
+        return sum(c[9] for c in contacts)
+
+    def touches(self):
+        names = self.scene.names
+        for c in p.getContactPoints(physicsClientId=self.client):
+            a, b = names.get(c[1]), names.get(c[2])
+            if c[8] <= CONTACT_M and a is not None and b is not None and a != b:
+                yield a, b, c[7][2]  # normal on b, pointing from b towards a
+
+    def joints(self) -> dict[tuple[str, str], float]:
+        return {
+            key: p.getJointState(self.scene.bodies[key[0]], j, physicsClientId=self.client)[0]
+            for key, j in self.scene.joints.items()
+        }
+
     def box_axes(self, name: str, link: int = -1) -> list[tuple[float, float, float]] | None:
-        """Horizontal half-extent vectors of a box-shaped entity's (or link's) sides that lie roughly
-        flat (from its collision shape and orientation); None for other shapes."""
         body = self.scene.bodies[name]
         shape = p.getCollisionShapeData(body, link, physicsClientId=self.client)[0]
         if shape[2] != p.GEOM_BOX:
@@ -168,8 +211,3 @@ class Perception:
             q = p.getLinkState(body, link, physicsClientId=self.client)[5]
         m = np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
         return [tuple(m[:, i] * shape[3][i] / 2) for i in range(3) if abs(m[2, i]) < SUPPORT_NORMAL_Z]
-
-    def resting_on(self, support: str) -> tuple[str, ...]:
-        """Entities resting on `support` now, sorted by name."""
-        return tuple(sorted(a for a, b in self.contacts()[1] if b == support))
-

@@ -155,11 +155,14 @@ class Arm:
         n = float(np.linalg.norm(lead))
         if n > LEAD_M:
             point = tool + lead * (LEAD_M / n)
-        q = p.calculateInverseKinematics(
+        self._command(self._solve(point, yaw))
+
+    def _solve(self, point: np.ndarray, yaw: float):
+        """Joint positions that put the tool at `point` pointing down at `yaw`, from the arm's state."""
+        return p.calculateInverseKinematics(
             self.body, TOOL_LINK, point.tolist(), down(yaw), lowerLimits=self._lower, upperLimits=self._upper,
             jointRanges=self._ranges, restPoses=self._rest, maxNumIterations=IK_ITERATIONS, physicsClientId=self.client,
         )
-        self._command(q)
 
     # -- motions -------------------------------------------------------------
     def move(self, target, speed: float, yaw: float | None = None, hold_s: float = 0.0, settle: bool = True,

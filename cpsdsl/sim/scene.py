@@ -312,15 +312,7 @@ def build(model: Model, client: int) -> Scene:
             from_file = _urdf_asset(e)
             path = Path(tmp) / f"{e.name}.urdf"
             path.write_text(source)
-            pose = poses[e.name]
-            bottom = pose.z - layout.height(e.shape) / 2
-            gap = 0.0 if e.static else SPAWN_GAP_M * (1 + _stack_depth(model, e))
-            yaw = e.yaw
-            if SHAPES[e.shape.kind].faces_robot:  # its front (-x) toward the arm's base, then turned by its yaw
-                yaw += math.atan2(pose.y - base[1], pose.x - base[0])
-            at, scaling = (pose.x, pose.y, bottom + base_z + gap), 1.0
-            if from_file:
-                at, scaling = _urdf_asset_frame(e, at, yaw)
+            at, yaw, scaling = spawn_pose(model, e, poses[e.name], base_z)
             body = p.loadURDF(str(path), at, p.getQuaternionFromEuler((0.0, 0.0, yaw)), useFixedBase=e.static,
                               globalScaling=scaling, physicsClientId=client)
             if from_file and not e.static:
@@ -343,6 +335,23 @@ def build(model: Model, client: int) -> Scene:
     names = {robot: "robot", table: "table", pedestal: "table", floor: "floor"}  # the pedestal is furniture
     names.update({b: n for n, b in bodies.items()})
     return Scene(client, robot, table, floor, bodies, joints, names, base, handles, tuple(sprung))
+
+
+def spawn_pose(model: Model, e: Entity, pose: layout.Pose, base_z: float) -> tuple[tuple[float, float, float], float, float]:
+    """Where the base frame of `e`'s URDF (`base_z` above its bottom) goes at its nominal `pose`, its
+    yaw, and the factor it is scaled by: a free body SPAWN_GAP_M per stack level above its support,
+    a shape that faces the robot turned toward the arm's base, then by its own yaw."""
+    base = model.robot_base()
+    bottom = pose.z - layout.height(e.shape) / 2
+    gap = 0.0 if e.static else SPAWN_GAP_M * (1 + _stack_depth(model, e))
+    yaw = e.yaw
+    if SHAPES[e.shape.kind].faces_robot:  # its front (-x) toward the arm's base, then turned by its yaw
+        yaw += math.atan2(pose.y - base[1], pose.x - base[0])
+    at = (pose.x, pose.y, bottom + base_z + gap)
+    if _urdf_asset(e):
+        at, scaling = _urdf_asset_frame(e, at, yaw)
+        return at, yaw, scaling
+    return at, yaw, 1.0
 
 
 def _urdf_asset(e: Entity) -> bool:

@@ -49,34 +49,25 @@ class Token:
     start: tuple
 
 
-class PyBulletWorld(Observed):
-    """A scene in its own PyBullet client, with a clock, perception and skills."""
+class Stepped(Observed):
+    """What a world stepped by a physics engine does the same whichever engine steps it (PyBullet's,
+    MuJoCo's: `cpsdsl.mujoco`): the clock, a skill's budget, the latch feed, running a skill and
+    going home after it.  A subclass builds `model`, `arm` and `perception`, calls `_start_clock`
+    before settling and `_time_zero` after, and calls `_tick` after every physics step."""
 
-    def __init__(self, model: Model, gui: bool = False):
-        self.model = model
-        self.client = p.connect(p.GUI if gui else p.DIRECT)
-        p.setGravity(0, 0, -scene_mod.GRAVITY, physicsClientId=self.client)
-        p.setTimeStep(scene_mod.TIME_STEP, physicsClientId=self.client)
-        # contact pairs in a fixed order: a restored state then replays exactly as the original did
-        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=self.client)
-        self.scene = scene_mod.build(model, self.client)
+    def _start_clock(self) -> None:
         self.sim_time = 0.0
         self._steps = 0
         self._feeding = False
         self._skill_steps = 0  # steps into the running skill: the latch feed's phase, the same on every replay
         self._budget = 0  # steps left to the running skill or way home; 0 = no skill running
         self._hook: Callable[[], None] | None = None  # `watch`
-        self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step, model.robot)
-        self.arm.set_home()
-        # bodies with links (mechanisms, jointed assets): their frames are brought up to date after each step
-        self._linked = tuple(b for b in self.scene.bodies.values() if p.getNumJoints(b, physicsClientId=self.client))
-        for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
-            self.scene.apply_joint_forces()
-            p.stepSimulation(physicsClientId=self.client)
-        self._link_frames()
-        self.perception = Perception(model, self.scene)
-        self.observer = Observer(model)
-        self._latching = Observer(_latching_model(model), latched=self.observer.latched)
+
+    def _time_zero(self, perception) -> None:
+        """The settled scene is time zero: perception, latch memory, the start poses, the first save."""
+        self.perception = perception
+        self.observer = Observer(self.model)
+        self._latching = Observer(_latching_model(self.model), latched=self.observer.latched)
         self._start = {n: b.pos for n, b in self.perception.bodies().items()}
         self.snapshot()  # WorldDiverged here: the scene is not physical before any action
         self._zero = self.save()
@@ -92,10 +83,8 @@ class PyBulletWorld(Observed):
         self._step()
         self._hook()
 
-    def _step(self) -> None:
-        self.scene.apply_joint_forces()
-        p.stepSimulation(physicsClientId=self.client)
-        self._link_frames()
+    def _tick(self) -> None:
+        """After a physics step: the clock, the skill's budget and the latch feed."""
         self._steps += 1
         self._skill_steps += 1
         self.sim_time = self._steps * scene_mod.TIME_STEP
@@ -106,20 +95,7 @@ class PyBulletWorld(Observed):
         if self._feeding and self._skill_steps % OBSERVE_EVERY == 0 and self._latching.model.predicates:
             self._latching.observe(self.snapshot())
 
-    def _link_frames(self) -> None:
-        """Every linked body's link frames at its joints, as `restoreState` leaves them (forward
-        kinematics of one link computes the whole body's; physics does not read them)."""
-        for body in self._linked:
-            p.getLinkState(body, 0, computeForwardKinematics=True, physicsClientId=self.client)
-
-    # -- the agent's interface -----------------------------------------------------
-    def describe(self) -> dict[str, str]:
-        """Contact physics, and which PyBullet computed it."""
-        from importlib.metadata import version
-
-        return {"backend": "pybullet", "engine": f"PyBullet {version('pybullet')} contact physics, "
-                                                   f"time step 1/{round(1 / scene_mod.TIME_STEP)} s"}
-
+    # -- the agent's interface ---------------------------------------------------
     def perceive(self) -> Snapshot:
         return self.perception.snapshot(self._start)
 
@@ -150,26 +126,77 @@ class PyBulletWorld(Observed):
         return SkillResult(ok, self.sim_time - t0, message)
 
     # -- episodes ------------------------------------------------------------------
-    def save(self) -> Token:
-        """An exact snapshot of the world (the clock is not part of it)."""
-        state = p.saveState(physicsClientId=self.client)
+    def _token(self, state) -> Token:
+        """The engine's saved `state` with what the world keeps beside it."""
         return Token(state, self.arm.command_state(), frozenset(self.observer.latched), tuple(self._start.items()))
 
-    def restore(self, token: Token) -> None:
-        """Back to a saved world, latch memory and episode start included."""
-        p.restoreState(stateId=token.state, physicsClientId=self.client)
+    def _recall(self, token: Token) -> None:
+        """What the world keeps beside the engine's state, back as `token` saved it."""
         self.arm.restore_commands(token.commands)
         self.observer.latched.clear()
         self.observer.latched.update(token.latched)
         self._start = dict(token.start)
 
-    def discard(self, token: Token) -> None:
-        """Free a saved state that will not be restored again."""
-        p.removeState(token.state, physicsClientId=self.client)
-
     def reset(self) -> None:
         """A new episode from time zero: latch memory cleared, start = time-zero poses."""
         self.restore(self._zero)
+
+
+class PyBulletWorld(Stepped):
+    """A scene in its own PyBullet client, with a clock, perception and skills."""
+
+    def __init__(self, model: Model, gui: bool = False):
+        self.model = model
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        p.setGravity(0, 0, -scene_mod.GRAVITY, physicsClientId=self.client)
+        p.setTimeStep(scene_mod.TIME_STEP, physicsClientId=self.client)
+        # contact pairs in a fixed order: a restored state then replays exactly as the original did
+        p.setPhysicsEngineParameter(deterministicOverlappingPairs=1, physicsClientId=self.client)
+        self.scene = scene_mod.build(model, self.client)
+        self._start_clock()
+        self.arm = Arm(self.client, self.scene.robot, self.scene.robot_base, self._step, model.robot)
+        self.arm.set_home()
+        # bodies with links (mechanisms, jointed assets): their frames are brought up to date after each step
+        self._linked = tuple(b for b in self.scene.bodies.values() if p.getNumJoints(b, physicsClientId=self.client))
+        for _ in range(round(SETTLE_S * scene_mod.STEPS_PER_S)):
+            self.scene.apply_joint_forces()
+            p.stepSimulation(physicsClientId=self.client)
+        self._link_frames()
+        self._time_zero(Perception(model, self.scene))
+
+    def _step(self) -> None:
+        self.scene.apply_joint_forces()
+        p.stepSimulation(physicsClientId=self.client)
+        self._link_frames()
+        self._tick()
+
+    def _link_frames(self) -> None:
+        """Every linked body's link frames at its joints, as `restoreState` leaves them (forward
+        kinematics of one link computes the whole body's; physics does not read them)."""
+        for body in self._linked:
+            p.getLinkState(body, 0, computeForwardKinematics=True, physicsClientId=self.client)
+
+    # -- the agent's interface -----------------------------------------------------
+    def describe(self) -> dict[str, str]:
+        """Contact physics, and which PyBullet computed it."""
+        from importlib.metadata import version
+
+        return {"backend": "pybullet", "engine": f"PyBullet {version('pybullet')} contact physics, "
+                                                   f"time step 1/{round(1 / scene_mod.TIME_STEP)} s"}
+
+    # -- episodes ------------------------------------------------------------------
+    def save(self) -> Token:
+        """An exact snapshot of the world (the clock is not part of it)."""
+        return self._token(p.saveState(physicsClientId=self.client))
+
+    def restore(self, token: Token) -> None:
+        """Back to a saved world, latch memory and episode start included."""
+        p.restoreState(stateId=token.state, physicsClientId=self.client)
+        self._recall(token)
+
+    def discard(self, token: Token) -> None:
+        """Free a saved state that will not be restored again."""
+        p.removeState(token.state, physicsClientId=self.client)
 
     def close(self) -> None:
         self.arm.close()
