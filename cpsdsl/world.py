@@ -44,6 +44,7 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from .catalog import UNITS
+from .diagnostics import InputError
 from .ground import Observer, Score, Snapshot, check_physical
 from .model import Action, Fact, Model
 
@@ -117,6 +118,7 @@ class Observed:
 BACKENDS: dict[str, str] = {
     "pybullet": "cpsdsl.sim.world:PyBulletWorld",
     "symbolic": "cpsdsl.symbolic.world:SymbolicWorld",
+    "mujoco": "cpsdsl.mujoco.world:MuJoCoWorld",  # an extra: pip install 'cpsdsl[mujoco]'
 }
 DEFAULT_BACKEND = "pybullet"
 
@@ -146,7 +148,8 @@ def world_options(backend: str, rules=None, gui: bool = False) -> dict[str, Any]
 
 def backend_class(backend: str):
     """The world class registered as `backend`, imported without a build banner
-    (pybullet prints one; stdout must carry exactly the summary under --json)."""
+    (pybullet prints one; stdout must carry exactly the summary under --json); InputError
+    naming the extra to install when the backend's engine is missing."""
     module, cls = BACKENDS[backend].split(":")
     sys.stdout.flush()
     sys.stderr.flush()
@@ -155,7 +158,13 @@ def backend_class(backend: str):
         with open(os.devnull, "w") as null:
             os.dup2(null.fileno(), 1)
             os.dup2(null.fileno(), 2)
-            world_class = getattr(importlib.import_module(module), cls)
+            try:
+                world_class = getattr(importlib.import_module(module), cls)
+            except ModuleNotFoundError as e:
+                if not e.name or e.name.startswith("cpsdsl"):
+                    raise
+                raise InputError(f"the {backend} backend needs the {e.name} package: "
+                                 f"pip install 'cpsdsl[{backend}]'") from None
             ctypes.CDLL(None).fflush(None)  # a banner sits in C's stdio buffer until flushed
     finally:
         for fd, copy in zip((1, 2), saved):

@@ -1,6 +1,7 @@
 """The written World interface (`cpsdsl.world`), held against every registered backend.
 
-The same assertions for PyBullet and the symbolic backend: what a new backend
+The same assertions for PyBullet, MuJoCo (skipped where `mujoco`, an extra, is missing) and the
+symbolic backend: what a new backend
 must pass before the agent may run on it (add its name to BACKENDS and it is
 tested here too).
 """
@@ -20,6 +21,8 @@ BURNER = load(ROOT / "scenarios/burner.cps")
 
 @pytest.fixture(scope="module", params=sorted(BACKENDS))
 def world(request):
+    if request.param == "mujoco":
+        pytest.importorskip("mujoco", reason="the mujoco backend is an extra: pip install '.[mujoco]'")
     w = open_world(request.param, BURNER.world("needs_button"))
     yield w
     w.close()

@@ -1,0 +1,245 @@
+"""Model -> MuJoCo scene: floor, table, the Panda on its pedestal, and every entity.
+
+Every entity is the URDF the PyBullet backend loads (`sim.scene.urdf`), read by MuJoCo's own
+URDF parser and placed where `sim.scene.spawn_pose` puts it; a free entity gets a free joint,
+a static one is welded to the world.  The Panda is `pybullet_data`'s URDF, its `package://`
+meshes resolved to that folder (10 bodies, 9 joints; collision meshes as their convex hulls).
+
+Friction of a contact pair is the product of the two bodies' values, as Bullet has it (MuJoCo
+would take the larger: a 0.05 cover on a 1.0 cup would grip like rubber).  So dynamic collision
+is off and every pair of geoms that can touch is an explicit `pair` with its product: geoms of
+different owners (an entity, the robot, the table with the pedestal, the floor), not both
+welded to the world (Bullet makes no contacts between static bodies either) and not two of the
+robot's (no self-collision, as in PyBullet).  A pair has no margin: MuJoCo 4.2 takes a pair's
+`margin` as the distance at which it pushes and ignores its `gap`, so bodies would rest a margin
+apart; contacts are then those of touching bodies (PyBullet's, those up to CONTACT_M apart).  The
+robot's links have Bullet's default friction 0.5, its finger pads the URDF's 1.0 (with a little
+torsional friction, FINGER_TORSION_M: MuJoCo's one contact point per pad would let a held box
+pivot), the floor pybullet_data's plane's 1.0, the pedestal 0.5.
+
+Every motor is Bullet's position motor, which PyBullet's arm and detents are: a velocity servo
+(a `velocity` actuator, whose gain MuJoCo integrates implicitly, so it is stable however stiff)
+driven toward POSITION_GAIN x (target - position), at most the joint's speed limit, with at most
+its force (`Motor`; the world sets them before every step).  The arm's joints and fingers have
+one each; a detent is one holding its joint at rest with up to the detent's force (the button's
+plunger: PHYSICS-NOTES).  Joints take their springs (`stiffness`), damping and Coulomb friction
+(`frictionloss`) from the model natively; stiffness is integrated explicitly, so a light part
+gets the armature that keeps its spring stable at the time step (ARMATURE_STEPS).  Restitution is not modelled (MuJoCo's soft contacts have none).
+
+The time step is PyBullet's 1/240 s (the arm's motions are timed in its steps), with the
+implicit-fast integrator, elliptic friction cones (impratio IMPRATIO, for grasps) and several
+contact points per convex pair (multi-CCD, on by default in MuJoCo 4); automatic reset on bad accelerations is off: a
+diverged world must show as one (`ground.check_physical`), not start over silently.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import pybullet_data
+
+from .. import layout
+from ..model import Model
+from ..sim import scene as sim_scene
+from ..sim.robot import URDF as PANDA_URDF
+
+TIME_STEP = sim_scene.TIME_STEP
+GRAVITY = sim_scene.GRAVITY
+IMPRATIO = 10.0
+DEFAULT_FRICTION = 0.5  # Bullet's lateral friction of a link whose URDF names none
+FLOOR_FRICTION = 1.0  # pybullet_data's plane.urdf
+FINGER_FRICTION = 1.0  # the Panda URDF's finger pads
+FINGER_TORSION_M = 0.005
+FINGER_SOLREF = (-30000.0, -1000.0)  # the pads' soft contact: the URDF's stiffness and damping for Bullet
+POSITION_GAIN = 0.1 / TIME_STEP  # 1/s: Bullet's default position gain of a motor, per step
+SERVO_KV = 1000.0  # N s/m or N m s/rad: a motor's force per unit of speed short of its target speed
+ARMATURE_STEPS = 2.0  # armature >= ARMATURE_STEPS * stiffness * dt^2: stiffness stays stable
+ARM_ARMATURE = 0.1  # kg m^2 of each arm joint's motor (the Panda's rotors)
+ROBOT = "robot/"
+FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
+TOOL_BODY = "panda_grasptarget"
+
+
+@dataclass
+class Scene:
+    """The compiled model and the names perception reports its bodies by."""
+
+    model: mujoco.MjModel
+    bodies: dict[str, int]  # entity name -> its root body id
+    links: dict[str, np.ndarray]  # entity name -> geom ids of all its bodies
+    joints: dict[tuple[str, str], int]  # (entity, joint name) -> qpos address
+    owner: list[str | None]  # geom id -> entity name, "robot", "table" or "floor"
+    robot_base: tuple[float, float, float]
+    limits: dict[str, tuple[float, float]]  # Panda joint name -> (effort, velocity) of its URDF
+    handles: dict[str, int] = field(default_factory=dict)  # entity -> body id of its HANDLE_LINK
+    detents: tuple[Motor, ...] = ()  # each holds its joint at rest
+
+
+@dataclass(frozen=True)
+class Motor:
+    """A velocity actuator driven as Bullet's position motor: toward `target` at most `speed` fast."""
+
+    actuator: int
+    qpos: int  # the joint's address in qpos
+    target: float = 0.0
+    speed: float = math.inf
+
+    def command(self, ctrl: np.ndarray, qpos: np.ndarray) -> None:
+        ctrl[self.actuator] = min(max(POSITION_GAIN * (self.target - qpos[self.qpos]), -self.speed), self.speed)
+
+
+def _with_compiler(text: str, name: str) -> str:
+    """URDF text that MuJoCo reads keeping every link a body (a handle, the tool point) and no visuals."""
+    tagged, n = re.subn(r"(<robot\b[^>]*>)", r'\1<mujoco><compiler fusestatic="false" discardvisual="true"/></mujoco>',
+                        text, count=1)
+    if not n:
+        raise ValueError(f"the URDF of {name} has no <robot> element")
+    return tagged
+
+
+def _panda() -> tuple[str, dict[str, tuple[float, float]]]:
+    folder = f"{pybullet_data.getDataPath()}/{PANDA_URDF.rsplit('/', 1)[0]}"
+    text = open(f"{pybullet_data.getDataPath()}/{PANDA_URDF}", encoding="utf-8").read()
+    limits = {j.get("name"): (float(j.find("limit").get("effort")), float(j.find("limit").get("velocity")))
+              for j in ET.fromstring(text).iter("joint") if j.find("limit") is not None}
+    return _with_compiler(text.replace("package://", folder + "/"), "panda"), limits
+
+
+def _yaw_quat(yaw: float) -> list[float]:
+    return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+
+
+def build(model: Model) -> Scene:
+    """The scene of `model`, compiled (bodies at their spawn poses, not yet settled)."""
+    spec = mujoco.MjSpec()
+    opt = spec.option
+    opt.timestep = TIME_STEP
+    opt.gravity = (0.0, 0.0, -GRAVITY)
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.impratio = IMPRATIO
+    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    friction: dict[str, float] = {}  # owner prefix of a body name -> friction of its geoms
+
+    floor = spec.worldbody.add_body(name="floor")
+    floor.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
+    t = model.table
+    table = spec.worldbody.add_body(name="table", pos=[t.x, t.y, t.height / 2])
+    table.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[t.sx / 2, t.sy / 2, t.height / 2])
+    base = model.robot_base()
+    half = sim_scene.PEDESTAL_M / 2
+    pedestal = spec.worldbody.add_body(name="pedestal", pos=[base[0], base[1], base[2] / 2])
+    pedestal.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[half, half, base[2] / 2])
+    friction.update({"floor": FLOOR_FRICTION, "table": t.friction, "pedestal": DEFAULT_FRICTION})
+
+    panda, limits = _panda()
+    frame = spec.worldbody.add_frame(pos=list(base))
+    frame.attach_body(mujoco.MjSpec.from_string(panda).worldbody.first_body(), ROBOT, "")
+    friction[ROBOT] = DEFAULT_FRICTION
+
+    poses = layout.nominal_poses(model)
+    roots: dict[str, str] = {}
+    for e in model.entities:
+        text, base_z = sim_scene.urdf(e)
+        at, yaw, scaling = sim_scene.spawn_pose(model, e, poses[e.name], base_z)
+        if scaling != 1.0:
+            raise ValueError(f"the mujoco backend cannot scale a URDF asset ({e.name}: scale {scaling:g}); "
+                             f"scale the file itself, or use --backend pybullet")
+        frame = spec.worldbody.add_frame(pos=list(at), quat=_yaw_quat(yaw))
+        root = frame.attach_body(mujoco.MjSpec.from_string(_with_compiler(text, e.name)).worldbody.first_body(),
+                                 f"{e.name}/", "")
+        roots[e.name] = root.name
+        if not e.static:
+            root.add_freejoint()
+        friction[f"{e.name}/"] = e.friction
+        for j in e.joints:
+            _mechanism_joint(spec, e.name, j)
+
+    for b in spec.bodies:
+        if b.name.startswith(ROBOT) and b.name != ROBOT + "panda_link0":
+            b.gravcomp = 1.0  # the Panda's controller compensates gravity
+    for i, j in enumerate(ROBOT + f"panda_joint{k}" for k in range(1, 8)):
+        spec.joint(j).armature = ARM_ARMATURE
+        act = spec.add_actuator(name=j, target=j, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.set_to_velocity(kv=SERVO_KV)
+        torque = limits[j[len(ROBOT):]][0] * model.robot.joint_torque  # as strong as the world's arm
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-torque, torque]
+    for f in FINGERS:
+        act = spec.add_actuator(name=ROBOT + f, target=ROBOT + f, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.set_to_velocity(kv=SERVO_KV)
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-model.robot.grip_force, model.robot.grip_force]  # the arm sets each grip's force
+
+    first = spec.compile()  # to know which bodies are welded to the world, before pairing geoms
+    owners = [_owner(first.body(first.geom_bodyid[g]).name, model) for g in range(first.ngeom)]
+    welded = [first.body_weldid[first.geom_bodyid[g]] == 0 for g in range(first.ngeom)]
+    geoms = list(spec.geoms)
+    for g, geom in enumerate(geoms):
+        geom.name = geom.name or f"geom{g}"
+        geom.contype = geom.conaffinity = 0
+    mu = [_friction(first.body(first.geom_bodyid[g]).name, friction) for g in range(first.ngeom)]
+    fingers = {g for g in range(first.ngeom) if first.body(first.geom_bodyid[g]).name.endswith("finger")}
+    for a in range(len(geoms)):
+        for b in range(a + 1, len(geoms)):
+            if owners[a] == owners[b] or (welded[a] and welded[b]):
+                continue
+            torsion = FINGER_TORSION_M if a in fingers or b in fingers else 0.0
+            pair = spec.add_pair(geomname1=geoms[a].name, geomname2=geoms[b].name, condim=4 if torsion else 3,
+                                 friction=[mu[a] * mu[b], mu[a] * mu[b], torsion, 0.0, 0.0])
+            if torsion:
+                pair.solref = list(FINGER_SOLREF)
+    m = spec.compile()
+
+    bodies = {e.name: m.body(roots[e.name]).id for e in model.entities}
+    links = {e.name: np.array([g for g in range(m.ngeom) if owners[g] == e.name], dtype=int) for e in model.entities}
+    joints = {(e.name, j.name): int(m.jnt_qposadr[m.joint(f"{e.name}/{j.name}").id]) for e in model.entities
+              for j in e.joints}
+    handles = {e.name: m.body(f"{e.name}/{sim_scene.HANDLE_LINK}").id for e in model.entities
+               if _has_body(m, f"{e.name}/{sim_scene.HANDLE_LINK}")}
+    detents = tuple(Motor(m.actuator(f"{e.name}/{j.name}/detent").id, joints[(e.name, j.name)]) for e in model.entities
+                    for j in e.joints if j.detent > 0)
+    return Scene(m, bodies, links, joints, owners, base, limits, handles, detents)
+
+
+def _mechanism_joint(spec: mujoco.MjSpec, entity: str, j) -> None:
+    """A mechanism's joint as the model declares it: spring, damping, friction, detent."""
+    joint = spec.joint(f"{entity}/{j.name}")
+    joint.stiffness = [j.spring, 0.0, 0.0]  # linear (MuJoCo 4 takes polynomial coefficients)
+    joint.damping = [j.damping, 0.0, 0.0]
+    joint.frictionloss = j.friction
+    joint.armature = ARMATURE_STEPS * j.spring * TIME_STEP**2
+    if j.detent > 0:
+        act = spec.add_actuator(name=f"{entity}/{j.name}/detent", target=joint.name,
+                                trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.set_to_velocity(kv=SERVO_KV)
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-j.detent, j.detent]
+
+
+def _has_body(m: mujoco.MjModel, name: str) -> bool:
+    return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name) >= 0
+
+
+def _owner(body: str, model: Model) -> str | None:
+    if body.startswith(ROBOT):
+        return "robot"
+    if body in ("table", "pedestal"):
+        return "table"  # the pedestal is furniture
+    if body == "floor":
+        return "floor"
+    head = body.split("/", 1)[0]
+    return head if any(e.name == head for e in model.entities) else None
+
+
+def _friction(body: str, friction: dict[str, float]) -> float:
+    if body.startswith(ROBOT):
+        return FINGER_FRICTION if body.endswith("finger") else friction[ROBOT]
+    if "/" in body:
+        return friction[body.split("/", 1)[0] + "/"]
+    return friction.get(body, DEFAULT_FRICTION)
