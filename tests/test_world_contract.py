@@ -67,7 +67,9 @@ def test_observe_execute_save_restore_reset_discard_and_the_clock(world):
 
 def test_a_controller_failure_is_a_result_not_an_exception(world):
     world.reset()
-    result = world.execute(BURNER.action("shake"), ("burner",), {})  # a static plate cannot be lifted
+    # a static plate cannot be carried: PyBullet's fingers close through it (the grasp missed), MuJoCo's
+    # jam on it and it does not rise (it slipped out); either way the controller says so
+    result = world.execute(BURNER.action("put_on_burner"), ("burner", "cup"), {})
     assert not result.ok and result.message
 
 

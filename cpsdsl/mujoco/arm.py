@@ -1,10 +1,11 @@
 """The Panda in MuJoCo: `sim.robot.Arm`'s motions on MuJoCo's motors, with an IK of its own.
 
 The motions (straight Cartesian lines of the tool point, the target's bounded lead, holds,
-grips, travels) are `sim.robot.Arm`'s; what differs is below them.  A joint's motor is Bullet's
-position motor (`scene.Motor`), at the URDF's effort limit (times the world's
-`Robot.joint_torque`) and speed limit (times `Robot.joint_speed`), as PyBullet's arm has it; a
-finger likewise, at the grip's force and speed.  The arm's links are gravity-compensated, as the Panda's own controller does.
+grips, travels) are `sim.robot.Arm`'s; what differs is below them.  A joint is a position
+actuator at the URDF's effort limit (times the world's `Robot.joint_torque`), its reference
+moving toward the commanded angle at no more than the URDF's speed limit (times
+`Robot.joint_speed`) -- PyBullet's motor with `maxVelocity`; a finger likewise, at the grip's
+force and speed.  The arm's links are gravity-compensated, as the Panda's own controller does.
 
 IK is damped least squares on the tool body's Jacobian (`mj_jacBody`), position and the
 hand pointing down at a yaw, pulled in the null space toward the home pose (PyBullet's
@@ -21,7 +22,7 @@ import numpy as np
 
 from ..model import Robot
 from ..sim import robot as sim_robot
-from .scene import FINGERS, POSITION_GAIN, ROBOT, TOOL_BODY, Scene
+from .scene import FINGERS, ROBOT, TIME_STEP, TOOL_BODY, Scene
 
 IK_DAMPING = 0.01  # damped least squares: lambda
 IK_REST_GAIN = 0.05  # null-space pull toward the home pose, per iteration
@@ -67,6 +68,8 @@ class Arm(sim_robot.Arm):
         """Put the arm at its home pose, fingers closed, the motors' references there (time zero only)."""
         self.d.qpos[self._qadr] = sim_robot.HOME_Q
         self.d.qpos[self._fadr] = 0.0
+        self.d.ctrl[self._acts] = sim_robot.HOME_Q
+        self.d.ctrl[self._facts] = 0.0
         mujoco.mj_kinematics(self.m, self.d)
         self.home = self.tool()
         self.yaw = 0.0
@@ -91,11 +94,12 @@ class Arm(sim_robot.Arm):
         self.m.actuator_forcerange[self._facts] = (-force, force)
 
     def drive(self) -> None:
-        """Before a step: each motor's target speed toward its command (`scene.Motor`)."""
-        ctrl, qpos = self.d.ctrl, self.d.qpos
-        ctrl[self._acts] = np.clip(POSITION_GAIN * (np.array(self._q) - qpos[self._qadr]), -self._speed, self._speed)
-        speed = self._finger_cmd_speed
-        ctrl[self._facts] = np.clip(POSITION_GAIN * (self.fingers - qpos[self._fadr]), -speed, speed)
+        """Before a step: each motor's reference a step closer to its command, at its speed limit."""
+        ctrl = self.d.ctrl
+        ctrl[self._acts] += np.clip(np.array(self._q) - ctrl[self._acts], -self._speed * TIME_STEP,
+                                    self._speed * TIME_STEP)
+        step = self._finger_cmd_speed * TIME_STEP
+        ctrl[self._facts] += np.clip(self.fingers - ctrl[self._facts], -step, step)
 
     # -- kinematics ------------------------------------------------------------
     def _solve(self, point: np.ndarray, yaw: float):

@@ -17,14 +17,16 @@ robot's links have Bullet's default friction 0.5, its finger pads the URDF's 1.0
 torsional friction, FINGER_TORSION_M: MuJoCo's one contact point per pad would let a held box
 pivot), the floor pybullet_data's plane's 1.0, the pedestal 0.5.
 
-Every motor is Bullet's position motor, which PyBullet's arm and detents are: a velocity servo
-(a `velocity` actuator, whose gain MuJoCo integrates implicitly, so it is stable however stiff)
-driven toward POSITION_GAIN x (target - position), at most the joint's speed limit, with at most
-its force (`Motor`; the world sets them before every step).  The arm's joints and fingers have
-one each; a detent is one holding its joint at rest with up to the detent's force (the button's
-plunger: PHYSICS-NOTES).  Joints take their springs (`stiffness`), damping and Coulomb friction
-(`frictionloss`) from the model natively; stiffness is integrated explicitly, so a light part
-gets the armature that keeps its spring stable at the time step (ARMATURE_STEPS).  Restitution is not modelled (MuJoCo's soft contacts have none).
+Bullet's motors are constraints with a force bound; MuJoCo's are actuators, stiff ones
+explicitly integrated, and a velocity servo whose force is clamped loses its implicit damping
+(measured: the fingers then chatter at +-0.8 m/s).  So a motor here is a position actuator with
+its force limit: the arm's joints at the Panda's usual gains (ARM_KP), their references moved at
+the joint's speed limit by the arm; the fingers stiff enough (FINGER_KP) to push with the full
+grip force on anything 2 x GRIP_TRAVEL wide or more; a detent holding its joint at rest,
+reaching the detent's force DETENT_TRAVEL from it (the button's plunger: PHYSICS-NOTES).
+Joints take their springs (`stiffness`), damping and Coulomb friction (`frictionloss`) from
+the model natively.  Stiffness is integrated explicitly, so a light part gets the armature that
+keeps its spring and detent stable at the time step (ARMATURE_STEPS).  Restitution is not modelled (MuJoCo's soft contacts have none).
 
 The time step is PyBullet's 1/240 s (the arm's motions are timed in its steps), with the
 implicit-fast integrator, elliptic friction cones (impratio IMPRATIO, for grasps) and several
@@ -44,7 +46,7 @@ import numpy as np
 import pybullet_data
 
 from .. import layout
-from ..model import Model
+from ..model import Model, Robot
 from ..sim import scene as sim_scene
 from ..sim.robot import URDF as PANDA_URDF
 
@@ -55,11 +57,13 @@ DEFAULT_FRICTION = 0.5  # Bullet's lateral friction of a link whose URDF names n
 FLOOR_FRICTION = 1.0  # pybullet_data's plane.urdf
 FINGER_FRICTION = 1.0  # the Panda URDF's finger pads
 FINGER_TORSION_M = 0.005
-FINGER_SOLREF = (-30000.0, -1000.0)  # the pads' soft contact: the URDF's stiffness and damping for Bullet
-POSITION_GAIN = 0.1 / TIME_STEP  # 1/s: Bullet's default position gain of a motor, per step
-SERVO_KV = 1000.0  # N s/m or N m s/rad: a motor's force per unit of speed short of its target speed
+DETENT_TRAVEL = 0.002  # m or rad: a detent's actuator reaches its full force this far from rest
 ARMATURE_STEPS = 2.0  # armature >= ARMATURE_STEPS * stiffness * dt^2: stiffness stays stable
+ARM_KP = (4500.0,) * 4 + (2000.0,) * 3  # N m/rad of joints 1-7 (MuJoCo Menagerie's Panda), damping a tenth
 ARM_ARMATURE = 0.1  # kg m^2 of each arm joint's motor (the Panda's rotors)
+GRIP_TRAVEL = 0.005  # m: a finger pushes with the grip force this far short of its target
+FINGER_KP = Robot.grip_force / GRIP_TRAVEL
+FINGER_KV = 2 * math.sqrt(FINGER_KP * 0.1)  # critically damped on the 0.1 kg finger
 ROBOT = "robot/"
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
 TOOL_BODY = "panda_grasptarget"
@@ -77,20 +81,6 @@ class Scene:
     robot_base: tuple[float, float, float]
     limits: dict[str, tuple[float, float]]  # Panda joint name -> (effort, velocity) of its URDF
     handles: dict[str, int] = field(default_factory=dict)  # entity -> body id of its HANDLE_LINK
-    detents: tuple[Motor, ...] = ()  # each holds its joint at rest
-
-
-@dataclass(frozen=True)
-class Motor:
-    """A velocity actuator driven as Bullet's position motor: toward `target` at most `speed` fast."""
-
-    actuator: int
-    qpos: int  # the joint's address in qpos
-    target: float = 0.0
-    speed: float = math.inf
-
-    def command(self, ctrl: np.ndarray, qpos: np.ndarray) -> None:
-        ctrl[self.actuator] = min(max(POSITION_GAIN * (self.target - qpos[self.qpos]), -self.speed), self.speed)
 
 
 def _with_compiler(text: str, name: str) -> str:
@@ -166,13 +156,13 @@ def build(model: Model) -> Scene:
     for i, j in enumerate(ROBOT + f"panda_joint{k}" for k in range(1, 8)):
         spec.joint(j).armature = ARM_ARMATURE
         act = spec.add_actuator(name=j, target=j, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_velocity(kv=SERVO_KV)
+        act.set_to_position(kp=ARM_KP[i], kv=ARM_KP[i] / 10)
         torque = limits[j[len(ROBOT):]][0] * model.robot.joint_torque  # as strong as the world's arm
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-torque, torque]
     for f in FINGERS:
         act = spec.add_actuator(name=ROBOT + f, target=ROBOT + f, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_velocity(kv=SERVO_KV)
+        act.set_to_position(kp=FINGER_KP, kv=FINGER_KV)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-model.robot.grip_force, model.robot.grip_force]  # the arm sets each grip's force
 
@@ -190,10 +180,8 @@ def build(model: Model) -> Scene:
             if owners[a] == owners[b] or (welded[a] and welded[b]):
                 continue
             torsion = FINGER_TORSION_M if a in fingers or b in fingers else 0.0
-            pair = spec.add_pair(geomname1=geoms[a].name, geomname2=geoms[b].name, condim=4 if torsion else 3,
-                                 friction=[mu[a] * mu[b], mu[a] * mu[b], torsion, 0.0, 0.0])
-            if torsion:
-                pair.solref = list(FINGER_SOLREF)
+            spec.add_pair(geomname1=geoms[a].name, geomname2=geoms[b].name, condim=4 if torsion else 3,
+                          friction=[mu[a] * mu[b], mu[a] * mu[b], torsion, 0.0, 0.0])
     m = spec.compile()
 
     bodies = {e.name: m.body(roots[e.name]).id for e in model.entities}
@@ -202,9 +190,7 @@ def build(model: Model) -> Scene:
               for j in e.joints}
     handles = {e.name: m.body(f"{e.name}/{sim_scene.HANDLE_LINK}").id for e in model.entities
                if _has_body(m, f"{e.name}/{sim_scene.HANDLE_LINK}")}
-    detents = tuple(Motor(m.actuator(f"{e.name}/{j.name}/detent").id, joints[(e.name, j.name)]) for e in model.entities
-                    for j in e.joints if j.detent > 0)
-    return Scene(m, bodies, links, joints, owners, base, limits, handles, detents)
+    return Scene(m, bodies, links, joints, owners, base, limits, handles)
 
 
 def _mechanism_joint(spec: mujoco.MjSpec, entity: str, j) -> None:
@@ -213,11 +199,12 @@ def _mechanism_joint(spec: mujoco.MjSpec, entity: str, j) -> None:
     joint.stiffness = [j.spring, 0.0, 0.0]  # linear (MuJoCo 4 takes polynomial coefficients)
     joint.damping = [j.damping, 0.0, 0.0]
     joint.frictionloss = j.friction
-    joint.armature = ARMATURE_STEPS * j.spring * TIME_STEP**2
-    if j.detent > 0:
+    kp = j.detent / DETENT_TRAVEL if j.detent > 0 else 0.0
+    joint.armature = ARMATURE_STEPS * (kp + j.spring) * TIME_STEP**2
+    if kp:
         act = spec.add_actuator(name=f"{entity}/{j.name}/detent", target=joint.name,
                                 trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_velocity(kv=SERVO_KV)
+        act.set_to_position(kp=kp)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-j.detent, j.detent]
 
