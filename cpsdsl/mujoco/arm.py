@@ -5,7 +5,9 @@ grips, travels) are `sim.robot.Arm`'s; what differs is below them.  A joint is a
 actuator at the URDF's effort limit (times the world's `Robot.joint_torque`), its reference
 moving toward the commanded angle at no more than the URDF's speed limit (times
 `Robot.joint_speed`) -- PyBullet's motor with `maxVelocity`; a finger likewise, at the grip's
-force and speed.  The arm's links are gravity-compensated, as the Panda's own controller does.
+force and speed.  The motors hold the arm up against gravity within that torque, as PyBullet's
+do (MuJoCo's gravity compensation through the actuators, `actgravcomp`): a wrist that holds the
+hand up has that much less to push with.
 
 IK is damped least squares on the tool body's Jacobian (`mj_jacBody`), position and the
 hand pointing down at a yaw, pulled in the null space toward the home pose (PyBullet's

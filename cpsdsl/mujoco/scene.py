@@ -152,7 +152,7 @@ def build(model: Model) -> Scene:
 
     for b in spec.bodies:
         if b.name.startswith(ROBOT) and b.name != ROBOT + "panda_link0":
-            b.gravcomp = 1.0  # the Panda's controller compensates gravity
+            b.gravcomp = 1.0  # the motors hold the arm up (within their torque: `actgravcomp` below)
     for i, j in enumerate(ROBOT + f"panda_joint{k}" for k in range(1, 8)):
         spec.joint(j).armature = ARM_ARMATURE
         act = spec.add_actuator(name=j, target=j, trntype=mujoco.mjtTrn.mjTRN_JOINT)
@@ -160,6 +160,8 @@ def build(model: Model) -> Scene:
         torque = limits[j[len(ROBOT):]][0] * model.robot.joint_torque  # as strong as the world's arm
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-torque, torque]
+        spec.joint(j).actgravcomp = True  # as in PyBullet, holding the arm up spends the motor's torque
+        spec.joint(j).actfrcrange = [-torque, torque]
     for f in FINGERS:
         act = spec.add_actuator(name=ROBOT + f, target=ROBOT + f, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_position(kp=FINGER_KP, kv=FINGER_KV)

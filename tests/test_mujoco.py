@@ -1,0 +1,112 @@
+"""The MuJoCo backend (`cpsdsl.mujoco`) beyond the world contract (tests/test_world_contract.py runs
+that on it too): its scene, exact save/restore, the physical-sanity invariant, a mechanism's
+joint as the model declares it, a whole run, and a clear error where mujoco is not installed.
+Skipped where `mujoco`, an extra (pip install '.[mujoco]'), is missing."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco", reason="the mujoco backend is an extra: pip install '.[mujoco]'")
+
+import mujoco  # noqa: E402
+
+import cpsdsl  # noqa: E402
+from cpsdsl.ground import WorldDiverged  # noqa: E402
+from cpsdsl.lang import load  # noqa: E402
+from cpsdsl.model import Fact  # noqa: E402
+from cpsdsl.world import open_world  # noqa: E402
+from conftest import ROOT  # noqa: E402
+
+LIGHT = load(ROOT / "scenarios/light_cover.cps")
+
+
+@pytest.fixture(scope="module")
+def light():
+    w = open_world("mujoco", LIGHT.world("lighter"))
+    yield w
+    w.close()
+
+
+def _pair_friction(world, a: str, b: str) -> set[float]:
+    m, owner = world.scene.model, world.scene.owner
+    return {float(m.pair_friction[i][0]) for i in range(m.npair)
+            if {owner[m.pair_geom1[i]], owner[m.pair_geom2[i]]} == {a, b}}
+
+
+def test_the_scene_is_the_models_with_bullets_friction_product(light):
+    m = light.scene.model
+    assert m.njnt == 9 + 2 + 0  # the Panda's 9, a free joint for the cup and for the cover
+    assert _pair_friction(light, "cover", "cup") == {pytest.approx(0.05 * 1.0)}  # MuJoCo's own rule: 1.0
+    assert _pair_friction(light, "cover", "table") == {pytest.approx(0.05 * 0.5)}
+    assert not _pair_friction(light, "burner", "table")  # two static bodies never touch (as in Bullet)
+    snap = light.snapshot()
+    assert ("cover", "cup") in snap.supports and ("cup", "table") in snap.supports
+    assert snap.bodies["cover"].hi[2] == pytest.approx(0.625 + 0.08 + 0.02, abs=0.002)
+
+
+def test_save_and_restore_are_exact(light):
+    light.reset()
+    push = LIGHT.action("push")
+    token = light.save()
+    light.execute(push, ("cover", "loc_a"), {})
+    first = light.snapshot()
+    light.restore(token)
+    light.execute(push, ("cover", "loc_a"), {})
+    again = light.snapshot()
+    assert again.bodies == first.bodies and again.contacts == first.contacts  # bit for bit
+    light.reset()
+    assert Fact("covered", ("cup",)) in light.observe()
+
+
+def test_the_light_cover_falls_where_pybullet_says_it_does(light):
+    """The paper's second fact decided by MuJoCo's contacts: the default push sends the
+    light, slippery cover off the cup and the table."""
+    light.reset()
+    light.execute(LIGHT.action("push"), ("cover", "loc_a"), {})
+    facts = light.observe()
+    assert Fact("covered", ("cup",)) not in facts
+    assert light.snapshot().bodies["cover"].pos[2] < LIGHT.table.height  # on the floor
+
+
+def test_a_diverged_world_is_an_error_never_an_observation(light):
+    light.reset()
+    light.data.qpos[light.scene.model.jnt_qposadr[light.scene.model.body_jntadr[light.scene.bodies["cover"]]]] = np.nan
+    with pytest.raises(WorldDiverged, match="cover"):
+        light.observe()
+    light.reset()  # the saved time-zero state is whole again
+    assert Fact("covered", ("cup",)) in light.observe()
+
+
+def test_a_mechanisms_joint_is_the_models():
+    model = load(ROOT / "scenarios/workshop_jammed_drawer.cps")
+    world = open_world("mujoco", model.world(model.novelties[0].name))
+    try:
+        m = world.scene.model
+        for e in model.world(model.novelties[0].name).entities:
+            for j in e.joints:
+                jid = m.joint(f"{e.name}/{j.name}").id
+                assert m.jnt_frictionloss[jid] == pytest.approx(j.friction)
+                assert m.dof_damping[m.jnt_dofadr[jid]] == pytest.approx(j.damping)
+                assert m.jnt_stiffness[jid] == pytest.approx(j.spring)
+                assert (mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{e.name}/{j.name}/detent") >= 0) == (j.detent > 0)
+        assert set(world.snapshot().joints) == {(e.name, j.name) for e in model.entities for j in e.joints}
+    finally:
+        world.close()
+
+
+def test_a_whole_run_in_mujoco(tmp_path):
+    summary = cpsdsl.run(load(ROOT / "scenarios/heavy_cover.cps"), None, backend="mujoco", out=tmp_path / "run")
+    assert summary["solved"] and summary["noe"] == 0 and summary["backend"] == "mujoco"
+
+
+def test_without_mujoco_the_backend_is_a_clear_error(tmp_path):
+    code = ("import sys; sys.modules['mujoco'] = None\n"
+            "from cpsdsl.cli import main\n"
+            f"sys.exit(main(['run', {str(ROOT / 'scenarios/heavy_cover.cps')!r}, '--backend', 'mujoco', '--original',"
+            f" '--out', {str(tmp_path / 'r')!r}]))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert "pip install 'cpsdsl[mujoco]'" in done.stderr and "Traceback" not in done.stderr
