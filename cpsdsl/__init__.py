@@ -91,7 +91,7 @@ def compile(model: Model, novelty: str | None = None) -> tuple[str, str]:
 def open_world(model: Model, novelty: str | None = None, backend: str = "pybullet", *,
                rules: str | Path | None = None, gui: bool = False) -> World:
     """A world of `model` with `novelty` applied (None: the original world), from the backend
-    `backend` ("pybullet" or "symbolic"); `rules`: the symbolic backend's outcome rules (YAML,
+    `backend` ("pybullet", "mujoco" or "symbolic"); `rules`: the symbolic backend's outcome rules (YAML,
     e.g. scenarios/kitchen.rules.yaml), `gui`: PyBullet's window.  Close it when done."""
     from .world import open_world as open_backend
 

@@ -173,7 +173,7 @@ def test_open_world_opens_a_backend_and_refuses_options_it_does_not_take():
         world.close()
     for kwargs, message in (({"backend": "pybullet", "rules": RULES}, "symbolic backend"),
                             ({"backend": "symbolic", "gui": True}, "pybullet backend"),
-                            ({"backend": "mujoco"}, r"unknown backend `mujoco` \(one of: pybullet, symbolic\)")):
+                            ({"backend": "gazebo"}, r"unknown backend `gazebo` \(one of: mujoco, pybullet, symbolic\)")):
         with pytest.raises(cpsdsl.InputError, match=message):
             cpsdsl.open_world(model, **kwargs)
     with pytest.raises(cpsdsl.InputError, match="not a rules file"):

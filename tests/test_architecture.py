@@ -48,17 +48,28 @@ def test_printing_reading_and_diffing_pddl_need_no_grounding_evaluator_and_no_la
 
 def test_the_language_knows_nothing_of_pddl_the_backends_or_the_agent():
     stages = {m.split(".")[1] for m in loaded_by("cpsdsl.lang.check")}
-    assert not stages & {"pddl", "sim", "symbolic", "cps", "bench", "world", "ground"}, stages
+    assert not stages & {"pddl", "sim", "mujoco", "symbolic", "cps", "bench", "world", "ground"}, stages
+
+
+def test_pybullet_shares_its_controllers_with_mujoco_but_never_loads_it():
+    assert not {m for m in loaded_by("cpsdsl.sim.world") if m.startswith("cpsdsl.mujoco")}
+
+
+def _installed(backend: str) -> None:
+    if backend == "mujoco":
+        pytest.importorskip("mujoco", reason="the mujoco backend is an extra: pip install '.[mujoco]'")
 
 
 @pytest.mark.parametrize("backend", sorted(BACKENDS))
 def test_no_backend_knows_the_agent(backend):
+    _installed(backend)
     module = BACKENDS[backend].split(":")[0]
     assert not {m for m in loaded_by(module) if m.startswith(("cpsdsl.cps", "cpsdsl.bench", "cpsdsl.lang"))}
 
 
 @pytest.mark.parametrize("backend", sorted(BACKENDS))
 def test_every_backend_implements_every_skill_of_the_catalog(backend):
+    _installed(backend)
     world_class = backend_class(backend)
     skills = sys.modules[world_class.__module__.rsplit(".", 1)[0] + (".skills" if backend == "pybullet" else ".world")]
     assert set(skills.SKILLS) == set(catalog.SKILLS)

@@ -182,8 +182,8 @@ def test_bad_construction_is_refused_clearly():
         CPSEnv(HEAVY, novelty="lighter", backend="symbolic")
     with pytest.raises(ValueError, match="rules declare outcomes for the symbolic backend"):
         CPSEnv(HEAVY, rules=RULES, backend="pybullet")
-    with pytest.raises(ValueError, match="unknown backend 'mujoco'"):
-        CPSEnv(HEAVY, backend="mujoco")
+    with pytest.raises(ValueError, match="unknown backend 'gazebo'"):
+        CPSEnv(HEAVY, backend="gazebo")
     with pytest.raises(ValueError, match="needs the pybullet backend"):
         CPSEnv(HEAVY, backend="symbolic", render_mode="rgb_array")
     with pytest.raises(ValueError, match="renders only render_mode 'rgb_array'"):
