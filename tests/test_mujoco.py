@@ -32,15 +32,15 @@ def light():
 
 def _pair_friction(world, a: str, b: str) -> set[float]:
     m, owner = world.scene.model, world.scene.owner
-    return {float(m.pair_friction[i][0]) for i in range(m.npair)
+    return {round(float(m.pair_friction[i][0]), 9) for i in range(m.npair)
             if {owner[m.pair_geom1[i]], owner[m.pair_geom2[i]]} == {a, b}}
 
 
 def test_the_scene_is_the_models_with_bullets_friction_product(light):
     m = light.scene.model
     assert m.njnt == 9 + 2 + 0  # the Panda's 9, a free joint for the cup and for the cover
-    assert _pair_friction(light, "cover", "cup") == {pytest.approx(0.05 * 1.0)}  # MuJoCo's own rule: 1.0
-    assert _pair_friction(light, "cover", "table") == {pytest.approx(0.05 * 0.5)}
+    assert _pair_friction(light, "cover", "cup") == {0.05}  # 0.05 x 1.0; MuJoCo's own rule would give 1.0
+    assert _pair_friction(light, "cover", "table") == {0.025}
     assert not _pair_friction(light, "burner", "table")  # two static bodies never touch (as in Bullet)
     snap = light.snapshot()
     assert ("cover", "cup") in snap.supports and ("cup", "table") in snap.supports
@@ -72,9 +72,13 @@ def test_the_light_cover_falls_where_pybullet_says_it_does(light):
 
 
 def test_a_diverged_world_is_an_error_never_an_observation(light):
+    """A NaN speed stepped: MuJoCo would reset the whole world to its model's pose and carry on
+    (its automatic reset, turned off here), the world would then look physical and wrong."""
     light.reset()
-    light.data.qpos[light.scene.model.jnt_qposadr[light.scene.model.body_jntadr[light.scene.bodies["cover"]]]] = np.nan
-    with pytest.raises(WorldDiverged, match="cover"):
+    m = light.scene.model
+    light.data.qvel[m.jnt_dofadr[m.body_jntadr[light.scene.bodies["cover"]]]] = np.nan
+    light._step()
+    with pytest.raises(WorldDiverged, match="diverged"):
         light.observe()
     light.reset()  # the saved time-zero state is whole again
     assert Fact("covered", ("cup",)) in light.observe()
@@ -88,7 +92,7 @@ def test_a_mechanisms_joint_is_the_models():
         for e in model.world(model.novelties[0].name).entities:
             for j in e.joints:
                 jid = m.joint(f"{e.name}/{j.name}").id
-                assert m.jnt_frictionloss[jid] == pytest.approx(j.friction)
+                assert m.dof_frictionloss[m.jnt_dofadr[jid]] == pytest.approx(j.friction)
                 assert m.dof_damping[m.jnt_dofadr[jid]] == pytest.approx(j.damping)
                 assert m.jnt_stiffness[jid] == pytest.approx(j.spring)
                 assert (mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{e.name}/{j.name}/detent") >= 0) == (j.detent > 0)
