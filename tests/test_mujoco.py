@@ -84,10 +84,25 @@ def test_a_diverged_world_is_an_error_never_an_observation(light):
     assert Fact("covered", ("cup",)) in light.observe()
 
 
+def _pulled_open(world, model) -> float:
+    """How far the default pull opens the drawer (m)."""
+    world.reset()
+    world.execute(model.action("open_drawer"), ("drawer1",), {})
+    return world.snapshot().joints[("drawer1", "slide")]
+
+
 def test_a_mechanisms_joint_is_the_models():
+    """Its friction, damping, spring and detent; and the friction holds: the default pull opens
+    the drawer, but not the jammed one (MuJoCo's default soft friction loss let it creep open)."""
     model = load(ROOT / "scenarios/workshop_jammed_drawer.cps")
+    original = open_world("mujoco", model.world(None))
+    try:
+        assert _pulled_open(original, model) > 0.05
+    finally:
+        original.close()
     world = open_world("mujoco", model.world(model.novelties[0].name))
     try:
+        assert _pulled_open(world, model) < 0.01
         m = world.scene.model
         for e in model.world(model.novelties[0].name).entities:
             for j in e.joints:

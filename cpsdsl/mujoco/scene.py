@@ -25,7 +25,8 @@ the joint's speed limit by the arm; the fingers stiff enough (FINGER_KP) to push
 grip force on anything 2 x GRIP_TRAVEL wide or more; a detent holding its joint at rest,
 reaching the detent's force DETENT_TRAVEL from it (the button's plunger: PHYSICS-NOTES).
 Joints take their springs (`stiffness`), damping and Coulomb friction (`frictionloss`) from
-the model natively.  Stiffness is integrated explicitly, so a light part gets the armature that
+the model natively, the friction as hard as MuJoCo allows (FRICTION_SOLIMP: with the default
+impedance a friction loss is soft, and a 70 N drawer crept open under the pads' 17 N).  Stiffness is integrated explicitly, so a light part gets the armature that
 keeps its spring and detent stable at the time step (ARMATURE_STEPS).  Restitution is not modelled (MuJoCo's soft contacts have none).
 
 The time step is PyBullet's 1/240 s (the arm's motions are timed in its steps), with the
@@ -58,6 +59,7 @@ FLOOR_FRICTION = 1.0  # pybullet_data's plane.urdf
 FINGER_FRICTION = 1.0  # the Panda URDF's finger pads
 FINGER_TORSION_M = 0.005
 DETENT_TRAVEL = 0.002  # m or rad: a detent's actuator reaches its full force this far from rest
+FRICTION_SOLIMP = (0.999, 0.9999, 0.001, 0.5, 2.0)  # a joint's Coulomb friction as hard as MuJoCo allows
 ARMATURE_STEPS = 2.0  # armature >= ARMATURE_STEPS * stiffness * dt^2: stiffness stays stable
 ARM_KP = (4500.0,) * 4 + (2000.0,) * 3  # N m/rad of joints 1-7 (MuJoCo Menagerie's Panda), damping a tenth
 ARM_ARMATURE = 0.1  # kg m^2 of each arm joint's motor (the Panda's rotors)
@@ -201,6 +203,7 @@ def _mechanism_joint(spec: mujoco.MjSpec, entity: str, j) -> None:
     joint.stiffness = [j.spring, 0.0, 0.0]  # linear (MuJoCo 4 takes polynomial coefficients)
     joint.damping = [j.damping, 0.0, 0.0]
     joint.frictionloss = j.friction
+    joint.solimp_friction = list(FRICTION_SOLIMP)
     kp = j.detent / DETENT_TRAVEL if j.detent > 0 else 0.0
     joint.armature = ARMATURE_STEPS * (kp + j.spring) * TIME_STEP**2
     if kp:
