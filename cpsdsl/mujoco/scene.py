@@ -58,6 +58,7 @@ DEFAULT_FRICTION = 0.5  # Bullet's lateral friction of a link whose URDF names n
 FLOOR_FRICTION = 1.0  # pybullet_data's plane.urdf
 FINGER_FRICTION = 1.0  # the Panda URDF's finger pads
 FINGER_TORSION_M = 0.005
+FINGER_TIMECONST_STEPS = 2.0  # the pads' contacts as stiff as MuJoCo allows (time constant 2 steps)
 DETENT_TRAVEL = 0.002  # m or rad: a detent's actuator reaches its full force this far from rest
 FRICTION_SOLIMP = (0.999, 0.9999, 0.001, 0.5, 2.0)  # a joint's Coulomb friction as hard as MuJoCo allows
 ARMATURE_STEPS = 2.0  # armature >= ARMATURE_STEPS * stiffness * dt^2: stiffness stays stable
@@ -184,8 +185,10 @@ def build(model: Model) -> Scene:
             if owners[a] == owners[b] or (welded[a] and welded[b]):
                 continue
             torsion = FINGER_TORSION_M if a in fingers or b in fingers else 0.0
-            spec.add_pair(geomname1=geoms[a].name, geomname2=geoms[b].name, condim=4 if torsion else 3,
-                          friction=[mu[a] * mu[b], mu[a] * mu[b], torsion, 0.0, 0.0])
+            pair = spec.add_pair(geomname1=geoms[a].name, geomname2=geoms[b].name, condim=4 if torsion else 3,
+                                 friction=[mu[a] * mu[b], mu[a] * mu[b], torsion, 0.0, 0.0])
+            if torsion:
+                pair.solref = [FINGER_TIMECONST_STEPS * TIME_STEP, 1.0]
     m = spec.compile()
 
     bodies = {e.name: m.body(roots[e.name]).id for e in model.entities}
