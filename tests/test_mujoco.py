@@ -116,9 +116,19 @@ def test_a_mechanisms_joint_is_the_models():
         world.close()
 
 
-def test_a_whole_run_in_mujoco(tmp_path):
-    summary = cpsdsl.run(load(ROOT / "scenarios/heavy_cover.cps"), None, backend="mujoco", out=tmp_path / "run")
+def test_whole_runs_in_mujoco_are_the_papers_fact_and_deterministic(tmp_path):
+    """The heavy cover: the original world solved at NOE 0, the novelty at NOE 1 by informed; the
+    same file and seed give the same trace and byte-identical learned PDDL."""
+    model = load(ROOT / "scenarios/heavy_cover.cps")
+    summary = cpsdsl.run(model, None, backend="mujoco", out=tmp_path / "original")
     assert summary["solved"] and summary["noe"] == 0 and summary["backend"] == "mujoco"
+    options = cpsdsl.Options(strategy="informed")
+    runs = [tmp_path / "a", tmp_path / "b"]
+    for out in runs:
+        summary = cpsdsl.run(model, "heavier", options=options, backend="mujoco", out=out)
+        assert summary["solved"] and summary["noe"] == 1
+    for name in ("trace.jsonl", "domain.learned.pddl", "controllers.yaml"):
+        assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
 
 
 def test_without_mujoco_the_backend_is_a_clear_error(tmp_path):
