@@ -33,9 +33,11 @@ IK_TOLERANCE = 1e-4  # m, rad: close enough to stop iterating (PyBullet's residu
 
 
 def _down(yaw: float) -> np.ndarray:
-    """Rotation matrix of a hand pointing straight down, turned by `yaw` (`sim.robot.down`)."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]])
+    """Rotation matrix of `sim.robot.down(yaw)`, the hand pointing straight down turned by `yaw`."""
+    x, y, z, w = sim_robot.down(yaw)  # Bullet's quaternion order; MuJoCo's puts w first
+    mat = np.zeros(9)
+    mujoco.mju_quat2Mat(mat, np.array([w, x, y, z]))
+    return mat.reshape(3, 3)
 
 
 class Arm(sim_robot.Arm):
