@@ -18,7 +18,7 @@ import numpy as np
 
 from ..io import write_atomic
 from ..diagnostics import InputError
-from .rows import SETTINGS, latest_rows, load_rows, warn
+from .rows import SETTINGS, latest_rows, load_rows, read_settings, row_key, warn
 
 BOOTSTRAP_RESAMPLES = 10_000
 BOOTSTRAP_SEED = 0  # the report is a pure function of the rows
@@ -127,7 +127,8 @@ def report(out_dir: Path, console=None, formats: tuple[str, ...] = ("png",), htm
         raise InputError(f"{out_dir}: no trials (no rows in trials.jsonl)")
     summary = {**summarize(rows), "world": bench_world(Path(out_dir))}
     write_atomic(Path(out_dir) / "summary.json", json.dumps(summary, indent=2) + "\n")
-    page = write_bench_page(Path(out_dir), rows, summary, figures(rows, Path(out_dir), formats), html)
+    page = write_bench_page(Path(out_dir), bench_table(Path(out_dir), rows, summary),
+                            figures(rows, Path(out_dir), formats), html)
     if console is None:
         from ..view import output_console
 
@@ -138,6 +139,18 @@ def report(out_dir: Path, console=None, formats: tuple[str, ...] = ("png",), htm
     console.print(f"rows: {Path(out_dir) / 'trials.jsonl'}; summary.json, {shown} in {out_dir}; page: {page}",
                   highlight=False)
     return summary
+
+
+def bench_table(out_dir: Path, rows: list[dict], summary: dict):
+    """The page's data (pages.BenchTable): Table IV as the console prints it, and each trial with
+    its run directory, in the table's order."""
+    from ..pages import BenchTable
+    from .trials import run_name
+
+    ordered = sorted(rows, key=lambda r: (scenario_order(r["scenario"]), r["strategy"], r["delta"], r["trial"]))
+    trials = [(run_name(*row_key(r)), out_dir / "runs" / run_name(*row_key(r)), r) for r in ordered]
+    return BenchTable(TABLE_TITLE, TABLE_COLUMNS, TEXT_COLUMNS, [(g, table_cells(g)) for g in summary["groups"]],
+                      summary, world_note(summary["world"]), trials)
 
 
 def _mean_ci(d: dict, fmt: str) -> str:
@@ -164,13 +177,8 @@ PAPER_WORLD = "a Baxter robot in a 3D physics simulation (the paper, §IV)"
 def bench_world(out_dir: Path) -> dict:
     """The world every trial of the bench ran in, from DIR/bench.json (a bench from before it
     existed ran in PyBullet): its backend and, for the symbolic one, its rules file's name."""
-    try:
-        settings = json.loads((out_dir / SETTINGS).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        settings = {"world": "pybullet", "rules": None}
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
-        raise InputError(f"{out_dir / SETTINGS}: not a bench settings file ({type(e).__name__}: {e})") from None
-    if not isinstance(settings, dict) or not isinstance(settings.get("world"), str):
+    settings = read_settings(out_dir) or {"world": "pybullet", "rules": None}
+    if not isinstance(settings.get("world"), str):
         raise InputError(f"{out_dir / SETTINGS}: not a bench settings file (no `world`)")
     rules = settings.get("rules")
     return {"backend": settings["world"], "rules_file": Path(rules).name if isinstance(rules, str) else None,
@@ -261,8 +269,10 @@ def figures(rows: list[dict], out_dir: Path, formats: tuple[str, ...]) -> tuple[
     shown = []
     for draw, name in ((figure_delta, FIGURE_2), (figure_success_actions, FIGURE_3)):
         fig = draw(rows)
-        for f in formats:
-            fig.savefig((Path(out_dir) / name).with_suffix("." + f), dpi=110, metadata=_UNDATED.get(f))
+        for f in formats:  # drawn in memory, then renamed into place: a killed report leaves no half figure
+            data = io.BytesIO()
+            fig.savefig(data, format=f, dpi=110, metadata=_UNDATED.get(f))
+            write_atomic((Path(out_dir) / name).with_suffix("." + f), data.getvalue())
         buf = io.StringIO()
         fig.savefig(buf, format="svg", metadata=_UNDATED["svg"])
         plt.close(fig)

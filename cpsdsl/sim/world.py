@@ -145,6 +145,8 @@ class Stepped(Observed):
 class PyBulletWorld(Stepped):
     """A scene in its own PyBullet client, with a clock, perception and skills."""
 
+    WINDOW = True
+
     def __init__(self, model: Model, gui: bool = False):
         self.model = model
         self.client = p.connect(p.GUI if gui else p.DIRECT)
