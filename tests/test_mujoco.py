@@ -71,15 +71,18 @@ def test_the_light_cover_falls_where_pybullet_says_it_does(light):
     assert light.snapshot().bodies["cover"].pos[2] < LIGHT.table.height  # on the floor
 
 
-def test_a_diverged_world_is_an_error_never_an_observation(light):
+def test_a_diverged_world_is_an_error_never_an_observation(light, tmp_path, monkeypatch):
     """A NaN speed stepped: MuJoCo would reset the whole world to its model's pose and carry on
-    (its automatic reset, turned off here), the world would then look physical and wrong."""
+    (its automatic reset, turned off here), the world would then look physical and wrong; nor
+    does its warning leave a MUJOCO_LOG.TXT in the current folder."""
+    monkeypatch.chdir(tmp_path)
     light.reset()
     m = light.scene.model
     light.data.qvel[m.jnt_dofadr[m.body_jntadr[light.scene.bodies["cover"]]]] = np.nan
     light._step()
     with pytest.raises(WorldDiverged, match="diverged"):
         light.observe()
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
     light.reset()  # the saved time-zero state is whole again
     assert Fact("covered", ("cup",)) in light.observe()
 

@@ -28,6 +28,14 @@ check_skills("mujoco", SKILLS)
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
+def _unheard(message: str) -> None:
+    """MuJoCo's warnings (a NaN in the state, mostly) would go to MUJOCO_LOG.TXT in the user's
+    current folder; a world that diverged says so itself (`ground.WorldDiverged`)."""
+
+
+mujoco.set_mju_user_warning(_unheard)
+
+
 class MuJoCoWorld(Stepped):
     """A scene in its own `MjData`, with a clock, perception and skills."""
 
