@@ -1,6 +1,7 @@
 """The written World interface (`cpsdsl.world`), held against every registered backend.
 
-The same assertions for PyBullet and the symbolic backend: what a new backend
+The same assertions for PyBullet, MuJoCo (skipped where `mujoco`, an extra, is missing) and the
+symbolic backend: what a new backend
 must pass before the agent may run on it (add its name to BACKENDS and it is
 tested here too).
 """
@@ -22,6 +23,8 @@ BURNER = load(ROOT / "scenarios/burner.cps")
 
 @pytest.fixture(scope="module", params=sorted(BACKENDS))
 def world(request):
+    if request.param == "mujoco":
+        pytest.importorskip("mujoco", reason="the mujoco backend is an extra: pip install '.[mujoco]'")
     w = open_world(request.param, BURNER.world("needs_button"))
     yield w
     w.close()
@@ -66,7 +69,9 @@ def test_observe_execute_save_restore_reset_discard_and_the_clock(world):
 
 def test_a_controller_failure_is_a_result_not_an_exception(world):
     world.reset()
-    result = world.execute(BURNER.action("shake"), ("burner",), {})  # a static plate cannot be lifted
+    # a static plate cannot be carried: PyBullet's fingers close through it (the grasp missed), MuJoCo's
+    # jam on it and it does not rise (it slipped out); either way the controller says so
+    result = world.execute(BURNER.action("put_on_burner"), ("burner", "cup"), {})
     assert not result.ok and result.message
 
 

@@ -1,0 +1,156 @@
+"""The MuJoCo backend (`cpsdsl.mujoco`) beyond the world contract (tests/test_world_contract.py runs
+that on it too): its scene, exact save/restore, the physical-sanity invariant, a mechanism's
+joint as the model declares it, a whole run, and a clear error where mujoco is not installed.
+Skipped where `mujoco`, an extra (pip install '.[mujoco]'), is missing."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.physics
+
+pytest.importorskip("mujoco", reason="the mujoco backend is an extra: pip install '.[mujoco]'")
+
+import mujoco  # noqa: E402
+
+import cpsdsl  # noqa: E402
+from cpsdsl.ground import WorldDiverged  # noqa: E402
+from cpsdsl.lang import load  # noqa: E402
+from cpsdsl.model import Fact  # noqa: E402
+from cpsdsl.world import open_world  # noqa: E402
+from conftest import ROOT  # noqa: E402
+
+LIGHT = load(ROOT / "scenarios/light_cover.cps")
+
+
+@pytest.fixture(scope="module")
+def light():
+    w = open_world("mujoco", LIGHT.world("lighter"))
+    yield w
+    w.close()
+
+
+def _pair_friction(world, a: str, b: str) -> set[float]:
+    m, owner = world.scene.model, world.scene.owner
+    return {round(float(m.pair_friction[i][0]), 9) for i in range(m.npair)
+            if {owner[m.pair_geom1[i]], owner[m.pair_geom2[i]]} == {a, b}}
+
+
+def test_the_scene_is_the_models_with_bullets_friction_product(light):
+    m = light.scene.model
+    assert m.njnt == 9 + 2 + 0  # the Panda's 9, a free joint for the cup and for the cover
+    assert _pair_friction(light, "cover", "cup") == {0.05}  # 0.05 x 1.0; MuJoCo's own rule would give 1.0
+    assert _pair_friction(light, "cover", "table") == {0.025}
+    assert not _pair_friction(light, "burner", "table")  # two static bodies never touch (as in Bullet)
+    snap = light.snapshot()
+    assert ("cover", "cup") in snap.supports and ("cup", "table") in snap.supports
+    assert snap.bodies["cover"].hi[2] == pytest.approx(0.625 + 0.08 + 0.02, abs=0.002)
+
+
+def test_save_and_restore_are_exact(light):
+    light.reset()
+    push = LIGHT.action("push")
+    token = light.save()
+    light.execute(push, ("cover", "loc_a"), {})
+    first = light.snapshot()
+    light.restore(token)
+    light.execute(push, ("cover", "loc_a"), {})
+    again = light.snapshot()
+    assert again.bodies == first.bodies and again.contacts == first.contacts  # bit for bit
+    light.reset()
+    assert Fact("covered", ("cup",)) in light.observe()
+
+
+def test_the_light_cover_falls_where_pybullet_says_it_does(light):
+    """The paper's second fact decided by MuJoCo's contacts: the default push sends the
+    light, slippery cover off the cup and the table."""
+    light.reset()
+    light.execute(LIGHT.action("push"), ("cover", "loc_a"), {})
+    facts = light.observe()
+    assert Fact("covered", ("cup",)) not in facts
+    assert light.snapshot().bodies["cover"].pos[2] < LIGHT.table.height  # on the floor
+
+
+def test_a_diverged_world_is_an_error_never_an_observation(light, tmp_path, monkeypatch):
+    """A NaN speed stepped: MuJoCo would reset the whole world to its model's pose and carry on
+    (its automatic reset, turned off here), the world would then look physical and wrong; nor
+    does its warning leave a MUJOCO_LOG.TXT in the current folder."""
+    monkeypatch.chdir(tmp_path)
+    light.reset()
+    m = light.scene.model
+    light.data.qvel[m.jnt_dofadr[m.body_jntadr[light.scene.bodies["cover"]]]] = np.nan
+    light._step()
+    with pytest.raises(WorldDiverged, match="diverged"):
+        light.observe()
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    light.reset()  # the saved time-zero state is whole again
+    assert Fact("covered", ("cup",)) in light.observe()
+
+
+def _pulled_open(world, model) -> float:
+    """How far the default pull opens the drawer (m)."""
+    world.reset()
+    world.execute(model.action("open_drawer"), ("drawer1",), {})
+    return world.snapshot().joints[("drawer1", "slide")]
+
+
+def test_a_mechanisms_joint_is_the_models():
+    """Its friction, damping, spring and detent; and the friction holds: the default pull opens
+    the drawer, but not the jammed one (MuJoCo's default soft friction loss let it creep open)."""
+    model = load(ROOT / "scenarios/workshop_jammed_drawer.cps")
+    original = open_world("mujoco", model.world(None))
+    try:
+        assert _pulled_open(original, model) > 0.05
+    finally:
+        original.close()
+    world = open_world("mujoco", model.world(model.novelties[0].name))
+    try:
+        assert _pulled_open(world, model) < 0.01
+        m = world.scene.model
+        for e in model.world(model.novelties[0].name).entities:
+            for j in e.joints:
+                jid = m.joint(f"{e.name}/{j.name}").id
+                assert m.dof_frictionloss[m.jnt_dofadr[jid]] == pytest.approx(j.friction)
+                assert m.dof_damping[m.jnt_dofadr[jid]] == pytest.approx(j.damping)
+                assert m.jnt_stiffness[jid] == pytest.approx(j.spring)
+                assert (mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{e.name}/{j.name}/detent") >= 0) == (j.detent > 0)
+        assert set(world.snapshot().joints) == {(e.name, j.name) for e in model.entities for j in e.joints}
+    finally:
+        world.close()
+
+
+def test_whole_runs_in_mujoco_are_the_papers_fact_and_deterministic(tmp_path):
+    """The heavy cover: the original world solved at NOE 0, the novelty at NOE 1 by informed; the
+    same file and seed give the same trace and byte-identical learned PDDL."""
+    model = load(ROOT / "scenarios/heavy_cover.cps")
+    summary = cpsdsl.run(model, None, backend="mujoco", out=tmp_path / "original")
+    assert summary["solved"] and summary["noe"] == 0 and summary["backend"] == "mujoco"
+    options = cpsdsl.Options(strategy="informed")
+    runs = [tmp_path / "a", tmp_path / "b"]
+    for out in runs:
+        summary = cpsdsl.run(model, "heavier", options=options, backend="mujoco", out=out)
+        assert summary["solved"] and summary["noe"] == 1
+    for name in ("trace.jsonl", "domain.learned.pddl", "controllers.yaml"):
+        assert (runs[0] / name).read_bytes() == (runs[1] / name).read_bytes(), name
+
+
+def test_without_mujoco_the_backend_is_a_clear_error(tmp_path):
+    code = ("import sys; sys.modules['mujoco'] = None\n"
+            "from cpsdsl.cli import main\n"
+            f"sys.exit(main(['run', {str(ROOT / 'scenarios/heavy_cover.cps')!r}, '--backend', 'mujoco', '--original',"
+            f" '--out', {str(tmp_path / 'r')!r}]))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert "pip install 'cpsdsl[mujoco]'" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_what_the_mujoco_scene_does_not_build_is_refused_naming_it(capsys, tmp_path):
+    """An icy patch (a region's surface friction) is PyBullet's and the symbolic world's only:
+    the mujoco backend says so (exit 2), it does not run the world without the patch."""
+    from cpsdsl.cli import main
+
+    code = main(["run", str(ROOT / "scenarios" / "icy_patch.cps"), "--backend", "mujoco", "--out", str(tmp_path / "r")])
+    err = capsys.readouterr().err
+    assert code == 2 and "does not model a region's surface friction (region ice)" in err, err
