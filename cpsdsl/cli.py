@@ -155,10 +155,10 @@ def _print_plan(planner, domain: str, problem: str, args) -> int:
     return EXIT_OK
 
 
-def _planner(name: str, costs: bool):
+def _planner(name: str, costs: bool, knowledge_form: str = "context"):
     """The planner `name`, refused before any work (exit 2) if it is not installed, unknown,
     cannot run, or (`costs`: for the agent) ignores action costs; a warning if it may not
-    return cost-optimal plans."""
+    return cost-optimal plans (what that costs depends on the knowledge form)."""
     from .pddl.planner import PlannerError, resolve
 
     try:
@@ -166,8 +166,9 @@ def _planner(name: str, costs: bool):
         p.probe()
     except PlannerError as e:
         raise InputError(str(e)) from None
-    if costs and p.warning():
-        print(f"cpsdsl: warning: {p.warning()}", file=sys.stderr)
+    warning = p.warning(lessons=knowledge_form == "context")
+    if costs and warning:
+        print(f"cpsdsl: warning: {warning}", file=sys.stderr)
     return p
 
 
@@ -236,7 +237,7 @@ def cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("runs") / f"{model.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     if args.knowledge and not Path(args.knowledge, LEARNED_DOMAIN).is_file():
         raise InputError(f"{args.knowledge}: not a run directory (no domain.learned.pddl)")
-    _planner(args.planner, costs=True)
+    _planner(args.planner, costs=True, knowledge_form=args.knowledge_form)
     if args.validate:
         _val()
     recording = _recording(args) if args.record else _no_recording(args)
@@ -286,7 +287,7 @@ def cmd_campaign(args) -> int:
             raise InputError(f"{spec}: `{model.name}` has no novelty `{world}` "
                              f"(its worlds: original, {', '.join(n.name for n in model.novelties) or 'none'})")
         steps.append((model, None if world == "original" else world or model.default_novelty()))
-    _planner(args.planner, costs=True)
+    _planner(args.planner, costs=True, knowledge_form=args.knowledge_form)
     opts = Options(seed=args.seed, strategy=args.strategy, planner=args.planner, knowledge_form=args.knowledge_form)
     try:
         rows = campaign(steps, args.out, options=opts, backend=args.backend, rules=args.rules, knowledge=args.knowledge)

@@ -126,6 +126,8 @@ def test_up_engines_plan_the_learned_domain_with_its_costs(learned):
     assert opt.solve(d, p, validate=True).cost == fd.cost == 71  # the cheap press, then the seven steps
     sat = resolve("up:fast-downward", costs=True)
     assert not sat.optimal and "not known to return cost-optimal plans" in sat.warning()
+    # what it warns of is true of the knowledge form: lessons are preconditions it follows, costs are not
+    assert "followed with --knowledge" in sat.warning() and "in its knowledge" in sat.warning(lessons=False)
     assert sat.solve(d, p).cost >= fd.cost
 
 
@@ -164,6 +166,7 @@ def test_lama_solves_heavy_cover_and_every_episode_leaves_its_plan(tmp_path):
                "fd:lama", "--validate", "--json", "--out", tmp_path)
     assert r.returncode == 0, r.stderr
     assert "fd:lama is not known to return cost-optimal plans" in r.stderr
+    assert "its lessons, written as preconditions, are followed with --knowledge" in r.stderr
     summary = json.loads(r.stdout)
     assert summary["solved"] and summary["planner"] == "fd:lama"
     episodes = records(tmp_path, "episode")

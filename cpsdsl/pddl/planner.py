@@ -130,12 +130,17 @@ class Planner:
             validate_plan(domain_text, problem_text, known)
         return known
 
-    def warning(self) -> str | None:
-        """Why the agent may do worse with this planner, or None."""
+    def warning(self, lessons: bool = True) -> str | None:
+        """Why the agent may do worse with this planner, or None.  `lessons`: the run writes its
+        knowledge as learned preconditions (cps/lessons.py), which any planner follows once loaded
+        with --knowledge; within the run that finds a variant, only its cost prefers it."""
         if self.optimal:
             return None
-        return (f"{self.name} is not known to return cost-optimal plans: the agent's preference for what "
-                f"worked (a learned variant costs 1, every other action 10) may lose to a failing parent")
+        head = (f"{self.name} is not known to return cost-optimal plans: a learned variant is preferred over its "
+                f"failing parent only by its cost (1, every other action 10)")
+        if lessons:
+            return f"{head} within the run that finds it; its lessons, written as preconditions, are followed with --knowledge"
+        return f"{head}, in this run and in its knowledge (--knowledge-form costs writes no lessons)"
 
     def probe(self) -> None:
         """Solve a one-step task, so that a planner that cannot run at all (a typo in a search
