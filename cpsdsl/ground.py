@@ -17,7 +17,7 @@ import itertools
 import math
 from dataclasses import dataclass, field
 
-from .catalog import WORKSPACE_M
+from .catalog import COLORS, WORKSPACE_M
 from .layout import aabb, nominal_poses
 from .relations import MEASURES, ON_TABLE_TOL_M, RELATIONS, STEP_M
 from .model import (
@@ -55,6 +55,26 @@ class Body:
 
 
 @dataclass(frozen=True)
+class Look:
+    """What the camera tells of an entity beyond its box: its shape's kind and its colour, as
+    the word of the catalog's colours nearest its RGB (`relations.colored`, `shaped`)."""
+
+    shape: str
+    color: str
+
+
+def color_word(rgba) -> str:
+    """The named colour (catalog.COLORS) nearest `rgba` in RGB: what the camera calls it."""
+    return min(COLORS, key=lambda n: (sum((a - b) ** 2 for a, b in zip(COLORS[n][:3], rgba[:3])), n))
+
+
+def looks(model: Model) -> dict[str, Look]:
+    """Every entity's Look in `model` (a world: a repainted entity looks repainted), what each
+    backend reports in `Snapshot.looks`."""
+    return {e.name: Look(e.shape.kind, color_word(e.color)) for e in model.entities}
+
+
+@dataclass(frozen=True)
 class Snapshot:
     """Everything perception reports about one instant of the world."""
 
@@ -69,6 +89,7 @@ class Snapshot:
     locations: dict[str, tuple[float, float]]  # name -> (x, y), on the table top
     regions: dict[str, tuple[float, float, float, float]]  # name -> (x0, y0, x1, y1)
     joint_ranges: dict[tuple[str, str], tuple[float, float]] = field(default_factory=dict)  # (entity, joint) -> limits
+    looks: dict[str, Look] = field(default_factory=dict)  # entity -> its shape's kind and colour word
 
 
 # No body of a sane simulation is farther than this from the arm's base: both lie within
@@ -126,6 +147,7 @@ def nominal_snapshot(model: Model) -> Snapshot:
         locations={loc.name: (loc.x, loc.y) for loc in model.locations},
         regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in model.regions},
         joint_ranges=joint_ranges(model),
+        looks=looks(model),
     )
 
 

@@ -18,6 +18,8 @@ Argument kinds:
   "other"   an entity or the word `robot`
   "number"  a number (metres unless the relation says otherwise)
   "joint"   a joint's name, of the entity given as the first argument
+  "color"   a colour's name (catalog.COLORS)
+  "shape"   a shape's kind (catalog.SHAPES)
 
 Every implementation gets the first argument's body (an entity that is gone
 satisfies no relation and has no measure), the argument values and the snapshot.
@@ -227,7 +229,23 @@ RELATIONS: dict[str, Relation] = {
         ("entity", "number"),
         "the entity's centre is at least d (m) away from where it was at the start of the episode",
         "moved(o, 0.02)", _moved, _moved_margin),
+    "colored": Relation(
+        ("entity", "color"),
+        "the camera sees the entity in that colour: the named colour nearest its RGB is this one",
+        "colored(o, red)", lambda body, args, snap: _looks(snap, args[0], "color") == args[1],
+        lambda body, args, snap: 0.0 if _looks(snap, args[0], "color") == args[1] else -STEP_M),
+    "shaped": Relation(
+        ("entity", "shape"),
+        "the entity's shape is of that kind (`box`, `cylinder`, `button`, ...), as the camera tells shapes apart",
+        "shaped(o, box)", lambda body, args, snap: _looks(snap, args[0], "shape") == args[1],
+        lambda body, args, snap: 0.0 if _looks(snap, args[0], "shape") == args[1] else -STEP_M),
 }
+
+
+def _looks(snap, name: str, what: str) -> str | None:
+    """The colour word or shape kind perception reports of an entity (`Snapshot.looks`), or None."""
+    look = snap.looks.get(name)
+    return None if look is None else getattr(look, what)
 
 
 def _distance(body, args, snap) -> float | None:
@@ -261,6 +279,12 @@ MEASURES: dict[str, Measure] = {
         ("entity", "place"), "m",
         "3-D distance between the entity's centre and a place (locations lie on the table top)",
         "distance(o, loc_a) > 0.2", _distance),
+    **{f"position_{axis}": Measure(
+        ("entity",), "m",
+        f"{axis} of the entity's centre, in the scenario's coordinates (those of `location` and `at (x, y)`), "
+        f"as the camera sees it",
+        f"position_{axis}(o) > 0.4" if axis == "x" else f"position_{axis}(o) < 0",
+        lambda body, args, snap, i=i: body.pos[i]) for i, axis in enumerate("xy")},
     "height": Measure(
         ("entity",), "m",
         "height of the entity's centre above the table top (negative once fallen off)",

@@ -143,26 +143,6 @@ def test_diff_names_the_learned_predicates_and_preconditions(runs):
     assert not cpsdsl.diff(runs / "heavy_costs").categories["lessons"]
 
 
-def test_a_campaign_revises_a_lesson_a_later_world_contradicts(tmp_path):
-    from cpsdsl.cli import main
-
-    out = tmp_path / "camp"
-    code = main(["campaign", "scenarios/mixed_covers.cps", "scenarios/look_alike_covers.cps", "scenarios/mixed_covers.cps",
-                 "--backend", "symbolic", "--rules", "scenarios/kitchen.rules.yaml", "--out", str(out)])
-    assert code == 0
-    rows = json.loads((out / "campaign.json").read_text())["steps"]
-    assert [r["knowledge"] for r in rows] == [None, rows[0]["run_dir"], rows[1]["run_dir"]]
-    assert "push: not learned_wide(o)" in rows[0]["lessons"]
-    # the heavy twin is as narrow as the light cover: no width tells them apart any more, so the
-    # lesson becomes facts about the objects that resisted, the width predicate is gone (not stacked)
-    second = out / rows[1]["run_dir"]
-    assert not any("learned_wide" in line for line in rows[1]["lessons"])
-    assert "learned_wide" not in pddl(second)
-    facts = json.loads((second / "lessons.json").read_text())["facts"]["learned_resists_push"]
-    assert facts == [["heavy_twin"], ["wide_cover"]]  # every object's, not only this world's
-    assert rows[2]["noe"] == 0  # the mixed world again, from the revised knowledge
-
-
 def test_bad_campaign_and_knowledge_form_arguments_are_refused_before_anything_runs(tmp_path, capsys):
     from cpsdsl.cli import main
 

@@ -157,6 +157,8 @@ RELATION_CASES = {
     "visible": ("visible(o)", m.GRel("visible", (m.Var("o"),))),
     "lifted": ("lifted(o, 0.03)", m.GRel("lifted", (m.Var("o"), m.Num(0.03)))),
     "moved": ("moved(o, 0.02)", m.GRel("moved", (m.Var("o"), m.Num(0.02)))),
+    "colored": ("colored(o, red)", m.GRel("colored", (m.Var("o"), m.Str("red")))),
+    "shaped": ("shaped(o, cylinder)", m.GRel("shaped", (m.Var("o"), m.Str("cylinder")))),
 }
 
 
@@ -197,6 +199,8 @@ def test_support_words_and_region_or_entity_arguments(tmp_path):
         ("joint", "o, plunger", (m.Var("o"), m.Str("plunger"))),
         ("distance", "o, l", (m.Var("o"), m.Var("l"))),
         ("height", "o", (m.Var("o"),)),
+        ("position_x", "o", (m.Var("o"),)),
+        ("position_y", "o", (m.Var("o"),)),
         ("opening", "o, slide", (m.Var("o"), m.Str("slide"))),
         ("size_x", "o", (m.Var("o"),)),
         ("size_y", "o", (m.Var("o"),)),
@@ -212,7 +216,8 @@ def test_each_measure_and_comparison_checks(tmp_path, measure, args, terms, op):
 
 
 def test_measure_cases_cover_the_catalog():
-    assert {"joint", "distance", "height", "opening", "size_x", "size_y", "size_z"} == set(catalog.MEASURES)
+    assert {"joint", "distance", "height", "opening", "position_x", "position_y", "size_x", "size_y",
+            "size_z"} == set(catalog.MEASURES)
 
 
 def test_connectives_quantifiers_and_latched(tmp_path):

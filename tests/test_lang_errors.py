@@ -320,9 +320,20 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\npredicate p(o: item) := visible(o) > 0\n'},
         [
             'm.cpsd:3:25: error: unknown measure `visible`',
-            '  hint: `visible` is true or false, not a number; measures are joint, opening, distance, height, size_x, size_y, size_z',
+            '  hint: `visible` is true or false, not a number; measures are joint, opening, distance, position_x, position_y, height, size_x, size_y, size_z',
         ],
         id='relation_compared',
+    ),
+    pytest.param(
+        {'m.cpsd': 'domain m\ntype item\npredicate p(o: item) := colored(o, gren) or shaped(o, 3)\n'},
+        [
+            "m.cpsd:3:36: error: argument of `colored` must be a colour's name",
+            '  expected one of red, green, blue, white, black, grey, yellow, orange, brown, purple',
+            '  hint: did you mean `green`?',
+            "m.cpsd:3:55: error: argument of `shaped` must be a shape's kind",
+            '  expected one of box, cylinder, plate, button, drawer, door, lever, knob, asset',
+        ],
+        id='colour_and_shape_words',
     ),
     pytest.param(
         {'m.cpsd': 'domain m\ntype item\npredicate p(o: item, l: location) := visible(l)\n'},

@@ -17,9 +17,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cpsdsl import load
+from cpsdsl import catalog, load
 from cpsdsl.cps.executor import margin_text
-from cpsdsl.ground import Body, Observer, Snapshot, nominal_snapshot
+from cpsdsl.ground import Body, Look, Observer, Snapshot, nominal_snapshot
 from cpsdsl.model import Fact
 from cpsdsl.relations import RELATIONS
 
@@ -66,6 +66,8 @@ def snapshots(draw):
         table_top=draw(grid_or_float(0.0, 1.0)),
         locations={"l1": (draw(coord), draw(coord))},
         regions={"r1": tuple(sorted((draw(coord), draw(coord)))) + tuple(sorted((draw(coord), draw(coord))))},
+        looks={n: Look(draw(st.sampled_from(sorted(catalog.SHAPES))), draw(st.sampled_from(sorted(catalog.COLORS))))
+               for n in present if draw(st.booleans())},
     )
 
 
@@ -76,6 +78,8 @@ KIND_VALUES = {
     "support": st.sampled_from(NAMES + ("table", "floor")),
     "other": st.sampled_from(NAMES + ("robot",)),
     "number": grid_or_float(0.0, 0.5),
+    "color": st.sampled_from(sorted(catalog.COLORS)),
+    "shape": st.sampled_from(sorted(catalog.SHAPES)),
 }
 
 

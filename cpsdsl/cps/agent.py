@@ -121,6 +121,7 @@ class Agent:
     def run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact]):
         """Execute one action in the world: (skill result, atoms after, the executor's verdict)."""
         base = self.kb.base_action(k)
+        looked = lessons.look(self.world, args)  # the evidence of a lesson: its arguments as they were before
         result = self.world.execute(base, k.base_args(base, args), k.setting())
         try:
             after = self.world.observe()
@@ -130,7 +131,7 @@ class Agent:
         effects = ground_literals(k.eff, tuple(p.name for p in k.params), args)
         verdict = judge(effects, before, after, result.ok, result.message)
         undone = any(set(f.args) & set(args) for f in verdict.unexpected.deleted)
-        self.seen.append(lessons.Seen(k, args, before, verdict.ok and not undone))
+        self.seen.append(lessons.Seen(k, args, before, verdict.ok and not undone, looked))
         return result, after, verdict
 
     def margins(self, literals) -> list[dict]:
@@ -500,11 +501,13 @@ class Agent:
                                precondition=literal_text(lit), parent=k.parent)
                 self._emit("revised", action=k.name, precondition=literal_text(lit))
 
-    def teach(self, snapshot) -> None:
+    def teach(self, snapshot) -> dict[str, str]:
         """Write what this run learned into K as preconditions and facts (cps/lessons.py), unless
-        the paper's cost-only knowledge is asked for (`knowledge_form`)."""
+        the paper's cost-only knowledge is asked for (`knowledge_form`); the discoveries kept once
+        (merged name -> kept name)."""
         if self.opt.knowledge_form == "context":
-            lessons.teach(self.kb, self.seen, self.resolutions, snapshot)
+            return lessons.teach(self.kb, self.seen, self.resolutions, snapshot)
+        return {}
 
     def summary(self) -> dict:
         t = self.t

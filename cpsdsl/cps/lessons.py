@@ -11,10 +11,15 @@ its arguments, whether it did what it says.  The context is, in this order:
 
 1. an existing predicate over the action's arguments that holds wherever the
    parent failed and nowhere it worked, or the reverse (`incubate.distinguishing`);
-2. a predicate *invented* from what the camera sees of the arguments (their
-   bounding boxes, `size_x/y/z`): the single threshold with the widest margin
-   between the entities the parent failed on and those it worked on, e.g.
-   `predicate learned_wide(o: item) := size_x(o) >= 0.11`;
+2. a predicate *invented* from what the camera and the joints' encoders report of
+   the arguments just before the action ran (FEATURES: sizes, shape kind, colour,
+   position, height, joint positions; never mass or friction): the simplest
+   separator of the cases where the parent failed from those where it worked, one
+   threshold or one equality on one feature, else a conjunction of two, e.g.
+   `predicate learned_wide(o: item) := size_x(o) >= 0.11`.  What an object is (its
+   size, shape, colour) comes before where it stands or how it is set: a state
+   separates only more than one object, or one object in two states, since one
+   object that failed where it stood is a fact about that object;
 3. where nothing perceivable separates them (or the parent never worked), an
    object-level fact, `learned_resists_push(cover)`: knowledge about that object,
    not about a kind.
@@ -29,38 +34,93 @@ world contradicts is revised, not stacked (`cpsdsl campaign`).
 
 from __future__ import annotations
 
+import itertools
 import json
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-from ..ground import Observer, Snapshot
+from ..ground import Observer, Snapshot, WorldDiverged
 from ..io import read_input
-from ..model import LOCATION_TYPE, Fact, GCompare, Literal, Model, Param, Predicate, Var
+from ..model import LOCATION_TYPE, Fact, GAnd, GCompare, GRel, Literal, Model, Param, Predicate, Str, Var
 from ..provenance import PREDICATE_PREFIX as PREFIX
 from .executor import literal_text, parse_literal
 from .incubate import context_of, distinguishing
 
-# the perceivable features an invented predicate may compare: measure, and the word for above / below
 MAX_EVIDENCE_BYTES = 64 * 2**20  # lessons.json: every execution a run saw (about 1 KB each)
-FEATURES = (("size_x", "wide", "narrow"), ("size_y", "deep", "shallow"), ("size_z", "thick", "thin"))
+
+
+@dataclass(frozen=True)
+class Feature:
+    """A perceivable feature an invented predicate may compare: a measure of the language
+    (with the words for above / below a threshold) or a word a relation compares with
+    (`colored`, `shaped`).  `state`: where the entity is or how it is set, not what it is."""
+
+    key: str  # in a Case's features: a measure's name, `joint:NAME`, `color` or `shape`
+    group: int  # the order of preference of what an invented predicate compares (simplest first)
+    above: str = ""
+    below: str = ""
+    state: bool = False
+
+    def atom(self, var: Var, op: str, value) -> GCompare | GRel:
+        """The grounding `var`'s feature OP value (op `==` for a word)."""
+        if self.key in RELATION_OF:
+            return GRel(RELATION_OF[self.key], (var, Str(value)))
+        if self.key.startswith("joint:"):
+            return GCompare("joint", (var, Str(self.key[len("joint:"):])), op, value)
+        return GCompare(self.key, (var,), op, value)
+
+    def word(self, op: str, value) -> str:
+        """The word the invented predicate is named with."""
+        if self.key in RELATION_OF:
+            return f"looks_{value}" if self.key == "color" else str(value)
+        return self.above if op == ">=" else self.below
+
+
+RELATION_OF = {"color": "colored", "shape": "shaped"}
+FEATURES = {f.key: f for f in (
+    Feature("size_x", 0, "wide", "narrow"), Feature("size_y", 0, "deep", "shallow"), Feature("size_z", 0, "thick", "thin"),
+    Feature("shape", 1), Feature("color", 2),
+    Feature("position_x", 3, "far", "near", True), Feature("position_y", 3, "left", "right", True),
+    Feature("height", 3, "high", "low", True))}
+
+
+def feature(key: str) -> Feature:
+    """FEATURES' entry, or a joint's position (`joint:NAME`, a state)."""
+    if key.startswith("joint:"):
+        j = key[len("joint:"):]
+        return FEATURES.get(key) or Feature(key, 4, f"{j}_high", f"{j}_low", True)
+    return FEATURES[key]
 
 
 @dataclass(frozen=True)
 class Seen:
     """One execution of an action of Σ: the controller that ran (its KAction), on which
-    step arguments, from which atoms, and whether it did what its PDDL says without
-    undoing an atom over its arguments (a push that throws the cover out of reach)."""
+    step arguments, from which atoms and what was perceived of its arguments (`look`), and
+    whether it did what its PDDL says without undoing an atom over its arguments (a push
+    that throws the cover out of reach)."""
 
     action: object  # a cps.kb.KAction (a babbled variant is one too, with its own setting)
     args: tuple[str, ...]
     before: frozenset[Fact]
     ok: bool
+    looked: dict = field(default_factory=dict)  # argument -> its features (`perceived`), as it was before
+
+
+def look(world, args) -> dict[str, dict]:
+    """What perception reports of each of `args` that is an entity, now: the features of `perceived`
+    (nothing if the world is no longer physical: nothing is concluded from it)."""
+    try:
+        snap = world.snapshot()
+    except WorldDiverged:
+        return {}
+    return {a: perceived(snap, a) for a in args if a in snap.bodies}
 
 
 @dataclass(frozen=True)
 class LearnedPredicate:
     """A predicate the learner added to the domain: invented (a grounding the later run
-    evaluates on its world's snapshot) or object-level (`grounding` None, its `facts`)."""
+    evaluates on its world's snapshot), object-level (`grounding` None, its `facts`), or both:
+    a kind and the objects it holds of by name (the exceptions a later world taught)."""
 
     name: str
     params: tuple[Param, ...]
@@ -70,25 +130,39 @@ class LearnedPredicate:
     def text(self) -> str:
         """The declaration in the scenario language (learned.cpsd)."""
         params = ", ".join(f"{p.name}: {p.type}" for p in self.params)
-        g = self.grounding
-        return f"predicate {self.name}({params}) := {g.measure}({', '.join(a.name for a in g.args)}) {g.op} {g.value:g}"
+        items = self.grounding.items if isinstance(self.grounding, GAnd) else (self.grounding,)
+        return f"predicate {self.name}({params}) := {' and '.join(map(_atom_text, items))}"
 
     def holds(self, snapshot: Snapshot | None, world: Model) -> frozenset[Fact]:
         """Its ground facts in `world`: the object-level ones of its objects, or the grounding
         evaluated on `snapshot` by the grounding code every predicate is evaluated with."""
-        if self.grounding is None:
-            objects = world.objects()
-            return frozenset(Fact(self.name, args) for args in self.facts if all(a in objects for a in args))
-        if snapshot is None:
-            return frozenset()
+        objects = world.objects()
+        listed = frozenset(Fact(self.name, args) for args in self.facts if all(a in objects for a in args))
+        if self.grounding is None or snapshot is None:
+            return listed
         only = replace(world, predicates=(Predicate(self.name, self.params, self.grounding),))
-        return Observer(only).observe(snapshot)
+        return listed | Observer(only).observe(snapshot)
 
 
-def features(snapshot: Snapshot) -> dict[str, dict[str, float]]:
-    """Entity -> what the camera sees of it: each measure of FEATURES."""
-    return {name: {m: round(b.hi[i] - b.lo[i], 6) for i, (m, _, _) in enumerate(FEATURES)}
-            for name, b in snapshot.bodies.items()}
+def _atom_text(g: GCompare | GRel) -> str:
+    """One comparison or relation of an invented grounding, as the scenario language writes it."""
+    args = ", ".join(a.name if isinstance(a, Var) else a.value for a in g.args)
+    if isinstance(g, GRel):
+        return f"{g.name}({args})"
+    return f"{g.measure}({args}) {g.op} {g.value:g}"
+
+
+def perceived(snap: Snapshot, name: str) -> dict[str, float | str]:
+    """Every feature of an entity present in `snap`: its box's sizes, its centre's position and
+    height, its joints' positions, its shape's kind and colour word."""
+    b = snap.bodies[name]
+    out: dict[str, float | str] = {f"size_{a}": round(b.hi[i] - b.lo[i], 6) for i, a in enumerate("xyz")}
+    out.update(position_x=round(b.pos[0], 6), position_y=round(b.pos[1], 6), height=round(b.pos[2] - snap.table_top, 6))
+    out.update({f"joint:{j}": round(q, 6) for (e, j), q in sorted(snap.joints.items()) if e == name})
+    look_ = snap.looks.get(name)
+    if look_ is not None:
+        out.update(shape=look_.shape, color=look_.color)
+    return out
 
 
 def same_controller(a, b) -> bool:
@@ -115,27 +189,30 @@ class Case:
     @staticmethod
     def from_json(d: dict) -> "Case":
         return Case(tuple(d["entities"]), frozenset(map(parse_literal, d["context"])),
-                    tuple(tuple(sorted((str(k), float(v)) for k, v in f.items())) for f in d["features"]), bool(d["ok"]))
+                    tuple(tuple(sorted((str(k), v if isinstance(v, str) else float(v)) for k, v in f.items()))
+                          for f in d["features"]), bool(d["ok"]))
 
 
 def record(kb, seen: list[Seen], snapshot: Snapshot | None) -> None:
-    """Add to `kb.cases` every execution of an action of the original domain with its own setting."""
-    seen_features = features(snapshot) if snapshot is not None else {}
+    """Add to `kb.cases` every execution of an action of the original domain with its own setting,
+    with its arguments' features as they were before it (else as the run's first snapshot saw them)."""
+    first = {n: perceived(snapshot, n) for n in snapshot.bodies} if snapshot is not None else {}
     for s in seen:
         parent = kb.actions.get(s.action.base)
         if parent is None or not same_controller(s.action, parent):
             continue
         entities = tuple(a for a, p in zip(s.args, parent.params) if p.type != LOCATION_TYPE)
         case = Case(entities, context_of(s.before, parent, s.args, kb.model),
-                    tuple(tuple(sorted(seen_features.get(e, {}).items())) for e in entities), s.ok)
+                    tuple(tuple(sorted((s.looked.get(e) or first.get(e, {})).items())) for e in entities), s.ok)
         kb.cases.setdefault(parent.name, []).append(case)
 
 
-def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> None:
+def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[str, str]:
     """Write into `kb` what this run and the runs its knowledge came from teach: for each parent
     of a focused discovery that resolved a failure now or carries a lesson from before, the
     preconditions of the parent and its discoveries, recomputed from all the cases (a lesson
-    contradicted by new evidence is revised, not stacked), and the learned predicates they use."""
+    contradicted by new evidence is revised, not stacked), and the learned predicates they use.
+    Returns the discoveries revision made twins of another, each with the name it is kept as."""
     record(kb, seen, snapshot)
     fixed = {n for fixes in resolutions for n in fixes} | {a for a, _ in kb.lessons}
     discoveries: dict[str, list] = {}
@@ -168,65 +245,141 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> None:
             if kb.add_precondition(action, x):
                 kb.lessons += ((action, x),)
     now = {n for fixes in resolutions for n in fixes}
+    merged: dict[str, str] = {}
     for parent_name, names in sorted(discoveries.items()):
-        _merge_twins(kb, sorted(names, key=lambda n: (n not in now, n)))
+        merged.update(_merge_twins(kb, sorted(names, key=lambda n: (n not in now, n))))
+    return merged
 
 
-def _merge_twins(kb, names: list[str]) -> None:
+def _merge_twins(kb, names: list[str]) -> dict[str, str]:
     """Discoveries that revision made the same action (one controller, one context: an earlier
-    run's and this run's find of one setting) are kept once, the first of `names`."""
-    kept = []
+    run's and this run's find of one setting) are kept once, the first of `names`; returns each
+    dropped one's kept twin."""
+    kept, merged = [], {}
     for n in names:
-        if any(kb[n].same_as(kb[k]) for k in kept):
+        twin = next((k for k in kept if kb[n].same_as(kb[k])), None)
+        if twin is not None:
             del kb.actions[n]
             kb.lessons = tuple(x for x in kb.lessons if x[0] != n)
+            merged[n] = twin
         else:
             kept.append(n)
+    return merged
 
 
 def context(kb, parent, failed: list[Case], worked: list[Case]):
     """The literal over `parent`'s parameters that holds where it failed and not where it worked,
-    and the learned predicate it needs (None for an existing one); None if nothing can be said."""
+    and the learned predicate it needs (None for an existing one); None if nothing can be said.
+
+    Where no one separator holds of every failure (a later world's exception to an earlier
+    lesson: a heavy cover as narrow as the light one), the lesson is revised, not lost: the
+    separator of the most entities that failed is kept for them, and the others are listed
+    by name in the same predicate (a kind and its exceptions), so a new entity of the kind is
+    still recognised."""
     found = distinguishing([c.context for c in failed], [c.context for c in worked])
     if found:
         return found[0], None
     positions = [i for i, p in enumerate(parent.params) if p.type != LOCATION_TYPE]
     if not positions:
         return None
-    invented = invent(kb, parent, positions, failed, worked)
-    if invented is not None:
-        return invented
+    sep = separator(parent, positions, failed, worked)
+    if sep is not None:
+        return _learned(kb, *sep)
     bad, good = {c.entities for c in failed}, {c.entities for c in worked}
-    if bad & good:
-        return None  # the same entities worked and failed: nothing about them tells the two apart
     params = tuple(parent.params[i] for i in positions)
-    name = kb.free_name(f"{PREFIX}resists_{parent.name}", params)
-    return Literal(name, tuple(p.name for p in params)), LearnedPredicate(name, params, facts=frozenset(bad))
-
-
-def invent(kb, parent, positions: list[int], failed: list[Case], worked: list[Case]):
-    """The single-feature threshold with the widest relative margin that puts every entity the
-    parent failed on on one side and every one it worked on on the other (one argument at a
-    time, in FEATURES order on a tie); None if none does, or nothing worked to compare with."""
-    best = None
-    for i, pos in enumerate(positions):
-        for measure, above, below in FEATURES:
-            bv = [dict(c.features[i]).get(measure) for c in failed]
-            gv = [dict(c.features[i]).get(measure) for c in worked]
-            if not gv or None in bv + gv:
-                continue
-            for lo, hi, op, word in ((max(gv), min(bv), ">=", above), (max(bv), min(gv), "<=", below)):
-                if hi > lo:
-                    margin = (hi - lo) / hi
-                    if best is None or margin > best[0]:
-                        best = (margin, pos, measure, op, round((lo + hi) / 2, 4), word)
-    if best is None:
+    listed = frozenset(bad - good)  # an entity that worked and failed: nothing about it tells the two apart
+    if not listed:
         return None
-    _, pos, measure, op, threshold, word = best
-    p = parent.params[pos]
-    grounding = GCompare(measure, (Var(p.name),), op, threshold)
-    name = kb.free_name(f"{PREFIX}{word}", (p,), grounding)
-    return Literal(name, (p.name,)), LearnedPredicate(name, (p,), grounding)
+    word = f"resists_{parent.name}"
+    kind = _kind(parent, positions, failed, worked) if len(bad) <= MAX_KIND_ENTITIES else None
+    if kind is not None and kind[1] == params:
+        part, _, grounding, what = kind
+        return _learned(kb, params, grounding, f"{what}_or_{word}", listed - part)
+    return _learned(kb, params, None, word, listed)
+
+
+MAX_KIND_ENTITIES = 8  # a kind for part of the failures is looked for among at most 2**8 subsets
+
+
+def _kind(parent, positions: list[int], failed: list[Case], worked: list[Case]):
+    """(the entities it covers, params, grounding, word) of the separator of the most entities the parent
+    failed on (then the first in name order) from every case it worked in; None if none does."""
+    bad = sorted({c.entities for c in failed})
+    for size in range(len(bad) - 1, 0, -1):
+        for part in itertools.combinations(bad, size):
+            sep = separator(parent, positions, [c for c in failed if c.entities in part], worked)
+            if sep is not None:
+                return frozenset(part), *sep
+    return None
+
+
+def _learned(kb, params, grounding, word: str, facts: frozenset = frozenset()):
+    """The literal and the learned predicate `word` names (a free name: not one of another meaning)."""
+    name = kb.free_name(PREFIX + word, params, grounding)
+    return Literal(name, tuple(p.name for p in params)), LearnedPredicate(name, params, grounding, facts)
+
+
+def separator(parent, positions: list[int], failed: list[Case], worked: list[Case]):
+    """The simplest separator of the cases where the parent failed from those where it worked, as
+    (params, grounding, word) of a predicate that holds where it failed: one threshold or equality
+    on one feature, else a conjunction of two (a condition on one feature excludes some of the
+    worked cases, two of them all); among those of one size, what an entity is before its state
+    (position, joints: only over more than one entity, or one entity in two states), then
+    FEATURES' order, then the widest relative margin.  None if none does, or nothing worked."""
+    if not worked:
+        return None
+    atoms = [a for i, pos in enumerate(positions) for a in _atoms(i, pos, failed, worked)]
+    whole = frozenset(range(len(worked)))
+    allowed = [(a,) for a in atoms if a[5] == whole and _believed(a, failed, worked)]
+    if not allowed:
+        allowed = [(a, b) for n, a in enumerate(atoms) for b in atoms[n + 1:]
+                   if a[5] | b[5] == whole and _believed(a, failed, worked) and _believed(b, failed, worked)]
+    if not allowed:
+        return None
+    best = min(allowed, key=lambda c: (max(a[0].state for a in c), max(a[0].group for a in c), -min(a[4] for a in c),
+                                       [(a[1], a[0].key, a[2]) for a in c]))
+    params = tuple(dict.fromkeys(parent.params[a[1]] for a in best))
+    items = tuple(a[0].atom(Var(parent.params[a[1]].name), a[2], a[3]) for a in best)
+    return params, items[0] if len(items) == 1 else GAnd(items), "_and_".join(a[0].word(a[2], a[3]) for a in best)
+
+
+def _atoms(i: int, pos: int, failed: list[Case], worked: list[Case]):
+    """Each condition on one feature of argument `i` (step position `pos`) that holds in every
+    failed case and excludes some worked one: (feature, pos, op, value, margin, excluded worked
+    cases).  A threshold lies midway between the failed cases' extreme and the nearest worked
+    value beyond it (rounded, and kept only if it still separates); a word is the one they share."""
+    bad = [dict(c.features[i]) for c in failed]
+    good = [dict(c.features[i]) for c in worked]
+    keys = sorted(set.intersection(*(set(f) for f in bad + good)), key=lambda k: (feature(k).group, k))
+    for key in keys:
+        f = feature(key)
+        bv, gv = [x[key] for x in bad], [x[key] for x in good]
+        if any(isinstance(v, str) for v in bv + gv):
+            if len(set(bv)) == 1 and all(isinstance(v, str) for v in bv):
+                out = frozenset(n for n, v in enumerate(gv) if v != bv[0])
+                if out:
+                    yield f, pos, "==", bv[0], 1.0, out
+            continue
+        for op, edge, beyond in ((">=", min(bv), [g for g in gv if g < min(bv)]),
+                                 ("<=", max(bv), [g for g in gv if g > max(bv)])):
+            if not beyond:
+                continue
+            near = max(beyond) if op == ">=" else min(beyond)
+            t = round((edge + near) / 2, 4)
+            holds = (lambda v, t=t, op=op: v >= t if op == ">=" else v <= t)
+            out = frozenset(n for n, g in enumerate(gv) if not holds(g))
+            if all(holds(v) for v in bv) and out:
+                yield f, pos, op, t, abs(edge - near) / max(abs(edge), abs(near)), out
+
+
+def _believed(atom, failed: list[Case], worked: list[Case]) -> bool:
+    """Is a separator on this feature knowledge about a kind?  What an entity is, always; a state
+    (where it stands, how its joints are set) only over more than one entity that failed, or one
+    entity seen failing and working in two states."""
+    if not atom[0].state:
+        return True
+    bad = {c.entities for c in failed}
+    return len(bad) > 1 or bool(bad & {c.entities for c in worked})
 
 
 def evidence_json(kb) -> dict:
@@ -234,7 +387,7 @@ def evidence_json(kb) -> dict:
     so a later run with this knowledge revises them on all the evidence."""
     return {"format": 1, "lessons": [[a, literal_text(lit)] for a, lit in kb.lessons],
             "cases": {a: [c.as_json() for c in cs] for a, cs in sorted(kb.cases.items())},
-            "facts": {p.name: sorted(map(list, p.facts)) for p in kb.predicates.values() if p.grounding is None}}
+            "facts": {p.name: sorted(map(list, p.facts)) for p in kb.predicates.values() if p.facts}}
 
 
 def read_evidence(path: Path) -> tuple[tuple, dict, dict]:
@@ -262,10 +415,11 @@ def module_text(kb) -> str | None:
         if p.grounding is not None:
             lines.append(p.text())
     for p in preds:
-        if p.grounding is None:
+        if p.facts:
             facts = ", ".join(f"{p.name}({', '.join(a)})" for a in sorted(p.facts))
-            lines.append(f"# object-level (nothing perceivable told them from where the action worked, or it never "
-                         f"worked): {facts}")
+            also = "also, of objects by name" if p.grounding is not None else "object-level"
+            lines.append(f"# {also} (nothing perceivable told them from where the action worked, or it never "
+                         f"worked; problem.learned.pddl and lessons.json state them): {facts}")
     return "\n".join(lines) + "\n"
 
 

@@ -85,7 +85,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
         if recorder is not None:
             recorder.abort()  # a clip cut short is not kept (nothing, if the run ended)
         world.close()
-    agent.teach(seen)
+    merged = agent.teach(seen)  # a discovery kept once is named by its twin in the learned domain
+    summary["success_actions"] = sorted({merged.get(n, n) for n in summary["success_actions"]})
     kb.ground(seen, world_model)
     summary["novelty"] = world_model.novelty
     summary["wall_s"] = time.perf_counter() - start
@@ -244,7 +245,7 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         if strangers:
             raise InputError(f"{run_dir / LESSONS}: lessons of `{strangers[0]}`, which {domain_file.name} does not have")
         for name, known in facts.items():  # every object's, not only those of the world problem.learned.pddl was of
-            if name in kb.predicates and kb.predicates[name].grounding is None:
+            if name in kb.predicates:
                 kb.learn_predicate(replace(kb.predicates[name], facts=known))
     missing = [x.name for x in model.actions if x.name not in kb.actions]
     if missing:

@@ -20,7 +20,7 @@ import numpy as np
 import pybullet as p
 
 from .. import layout
-from ..ground import Body, Snapshot, joint_ranges
+from ..ground import Body, Snapshot, joint_ranges, looks
 from ..relations import ON_TABLE_TOL_M
 from ..model import Model
 from .scene import Scene
@@ -58,6 +58,7 @@ class Perception:
         self.locations = {loc.name: (loc.x, loc.y) for loc in model.locations}
         self.regions = {r.name: (r.x0, r.y0, r.x1, r.y1) for r in model.regions}
         self.joint_ranges = joint_ranges(model)
+        self.looks = looks(model)  # the scene's bodies are built in these shapes and colours
         self._links = {
             name: tuple(range(-1, p.getNumJoints(b, physicsClientId=self.client))) for name, b in scene.bodies.items()
         }
@@ -153,6 +154,7 @@ class Perception:
             locations=self.locations,
             regions=self.regions,
             joint_ranges=self.joint_ranges,
+            looks=self.looks,
         )
 
     def box_axes(self, name: str, link: int = -1) -> list[tuple[float, float, float]] | None:

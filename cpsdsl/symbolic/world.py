@@ -53,7 +53,7 @@ import math
 from dataclasses import dataclass
 
 from .. import catalog, layout
-from ..ground import Body, Observer, Snapshot, WorldDiverged, joint_ranges
+from ..ground import Body, Observer, Snapshot, WorldDiverged, joint_ranges, looks
 from ..model import Action, Model
 from ..world import Observed, SkillResult, check_skills, controller_values, roles
 from ..relations import ON_TABLE_TOL_M, REACH_M
@@ -105,6 +105,7 @@ class SymbolicWorld(Observed):
             self.pos[name] = (poses[name].x, poses[name].y, poses[name].z)
             self.support[name] = poses[name].support
         self.joints = {key: 0.0 for key in joint_ranges(model)}
+        self._looks = looks(model)
         self._touching: frozenset[str] = frozenset()  # entities the gripper touches (only while a skill runs)
         self.observer = Observer(model)
         self._start = dict(self.pos)
@@ -129,7 +130,7 @@ class SymbolicWorld(Observed):
             robot_base=(self.model.robot.x, self.model.robot.y), table_top=self.model.table.height,
             locations={loc.name: (loc.x, loc.y) for loc in self.model.locations},
             regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in self.model.regions},
-            joint_ranges=joint_ranges(self.model))
+            joint_ranges=joint_ranges(self.model), looks=self._looks)
 
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
         si = controller_values(self.model, action, settings)

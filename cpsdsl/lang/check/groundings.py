@@ -165,9 +165,24 @@ def _relation_args(ck: Checker, name: ast.Name, args, kinds, env) -> tuple[m.Ter
     for arg, kind in zip(args, kinds):
         if kind == "joint":
             out.append(_joint_arg(ck, name.value, arg, out[0], env))
+        elif kind in WORDS:
+            out.append(_word_arg(ck, name.value, arg, kind))
         else:
             out.append(_relation_arg(ck, name.value, arg, kind, env))
     return tuple(out)
+
+
+WORDS = {"color": ("a colour's name", catalog.COLORS), "shape": ("a shape's kind", catalog.SHAPES)}
+
+
+def _word_arg(ck: Checker, rel: str, arg, kind: str) -> m.Term:
+    """A word of the catalog a relation compares with (a colour, a shape's kind)."""
+    what, known = WORDS[kind]
+    if isinstance(arg, ast.Number) or arg.value not in known:
+        ck.error(arg.span, f"argument of `{rel}` must be {what}", expected=f"one of {', '.join(known)}",
+                 hint=None if isinstance(arg, ast.Number) else did_you_mean(arg.value, list(known)))
+        return m.Str("")
+    return m.Str(arg.value)
 
 
 def _joint_arg(ck: Checker, rel: str, arg, of: m.Term, env) -> m.Term:

@@ -73,6 +73,7 @@ cases:
   unclosed-brace.cps: {message: "unexpected end of file"}
   unclosed-paren.cps: {message: "this item is incomplete"}
   unit-dimension.cps: {message: "`deg` measures angle, but `rate` is a speed"}
+  unknown-colour.cps: {message: ["argument of `colored` must be a colour's name", "did you mean `red`?"]}
   unknown-joint.cps: {message: ["no shape has a joint `plunge`", "did you mean `plunger`?"]}
   unknown-object.cps: {message: "unknown object `cupp`"}
   unknown-skill.cps: {message: ["unknown skill `teleport`", "expected `motion`, `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`"]}

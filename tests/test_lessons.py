@@ -1,0 +1,150 @@
+"""What the one knowledge writer invents from what the robot perceives (issue 22, cps/lessons.py).
+
+The separators on their own, on cases written out (every feature kind, the conjunction, the
+state guard, the kind with its exceptions, the control where nothing may be invented), then
+runs of the worlds written for each kind (symbolic): the predicate in learned.cpsd that the
+scenario language's checker accepts and `use` loads, its facts in problem.learned.pddl, and the
+learned domain planned right without costs."""
+
+from __future__ import annotations
+
+import pytest
+
+import cpsdsl
+from cpsdsl.cps.kb import KnowledgeBase
+from cpsdsl.cps.lessons import Case, context, separator
+from cpsdsl.cps.run import run_scenario
+from cpsdsl.cps.agent import Options
+from cpsdsl.lang import load
+from cpsdsl.model import GAnd, GCompare, GRel, Str, Var
+from cpsdsl.pddl.dialect import strips_domain, strips_problem
+from cpsdsl.pddl.planner import resolve
+from cpsdsl.pddl.read import read_file
+from cpsdsl.symbolic.rules import load_rules
+from conftest import ROOT, records
+
+KITCHEN = load_rules(ROOT / "scenarios" / "kitchen.rules.yaml")
+BOX = {"size_x": 0.09, "size_y": 0.07, "size_z": 0.02, "shape": "box", "color": "green", "height": 0.09,
+       "position_x": 0.5, "position_y": -0.13}
+
+
+def case(entity, ok, **seen):
+    return Case((entity,), frozenset(), (tuple(sorted({**BOX, **seen}.items())),), ok)
+
+
+@pytest.fixture(scope="module")
+def kb():
+    return KnowledgeBase.from_model(load(ROOT / "scenarios" / "mixed_covers.cps"))
+
+
+def sep(kb, failed, worked):
+    found = separator(kb["push"], [0], failed, worked)
+    return None if found is None else found[1:]
+
+
+def test_one_threshold_on_a_size(kb):
+    assert sep(kb, [case("wide", False, size_x=0.13)], [case("cover", True)]) == (
+        GCompare("size_x", (Var("o"),), ">=", 0.11), "wide")
+
+
+def test_one_equality_on_a_colour_or_a_shape_kind(kb):
+    assert sep(kb, [case("red", False, color="red")], [case("cover", True)]) == (
+        GRel("colored", (Var("o"), Str("red"))), "looks_red")
+    assert sep(kb, [case("can", False, shape="cylinder")], [case("cover", True)]) == (
+        GRel("shaped", (Var("o"), Str("cylinder"))), "cylinder")
+
+
+def test_what_an_entity_is_comes_before_where_it_stands(kb):
+    failed = [case("a", False, size_x=0.13, position_y=0.13), case("b", False, size_x=0.13, position_y=0.2)]
+    assert sep(kb, failed, [case("cover", True)])[1] == "wide"
+
+
+def test_a_conjunction_of_two_where_no_one_feature_separates(kb):
+    failed = [case("heavy", False, size_x=0.13, color="red")]
+    worked = [case("green", True, size_x=0.13), case("small", True, color="red")]
+    assert sep(kb, failed, worked) == (GAnd((GCompare("size_x", (Var("o"),), ">=", 0.11),
+                                             GRel("colored", (Var("o"), Str("red"))))), "wide_and_looks_red")
+
+
+def test_a_place_separates_only_more_than_one_object_or_one_object_in_two_states(kb):
+    one = [case("twin", False, position_y=0.13)]
+    assert sep(kb, one, [case("cover", True)]) is None  # one object where it stood: a fact about it
+    two = one + [case("other", False, position_y=0.2)]
+    assert sep(kb, two, [case("cover", True)]) == (GCompare("position_y", (Var("o"),), ">=", 0.0), "left")
+    joint = [case("drawer", False, **{"joint:slide": 0.2})]  # the same object, failed open and worked closed
+    assert sep(kb, joint, [case("drawer", True, **{"joint:slide": 0.0})]) == (
+        GCompare("joint", (Var("o"), Str("slide")), ">=", 0.1), "slide_high")
+
+
+def test_the_control_nothing_perceivable_separates_the_twins_so_a_fact_about_the_object(kb):
+    lit, pred = context(kb, kb["push"], [case("twin", False, position_y=0.13)], [case("cover", True)])
+    assert pred.grounding is None and pred.facts == {("twin",)} and lit.predicate == "learned_resists_push"
+
+
+def test_a_kind_keeps_its_entities_and_lists_the_exception_by_name(kb):
+    failed = [case("wide_cover", False, size_x=0.13, position_y=0.13), case("heavy_twin", False, position_y=0.13),
+              case("wide_cover", False, size_x=0.13, position_y=-0.13)]
+    worked = [case("cover", True), case("cover", True, position_y=0.13)]
+    lit, pred = context(kb, kb["push"], failed, worked)
+    assert (lit.predicate, pred.grounding, pred.facts) == (
+        "learned_wide_or_resists_push", GCompare("size_x", (Var("o"),), ">=", 0.11), {("heavy_twin",)})
+
+
+def go(name, out, novelty="heavier", knowledge=None, planner="fd:astar(lmcut())"):
+    model = load(ROOT / "scenarios" / f"{name}.cps")
+    return run_scenario(model, novelty, Options(seed=0, planner=planner), out, backend="symbolic",
+                        world_options={"rules": KITCHEN}, knowledge=knowledge)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("invented")
+    for name in ("painted_covers", "three_covers"):
+        assert go(name, root / name)["solved"]
+    return root
+
+
+@pytest.mark.parametrize("name, line, fact", [
+    ("painted_covers", "predicate learned_looks_red(o: item) := colored(o, red)", "(learned_looks_red red_cover)"),
+    ("three_covers", "predicate learned_wide_and_looks_red(o: item) := size_x(o) >= 0.11 and colored(o, red)",
+     "(learned_wide_and_looks_red heavy_lid)"),
+])
+def test_the_invented_predicate_is_written_in_the_language_and_as_pddl_facts(runs, name, line, fact):
+    run = runs / name
+    assert line in (run / "learned.cpsd").read_text().splitlines()
+    problem = (run / "problem.learned.pddl").read_text()
+    assert fact in problem and problem.count(f"({fact[1:].split()[0]} ") == 1  # of the one entity only
+    assert "learned_resists" not in (run / "domain.learned.pddl").read_text()
+    assert fact[1:].split()[0] in {p.name for p in cpsdsl.load(run / "learned.cpsd").predicates}
+
+
+def test_a_scenario_uses_the_learned_module_and_the_checker_evaluates_it(runs, tmp_path):
+    scenario = (ROOT / "scenarios" / "painted_covers.cps").read_text().replace("use kitchen", "use kitchen\nuse learned")
+    scenario = scenario.replace("goal not at(red_cover, loc_a)", "goal learned_looks_red(red_cover) and not at(red_cover, loc_a)")
+    (tmp_path / "uses.cps").write_text(scenario)
+    model = load(tmp_path / "uses.cps", [str(runs / "painted_covers")])
+    from cpsdsl.ground import Observer, nominal_snapshot
+
+    atoms = Observer(model).observe(nominal_snapshot(model.world(None)))
+    assert {f.args for f in atoms if f.predicate == "learned_looks_red"} == {("red_cover",)}
+
+
+@pytest.mark.parametrize("name", ["painted_covers", "three_covers"])
+def test_lama_first_and_pyperplan_plan_the_discovery_only_where_the_parent_failed(runs, name, tmp_path):
+    after = go(name, tmp_path / "after", knowledge=runs / name, planner="fd:lama-first")
+    assert after["solved"] and after["noe"] == 0
+    heavy = {"painted_covers": "red_cover", "three_covers": "heavy_lid"}[name]
+    plan = [s.split("(") for s in records(tmp_path / "after", "episode")[0]["plan"]]
+    assert {a for name, a in plan if a.startswith(f"{heavy},")} and all(
+        (name == "push") != a.startswith(f"{heavy},") for name, a in plan), plan  # the discovery there alone
+    pytest.importorskip("up_pyperplan")
+    d, p = read_file(runs / name / "domain.learned.pddl"), read_file(runs / name / "problem.learned.pddl")
+    steps = resolve("up:pyperplan").solve(strips_domain(d), strips_problem(p, d)).steps
+    assert {s.name == "push" for s in steps if s.args[0] == heavy} == {False}
+    assert {s.name for s in steps if s.args[0] != heavy} == {"push"}
+
+
+def test_same_seed_same_bytes(runs, tmp_path):
+    go("three_covers", tmp_path / "again")
+    for f in ("domain.learned.pddl", "problem.learned.pddl", "learned.cpsd", "lessons.json", "controllers.yaml"):
+        assert (tmp_path / "again" / f).read_bytes() == (runs / "three_covers" / f).read_bytes(), f
