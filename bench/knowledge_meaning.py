@@ -33,6 +33,8 @@ SCENARIOS = {  # name -> (novelty, symbolic rules)
     "heavy_cover": ("heavier", "kitchen"), "light_cover": ("lighter", "kitchen"), "burner": (None, "kitchen"),
     "cluttered_cover": (None, "kitchen"), "mixed_covers": ("heavier", "kitchen"),
     "look_alike_covers": ("heavier", "kitchen"), "tall_block": ("sand", "tall_block"),
+    "painted_covers": ("heavier", "kitchen"), "three_covers": ("heavier", "kitchen"),
+    "mirrored_covers": ("heavier", "kitchen"),
 }
 
 

@@ -56,11 +56,13 @@ class Body:
 
 @dataclass(frozen=True)
 class Look:
-    """What the camera tells of an entity beyond its box: its shape's kind and its colour, as
-    the word of the catalog's colours nearest its RGB (`relations.colored`, `shaped`)."""
+    """What the camera tells of an entity beyond its box: its shape's kind, its colour (the
+    word of the catalog's colours nearest its RGB) and what a classifier names it, its own
+    declared type (`relations.colored`, `shaped`, `typed`)."""
 
     shape: str
     color: str
+    type: str = ""
 
 
 def color_word(rgba) -> str:
@@ -71,7 +73,7 @@ def color_word(rgba) -> str:
 def looks(model: Model) -> dict[str, Look]:
     """Every entity's Look in `model` (a world: a repainted entity looks repainted), what each
     backend reports in `Snapshot.looks`."""
-    return {e.name: Look(e.shape.kind, color_word(e.color)) for e in model.entities}
+    return {e.name: Look(e.shape.kind, color_word(e.color), e.type) for e in model.entities}
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ Argument kinds:
   "joint"   a joint's name, of the entity given as the first argument
   "color"   a colour's name (catalog.COLORS)
   "shape"   a shape's kind (catalog.SHAPES)
+  "type"    a type's name (one the scenario declares)
 
 Every implementation gets the first argument's body (an entity that is gone
 satisfies no relation and has no measure), the argument values and the snapshot.
@@ -239,6 +240,11 @@ RELATIONS: dict[str, Relation] = {
         "the entity's shape is of that kind (`box`, `cylinder`, `button`, ...), as the camera tells shapes apart",
         "shaped(o, box)", lambda body, args, snap: _looks(snap, args[0], "shape") == args[1],
         lambda body, args, snap: 0.0 if _looks(snap, args[0], "shape") == args[1] else -STEP_M),
+    "typed": Relation(
+        ("entity", "type"),
+        "the entity's own type is this one (not a subtype of it): what a classifier names it",
+        "typed(o, lid)", lambda body, args, snap: _looks(snap, args[0], "type") == args[1],
+        lambda body, args, snap: 0.0 if _looks(snap, args[0], "type") == args[1] else -STEP_M),
 }
 
 

@@ -159,6 +159,7 @@ RELATION_CASES = {
     "moved": ("moved(o, 0.02)", m.GRel("moved", (m.Var("o"), m.Num(0.02)))),
     "colored": ("colored(o, red)", m.GRel("colored", (m.Var("o"), m.Str("red")))),
     "shaped": ("shaped(o, cylinder)", m.GRel("shaped", (m.Var("o"), m.Str("cylinder")))),
+    "typed": ("typed(o, item)", m.GRel("typed", (m.Var("o"), m.Str("item")))),
 }
 
 

@@ -325,13 +325,16 @@ CASES = [
         id='relation_compared',
     ),
     pytest.param(
-        {'m.cpsd': 'domain m\ntype item\npredicate p(o: item) := colored(o, gren) or shaped(o, 3)\n'},
+        {'m.cpsd': 'domain m\ntype item\npredicate p(o: item) := colored(o, gren) or shaped(o, 3) or typed(o, iten)\n'},
         [
             "m.cpsd:3:36: error: argument of `colored` must be a colour's name",
             '  expected one of red, green, blue, white, black, grey, yellow, orange, brown, purple',
             '  hint: did you mean `green`?',
             "m.cpsd:3:55: error: argument of `shaped` must be a shape's kind",
             '  expected one of box, cylinder, plate, button, drawer, door, lever, knob, asset',
+            "m.cpsd:3:70: error: argument of `typed` must be a declared type's name",
+            '  expected one of item',
+            '  hint: did you mean `item`?',
         ],
         id='colour_and_shape_words',
     ),

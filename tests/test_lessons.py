@@ -54,6 +54,11 @@ def test_one_equality_on_a_colour_or_a_shape_kind(kb):
         GRel("shaped", (Var("o"), Str("cylinder"))), "cylinder")
 
 
+def test_one_equality_on_a_type(kb):
+    assert sep(kb, [case("cup", False, type="container")], [case("cover", True, type="lid")]) == (
+        GRel("typed", (Var("o"), Str("container"))), "a_container")
+
+
 def test_what_an_entity_is_comes_before_where_it_stands(kb):
     failed = [case("a", False, size_x=0.13, position_y=0.13), case("b", False, size_x=0.13, position_y=0.2)]
     assert sep(kb, failed, [case("cover", True)])[1] == "wide"

@@ -66,8 +66,8 @@ def snapshots(draw):
         table_top=draw(grid_or_float(0.0, 1.0)),
         locations={"l1": (draw(coord), draw(coord))},
         regions={"r1": tuple(sorted((draw(coord), draw(coord)))) + tuple(sorted((draw(coord), draw(coord))))},
-        looks={n: Look(draw(st.sampled_from(sorted(catalog.SHAPES))), draw(st.sampled_from(sorted(catalog.COLORS))))
-               for n in present if draw(st.booleans())},
+        looks={n: Look(draw(st.sampled_from(sorted(catalog.SHAPES))), draw(st.sampled_from(sorted(catalog.COLORS))),
+                       draw(st.sampled_from(("item", "lid")))) for n in present if draw(st.booleans())},
     )
 
 
@@ -80,6 +80,7 @@ KIND_VALUES = {
     "number": grid_or_float(0.0, 0.5),
     "color": st.sampled_from(sorted(catalog.COLORS)),
     "shape": st.sampled_from(sorted(catalog.SHAPES)),
+    "type": st.sampled_from(("item", "lid")),
 }
 
 

@@ -12,8 +12,8 @@ its arguments, whether it did what it says.  The context is, in this order:
 1. an existing predicate over the action's arguments that holds wherever the
    parent failed and nowhere it worked, or the reverse (`incubate.distinguishing`);
 2. a predicate *invented* from what the camera and the joints' encoders report of
-   the arguments just before the action ran (FEATURES: sizes, shape kind, colour,
-   position, height, joint positions; never mass or friction): the simplest
+   the arguments just before the action ran (FEATURES: sizes, type, shape kind,
+   colour, position, height, joint positions; never mass or friction): the simplest
    separator of the cases where the parent failed from those where it worked, one
    threshold or one equality on one feature, else a conjunction of two, e.g.
    `predicate learned_wide(o: item) := size_x(o) >= 0.11`.  What an object is (its
@@ -53,9 +53,9 @@ MAX_EVIDENCE_BYTES = 64 * 2**20  # lessons.json: every execution a run saw (abou
 class Feature:
     """A perceivable feature an invented predicate may compare: a measure of the language
     (with the words for above / below a threshold) or a word a relation compares with
-    (`colored`, `shaped`).  `state`: where the entity is or how it is set, not what it is."""
+    (`colored`, `shaped`, `typed`).  `state`: where the entity is or how it is set, not what it is."""
 
-    key: str  # in a Case's features: a measure's name, `joint:NAME`, `color` or `shape`
+    key: str  # in a Case's features: a measure's name, `joint:NAME`, `color`, `shape` or `type`
     group: int  # the order of preference of what an invented predicate compares (simplest first)
     above: str = ""
     below: str = ""
@@ -72,14 +72,14 @@ class Feature:
     def word(self, op: str, value) -> str:
         """The word the invented predicate is named with."""
         if self.key in RELATION_OF:
-            return f"looks_{value}" if self.key == "color" else str(value)
+            return {"color": f"looks_{value}", "type": f"a_{value}"}.get(self.key, str(value))
         return self.above if op == ">=" else self.below
 
 
-RELATION_OF = {"color": "colored", "shape": "shaped"}
+RELATION_OF = {"color": "colored", "shape": "shaped", "type": "typed"}
 FEATURES = {f.key: f for f in (
     Feature("size_x", 0, "wide", "narrow"), Feature("size_y", 0, "deep", "shallow"), Feature("size_z", 0, "thick", "thin"),
-    Feature("shape", 1), Feature("color", 2),
+    Feature("type", 1), Feature("shape", 1), Feature("color", 2),
     Feature("position_x", 3, "far", "near", True), Feature("position_y", 3, "left", "right", True),
     Feature("height", 3, "high", "low", True))}
 
@@ -154,14 +154,14 @@ def _atom_text(g: GCompare | GRel) -> str:
 
 def perceived(snap: Snapshot, name: str) -> dict[str, float | str]:
     """Every feature of an entity present in `snap`: its box's sizes, its centre's position and
-    height, its joints' positions, its shape's kind and colour word."""
+    height, its joints' positions, its shape's kind, colour word and type."""
     b = snap.bodies[name]
     out: dict[str, float | str] = {f"size_{a}": round(b.hi[i] - b.lo[i], 6) for i, a in enumerate("xyz")}
     out.update(position_x=round(b.pos[0], 6), position_y=round(b.pos[1], 6), height=round(b.pos[2] - snap.table_top, 6))
     out.update({f"joint:{j}": round(q, 6) for (e, j), q in sorted(snap.joints.items()) if e == name})
     look_ = snap.looks.get(name)
     if look_ is not None:
-        out.update(shape=look_.shape, color=look_.color)
+        out.update(shape=look_.shape, color=look_.color, **({"type": look_.type} if look_.type else {}))
     return out
 
 

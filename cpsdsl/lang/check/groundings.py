@@ -172,12 +172,15 @@ def _relation_args(ck: Checker, name: ast.Name, args, kinds, env) -> tuple[m.Ter
     return tuple(out)
 
 
-WORDS = {"color": ("a colour's name", catalog.COLORS), "shape": ("a shape's kind", catalog.SHAPES)}
+WORDS = {"color": ("a colour's name", lambda ck: list(catalog.COLORS)),
+         "shape": ("a shape's kind", lambda ck: list(catalog.SHAPES)),
+         "type": ("a declared type's name", lambda ck: list(ck.types))}
 
 
 def _word_arg(ck: Checker, rel: str, arg, kind: str) -> m.Term:
-    """A word of the catalog a relation compares with (a colour, a shape's kind)."""
-    what, known = WORDS[kind]
+    """A word a relation compares with (a colour, a shape's kind of the catalog, a declared type)."""
+    what, words = WORDS[kind]
+    known = words(ck)
     if isinstance(arg, ast.Number) or arg.value not in known:
         ck.error(arg.span, f"argument of `{rel}` must be {what}", expected=f"one of {', '.join(known)}",
                  hint=None if isinstance(arg, ast.Number) else did_you_mean(arg.value, list(known)))
