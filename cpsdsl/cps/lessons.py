@@ -84,12 +84,13 @@ FEATURES = {f.key: f for f in (
     Feature("height", 3, "high", "low", True))}
 
 
-def feature(key: str) -> Feature:
-    """FEATURES' entry, or a joint's position (`joint:NAME`, a state)."""
+def feature(key: str) -> Feature | None:
+    """FEATURES' entry, or a joint's position (`joint:NAME`, a state); None for a key no feature
+    has (a lessons.json another version wrote)."""
     if key.startswith("joint:"):
         j = key[len("joint:"):]
-        return FEATURES.get(key) or Feature(key, 4, f"{j}_high", f"{j}_low", True)
-    return FEATURES[key]
+        return Feature(key, 4, f"{j}_high", f"{j}_low", True)
+    return FEATURES.get(key)
 
 
 @dataclass(frozen=True)
@@ -179,7 +180,7 @@ class Case:
 
     entities: tuple[str, ...]
     context: frozenset[Literal]
-    features: tuple[tuple[tuple[str, float], ...], ...]
+    features: tuple[tuple[tuple[str, float | str], ...], ...]
     ok: bool
 
     def as_json(self) -> dict:
@@ -350,8 +351,8 @@ def _atoms(i: int, pos: int, failed: list[Case], worked: list[Case]):
     value beyond it (rounded, and kept only if it still separates); a word is the one they share."""
     bad = [dict(c.features[i]) for c in failed]
     good = [dict(c.features[i]) for c in worked]
-    keys = sorted(set.intersection(*(set(f) for f in bad + good)), key=lambda k: (feature(k).group, k))
-    for key in keys:
+    keys = [k for k in set.intersection(*(set(f) for f in bad + good)) if feature(k) is not None]
+    for key in sorted(keys, key=lambda k: (feature(k).group, k)):
         f = feature(key)
         bv, gv = [x[key] for x in bad], [x[key] for x in good]
         if any(isinstance(v, str) for v in bv + gv):
