@@ -34,7 +34,7 @@ SCENARIOS = {  # name -> (novelty, symbolic rules)
     "cluttered_cover": (None, "kitchen"), "mixed_covers": ("heavier", "kitchen"),
     "look_alike_covers": ("heavier", "kitchen"), "tall_block": ("sand", "tall_block"),
     "painted_covers": ("heavier", "kitchen"), "three_covers": ("heavier", "kitchen"),
-    "mirrored_covers": ("heavier", "kitchen"),
+    "mirrored_covers": ("heavier", "kitchen"), "round_covers": ("heavier", "kitchen"),
 }
 
 

@@ -12,12 +12,12 @@ location loc_a = (0.50, 0.2)
 location loc_b = (0.50, 0.0)
 location loc_c = (0.50, -0.2)
 
-entity cup_a      : container cylinder(r=0.035, h=0.08)  static  friction 1.0  at loc_a  color blue
-entity cup_b      : container cylinder(r=0.035, h=0.08)  static  friction 1.0  at loc_b  color blue
-entity cup_c      : container cylinder(r=0.035, h=0.08)  static  friction 1.0  at loc_c  color blue
-entity heavy_lid  : lid       box(0.13, 0.07, 0.02)      mass 0.5  friction 0.5  on cup_a  color red
-entity green_lid  : lid       box(0.13, 0.07, 0.02)      mass 0.5  friction 0.5  on cup_b  color green
-entity small_lid  : lid       box(0.09, 0.07, 0.02)      mass 0.5  friction 0.5  on cup_c  color red
+entity cup_a     : container cylinder(r=0.035, h=0.08)  static  friction 1.0  at loc_a  color blue
+entity cup_b     : container cylinder(r=0.035, h=0.08)  static  friction 1.0  at loc_b  color blue
+entity cup_c     : container cylinder(r=0.035, h=0.08)  static  friction 1.0  at loc_c  color blue
+entity heavy_lid : lid       box(0.13, 0.07, 0.02)      mass 0.5  friction 0.5  on cup_a  color red
+entity green_lid : lid       box(0.13, 0.07, 0.02)      mass 0.5  friction 0.5  on cup_b  color green
+entity small_lid : lid       box(0.09, 0.07, 0.02)      mass 0.5  friction 0.5  on cup_c  color red
 
 goal not at(heavy_lid, loc_a) and not at(green_lid, loc_b) and not at(small_lid, loc_c)
 

@@ -104,7 +104,7 @@ def go(name, out, novelty="heavier", knowledge=None, planner="fd:astar(lmcut())"
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("invented")
-    for name in ("painted_covers", "three_covers"):
+    for name in ("painted_covers", "three_covers", "round_covers"):
         assert go(name, root / name)["solved"]
     return root
 
@@ -113,12 +113,15 @@ def runs(tmp_path_factory):
     ("painted_covers", "predicate learned_looks_red(o: item) := colored(o, red)", "(learned_looks_red red_cover)"),
     ("three_covers", "predicate learned_wide_and_looks_red(o: item) := size_x(o) >= 0.11 and colored(o, red)",
      "(learned_wide_and_looks_red heavy_lid)"),
+    ("round_covers", "predicate learned_cylinder(o: item) := shaped(o, cylinder)", "(learned_cylinder round_cover)"),
 ])
 def test_the_invented_predicate_is_written_in_the_language_and_as_pddl_facts(runs, name, line, fact):
     run = runs / name
     assert line in (run / "learned.cpsd").read_text().splitlines()
     problem = (run / "problem.learned.pddl").read_text()
-    assert fact in problem and problem.count(f"({fact[1:].split()[0]} ") == 1  # of the one entity only
+    lids = {e.name for e in load(ROOT / "scenarios" / f"{name}.cps").entities if e.type == "lid"}
+    holds = {line.split()[1].rstrip(")") for line in problem.splitlines() if line.strip().startswith(fact.split()[0] + " ")}
+    assert fact in problem and holds & lids == {fact.split()[1].rstrip(")")}  # of the one lid only (a cup is round)
     assert "learned_resists" not in (run / "domain.learned.pddl").read_text()
     assert fact[1:].split()[0] in {p.name for p in cpsdsl.load(run / "learned.cpsd").predicates}
 
@@ -134,11 +137,11 @@ def test_a_scenario_uses_the_learned_module_and_the_checker_evaluates_it(runs, t
     assert {f.args for f in atoms if f.predicate == "learned_looks_red"} == {("red_cover",)}
 
 
-@pytest.mark.parametrize("name", ["painted_covers", "three_covers"])
+@pytest.mark.parametrize("name", ["painted_covers", "three_covers", "round_covers"])
 def test_lama_first_and_pyperplan_plan_the_discovery_only_where_the_parent_failed(runs, name, tmp_path):
     after = go(name, tmp_path / "after", knowledge=runs / name, planner="fd:lama-first")
     assert after["solved"] and after["noe"] == 0
-    heavy = {"painted_covers": "red_cover", "three_covers": "heavy_lid"}[name]
+    heavy = {"painted_covers": "red_cover", "three_covers": "heavy_lid", "round_covers": "round_cover"}[name]
     plan = [s.split("(") for s in records(tmp_path / "after", "episode")[0]["plan"]]
     assert {a for name, a in plan if a.startswith(f"{heavy},")} and all(
         (name == "push") != a.startswith(f"{heavy},") for name, a in plan), plan  # the discovery there alone
