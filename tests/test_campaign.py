@@ -64,3 +64,12 @@ def test_negative_transfer_where_the_default_works_it_is_kept(campaign):
         assert row["solved"] and row["noe"] == 0
         plan = records(out / row["run_dir"], "episode")
         assert len(plan) == 1 and f"push({light})" in plan[0]["plan"]  # no discovery where the parent works
+
+
+def test_the_same_campaign_writes_the_same_bytes(campaign, tmp_path):
+    out, rows = campaign
+    again = tmp_path / "again"
+    assert main(["campaign", *(f"scenarios/{s}.cps" for s in STEPS[:3]), "--backend", "symbolic",
+                 "--rules", "scenarios/kitchen.rules.yaml", "--out", str(again)]) == 0
+    for f in ("domain.learned.pddl", "problem.learned.pddl", "learned.cpsd", "lessons.json", "controllers.yaml"):
+        assert (again / rows[2]["run_dir"] / f).read_bytes() == (out / rows[2]["run_dir"] / f).read_bytes(), f
