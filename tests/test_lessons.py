@@ -81,6 +81,12 @@ def test_a_place_separates_only_more_than_one_object_or_one_object_in_two_states
         GCompare("joint", (Var("o"), Str("slide")), ">=", 0.1), "slide_high")
 
 
+def test_values_closer_than_perception_resolves_separate_nothing(kb):
+    """PyBullet's covers that failed stood 3 micrometres farther than the one that worked."""
+    failed = [case("wide", False, position_x=0.500001), case("twin", False, position_x=0.5)]
+    assert sep(kb, failed, [case("cover", True, position_x=0.499998)]) is None
+
+
 def test_the_control_nothing_perceivable_separates_the_twins_so_a_fact_about_the_object(kb):
     lit, pred = context(kb, kb["push"], [case("twin", False, position_y=0.13)], [case("cover", True)])
     assert pred.grounding is None and pred.facts == {("twin",)} and lit.predicate == "learned_resists_push"

@@ -47,6 +47,9 @@ from .executor import literal_text, parse_literal
 from .incubate import context_of, distinguishing
 
 MAX_EVIDENCE_BYTES = 64 * 2**20  # lessons.json: every execution a run saw (about 1 KB each)
+# Two values closer than this (m, or rad for a revolute joint) are the same to perception: PyBullet's
+# boxes of one cover differ by micrometres between episodes, which must not separate anything.
+RESOLUTION = 0.01
 
 
 @dataclass(frozen=True)
@@ -348,7 +351,8 @@ def _atoms(i: int, pos: int, failed: list[Case], worked: list[Case]):
     """Each condition on one feature of argument `i` (step position `pos`) that holds in every
     failed case and excludes some worked one: (feature, pos, op, value, margin, excluded worked
     cases).  A threshold lies midway between the failed cases' extreme and the nearest worked
-    value beyond it (rounded, and kept only if it still separates); a word is the one they share."""
+    value beyond it, at least RESOLUTION away (rounded, and kept only if it still separates); a
+    word is the one they share."""
     bad = [dict(c.features[i]) for c in failed]
     good = [dict(c.features[i]) for c in worked]
     keys = [k for k in set.intersection(*(set(f) for f in bad + good)) if feature(k) is not None]
@@ -363,9 +367,9 @@ def _atoms(i: int, pos: int, failed: list[Case], worked: list[Case]):
             continue
         for op, edge, beyond in ((">=", min(bv), [g for g in gv if g < min(bv)]),
                                  ("<=", max(bv), [g for g in gv if g > max(bv)])):
-            if not beyond:
+            near = max(beyond, default=None) if op == ">=" else min(beyond, default=None)
+            if near is None or abs(edge - near) < RESOLUTION:
                 continue
-            near = max(beyond) if op == ">=" else min(beyond)
             t = round((edge + near) / 2, 4)
             holds = (lambda v, t=t, op=op: v >= t if op == ">=" else v <= t)
             out = frozenset(n for n, g in enumerate(gv) if not holds(g))
