@@ -22,14 +22,18 @@ its arguments, whether it did what it says.  The context is, in this order:
    object that failed where it stood is a fact about that object;
 3. where nothing perceivable separates them (or the parent never worked), an
    object-level fact, `learned_resists_push(cover)`: knowledge about that object,
-   not about a kind.
+   not about a kind; where a separator holds of some of the objects that failed,
+   it is kept for them and the others are listed by name in the same predicate
+   (`learned_wide_or_resists_push`: a kind and its exceptions).
 
 Every strategy learns this way, after its search (the agent hands over its
 evidence when the run's outputs are written), so the paper strategy's episodes,
 variants and acceptance stay the paper's.  `--knowledge-form costs` writes the
 paper's cost-only domain instead.  The cases are kept (lessons.json), so a run
 from this knowledge recomputes the lessons on all of them: a lesson a later
-world contradicts is revised, not stacked (`cpsdsl campaign`).
+world contradicts is revised, not stacked, and what still holds of the evidence
+is kept (`cpsdsl campaign`).  A separator is knowledge about the evidence, not a
+cause: the red cover that happened to be the heavy one teaches `colored(o, red)`.
 """
 
 from __future__ import annotations
