@@ -10,6 +10,12 @@ for (`context` or the paper's `costs`), then its learned domain is
 
     python bench/knowledge_meaning.py --backend symbolic --seeds 0 1 2 --out runs/meaning
     python bench/knowledge_meaning.py --backend pybullet --seeds 0 --scenarios heavy_cover
+    python bench/knowledge_meaning.py --backend pybullet --seeds 0 --forms context \
+        --scenarios painted_covers three_covers burner mirrored_covers
+
+The worlds for each kind of invented predicate: painted_covers (colour), three_covers (a
+conjunction), round_covers (shape kind; symbolic only), mirrored_covers (width again, a
+campaign's revision; tests/test_campaign.py).
 """
 
 from __future__ import annotations
