@@ -24,7 +24,7 @@ import numpy as np
 import pybullet as p
 
 from .. import layout
-from ..ground import Body, Snapshot, joint_ranges
+from ..ground import Body, Snapshot, joint_ranges, looks
 from ..relations import ON_TABLE_TOL_M
 from ..model import Model
 from .scene import Scene
@@ -63,6 +63,7 @@ class Perceiving:
         self.locations = {loc.name: (loc.x, loc.y) for loc in model.locations}
         self.regions = {r.name: (r.x0, r.y0, r.x1, r.y1) for r in model.regions}
         self.joint_ranges = joint_ranges(model)
+        self.looks = looks(model)  # the scene's bodies are built in these shapes and colours
         view, proj = head_camera(model)
         self._camera = (np.array(proj).reshape(4, 4).T @ np.array(view).reshape(4, 4).T).tolist()  # world -> clip
         poses = layout.nominal_poses(model)
@@ -141,6 +142,7 @@ class Perceiving:
             locations=self.locations,
             regions=self.regions,
             joint_ranges=self.joint_ranges,
+            looks=self.looks,
         )
 
     def resting_on(self, support: str) -> tuple[str, ...]:
