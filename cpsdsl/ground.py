@@ -236,6 +236,8 @@ def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
         now = _eval(g.body, env, snap, preds, objects, latched)
         if now:
             latched.add(key)
+        elif key not in latched:
+            _raise_peak(latched, key, _score(g.body, env, snap, preds, objects, latched).margin)
         return now or key in latched
     if isinstance(g, GPred):
         p = preds[g.name]
@@ -251,6 +253,21 @@ def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
             return False
         return {"<": m < g.value, "<=": m <= g.value, ">": m > g.value, ">=": m >= g.value}[g.op]
     raise TypeError(g)
+
+
+def _peak(latched, key) -> float:
+    """The best margin a latched formula not yet held has reached this episode (-inf: none seen).
+    Kept in the latch memory itself as ("peak", key, margin), so the backends' save and restore,
+    which copy that set, carry it: a sprung lever pushed part-way and swung back scores how far
+    it went, and a search can climb toward throwing it (issue 23)."""
+    return max((m for tag, k, m in (e for e in latched if e[0] == "peak") if k == key), default=-math.inf)
+
+
+def _raise_peak(latched, key, margin: float) -> None:
+    old = _peak(latched, key)
+    if margin > old:
+        latched.discard(("peak", key, old))
+        latched.add(("peak", key, margin))
 
 
 def _score(g: Grounding, env, snap, preds, objects, latched) -> Score:
@@ -274,8 +291,10 @@ def _score(g: Grounding, env, snap, preds, objects, latched) -> Score:
         return max(scores, key=lambda sc: sc.margin, default=Score(-math.inf, "no object"))
     if isinstance(g, GLatched):
         now = _score(g.body, env, snap, preds, objects, latched)
-        held = (g, tuple(sorted(env.items()))) in latched
-        return Score(max(now.margin, 0.0), now.at, now.value) if held else now
+        key = (g, tuple(sorted(env.items())))
+        if key in latched:
+            return Score(max(now.margin, 0.0), now.at, now.value)
+        return Score(max(now.margin, _peak(latched, key)), now.at, now.value)
     if isinstance(g, GPred):
         p = preds[g.name]
         sub = {par.name: _name(a, env) for par, a in zip(p.params, g.args)}
