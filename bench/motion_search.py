@@ -3,8 +3,9 @@
     python bench/motion_search.py scenarios/sideways_crate.cps --backend pybullet --seeds 0 1 2
 
 Runs the first plan step of the novel world (which fails), then the informed strategy's motion
-search (`cpsdsl.cps.motion_search`, the same AEPs, generations, scores and stop rule as in a
-run) from the state before it, for each optimiser and seed, and prints one JSON line per search:
+searches (`cpsdsl.cps.motion_search`, the same AEPs, generations, scores and stop rule as in a
+run: one per action of the motion family and binding) from the state before it, for each optimiser
+and seed, and prints one JSON line per search:
 rollouts until a rollout met every missing effect (or the budget), its simulated seconds, the
 best score.  It skips the variants of the known controllers that a run tries first (in
 sideways_crate none of them works), so the optimisers can be compared at a cost a run's
@@ -27,7 +28,9 @@ from cpsdsl.cps.executor import judge
 from cpsdsl.cps.trace import Trace
 
 
-def search(model, world, optimizer: str, seed: int) -> dict:
+def search(model, world, optimizer: str, seed: int) -> list[dict]:
+    """Every search the strategy would start from the failure state, in its order (one per action of
+    the motion family and binding), each to its end."""
     agent = Agent(model, world, Options(seed=seed, strategy="informed"), Trace(None))
     start = agent.reset_world()
     plan = agent.make_plan(start, None)
@@ -37,7 +40,12 @@ def search(model, world, optimizer: str, seed: int) -> dict:
     assert not verdict.ok, "the first step must fail in this world"
     inc = incubate.Incubation(1, incubate.diagnose(agent.kb, step, verdict.missing), plan=list(plan.steps),
                               failed_at=0)
-    (aep,) = motion_search.motion_aeps(inc, agent.kb, agent.objects, np.random.default_rng(seed))  # its seed from `seed`
+    rng = np.random.default_rng(seed)  # each search's seed drawn from `seed`, as a run draws them from its own
+    return [one(model, world, agent, token, aep, optimizer, seed)
+            for aep in motion_search.motion_aeps(inc, agent.kb, agent.objects, rng)]
+
+
+def one(model, world, agent, token, aep, optimizer: str, seed: int) -> dict:
     action = model.action(aep.action)
     specs = tuple(action.controller.spec(p) for p in aep.focus)
     tried = []
@@ -53,7 +61,8 @@ def search(model, world, optimizer: str, seed: int) -> dict:
             v = judge((), before, seen, r.ok, r.message)
             ok = r.ok and motion_search.achieved(aep.goal, v.unexpected)
             tried.append((value, incubate.Outcome(r.ok, seen, motion_search.score(margins, seen), r.sim_s), ok))
-    return {"optimizer": optimizer, "seed": seed, "solved": any(a for _, _, a in tried), "rollouts": len(tried),
+    return {"optimizer": optimizer, "seed": seed, "search": f"{aep.action}({', '.join(aep.args)})",
+            "solved": any(a for _, _, a in tried), "rollouts": len(tried),
             "sim_s": round(sum(o.sim_s for _, o, _ in tried), 1),
             "best": round(max(o.score for _, o, _ in tried), 4),
             "reason": motion_search.ended(aep, specs, tried, optimizer)}
@@ -73,7 +82,8 @@ def main() -> None:
             world = cpsdsl.open_world(model, model.default_novelty(), backend=a.backend,
                                       **({"rules": a.rules} if a.rules else {}))
             try:
-                print(json.dumps(search(model, world, optimizer, seed)), flush=True)
+                for row in search(model, world, optimizer, seed):
+                    print(json.dumps(row), flush=True)
             finally:
                 world.close()
 

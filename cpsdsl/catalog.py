@@ -93,6 +93,16 @@ SKILLS: dict[str, SkillSig] = {
         "base), z up from the target's top, at its centre; defaults well above everything make it a no-op",
         {"target": "push"},
     ),
+    "motion_with": SkillSig(
+        ("target", "instrument"),
+        {"x_from": "length", "y_from": "length", "z_from": "length", "x_to": "length", "y_to": "length", "z_to": "length",
+         "grip": "force", "rate": "speed"},
+        "the motion with a tool (issue 23): grasp the instrument (a stick lying on the table) by its end nearer the "
+        "arm's base at force grip and lift it; then its far end, the hand's extension, goes to the waypoint "
+        "(x, y, z)_from and in a straight line to (x, y, z)_to at speed rate, in the target's frame as for motion; "
+        "then the stick is set down. The target may lie beyond the arm's reach, the instrument may not",
+        {"instrument": "grasp"},
+    ),
 }
 
 # Units a controller parameter may carry, with the factor to SI and the dimension.

@@ -226,7 +226,7 @@ CASES = [
         {'m.cpsd': 'domain m\ntype item\naction a(o: item) controller shak(target = o)\n'},
         [
             'm.cpsd:3:30: error: unknown skill `shak`',
-            '  expected `motion`, `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`',
+            '  expected `motion`, `motion_with`, `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`',
             '  hint: did you mean `shake`?',
         ],
         id='unknown_skill',

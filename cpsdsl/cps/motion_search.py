@@ -29,7 +29,8 @@ from .executor import parse_literal
 from .incubate import AEP, Incubation
 from .kb import KnowledgeBase
 
-MOTION_SKILL = "motion"
+MOTION_SKILLS = ("motion", "motion_with")  # the family: motion_with makes the stroke with an instrument held
+INSTRUMENT = "instrument"  # motion_with's role for the tool: any present object of its type, not only the failing step's
 OPTIMIZERS = ("cma", "random")
 MOTION_POPSIZE = 8  # rollouts of one generation, all from the same failure state
 MOTION_ROLLOUTS = 96  # rollouts one search may spend
@@ -39,19 +40,22 @@ NO_SCORE = -1.0  # the score of an effect whose margin nothing measures, while i
 
 
 def motion_aeps(inc: Incubation, kb: KnowledgeBase, objects: dict[str, str], rng) -> list[AEP]:
-    """One search per `motion` action of the domain and binding of its parameters to the failing
-    action's arguments (by type), over its numeric parameters with a range; none when a missing
-    effect is no atom a margin can be measured on (a controller failure)."""
+    """One search per action of the motion family in the domain and binding of its parameters to the
+    failing action's arguments (by type; an instrument to any present object of its type, sorted),
+    over its numeric parameters with a range; none when a missing effect is no atom a margin can be
+    measured on (a controller failure)."""
     model = kb.model
     known = {p.name for p in model.predicates}
     if not inc.failure.missing or any(parse_literal(m).predicate not in known for m in inc.failure.missing):
         return []
     out = []
     for action in model.actions:
-        if action.controller.skill != MOTION_SKILL:
+        if action.controller.skill not in MOTION_SKILLS:
             continue
         params = tuple(s.name for s in action.controller.params if s.kind != "discrete" and s.upper > s.lower)
-        choices = [[a for a in inc.failure.args if model.is_subtype(objects.get(a, ""), p.type)] for p in action.params]
+        tools = {param for role, param in action.controller.roles if role == INSTRUMENT}
+        choices = [[a for a in (sorted(objects) if p.name in tools else inc.failure.args)
+                    if model.is_subtype(objects.get(a, ""), p.type)] for p in action.params]
         for combo in itertools.product(*choices):
             if params:
                 out.append(AEP(action.name, combo, params, "motion", inc.failed_at,
@@ -61,7 +65,7 @@ def motion_aeps(inc: Incubation, kb: KnowledgeBase, objects: dict[str, str], rng
 
 def has_motion(kb: KnowledgeBase) -> bool:
     """Does the domain declare a motion to shape?  Without one the stage is left out (traces unchanged)."""
-    return any(a.controller.skill == MOTION_SKILL for a in kb.model.actions)
+    return any(a.controller.skill in MOTION_SKILLS for a in kb.model.actions)
 
 
 def score(margins: list[dict], after: frozenset) -> float:

@@ -55,6 +55,8 @@ TURN_HOLD_S = 0.3  # turn: keep the hand turned this long before letting go
 TURN_CENTRE_YAW = 0.0  # turn: the hand's yaw half-way through a turn (joint 7 has about +-2.9 rad around it)
 PRESS_HOLD_S = 0.5  # press: keep pressing at the end of the stroke
 MOTION_HOLD_S = 0.3  # motion: keep pressing toward the `_to` waypoint at the end of the stroke
+TOOL_HOLD_M = 0.03  # motion_with: grasp the instrument this far in from its end nearer the arm's base, and
+# steer the point this far in from its far end
 DOWN = np.array([0.0, 0.0, -1.0])
 
 
@@ -284,22 +286,64 @@ def press(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None
                  until=lambda: ctx.see.pressing(name) >= force)
 
 
+def _waypoints(ctx: Context, body: Body, params: dict[str, float]) -> tuple[np.ndarray, np.ndarray]:
+    """The `_from` and `_to` waypoints in the world: the target's frame (`catalog.SKILLS`) at its top's centre."""
+    u = _radial(ctx, body.pos)
+    across = np.array([-u[1], u[0], 0.0])
+    top = np.array([body.pos[0], body.pos[1], body.hi[2]])
+    a, b = (top + params[f"x_{end}"] * u + params[f"y_{end}"] * across + np.array([0.0, 0.0, params[f"z_{end}"]])
+            for end in ("from", "to"))
+    return a, b
+
+
 def motion(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
     """The fingertips to the `_from` waypoint (a free-space travel), then straight to `_to` at `rate`,
     the fingers `opening` apart at `grip`; waypoints in the target's frame (see `catalog.SKILLS`).
     What the stroke does to whatever it meets is contact physics, as for a push."""
     body = _body(ctx, roles["target"])
-    u = _radial(ctx, body.pos)
-    across = np.array([-u[1], u[0], 0.0])
-    top = np.array([body.pos[0], body.pos[1], body.hi[2] + TIP_BELOW_TOOL_M])
-    a, b = (top + params[f"x_{end}"] * u + params[f"y_{end}"] * across + np.array([0.0, 0.0, params[f"z_{end}"]])
-            for end in ("from", "to"))
-    yaw = _tangential_yaw(u)
+    a, b = (w + np.array([0.0, 0.0, TIP_BELOW_TOOL_M]) for w in _waypoints(ctx, body, params))
+    yaw = _tangential_yaw(_radial(ctx, body.pos))
     _require(ctx, (a, b), yaw, "motion")
     ctx.arm.set_fingers(params["opening"] / 2, params["grip"])
     ctx.arm.hold(GRIP_S)
     ctx.arm.travel(a, yaw, ctx.see.table_top)
     ctx.arm.move(b, params["rate"], hold_s=MOTION_HOLD_S, settle=False)
+
+
+def _stick(ctx: Context, name: str, away_from) -> tuple[Body, np.ndarray]:
+    """The instrument and its long horizontal half-extent, pointing away from the point `away_from`."""
+    body = _body(ctx, name)
+    sides = ctx.see.box_axes(name)
+    if not sides:
+        raise SkillFailure(f"{name} is no stick: not a box lying flat")
+    half = np.array(max(sides, key=lambda v: math.hypot(v[0], v[1])))
+    half[2] = 0.0
+    return body, (half if np.dot(half, np.array(body.pos) - np.asarray(away_from)) >= 0 else -half)
+
+
+def motion_with(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
+    """Tool use: grasp the instrument from above TOOL_HOLD_M in from its end nearer the arm's base at
+    `grip`, lift it, then move the underside of its far end (TOOL_HOLD_M in from it) along the motion's stroke (the hand follows,
+    offset by where the stick's far end is in the grasp, as measured once it is lifted); let go at
+    the end.  Whether the stick stays in the grasp and what its end does is contact physics."""
+    target, tool = _body(ctx, roles["target"]), roles["instrument"]
+    base = np.array([*ctx.see.robot_base, 0.0])
+    stick, half = _stick(ctx, tool, base)
+    length = float(np.linalg.norm(half))
+    g = _grasp_point(stick) - half * (1.0 - TOOL_HOLD_M / length)
+    _close_on(ctx, tool, g, DOWN, _grasp_yaw(ctx, tool, _radial(ctx, stick.pos)), params["grip"])
+    ctx.arm.move(ctx.arm.tool() + np.array([0.0, 0.0, LIFT_M]), APPROACH_SPEED)
+    held, half = _stick(ctx, tool, ctx.arm.tool())
+    if held.lo[2] - stick.lo[2] < HELD_MIN_RISE_M:
+        raise SkillFailure(f"{tool} slipped out of the grasp")
+    tip = np.array(held.pos) + half * (1.0 - TOOL_HOLD_M / length)
+    tip[2] = held.lo[2]
+    offset = tip - ctx.arm.tool()
+    a, b = (w - offset for w in _waypoints(ctx, target, params))
+    _require(ctx, (a, b), ctx.arm.yaw, "motion_with")
+    ctx.arm.travel(a, ctx.arm.yaw, ctx.see.table_top)
+    ctx.arm.move(b, params["rate"], hold_s=MOTION_HOLD_S, settle=False)
+    ctx.arm.grip(closed=False)
 
 
 def wait(ctx: Context, roles: dict[str, str], params: dict[str, float]) -> None:
@@ -319,5 +363,6 @@ SKILLS: dict[str, Skill] = {
     "turn": turn,
     "press": press,
     "motion": motion,
+    "motion_with": motion_with,
 }
 check_skills("pybullet", SKILLS)

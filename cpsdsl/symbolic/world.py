@@ -29,8 +29,14 @@ target, theta = the approach angle as in `sim.skills`):
 * press: a joint the press operates (a button's plunger) goes in by
   movement_magnitude, at most PRESS_TRAVEL_M.
 * motion: the fingertip's stroke slides each movable body whose box it enters
-  (by the stroke's horizontal part past the entry, then drops it), and presses
-  a static one it ends in going down.
+  (by the stroke's horizontal part past the entry, then drops it), presses
+  a static one it ends in going down, and tilts a lever it meets above its
+  middle by the part of the stroke past the entry along the stick's tilt
+  (`SymbolicWorld.tilt`), over PULL_ARM_M in rad; a pull tilts a lever by the
+  hand's travel along the same direction (none for a lever turned sideways).
+* motion_with: the same stroke made by the far end of an instrument held by
+  its near end (a stick), so the hand stays the stick's length short of the
+  waypoints; the stick is set down where its end stopped.
 
 A moved joint stays within its limits, and one with a spring or a detent
 springs back to rest once the latch feed has seen it moved.
@@ -68,6 +74,7 @@ BESIDE_FREE_M = 0.10  # ... on a spot no other entity's centre is this close to
 SKILL_OVERHEAD_S = 2.0  # simulated seconds a skill takes besides its travel (approach, grasp, way home)
 APPROACH_SPEED = 0.10  # m/s for travel that no rate governs (as the arm's approach speed)
 SUPPORT_TOL_M = 0.005  # a body rests on one whose top is this close below its bottom
+TOOL_HOLD_M = 0.03  # motion_with: the instrument is held this far in from its near end, steered this far in from its far one
 
 
 class SkillFailure(Exception):
@@ -239,6 +246,19 @@ class SymbolicWorld(Observed):
         x, y, _ = self.pos[name]
         return _unit(x - self.model.robot.x, y - self.model.robot.y)
 
+    def tilt(self, name: str, joint) -> tuple[float, float] | None:
+        """The horizontal direction in which a revolute joint on a horizontal axis (a lever's pivot)
+        moves its stick's top as its position grows: toward the robot (axis y) or to the stick's left
+        (axis x) in the mechanism's frame, which faces the arm's base turned by the entity's yaw (as
+        `sim.scene` stands it); None for any other joint."""
+        if joint.kind != "revolute" or joint.axis == "z":
+            return None
+        ux, uy = self.radial(name)
+        yaw = self.entities[name].yaw
+        c, s = math.cos(yaw), math.sin(yaw)
+        fx, fy = c * ux - s * uy, s * ux + c * uy  # the mechanism's x (its front faces -x)
+        return (-fx, -fy) if joint.axis == "y" else (-fy, fx)
+
     def press(self, name: str) -> None:
         """Press the plunger of `name` (a joint that `press` operates) for a moment; its detent brings it back."""
         self.actuate(name, "press", lambda j: PRESS_TRAVEL_M)
@@ -394,7 +414,16 @@ def pull(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> flo
     if _common(w, target, rule):
         return took
     along = q["movement_magnitude"] * math.cos(q["orientation"])
-    if w.actuate(target, "pull", lambda j: along if j.kind == "prismatic" else along / PULL_ARM_M):
+    ux, uy = w.radial(target)
+
+    def travel(j) -> float:
+        # the hand goes `along` toward the robot: a lever's stick follows as far as it lies its way
+        if j.kind == "prismatic":
+            return along
+        tilt = w.tilt(target, j)
+        return along / PULL_ARM_M if tilt is None else -along * (tilt[0] * ux + tilt[1] * uy) / PULL_ARM_M
+
+    if w.actuate(target, "pull", travel):
         return took
     if w.entities[target].static:
         raise SkillFailure(f"{target} is fixed in place and has no joint: nothing to pull")
@@ -424,19 +453,63 @@ def press(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> fl
 
 
 def motion(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    """The fingertip's stroke from the `_from` waypoint to the `_to` one (the target's frame, `catalog.SKILLS`):
-    each movable body whose box it enters slides, with its stack, by the horizontal part of the
-    stroke past the entry, then drops, as a push slides its target; a static one that it ends in
-    going down is pressed, as by a press (if a joint of it affords one)."""
+    """The fingertip's stroke from the `_from` waypoint to the `_to` one (the target's frame, `catalog.SKILLS`),
+    its outcome as `_stroke` says."""
     target = r["target"]
     w.reach(target)
+    a, b = _waypoints(w, target, q)
+    took = SKILL_OVERHEAD_S + math.dist(a, b) / q["rate"]
+    if not _common(w, target, rule):
+        _stroke(w, a, b, ())
+    return took
+
+
+def motion_with(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+    """Tool use: the instrument (a movable box) is held TOOL_HOLD_M in from its end nearer the arm's
+    base and its far end (TOOL_HOLD_M in from that end) makes the motion's stroke, so the hand stays
+    the stick's length short of it: the hand must be within REACH_M, the target need not be.  The
+    stick is then set down with that point at the stroke's end, and dropped."""
+    target, tool = r["target"], r["instrument"]
+    if target not in w.pos:
+        raise SkillFailure(f"{target} is not in the world")
+    w.reach(tool)
+    if w.entities[tool].static:
+        raise SkillFailure(f"grasp of {tool} missed: it is fixed in place")
+    hx, hy, _ = w.half[tool]
+    ux, uy = w.radial(tool)
+    long = (math.copysign(hx, ux), 0.0) if hx >= hy else (0.0, math.copysign(hy, uy))
+    k = 2 * (1 - TOOL_HOLD_M / max(hx, hy))  # the steered point is this many half-lengths beyond the hand
+    a, b = _waypoints(w, target, q)
+    for x, y, _ in (a, b):
+        if math.hypot(x - k * long[0] - w.model.robot.x, y - k * long[1] - w.model.robot.y) > REACH_M:
+            raise SkillFailure(f"motion_with: the hand cannot hold {tool}'s end at ({x:.2f}, {y:.2f})")
+    took = SKILL_OVERHEAD_S + 2 * LIFT_M / APPROACH_SPEED + math.dist(a, b) / q["rate"]
+    if _common(w, target, rule):
+        return took
+    _stroke(w, a, b, (tool,))
+    sx, sy, _ = w.pos[tool]
+    tip = 1 - TOOL_HOLD_M / max(hx, hy)
+    w.shift(w.stack(tool), b[0] - tip * long[0] - sx, b[1] - tip * long[1] - sy, LIFT_M)
+    w.drop(tool)
+    return took
+
+
+def _waypoints(w: SymbolicWorld, target: str, q: dict) -> tuple[tuple, tuple]:
+    """The `_from` and `_to` waypoints in the world: the target's frame at its top's centre."""
     (x, y, _), (ux, uy), top = w.pos[target], w.radial(target), w.top(target)
     a, b = ((x + q[f"x_{e}"] * ux - q[f"y_{e}"] * uy, y + q[f"x_{e}"] * uy + q[f"y_{e}"] * ux, top + q[f"z_{e}"])
             for e in ("from", "to"))
-    took = SKILL_OVERHEAD_S + math.dist(a, b) / q["rate"]
-    if _common(w, target, rule):
-        return took
+    return a, b
+
+
+def _stroke(w: SymbolicWorld, a, b, skip) -> None:
+    """What a stroke from a to b does (bodies in `skip` aside): each movable body whose box it enters
+    slides, with its stack, by the horizontal part of the stroke past the entry, then drops, as a
+    push slides its target; a static one that it ends in going down is pressed, as by a press (if a
+    joint of it affords one); a static one met above its middle (a lever's stick) is tilted."""
     for name in sorted(w.pos):
+        if name in skip:
+            continue
         lo = tuple(p - h for p, h in zip(w.pos[name], w.half[name]))
         hi = tuple(p + h for p, h in zip(w.pos[name], w.half[name]))
         t = _entry(a, b, lo, hi)
@@ -446,11 +519,18 @@ def motion(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> f
         if w.entities[name].static:
             if b[2] < a[2] and all(low <= v <= h for v, low, h in zip(b, lo, hi)):
                 w.actuate(name, "press", lambda j: PRESS_TRAVEL_M)
+            elif a[2] + t * (b[2] - a[2]) >= w.pos[name][2]:
+                dx, dy = (1 - t) * (b[0] - a[0]), (1 - t) * (b[1] - a[1])
+                w.actuate(name, "pull", lambda j: _along(w.tilt(name, j), dx, dy) / PULL_ARM_M)
             continue
         w.shift(w.stack(name), (1 - t) * (b[0] - a[0]), (1 - t) * (b[1] - a[1]), 0.0)
         w.feed()
         w.drop(name)
-    return took
+
+
+def _along(tilt, dx: float, dy: float) -> float:
+    """How far a stroke (dx, dy) drives a joint that tilts along `tilt` (0 for a joint that does not tilt)."""
+    return 0.0 if tilt is None else dx * tilt[0] + dy * tilt[1]
 
 
 def _entry(a, b, lo, hi) -> float | None:
@@ -468,5 +548,5 @@ def _entry(a, b, lo, hi) -> float | None:
 
 
 SKILLS = {"push": push, "shake": shake, "pick_place": pick_place, "uncover": uncover, "wait": wait,
-          "pull": pull, "turn": turn, "press": press, "motion": motion}
+          "pull": pull, "turn": turn, "press": press, "motion": motion, "motion_with": motion_with}
 check_skills("symbolic", SKILLS)

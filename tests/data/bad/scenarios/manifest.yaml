@@ -75,7 +75,7 @@ cases:
   unit-dimension.cps: {message: "`deg` measures angle, but `rate` is a speed"}
   unknown-joint.cps: {message: ["no shape has a joint `plunge`", "did you mean `plunger`?"]}
   unknown-object.cps: {message: "unknown object `cupp`"}
-  unknown-skill.cps: {message: ["unknown skill `teleport`", "expected `motion`, `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`"]}
+  unknown-skill.cps: {message: ["unknown skill `teleport`", "expected `motion`, `motion_with`, `pick_place`, `press`, `pull`, `push`, `shake`, `turn`, `uncover`, `wait`"]}
   unknown-type.cps: {message: "unknown type `contaner`"}
   unknown-unit.cps: {message: "unknown unit `furlongs`"}
   use-broken-module.cps:
