@@ -15,6 +15,7 @@ import json
 import pytest
 
 import cpsdsl
+from cpsdsl.cps import motion_search
 from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
@@ -69,8 +70,10 @@ def test_a_poke_names_its_instrument_so_the_planner_knows_it_needs_the_stick(tmp
     text = (tmp_path / "domain.learned.pddl").read_text()
     block = text[text.index(f"(:action {poke.name}"):]
     assert "(handy ?k)" in block[:block.index(":effect")] and "(pressed ?s)" in block[:block.index("\n  )")]
-    (search,) = [r for r in of_type(tmp_path, "search_end") if r["aep"].startswith("poke(")]
-    assert search["aep"].startswith("poke(switch1, stick1)")
+    bare, tool = of_type(tmp_path, "search_end")  # the bare stroke first: the switch is out of the hand's reach
+    assert bare["aep"].startswith("stroke(switch1)") and bare["tried"] == motion_search.MOTION_POPSIZE
+    assert bare["reason"].startswith(f"the controller failed in each of the first {motion_search.MOTION_POPSIZE}")
+    assert tool["aep"].startswith("poke(switch1, stick1)") and tool["reason"].startswith("a motion met")
 
 
 def test_a_learned_poke_is_reused_from_knowledge_at_noe_0_and_the_same_seed_gives_the_same_bytes(tmp_path):

@@ -14,8 +14,11 @@ measure what CMA-ES buys.  Both are seeded by the AEP, drawn from the run's seed
 and stateless: each generation is computed again from the rollouts tried so far,
 so a search is a pure function of its history.  A search ends at an accepted
 rollout (every missing effect met, and the strategy's usual novelty condition),
-at MOTION_ROLLOUTS rollouts or MOTION_SIM_S simulated seconds, or when CMA-ES
-stops by itself; `ended` says which, for the trace.
+at MOTION_ROLLOUTS rollouts or MOTION_SIM_S simulated seconds, when CMA-ES
+stops by itself, or after a first generation in which every rollout was a
+controller failure (a target out of the hand's reach: no setting of the
+stroke gets there, and the family's next member, a motion with a tool, may);
+`ended` says which, for the trace.
 """
 
 from __future__ import annotations
@@ -123,6 +126,9 @@ def ended(aep: AEP, specs, tried, optimizer: str) -> str:
     best_text = "" if best is None else f"; best score {best:.4f} (the smallest margin of {', '.join(aep.goal)})"
     if any(accepted for _, _, accepted in tried):
         return f"a motion met every missing effect after {len(tried)} rollouts"
+    if len(tried) >= MOTION_POPSIZE and not any(o.ok for _, o, _ in tried):
+        return (f"the controller failed in each of the first {len(tried)} rollouts (nothing the motion can do "
+                f"from here: a target out of reach, a tool that will not stay held)")
     if len(tried) >= MOTION_ROLLOUTS:
         return f"rollout budget ({MOTION_ROLLOUTS}) spent{best_text}"
     spent = sum(o.sim_s for _, o, _ in tried)
