@@ -112,7 +112,14 @@ def test_in_pybullet_the_known_controller_fails_and_the_found_motion_succeeds(sc
     known = model.action("press_switch" if scenario == "far_switch" else "throw_lever")
     try:
         start = world.save()
-        for settings in ({}, {"orientation": 60, "movement_magnitude": 0.2, "grip": 70}):
+        # the default, an extreme, and a fast long pull: that one throws the sideways lever in PyBullet (a run
+        # learned `throw_lever_rate_20`), and threw the reversed one until its pivot got a damper
+        fast = {"rate": 20, "movement_magnitude": 0.2}
+        if scenario == "sideways_lever":
+            world.execute(known, ("lever1",), fast)
+            assert goal in world.observe()
+        for settings in ({}, {"orientation": 60, "movement_magnitude": 0.2, "grip": 70},
+                         *([fast] if scenario == "reversed_lever" else [])):
             world.restore(start)
             r = world.execute(known, tuple(GOAL[scenario].args), settings if known.name == "throw_lever" else {})
             assert goal not in world.observe(), settings
