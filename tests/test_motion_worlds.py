@@ -4,8 +4,9 @@ sideways_lever.cps and reversed_lever.cps: a lever turned a quarter or half turn
 (the one controller the robot knows for it) drags its grip across or against the way the stick
 tilts; far_switch.cps: a switch beyond the arm's reach and a stick on the table, pressed by a
 `poke` (the motion skill with the stick as its instrument).  The agent runs are symbolic;
-the PyBullet tests show that contact physics, not the symbolic kinematics, decides both: no
-pull (or press) does it, the motion found by a search does.
+the PyBullet test shows what contact physics decides: the motion a search found does it, the
+default and an extreme pull (or any press) do not, and a fast long pull does throw the
+sideways lever (in PyBullet that world is not motion-only: docs/results.md).
 """
 
 from __future__ import annotations
