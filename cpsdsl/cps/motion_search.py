@@ -14,8 +14,11 @@ measure what CMA-ES buys.  Both are seeded by the AEP, drawn from the run's seed
 and stateless: each generation is computed again from the rollouts tried so far,
 so a search is a pure function of its history.  A search ends at an accepted
 rollout (every missing effect met, and the strategy's usual novelty condition),
-at MOTION_ROLLOUTS rollouts or MOTION_SIM_S simulated seconds, or when CMA-ES
-stops by itself; `ended` says which, for the trace.
+at MOTION_ROLLOUTS rollouts or MOTION_SIM_S simulated seconds, when CMA-ES
+stops by itself, or after a first generation in which every rollout was a
+controller failure (a target out of the hand's reach: no setting of the
+stroke gets there, and the family's next member, a motion with a tool, may);
+`ended` says which, for the trace.
 """
 
 from __future__ import annotations
@@ -29,7 +32,8 @@ from .executor import parse_literal
 from .incubate import AEP, Incubation
 from .kb import KnowledgeBase
 
-MOTION_SKILL = "motion"
+MOTION_SKILLS = ("motion", "motion_with")  # the family: motion_with makes the stroke with an instrument held
+INSTRUMENT = "instrument"  # motion_with's role for the tool: any present object of its type, not only the failing step's
 OPTIMIZERS = ("cma", "random")
 MOTION_POPSIZE = 8  # rollouts of one generation, all from the same failure state
 MOTION_ROLLOUTS = 96  # rollouts one search may spend
@@ -39,19 +43,22 @@ NO_SCORE = -1.0  # the score of an effect whose margin nothing measures, while i
 
 
 def motion_aeps(inc: Incubation, kb: KnowledgeBase, objects: dict[str, str], rng) -> list[AEP]:
-    """One search per `motion` action of the domain and binding of its parameters to the failing
-    action's arguments (by type), over its numeric parameters with a range; none when a missing
-    effect is no atom a margin can be measured on (a controller failure)."""
+    """One search per action of the motion family in the domain and binding of its parameters to the
+    failing action's arguments (by type; an instrument to any present object of its type, sorted),
+    over its numeric parameters with a range; none when a missing effect is no atom a margin can be
+    measured on (a controller failure)."""
     model = kb.model
     known = {p.name for p in model.predicates}
     if not inc.failure.missing or any(parse_literal(m).predicate not in known for m in inc.failure.missing):
         return []
     out = []
     for action in model.actions:
-        if action.controller.skill != MOTION_SKILL:
+        if action.controller.skill not in MOTION_SKILLS:
             continue
         params = tuple(s.name for s in action.controller.params if s.kind != "discrete" and s.upper > s.lower)
-        choices = [[a for a in inc.failure.args if model.is_subtype(objects.get(a, ""), p.type)] for p in action.params]
+        tools = {param for role, param in action.controller.roles if role == INSTRUMENT}
+        choices = [[a for a in (sorted(objects) if p.name in tools else inc.failure.args)
+                    if model.is_subtype(objects.get(a, ""), p.type)] for p in action.params]
         for combo in itertools.product(*choices):
             if params:
                 out.append(AEP(action.name, combo, params, "motion", inc.failed_at,
@@ -61,7 +68,7 @@ def motion_aeps(inc: Incubation, kb: KnowledgeBase, objects: dict[str, str], rng
 
 def has_motion(kb: KnowledgeBase) -> bool:
     """Does the domain declare a motion to shape?  Without one the stage is left out (traces unchanged)."""
-    return any(a.controller.skill == MOTION_SKILL for a in kb.model.actions)
+    return any(a.controller.skill in MOTION_SKILLS for a in kb.model.actions)
 
 
 def score(margins: list[dict], after: frozenset) -> float:
@@ -119,6 +126,9 @@ def ended(aep: AEP, specs, tried, optimizer: str) -> str:
     best_text = "" if best is None else f"; best score {best:.4f} (the smallest margin of {', '.join(aep.goal)})"
     if any(accepted for _, _, accepted in tried):
         return f"a motion met every missing effect after {len(tried)} rollouts"
+    if len(tried) >= MOTION_POPSIZE and not any(o.ok for _, o, _ in tried):
+        return (f"the controller failed in each of the first {len(tried)} rollouts (nothing the motion can do "
+                f"from here: a target out of reach, a tool that will not stay held)")
     if len(tried) >= MOTION_ROLLOUTS:
         return f"rollout budget ({MOTION_ROLLOUTS}) spent{best_text}"
     spent = sum(o.sim_s for _, o, _ in tried)
