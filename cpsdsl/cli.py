@@ -244,7 +244,7 @@ def cmd_run(args) -> int:
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
                    max_variants=args.max_variants, max_wall_s=args.max_wall_s, run_through=args.run_through,
                    incubate=not args.no_incubation, planner=args.planner, validate=args.validate,
-                   knowledge_form=args.knowledge_form)
+                   knowledge_form=args.knowledge_form, jobs=args.jobs)
     view = None if args.json else LiveView()
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
@@ -604,6 +604,7 @@ _natural = _rule("natural", _int)
 _positive_int = _rule("positive_int", _int)
 _positive_float = _rule("positive_float", _float)
 _delta = _rule("delta", _int)
+_jobs = _rule("jobs", _int)
 _sweep_points = _rule("sweep_points", _int)
 
 
@@ -728,6 +729,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--run-through", action="store_true",
                     help="execute the whole plan and take the last failed action as a_f (the authors' code)")
     sp.add_argument("--no-incubation", action="store_true", help="stop after the first failed episode")
+    sp.add_argument("--jobs", type=_jobs, default=default.jobs, metavar="N",
+                    help=f"worker processes that run an incubation's rollouts; the run is the same for every N "
+                         f"(default {default.jobs}: all in this process; not with --record or --gui)")
     sp.add_argument("--knowledge", metavar="RUN_DIR", help="start from a finished run's learned domain and controllers")
     sp.add_argument("--gui", action="store_true", help="open a PyBullet window (needs a display)")
     backend_args(sp)

@@ -22,6 +22,11 @@ The contract, beyond the signatures:
   actions afterwards give the same observations), latch memory and the
   episode's start poses included; `discard(token)` frees it; `reset()` starts
   a new episode from time zero.
+* `pack(token)` is the token as bytes, and `unpack(data)` a token of this world
+  from another world's bytes (the same model and options): restoring it here is
+  as exact as restoring the original there.  Parallel rollouts (`cps.pool`) hand
+  the failure context to worker processes this way.  `pack` may leave the world
+  in the token's state.
 * `objects()` is what the world shows the agent of its objects: name -> type
   of every entity present and every location.
 * `describe()` names the world for reports: its `backend`, the `engine` that
@@ -78,6 +83,10 @@ class World(Protocol):
     def restore(self, token: Any) -> None: ...
 
     def discard(self, token: Any) -> None: ...
+
+    def pack(self, token: Any) -> bytes: ...
+
+    def unpack(self, data: bytes) -> Any: ...
 
     def reset(self) -> None: ...
 

@@ -62,6 +62,34 @@ def test_observe_execute_save_restore_reset_discard_and_the_clock(world):
     world.discard(token)
 
 
+def test_a_packed_state_restores_exactly_in_another_world_of_the_same_model(world):
+    """`pack`/`unpack` (parallel rollouts, cps/pool.py): a state reached by acting, restored in a
+    fresh world, gives the same rollout to the last bit as restoring it where it was saved."""
+    world.reset()
+    world.execute(BURNER.action("uncover_obj"), ("cup", "cover", "loc_a"), {})
+    token = world.save()
+    data = world.pack(token)
+    assert isinstance(data, bytes)
+    push = BURNER.action("push")
+    settings = {"orientation": 60.0, "rate": 40.0, "movement_magnitude": 0.2}
+
+    def rollout(w, t):
+        w.restore(t)
+        result = w.execute(push, ("cup", "loc_a"), settings)
+        snap = w.snapshot()
+        return result, w.observe(), {n: b.pos for n, b in snap.bodies.items()}, snap.joints
+
+    here = rollout(world, token)
+    other = open_world(world.describe()["backend"], BURNER.world("needs_button"))
+    try:
+        other.execute(push, ("r_btn", "loc_e"), {"orientation": 90.0})  # another history before
+        there = rollout(other, other.unpack(data))
+    finally:
+        other.close()
+    assert there == here and here[0].sim_s > 0
+    world.discard(token)
+
+
 def test_a_controller_failure_is_a_result_not_an_exception(world):
     world.reset()
     result = world.execute(BURNER.action("shake"), ("burner",), {})  # a static plate cannot be lifted

@@ -13,13 +13,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..ground import WorldDiverged
 from ..io import plan_file
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.compile import problem_ir
 from ..pddl.planner import Plan, PlannerError, resolve
 from . import incubate, lessons, motion_search
+from .pool import Call, Rollout, rollout
 from .options import Options  # noqa: F401  (re-exported: `cps.agent.Options` is where callers have found it)
 from .executor import fact_text, ground_literals, judge, literal_text, parse_literal, scored
 from ..provenance import Provenance, format_value, variant_name
@@ -47,7 +47,7 @@ class Tally:
 
 class Agent:
     def __init__(self, model: Model, world, options: Options, trace: Trace, kb: KnowledgeBase | None = None,
-                 view=None):
+                 view=None, rollouts=None):
         self.model = model  # the agent's knowledge: the original model
         self.world = world
         self.objects = world.objects()  # the objects it observes, with their types
@@ -58,6 +58,8 @@ class Agent:
         self.strategy = incubate.strategy(options)
         self.planner = resolve(options.planner, costs=True)
         self.view = view
+        self.rollouts = rollouts  # a `pool.Rollouts` of worker worlds (--jobs N), or None: every rollout here
+        self._sim_elsewhere = 0.0  # simulated seconds of the rollouts the workers ran, as if run here
         self.t = Tally()
         self.incubations: dict[incubate.Failure, incubate.Incubation] = {}  # one per diagnosed failure
         self.current: incubate.Incubation | None = None  # the incubation being served
@@ -118,29 +120,31 @@ class Agent:
         return tuple(literal_text(g) for g in self.model.problem.goal
                      if (Fact(g.predicate, g.args) in state) != g.positive)
 
-    def run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact]):
-        """Execute one action in the world: (skill result, atoms after, the executor's verdict)."""
+    def run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact], done: Rollout | None = None):
+        """Execute one action in the world: (skill result, atoms after, the executor's verdict);
+        `done`: its rollout, run already by a worker."""
         base = self.kb.base_action(k)
-        result = self.world.execute(base, k.base_args(base, args), k.setting())
-        try:
-            after = self.world.observe()
-        except WorldDiverged as e:  # nothing can be observed, let alone concluded
-            self.diverged = True
-            after, result = frozenset(), replace(result, ok=False, message=str(e))
+        done = done or rollout(self.world, base, k.base_args(base, args), k.setting())
+        self.diverged = self.diverged or done.diverged
+        result, after = done.result, done.after
         effects = ground_literals(k.eff, tuple(p.name for p in k.params), args)
         verdict = judge(effects, before, after, result.ok, result.message)
         undone = any(set(f.args) & set(args) for f in verdict.unexpected.deleted)
         self.seen.append(lessons.Seen(k, args, before, verdict.ok and not undone))
         return result, after, verdict
 
-    def margins(self, literals) -> list[dict]:
-        """How far each of `literals` (texts; a goal's or an effect's) is from holding now, as
-        the trace writes it; nothing for a diverged world or a text that is no atom."""
-        known = {p.name for p in self.model.predicates}
-        lits = [lit for lit in map(parse_literal, literals) if lit.predicate in known]
+    def margins(self, literals, done: Rollout | None = None) -> list[dict]:
+        """How far each of `literals` (texts; a goal's or an effect's) is from holding now (or after
+        the worker's rollout `done`), as the trace writes it; nothing for a diverged world or a text
+        that is no atom."""
+        lits = self._atoms(literals)
         if self.diverged or not lits:
             return []
-        return scored(tuple(lits), self.world.scores({Fact(lit.predicate, lit.args) for lit in lits}))
+        return scored(lits, done.scores if done else self.world.scores({Fact(x.predicate, x.args) for x in lits}))
+
+    def _atoms(self, literals) -> tuple[Literal, ...]:
+        known = {p.name for p in self.model.predicates}
+        return tuple(lit for lit in map(parse_literal, literals) if lit.predicate in known)
 
     # ---- planning ----------------------------------------------------------------------
     def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
@@ -257,6 +261,8 @@ class Agent:
             if id(token) in live:
                 keep.append(token)
             else:
+                if self.rollouts is not None:
+                    self.rollouts.forget(token)
                 self.world.discard(token)
         self._saved = keep
 
@@ -348,8 +354,9 @@ class Agent:
                        context_episode=inc.context_episode, context_step=c.position)
         self._emit("aep", aep=str(c), mode=c.mode, n=len(values))
         while values:
-            for value in values:
-                tried.append((value, *self._variant(inc, k, c, focus, value, ep)))
+            ahead = self._ahead(inc, k, c, focus, values)
+            for i, value in enumerate(values):
+                tried.append((value, *self._variant(inc, k, c, focus, value, ep, ahead and (lambda i=i: ahead.get(i)))))
             values = self.strategy.refine(c, spec, current, list(tried), self.rng)
             if values:
                 self.trace.add("refine", episode=ep, incubation=inc.id, aep=str(c), values=values)
@@ -358,19 +365,43 @@ class Agent:
             self.trace.add("search_end", episode=ep, incubation=inc.id, aep=str(c), tried=len(tried), reason=reason)
             self._emit("search_end", aep=str(c), reason=reason)
 
-    def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], value, ep: int):
+    def _ahead(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], values: list):
+        """The rollouts of `values` started on the workers (`pool.Batch`), None without workers: at
+        most as many as the variant budget leaves, since no more can be consumed."""
+        if self.rollouts is None:
+            return None
+        left = (len(values) if self.opt.max_variants is None
+                else max(0, self.opt.max_variants - self.t.variant_executions))
+        base = self.kb.base_action(k)
+        facts = frozenset(Fact(x.predicate, x.args) for x in self._atoms(inc.failure.missing))
+        calls = [Call(base, k.base_args(base, c.args), self._setting(k, c, focus, v), facts) for v in values[:left]]
+        return self.rollouts.batch(self.world, inc.contexts[c.position], calls) if calls else None
+
+    @staticmethod
+    def _setting(k: KAction, c: incubate.AEP, focus: tuple[str, ...], value) -> dict:
+        return {**k.setting(), **dict(zip(focus, value if c.many else (value,)))}
+
+    def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], value, ep: int,
+                 ahead=None):
         """Run one variant from the failure context: (its outcome, accepted).  A joint AEP's
-        value is a pair, a motion search's a tuple: one per parameter of its focus."""
+        value is a pair, a motion search's a tuple: one per parameter of its focus.  `ahead()`:
+        its rollout as a worker ran it (read only now, after the budgets, in the serial order)."""
         self._check_budgets()
-        settings = {**k.setting(), **dict(zip(focus, value if c.many else (value,)))}
-        before = self.restore_world(inc.contexts[c.position])
+        settings = self._setting(k, c, focus, value)
+        done = None
+        if ahead is None:
+            before = self.restore_world(inc.contexts[c.position])
+        else:
+            done = ahead()
+            self.diverged, before = False, done.before
+            self._sim_elsewhere += done.result.sim_s
         self._emit("babble", episode=ep, aep=str(c), action=c.action, param=focus, value=value)
         variant = replace(k, settings=tuple(settings.items()))
-        result, after, verdict = self.run_action(variant, c.args, before)
+        result, after, verdict = self.run_action(variant, c.args, before, done)
         self.t.explore_sim_s += result.sim_s
         self.t.variant_executions += 1
         accepted = self.strategy.accept(c, verdict)
-        margins = self.margins(inc.failure.missing)
+        margins = self.margins(inc.failure.missing, done)
         self.trace.add(
             "variant", episode=ep, incubation=inc.id, aep=str(c), param=list(focus) if c.many else focus[0],
             value=list(value) if c.many else value, sim_s=result.sim_s,
@@ -382,12 +413,21 @@ class Agent:
                    value=" × ".join(f"{v:g}" for v in value) if c.many else value, accepted=accepted)
         if accepted:
             parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
-            self._grow(inc, k, c, settings, parent_eff, after, verdict, ep)
+            self._grow(inc, k, c, settings, parent_eff, after, verdict, ep,
+                       None if done is None else (lambda: self._replay(inc, variant, c)))
         self._progress()
         return incubate.Outcome(verdict.controller_ok, after, motion_search.score(margins, after), result.sim_s), accepted
 
-    def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep) -> None:
-        """Add the accepted variant to Σ and M, with exactly the effects observed."""
+    def _replay(self, inc: incubate.Incubation, variant: KAction, c: incubate.AEP) -> None:
+        """A worker's variant run again here, so this world is where it left its own (exact): a
+        look-ahead goes on from there.  Its simulated time was counted once already."""
+        base = self.kb.base_action(variant)
+        self.restore_world(inc.contexts[c.position])
+        self._sim_elsewhere -= rollout(self.world, base, variant.base_args(base, c.args), variant.setting()).result.sim_s
+
+    def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep, arrive=None) -> None:
+        """Add the accepted variant to Σ and M, with exactly the effects observed; `arrive()` first
+        brings this world to the variant's outcome when a worker ran it."""
         k = self.kb.without_lessons(k)
         varied = c.params
         parent = k.parent
@@ -413,7 +453,7 @@ class Agent:
         new = self.kb.named(new, variant_name(parent, settings, varied, suffix),
                             variant_name(parent, settings, varied, suffix + entities))
         if self.kb.add(new):
-            found = incubate.Discovery(c, new.name, after, lambda: self._look_ahead(inc, c, new, after, ep))
+            found = incubate.Discovery(c, new.name, after, lambda: self._look_ahead(inc, c, new, after, ep, arrive))
             if self.strategy.promote(inc, found):
                 inc.untried.append(new.name)
             self.found_in[new.name] = inc
@@ -425,10 +465,13 @@ class Agent:
                            settings=dict(new.settings))
             self._emit("learned", action=new.name, mode=c.mode)
 
-    def _look_ahead(self, inc: incubate.Incubation, c: incubate.AEP, new: KAction, after, ep: int) -> incubate.LookAhead:
+    def _look_ahead(self, inc: incubate.Incubation, c: incubate.AEP, new: KAction, after, ep: int,
+                    arrive=None) -> incubate.LookAhead:
         """Run the rest of the failed plan on from a discovery's outcome (the world as its variant
         left it): after the step it replaced (focused) or from the step before which it ran
         (defocused; a motion, after the failing step it stands in for).  Simulated time counts as exploration."""
+        if arrive is not None:
+            arrive()
         start = c.position if c.mode == "defocused" else c.position + 1  # a motion replaces a_f
         state, failed_at, missing = after, None, ()
         for i in range(start, len(inc.plan)):
@@ -525,7 +568,7 @@ class Agent:
             "exec_sim_s": t.exec_sim_s,
             "final_exec_sim_s": t.final_exec_sim_s,
             "explore_sim_s": t.explore_sim_s,
-            "sim_s_total": self.world.sim_time,
+            "sim_s_total": self.world.sim_time + self._sim_elsewhere,
             "variant_executions": t.variant_executions,
             "variant_executions_to_success": t.variant_executions_to_success,
             "success_actions": self.success_actions,

@@ -41,6 +41,7 @@ STRATEGIES: dict[str, str] = {
 MAX_DELTA = 1000
 MAX_SWEEP_POINTS = 10_000  # values are rounded to 6 decimals: more points mostly repeat values
 MAX_TRIALS = 100_000  # trials of one bench: each is a run directory, a day of work per core at a second each
+MAX_JOBS = 256  # rollout workers of one run: each holds a world (PyBullet: tens of MB), so more than cores is waste
 
 
 def natural(value) -> int:
@@ -89,6 +90,11 @@ def sweep_points(value) -> int:
                          f"(hint: values are rounded to 6 decimals, so more points mostly repeat "
                          f"values; a few hundred show where success lies)")
     return value
+
+
+def jobs(value) -> int:
+    """Rollout processes of one run (`--jobs`), 1 to MAX_JOBS."""
+    return positive_int(value, MAX_JOBS)
 
 
 def bench_size(trials: int, scenarios: int, deltas: int, strategies: int) -> int:
@@ -154,6 +160,7 @@ RULES = {
     "planner": planner,
     "validate": flag,
     "knowledge_form": lambda v: choice("knowledge_form", v, KNOWLEDGE_FORMS),
+    "jobs": jobs,
 }
 
 
@@ -175,6 +182,7 @@ class Options:
     planner: str = DEFAULT_PLANNER  # a name of `pddl.planner.PLANNERS`; it must read action costs
     validate: bool = False  # VAL checks every plan before it runs
     knowledge_form: str = "context"  # a name of KNOWLEDGE_FORMS: what domain.learned.pddl carries (cps/lessons.py)
+    jobs: int = 1  # processes that run an incubation's rollouts (cps/pool.py); any N gives the same run
 
     def __setattr__(self, name: str, value) -> None:
         """Refuse what the CLI refuses, as the field is set (on construction or after), before a

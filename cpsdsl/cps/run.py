@@ -74,7 +74,9 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     seen = world.snapshot()  # what the camera shows at the start: learned predicates hold or not in it
     kb.ground(seen, world_model)
     interrupted: KeyboardInterrupt | None = None  # Ctrl-C, or SIGTERM as the CLI's `Terminated`
+    rollouts = None
     try:
+        rollouts = agent.rollouts = parallel_rollouts(options, backend, world_model, world_options or {}, record)
         summary = agent.run()
         if recorder is not None:
             recorder.stop()  # the last episode's clip
@@ -84,6 +86,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     finally:
         if recorder is not None:
             recorder.abort()  # a clip cut short is not kept (nothing, if the run ended)
+        if rollouts is not None:
+            rollouts.close()
         world.close()
     agent.teach(seen)
     kb.ground(seen, world_model)
@@ -103,6 +107,16 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     if interrupted is not None:
         raise interrupted  # the same one: the CLI's exit code tells SIGTERM from Ctrl-C
     return summary
+
+
+def parallel_rollouts(options: Options, backend: str, world_model: Model, world_options: dict, record):
+    """The worker pool of `--jobs N` (N > 1), or None: rollouts run here.  A recording films the
+    run's own world, and a window shows it, so both keep every rollout in this process."""
+    if options.jobs == 1 or record is not None or world_options.get("gui"):
+        return None
+    from .pool import Rollouts
+
+    return Rollouts(options.jobs, backend, world_model, world_options)
 
 
 def run_campaign(steps, options: Options, out_dir: Path, backend: str = DEFAULT_BACKEND,

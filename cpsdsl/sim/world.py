@@ -20,6 +20,9 @@ a hair apart, and a variant replayed from its context runs otherwise).
 
 from __future__ import annotations
 
+import os
+import pickle
+import tempfile
 from dataclasses import dataclass, replace
 from typing import Callable
 
@@ -126,7 +129,7 @@ class PyBulletWorld(Observed):
     def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
         """Run the action's skill with `settings` (the action's units) on `args`."""
         si = controller_values(self.model, action, settings)
-        t0 = self.sim_time
+        s0 = self._steps
         self._feeding = True
         self._skill_steps = 0
         diverged = False
@@ -147,7 +150,9 @@ class PyBulletWorld(Observed):
         finally:
             self._feeding = False
             self._budget = 0
-        return SkillResult(ok, self.sim_time - t0, message)
+        # from the step count, not the clock: the same rollout in a worker whose clock reads otherwise
+        # (cps.pool) gives the same float to the last bit
+        return SkillResult(ok, (self._steps - s0) * scene_mod.TIME_STEP, message)
 
     # -- episodes ------------------------------------------------------------------
     def save(self) -> Token:
@@ -166,6 +171,28 @@ class PyBulletWorld(Observed):
     def discard(self, token: Token) -> None:
         """Free a saved state that will not be restored again."""
         p.removeState(token.state, physicsClientId=self.client)
+
+    def pack(self, token: Token) -> bytes:
+        """The token as bytes: a state id lives in this client only, so the physics goes through a
+        `.bullet` file (`saveBullet` of the world restored to the token; it is left there), which
+        `restoreState(fileName=...)` reads back exactly in a client with the same scene."""
+        p.restoreState(stateId=token.state, physicsClientId=self.client)
+        with tempfile.TemporaryDirectory(prefix="cpsdsl-state-") as folder:
+            path = os.path.join(folder, "state.bullet")
+            p.saveBullet(path, physicsClientId=self.client)
+            with open(path, "rb") as f:
+                physics = f.read()
+        return pickle.dumps((physics, token.commands, token.latched, token.start))
+
+    def unpack(self, data: bytes) -> Token:
+        """A token of this world from another's `pack` (same model): its state saved here."""
+        physics, commands, latched, start = pickle.loads(data)
+        with tempfile.TemporaryDirectory(prefix="cpsdsl-state-") as folder:
+            path = os.path.join(folder, "state.bullet")
+            with open(path, "wb") as f:
+                f.write(physics)
+            p.restoreState(fileName=path, physicsClientId=self.client)
+        return Token(p.saveState(physicsClientId=self.client), commands, latched, start)
 
     def reset(self) -> None:
         """A new episode from time zero: latch memory cleared, start = time-zero poses."""

@@ -50,6 +50,7 @@ from __future__ import annotations
 import hashlib
 
 import math
+import pickle
 from dataclasses import dataclass
 
 from .. import catalog, layout
@@ -162,6 +163,12 @@ class SymbolicWorld(Observed):
 
     def discard(self, token: Token) -> None:
         """Nothing to free: a token is plain data."""
+
+    def pack(self, token: Token) -> bytes:
+        return pickle.dumps(token)
+
+    def unpack(self, data: bytes) -> Token:
+        return pickle.loads(data)
 
     def reset(self) -> None:
         self.restore(self._zero)
