@@ -8,6 +8,8 @@ choice comes from one seeded generator.
 
 from __future__ import annotations
 
+import copy
+import itertools
 import time
 from dataclasses import dataclass, field, replace
 
@@ -25,6 +27,9 @@ from .executor import fact_text, ground_literals, judge, literal_text, parse_lit
 from ..provenance import Provenance, format_value, variant_name
 from .kb import COST_BASE, HERE, TOTAL_COST, TRIED, KAction, KnowledgeBase
 from .trace import Trace
+
+
+FORESIGHT = 3  # how far `_foresee` looks: refinements of one AEP, and AEPs of the queue
 
 
 class BudgetSpent(Exception):
@@ -344,19 +349,16 @@ class Agent:
         """Active incubation of one AEP: each variant from the failure context, the strategy's
         first values and then any it asks for on seeing their outcomes."""
         inc.explored.add(c.key)
-        k = self.kb[c.action]
-        focus = c.focus
-        specs = tuple(self.kb.base_action(k).controller.spec(p) for p in focus)
-        spec, current = (specs, tuple(k.setting()[p] for p in focus)) if c.many else (specs[0], k.setting()[focus[0]])
+        k, focus, spec, current = self._focus(c)
         tried = inc.tried.setdefault(c.target, [])
         values = self.strategy.variants(c, spec, current, list(tried), self.rng)
         self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values,
                        context_episode=inc.context_episode, context_step=c.position)
         self._emit("aep", aep=str(c), mode=c.mode, n=len(values))
         while values:
-            ahead = self._ahead(inc, k, c, focus, values)
             for i, value in enumerate(values):
-                tried.append((value, *self._variant(inc, k, c, focus, value, ep, ahead and (lambda i=i: ahead.get(i)))))
+                self._foresee(inc, c, values[i:], tried)
+                tried.append((value, *self._variant(inc, k, c, focus, value, ep)))
             values = self.strategy.refine(c, spec, current, list(tried), self.rng)
             if values:
                 self.trace.add("refine", episode=ep, incubation=inc.id, aep=str(c), values=values)
@@ -365,34 +367,74 @@ class Agent:
             self.trace.add("search_end", episode=ep, incubation=inc.id, aep=str(c), tried=len(tried), reason=reason)
             self._emit("search_end", aep=str(c), reason=reason)
 
-    def _ahead(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], values: list):
-        """The rollouts of `values` started on the workers (`pool.Batch`), None without workers: at
-        most as many as the variant budget leaves, since no more can be consumed."""
-        if self.rollouts is None:
-            return None
-        left = (len(values) if self.opt.max_variants is None
-                else max(0, self.opt.max_variants - self.t.variant_executions))
+    def _focus(self, c: incubate.AEP):
+        """The AEP's action, its focus, the focus's spec (a tuple of them, for a joint or motion AEP)
+        and its current setting."""
+        k = self.kb[c.action]
+        specs = tuple(self.kb.base_action(k).controller.spec(p) for p in c.focus)
+        if c.many:
+            return k, c.focus, specs, tuple(k.setting()[p] for p in c.focus)
+        return k, c.focus, specs[0], k.setting()[c.focus[0]]
+
+    def _call(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, value) -> Call:
+        """The rollout of one variant, as the pool runs it."""
         base = self.kb.base_action(k)
         facts = frozenset(Fact(x.predicate, x.args) for x in self._atoms(inc.failure.missing))
-        calls = [Call(base, k.base_args(base, c.args), self._setting(k, c, focus, v), facts) for v in values[:left]]
-        return self.rollouts.batch(self.world, inc.contexts[c.position], calls) if calls else None
+        return Call(base, k.base_args(base, c.args), self._setting(k, c, c.focus, value), facts)
+
+    def _foresee(self, inc: incubate.Incubation, c: incubate.AEP, values: list, tried: list) -> None:
+        """Start on the workers the rollouts the loop is likely to ask for next, while some are
+        free: `values` (the AEP's next ones), then what the strategy would ask for if each turned
+        out as the commonest outcome so far (a space-filling search while nothing changes, a
+        grid that fails throughout), then the first values of the AEPs queued after this one.
+        The strategy is asked with a copy of the run's generator, so the run's own draws are
+        untouched; a guess that proves wrong costs only the rollouts no one reads.  Never more
+        than the variant budget leaves."""
+        pool = self.rollouts
+        if pool is None:
+            return
+        left = None if self.opt.max_variants is None else max(0, self.opt.max_variants - self.t.variant_executions)
+        for token, call in itertools.islice(self._expected(inc, c, values, tried), left):
+            if pool.free() <= 0:
+                return
+            pool.want(self.world, token, call)
+
+    def _expected(self, inc: incubate.Incubation, c: incubate.AEP, values: list, tried: list):
+        """(context, call) of the rollouts `_foresee` starts, most likely first."""
+        rng = copy.deepcopy(self.rng)
+        k, _, spec, current = self._focus(c)
+        token = inc.contexts[c.position]
+        yield from ((token, self._call(inc, k, c, v)) for v in values)
+        guessed = list(tried)
+        outcomes = [o for _, o, _ in tried]
+        guess = max(outcomes, key=outcomes.count) if outcomes else None
+        for _ in range(FORESIGHT):
+            if guess is None or not values:
+                break
+            guessed += [(v, guess, False) for v in values]
+            values = self.strategy.refine(c, spec, current, list(guessed), rng)
+            yield from ((token, self._call(inc, k, c, v)) for v in values)
+        for nxt in inc.queue[:FORESIGHT]:
+            k2, _, spec2, current2 = self._focus(nxt)
+            token2 = inc.contexts[nxt.position]
+            for v in self.strategy.variants(nxt, spec2, current2, list(inc.tried.get(nxt.target, [])), rng):
+                yield token2, self._call(inc, k2, nxt, v)
 
     @staticmethod
     def _setting(k: KAction, c: incubate.AEP, focus: tuple[str, ...], value) -> dict:
         return {**k.setting(), **dict(zip(focus, value if c.many else (value,)))}
 
-    def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], value, ep: int,
-                 ahead=None):
+    def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], value, ep: int):
         """Run one variant from the failure context: (its outcome, accepted).  A joint AEP's
-        value is a pair, a motion search's a tuple: one per parameter of its focus.  `ahead()`:
-        its rollout as a worker ran it (read only now, after the budgets, in the serial order)."""
+        value is a pair, a motion search's a tuple: one per parameter of its focus.  With
+        workers, its rollout is theirs (read only now, after the budgets, in the serial order)."""
         self._check_budgets()
         settings = self._setting(k, c, focus, value)
         done = None
-        if ahead is None:
+        if self.rollouts is None:
             before = self.restore_world(inc.contexts[c.position])
         else:
-            done = ahead()
+            done = self.rollouts.get(self.world, inc.contexts[c.position], self._call(inc, k, c, value))
             self.diverged, before = False, done.before
             self._sim_elsewhere += done.result.sim_s
         self._emit("babble", episode=ep, aep=str(c), action=c.action, param=focus, value=value)

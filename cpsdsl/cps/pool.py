@@ -1,13 +1,16 @@
-"""Parallel rollouts within one run (issue 25): `--jobs N` evaluates a batch of independent
-rollouts -- the values of one AEP, a motion search's generation -- in N worker processes.
+"""Parallel rollouts within one run (issue 25): `--jobs N` runs an incubation's rollouts -- the
+values of an AEP, a probe's, a joint search's or a motion search's next ones -- in N worker
+processes.
 
 Each worker holds its own world, built from the same world model and backend options as the
 run's, and restores the failure context from bytes (`World.pack` / `World.unpack`: PyBullet's
 state ids live in one client).  A worker's rollout is the serial rollout to the last bit (the
-restore is exact, `tests/test_pool.py`), so the agent consumes the results in the order the
-serial loop would run them and every decision, trace record and learned action is the same for
-every N.  A batch runs ahead of that order (speculation); what the run never consumes (a budget
-spent midway) is dropped by its batch number, never seen by the agent.
+restore is exact: tests/test_world_contract.py, tests/test_pool.py), so the pool is a cache of
+rollouts keyed by (saved state, action, arguments, settings): the agent starts what it expects
+to ask for (`want`: the values in hand, and what the strategy would ask next if they turned out
+as most outcomes so far did -- speculation), and asks in the serial order (`get`).  What it asks
+for is what the serial loop would run, whatever ran ahead, so every decision, trace record and
+learned action is the same for every N; a rollout it never asks for is never read.
 
 `rollout` is the one place a variant touches a world, in the run's process (`--jobs 1`, a
 look-ahead's replay) and in a worker alike.  Workers start with the run ('spawn': a fresh
@@ -66,6 +69,11 @@ class Call:
     settings: dict
     facts: frozenset = frozenset()
 
+    @property
+    def key(self) -> tuple:
+        """What the rollout is a function of, besides the state it starts from."""
+        return self.action.name, self.args, tuple(sorted(self.settings.items())), self.facts
+
 
 @dataclass
 class _Worker:
@@ -80,17 +88,20 @@ class PoolError(RuntimeError):
 
 
 class Rollouts:
-    """`jobs` worker processes, each with a world of `model` from `backend` with `options`."""
+    """`jobs` worker processes, each with a world of `model` from `backend` with `options`, and
+    what they ran: rollouts keyed by (saved state, `Call.key`), so a rollout started ahead of
+    the serial order (`want`) is there when the serial loop asks for it (`get`), and one it
+    never asks for is simply never read."""
 
     def __init__(self, jobs: int, backend: str, model, options: dict):
         ctx = mp.get_context("spawn")
         self.workers = []
-        self._keys: dict[int, tuple[int, object]] = {}  # id(token) -> (key, token)
-        self._packed: dict[int, bytes] = {}  # key -> the token packed
+        self._keys: dict[int, tuple[int, object]] = {}  # id(token) -> (context key, token)
+        self._packed: dict[int, bytes] = {}  # context key -> the token packed
         self._numbers = itertools.count()
-        self._batch = 0
-        self._pending: list = []  # (batch, index, key, call) not yet sent
-        self._results: dict[int, tuple] = {}  # index -> ("done", rollout) | ("error", text) of the batch
+        self._pending: list = []  # (context key, call) not sent yet, the next needed first
+        self._asked: set = set()  # (context key, call key) pending or running
+        self._done: dict = {}  # (context key, call key) -> ("done", Rollout) | ("error", text)
         try:
             for _ in range(jobs):
                 parent, child = ctx.Pipe()
@@ -102,28 +113,52 @@ class Rollouts:
             self.close()
             raise
 
-    def batch(self, world, token, calls: list[Call]) -> "Batch":
-        """Start `calls` from the saved state `token` of `world` (packed once per token); the
-        results are read in order with `Batch.get`.  A new batch drops what an earlier one
-        left unread."""
-        self._batch += 1
-        self._pending = []
-        self._results = {}
-        key = self._key(world, token)
-        self._pending = [(self._batch, i, key, call) for i, call in enumerate(calls)]
+    def free(self) -> int:
+        """Rollouts that could start now without waiting behind others."""
+        return len(self.workers) * DEPTH - sum(w.queued for w in self.workers) - len(self._pending)
+
+    def want(self, world, token, call: Call) -> bool:
+        """Start `call` from the saved state `token` of `world` (packed once per token) unless it
+        ran or runs already; whether it was new."""
+        key = (self._key(world, token), call.key)
+        if key in self._asked or key in self._done:
+            return False
+        self._asked.add(key)
+        self._pending.append((key[0], call))
         self._dispatch()
-        return Batch(self, self._batch)
+        return True
+
+    def get(self, world, token, call: Call) -> Rollout:
+        """The rollout of `call` from `token`, started now (before everything ahead) if it was not."""
+        key = (self._key(world, token), call.key)
+        if key not in self._done:
+            if key not in self._asked:
+                self.want(world, token, call)
+            queued = [i for i, (c, other) in enumerate(self._pending) if (c, other.key) == key]
+            if queued:
+                self._pending.insert(0, self._pending.pop(queued[0]))
+                self._dispatch()
+        while key not in self._done:
+            self._receive()
+        kind, value = self._done[key]
+        if kind == "error":
+            raise PoolError(f"a rollout worker failed:\n{value}")
+        return value
 
     def forget(self, token) -> None:
-        """The agent discarded `token`: the workers free their copy of it."""
+        """The agent discarded `token`: its rollouts go, and the workers free their copy of it."""
         entry = self._keys.pop(id(token), None)
         if entry is None:
             return
-        del self._packed[entry[0]]
+        ckey = entry[0]
+        del self._packed[ckey]
+        self._pending = [(c, call) for c, call in self._pending if c != ckey]
+        self._done = {k: v for k, v in self._done.items() if k[0] != ckey}
+        self._asked = {k for k in self._asked if k[0] != ckey}
         for w in self.workers:
-            if entry[0] in w.contexts:
-                w.contexts.discard(entry[0])
-                self._send(w, ("forget", entry[0]))
+            if ckey in w.contexts:
+                w.contexts.discard(ckey)
+                self._send(w, ("forget", ckey))
 
     def close(self) -> None:
         """Close every pipe (a worker reads its end and returns), then wait, then kill."""
@@ -148,54 +183,38 @@ class Rollouts:
     def _send(self, w: _Worker, message) -> None:
         try:
             w.conn.send(message)
-        except (BrokenPipeError, OSError):
+        except OSError:
             raise PoolError(f"a rollout worker died (exit code {w.process.exitcode})") from None
 
     def _dispatch(self) -> None:
-        for w in self.workers:
+        for w in sorted(self.workers, key=lambda w: w.queued):
             while self._pending and w.queued < DEPTH:
-                batch, i, key, call = self._pending.pop(0)
-                if key not in w.contexts:
-                    self._send(w, ("context", key, self._packed[key]))
-                    w.contexts.add(key)
-                self._send(w, ("run", batch, i, key, call))
+                ckey, call = self._pending.pop(0)
+                if ckey not in w.contexts:
+                    self._send(w, ("context", ckey, self._packed[ckey]))
+                    w.contexts.add(ckey)
+                self._send(w, ("run", ckey, call))
                 w.queued += 1
 
-    def _get(self, batch: int, index: int) -> Rollout:
-        if batch != self._batch:
-            raise PoolError("a batch was read after a later one started")
-        while index not in self._results:
-            busy = [w for w in self.workers if w.queued]
-            if not busy:
-                raise PoolError(f"rollout {index} was never started")
-            ready = wait([w.conn for w in busy] + [w.process.sentinel for w in busy])
-            for w in busy:
-                if w.conn in ready or w.conn.poll():
-                    try:
-                        kind, b, i, value = w.conn.recv()
-                    except EOFError:
-                        raise PoolError(f"a rollout worker died (exit code {w.process.exitcode})") from None
-                    w.queued -= 1
-                    if b == self._batch:
-                        self._results[i] = (kind, value)
-                elif w.process.sentinel in ready:
-                    raise PoolError(f"a rollout worker died (exit code {w.process.exitcode})")
-            self._dispatch()
-        kind, value = self._results.pop(index)
-        if kind == "error":
-            raise PoolError(f"a rollout worker failed:\n{value}")
-        return value
-
-
-@dataclass(frozen=True)
-class Batch:
-    """The results of one batch, read in order."""
-
-    pool: Rollouts
-    number: int
-
-    def get(self, index: int) -> Rollout:
-        return self.pool._get(self.number, index)
+    def _receive(self) -> None:
+        """Wait for any worker's next result and file it."""
+        busy = [w for w in self.workers if w.queued]
+        if not busy:
+            raise PoolError("a rollout was asked for that no worker runs")
+        ready = wait([w.conn for w in busy] + [w.process.sentinel for w in busy])
+        for w in busy:
+            if w.conn in ready or w.conn.poll():
+                try:
+                    kind, ckey, call_key, value = w.conn.recv()
+                except EOFError:
+                    raise PoolError(f"a rollout worker died (exit code {w.process.exitcode})") from None
+                w.queued -= 1
+                self._asked.discard((ckey, call_key))
+                if ckey in self._packed:  # not forgotten meanwhile
+                    self._done[(ckey, call_key)] = (kind, value)
+            elif w.process.sentinel in ready:
+                raise PoolError(f"a rollout worker died (exit code {w.process.exitcode})")
+        self._dispatch()
 
 
 def _serve(conn, backend: str, model, options: dict) -> None:
@@ -214,13 +233,13 @@ def _serve(conn, backend: str, model, options: dict) -> None:
             elif message[0] == "forget":
                 world.discard(tokens.pop(message[1]))
             else:
-                _, batch, index, key, call = message
+                _, ckey, call = message
                 try:
-                    world.restore(tokens[key])
-                    reply = ("done", batch, index,
+                    world.restore(tokens[ckey])
+                    reply = ("done", ckey, call.key,
                              rollout(world, call.action, call.args, call.settings, call.facts, world.observe()))
                 except Exception:
-                    reply = ("error", batch, index, traceback.format_exc())
+                    reply = ("error", ckey, call.key, traceback.format_exc())
                 conn.send(reply)
     except (EOFError, OSError):  # the run closed the pipe (it ended, or stopped mid-batch): done
         return
