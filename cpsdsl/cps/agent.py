@@ -239,7 +239,8 @@ class Agent:
             self._resolve(plan.steps, failed_at, ep)
             self.current = self._serve(self._diagnose(plan.steps, failed_at, missing, run, ep))
             if self.current is None:
-                self.end_reason = "no candidates left to explore"
+                stopped = [f"incubation {i.id}: {i.stopped}" for i in self.incubations.values() if i.stopped]
+                self.end_reason = "no candidates left to explore" + (f" ({'; '.join(stopped)})" if stopped else "")
                 return
             self._incubate(self.current, ep)
             self._discard_unreachable()
@@ -335,7 +336,14 @@ class Agent:
         if inc.queue:
             return True
         failure_state = lambda: self.restore_world(inc.tokens[inc.failed_at])  # noqa: E731
+        stopped = inc.stopped
         for aeps in self.strategy.schedule(inc, self.kb, failure_state, self.objects, self.rng):
+            if inc.stopped != stopped:  # the strategy ended part of its search early: why, once
+                stopped = inc.stopped
+                tried = sum(len(t) for t in inc.tried.values())
+                self.trace.add("search_end", episode=self.t.episodes, incubation=inc.id, aep=str(inc.failure),
+                               tried=tried, reason=inc.stopped)
+                self._emit("search_end", aep=str(inc.failure), reason=inc.stopped)
             aeps = [a for a in aeps if a.key not in inc.explored]
             self.trace.add("aep_list", episode=self.t.episodes, incubation=inc.id, mode=inc.mode, round=inc.round,
                            aeps=[str(a) for a in aeps])
@@ -458,7 +466,8 @@ class Agent:
             self._grow(inc, k, c, settings, parent_eff, after, verdict, ep,
                        None if done is None else (lambda: self._replay(inc, variant, c)))
         self._progress()
-        return incubate.Outcome(verdict.controller_ok, after, motion_search.score(margins, after), result.sim_s), accepted
+        return incubate.Outcome(verdict.controller_ok, after, motion_search.score(margins, after), result.sim_s,
+                                tuple(m["margin"] for m in margins)), accepted
 
     def _replay(self, inc: incubate.Incubation, variant: KAction, c: incubate.AEP) -> None:
         """A worker's variant run again here, so this world is where it left its own (exact): a

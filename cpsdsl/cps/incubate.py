@@ -36,6 +36,7 @@ class AEP:
     probe: bool = False  # one value only, the one furthest from the current setting (before the grid)
     motion: int = 0  # a motion search (`motion_search`): its seed; a value sets every parameter of `params`
     goal: tuple[str, ...] = ()  # a motion search's target: the failing action's missing effects
+    budget: int = 0  # a joint search's values, when not the strategy's usual number (0)
 
     @property
     def many(self) -> bool:
@@ -72,6 +73,7 @@ class Outcome:
     after: frozenset
     score: float = field(default=0.0, compare=False)
     sim_s: float = field(default=0.0, compare=False)
+    margins: tuple = field(default=(), compare=False)  # each missing effect's margin (None: nothing measures it)
 
 
 @dataclass(frozen=True)
@@ -128,6 +130,7 @@ class Incubation:
     tried: dict = field(default_factory=dict)  # AEP target -> [(value, outcome, accepted)] of every pass
     untried: list[str] = field(default_factory=list)  # Ψ: its learned actions not yet executed in a plan
     resolved: bool = False  # an episode got past the failing action
+    stopped: str = ""  # why the strategy ended its search early ('' while it has not)
 
 
 # --------------------------------------------------------------------------

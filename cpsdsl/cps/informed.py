@@ -56,6 +56,16 @@ motion     a new controller, once every stage above is exhausted: a search (CMA-
            the domain on the failing action's arguments, from the failure state, scored by the
            missing effects' margins (`motion_search`).  A rollout that meets every missing effect
            and passes the novelty condition becomes a learned action with what it was seen to do.
+flat       stop where nothing can work (issue 25): once round 1 has tried every parameter of the
+           prefix over its whole range (the Δn grid, bounds included) and defocused, if no variant
+           moved any missing effect's margin (`World.scores`) by more than FLAT_TOL from the
+           others, the finer passes are skipped (they search the same single parameters more
+           densely, and a landscape flat at every grid point of every range gives them no slope
+           to follow) and the joint search is coarse: FLAT_JOINT_BUDGET pairs a pair, which hit
+           every window of 0.4 of both ranges (a success that needs two settings at once shows
+           no slope along either alone, so it is not skipped).  The incubation says so
+           (`search_end`, and the run's end reason if it ends unsolved).  The motion stage, a
+           new controller, still runs.
 
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
@@ -81,6 +91,8 @@ JOINT_BUDGET = 48  # values of one pair of parameters the joint search tries
 JOINT_LATTICE = 17  # candidate values per parameter (the range in 16 steps): 289 pairs
 JOINT_LENGTH = 0.2  # the GP's length scale, as a fraction of each parameter's range
 JOINT_KAPPA = 2.0  # upper confidence bound: mean + kappa * standard deviation
+FLAT_TOL = 1e-3  # margins (m, rad, fractions) closer than this are "unchanged": 1 mm, 0.06 degrees
+FLAT_JOINT_BUDGET = 12  # pairs of a joint search after flat margins: every 0.4 x 0.4 window (121 placements)
 
 
 @dataclass(frozen=True)
@@ -123,14 +135,18 @@ class InformedStrategy(PaperStrategy):
             if inc.round == 1 and inc.stage < len(stages):
                 kind, order = stages[inc.stage]
                 inc.stage += 1
-                if kind == "defocused":
+                stop = flat(inc) if kind in ("dense", "joint") and "flat" in self.parts else ""
+                inc.stopped = inc.stopped or stop
+                if kind == "dense" and stop:
+                    yield []
+                elif kind == "defocused":
                     inc.mode = "defocused"
                     aeps = defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng, order=order)
                     latent = latent_types(kb)
                     yield self._probed(sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args)))
                 elif kind == "joint":
                     inc.mode = "focused"
-                    yield joint_aeps(plan, order, kb, inc)
+                    yield [replace(a, budget=FLAT_JOINT_BUDGET if stop else 0) for a in joint_aeps(plan, order, kb, inc)]
                 elif kind == "motion":
                     inc.mode = "motion"
                     yield motion_search.motion_aeps(inc, kb, objects, rng)
@@ -154,7 +170,7 @@ class InformedStrategy(PaperStrategy):
         if aep.motion:
             return motion_search.generation(aep, spec, tried, self.optimizer)
         if aep.joint:
-            return joint_search(spec, current, tried)
+            return joint_search(spec, current, tried, aep.budget or JOINT_BUDGET)
         if aep.probe:
             return furthest(spec, current, self.delta, self.grid)
         if not aep.sweep:
@@ -171,7 +187,7 @@ class InformedStrategy(PaperStrategy):
         if aep.motion:
             return motion_search.generation(aep, spec, tried, self.optimizer)
         if aep.joint:
-            return joint_search(spec, current, tried)
+            return joint_search(spec, current, tried, aep.budget or JOINT_BUDGET)
         if aep.probe or "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
             return []
         return bisect(spec, current, tried, REFINE_BUDGET - len(tried))
@@ -202,6 +218,23 @@ class InformedStrategy(PaperStrategy):
         if "context" not in self.parts:
             return ()
         return tuple(lit for lit in distinguishing(worked + parent_failed, parent_worked) if lit not in variant.pre)
+
+
+def flat(inc: Incubation) -> str:
+    """Why nothing tried in `inc` moved a missing effect ('' if something did): every variant's
+    margins within FLAT_TOL of each other, effect by effect (an effect nothing measures counts as
+    unchanged while it stays missing).  Only a round 1 with variants says anything."""
+    outcomes = [o for tried in inc.tried.values() for _, o, _ in tried]
+    if not outcomes or any(len(o.margins) != len(inc.failure.missing) for o in outcomes):
+        return ""
+    spans = []
+    for i, effect in enumerate(inc.failure.missing):
+        values = [o.margins[i] for o in outcomes if o.margins[i] is not None]
+        if values and max(values) - min(values) > FLAT_TOL:
+            return ""
+        spans.append(f"{effect} at {values[0]:.4f}" if values else f"{effect} (no margin)")
+    return (f"margins flat: {len(outcomes)} variants over the whole range of every parameter left "
+            f"{', '.join(spans)}; finer passes skipped, the joint search coarse ({FLAT_JOINT_BUDGET} pairs a pair)")
 
 
 def _searching(tried) -> bool:
