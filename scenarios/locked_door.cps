@@ -13,6 +13,6 @@ entity lever1 : toggle   lever()  static  at (0.40, 0.20)   friction 1.0  color 
 
 goal door_open(door1)
 
-novelty chained "a chain holds the door shut: its hinge turns only against 1000 Nm" {
-  door1.hinge.friction = 1000
+novelty chained "a chain holds the door shut: its hinge is held closed with up to 1000 Nm" {
+  door1.hinge.detent = 1000
 }

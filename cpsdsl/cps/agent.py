@@ -48,6 +48,7 @@ class Tally:
     variant_executions_to_success: int | None = None
     planning_wall_s: float = 0.0
     reset_wall_s: float = 0.0
+    incubation_wall_s: float = 0.0  # babbling: what --jobs runs in parallel
 
 
 class Agent:
@@ -242,7 +243,11 @@ class Agent:
                 stopped = [f"incubation {i.id}: {i.stopped}" for i in self.incubations.values() if i.stopped]
                 self.end_reason = "no candidates left to explore" + (f" ({'; '.join(stopped)})" if stopped else "")
                 return
-            self._incubate(self.current, ep)
+            start = time.perf_counter()
+            try:
+                self._incubate(self.current, ep)
+            finally:
+                self.t.incubation_wall_s += time.perf_counter() - start
             self._discard_unreachable()
 
     def _incubate(self, inc: incubate.Incubation, ep: int) -> None:
@@ -626,6 +631,8 @@ class Agent:
             "learned_actions": sorted(a.name for a in self.kb.learned()),
             "planning_wall_s": t.planning_wall_s,
             "reset_wall_s": t.reset_wall_s,
+            "incubation_wall_s": t.incubation_wall_s,
+            "jobs": self.opt.jobs,
         }
 
 
