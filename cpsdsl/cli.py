@@ -480,7 +480,7 @@ def cmd_lsp(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench.batch import bench
+    from .bench.batch import bench, trial_workers
     from .cps.options import bench_size
 
     if args.rules and args.world_backend != "symbolic":
@@ -488,19 +488,22 @@ def cmd_bench(args) -> int:
     if args.planner is not None:
         _planner(args.planner, costs=True)
     options = tuple((k, getattr(args, k)) for k in BENCH_OPTIONS if getattr(args, k) is not None)
+    jobs = args.jobs or 1
+    workers = trial_workers(args.workers, jobs, os.cpu_count() or 1) if args.backend == "local" else args.workers
     files = _scenario_files(args.files)
     try:
         bench_size(args.trials, len(files), len(args.delta), len(args.strategy))
     except ValueError as e:
         raise InputError(f"--trials {args.trials}: {e}") from None
-    return bench(files, args.trials, args.delta, args.workers, args.seed, args.out,
+    return bench(files, args.trials, args.delta, workers, args.seed, args.out,
                  resume=args.resume, strategies=args.strategy, timeout_s=args.timeout_s,
                  search_path=tuple(args.path or ()), backend=args.backend, address=args.address,
-                 cpus_per_trial=args.cpus_per_trial, world=args.world_backend, rules=args.rules, options=options)
+                 cpus_per_trial=max(args.cpus_per_trial, jobs), world=args.world_backend, rules=args.rules,
+                 options=options)
 
 
 # agent options a batch may set for every trial
-BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s", "max_variants", "max_wall_s", "planner")
+BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s", "max_variants", "max_wall_s", "planner", "jobs")
 
 
 def _scenario_files(patterns: list[str]) -> list[str]:
@@ -854,6 +857,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--max-variants", type=_positive_int)
     g.add_argument("--max-wall-s", type=_positive_float)
     g.add_argument("--planner", metavar="NAME", help=f"as `cpsdsl run --planner` (default {DEFAULT_PLANNER})")
+    g.add_argument("--jobs", type=_jobs, help="as `cpsdsl run --jobs`; the trials at once are then the cores // N "
+                                              "(trials x jobs <= cores), and a Ray trial asks for N CPUs")
     sp.set_defaults(func=cmd_bench)
 
     sp = sub.add_parser("report", help="an HTML page of a run directory; a bench's table, summary.json, "

@@ -72,7 +72,7 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
         "sim_s_total": "float", "variant_executions": "int", "variant_executions_to_success": "int or null",
         "success_actions": "list of strings", "learned_actions": "list of strings", "learned_emitted": "int",
         "planning_wall_s": "float", "reset_wall_s": "float", "incubation_wall_s": "float", "wall_s": "float",
-        "jobs": "int", "knowledge": "string",
+        "jobs": "int", "rollouts_unread": "int", "knowledge": "string",
         "backend": "string", "scenario_file": "string or null", "scenario_digest": "string",
         "assets": "mapping of {file, path}", "jitter_seed": "int or null", "world": "mapping"},
     CONTROLLERS: {  # an entry of `controllers:` (provenance.*: inside its `provenance`)

@@ -41,7 +41,8 @@ def same_runs(base, others) -> None:
         for name in SAME:
             assert (other / name).read_bytes() == (base / name).read_bytes(), (other, name)
         a, b = (json.loads((d / "summary.json").read_text()) for d in (base, other))
-        assert {k: v for k, v in a.items() if "wall" not in k} == {k: v for k, v in b.items() if "wall" not in k}
+        apart = lambda k: "wall" in k or k in ("jobs", "rollouts_unread")  # noqa: E731
+        assert {k: v for k, v in a.items() if not apart(k)} == {k: v for k, v in b.items() if not apart(k)}
 
 
 def state_files() -> set:
@@ -126,3 +127,14 @@ def test_jobs_is_held_to_one_rule_by_options_and_the_cli(capsys):
             build_parser().parse_args(["run", "x.cps", "--jobs", str(bad)])
         assert e.value.code == 2 and "--jobs" in capsys.readouterr().err
     assert build_parser().parse_args(["run", "x.cps", "--jobs", "3"]).jobs == 3
+
+
+def test_bench_shares_the_cores_between_trials_and_rollouts():
+    from cpsdsl.bench.batch import trial_workers
+
+    assert trial_workers(None, 1, 8) == 8 and trial_workers(None, 2, 8) == 4 and trial_workers(None, 3, 2) == 1
+    assert trial_workers(3, 2, 8) == 3 and trial_workers(5, 1, 2) == 5  # --jobs 1: as before
+    with pytest.raises(InputError, match=r"--workers 3 x --jobs 2 is 6 processes on 4 cores"):
+        trial_workers(3, 2, 4)
+    args = build_parser().parse_args(["bench", "x.cps", "--out", "d", "--jobs", "2"])
+    assert args.jobs == 2

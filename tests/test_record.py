@@ -30,7 +30,7 @@ from test_run_directory import SPEC_TABLES, written_files
 HEAVY = str(ROOT / "scenarios" / "heavy_cover.cps")
 FAST = ["--fps", "1", "--size", "64x48"]  # a frame per simulated second: the tests pay for physics, not pictures
 RUN = ["run", HEAVY, "--seed", "0", "--strategy", "informed", "--json"]
-WALL = {"planning_wall_s", "reset_wall_s", "wall_s"}
+WALL = {"planning_wall_s", "reset_wall_s", "incubation_wall_s", "wall_s"}
 CLIP_KEYS = ["kind", "episode", "action", "verdict", "file", "poster", "frames", "sim_s"]
 STEPS_PER_S = 240
 

@@ -23,7 +23,7 @@ from conftest import ROOT
 
 SPEC = ROOT / "docs" / "run-directory.md"
 RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
-WALL = {"planning_wall_s", "reset_wall_s", "wall_s"}
+WALL = {"planning_wall_s", "reset_wall_s", "incubation_wall_s", "wall_s"}
 
 
 def spec_tables(text: str) -> dict[str, set[str]]:

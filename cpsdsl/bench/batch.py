@@ -29,6 +29,18 @@ EXIT_OK, EXIT_TROUBLE = 0, 1
 BACKENDS = ("local", "ray")
 
 
+def trial_workers(workers: int | None, jobs: int, cores: int) -> int:
+    """How many trials run at once when each runs its rollouts in `jobs` processes: the cores
+    shared, trials x jobs <= cores (`cores // jobs` by default, at least one); more is refused,
+    since two processes on one core take as long as one after the other and hold twice the memory."""
+    if workers is None:
+        return max(1, cores // jobs)
+    if jobs > 1 and workers * jobs > cores:
+        raise InputError(f"--workers {workers} x --jobs {jobs} is {workers * jobs} processes on {cores} cores "
+                         f"(hint: --workers {max(1, cores // jobs)}, or --jobs {max(1, cores // workers)})")
+    return workers
+
+
 def bench(files: list[str], trials: int, deltas: tuple[int, ...], workers: int | None, seed: int, out: str,
           resume: bool = False, strategies: tuple[str, ...] = ("paper",), timeout_s: float = 3600.0,
           search_path: tuple[str, ...] = (), backend: str = "local", address: str | None = None,

@@ -633,6 +633,7 @@ class Agent:
             "reset_wall_s": t.reset_wall_s,
             "incubation_wall_s": t.incubation_wall_s,
             "jobs": self.opt.jobs,
+            "rollouts_unread": 0 if self.rollouts is None else self.rollouts.started - self.rollouts.read,
         }
 
 

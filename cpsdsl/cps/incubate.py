@@ -36,7 +36,6 @@ class AEP:
     probe: bool = False  # one value only, the one furthest from the current setting (before the grid)
     motion: int = 0  # a motion search (`motion_search`): its seed; a value sets every parameter of `params`
     goal: tuple[str, ...] = ()  # a motion search's target: the failing action's missing effects
-    budget: int = 0  # a joint search's values, when not the strategy's usual number (0)
 
     @property
     def many(self) -> bool:

@@ -56,16 +56,16 @@ motion     a new controller, once every stage above is exhausted: a search (CMA-
            the domain on the failing action's arguments, from the failure state, scored by the
            missing effects' margins (`motion_search`).  A rollout that meets every missing effect
            and passes the novelty condition becomes a learned action with what it was seen to do.
-flat       stop where nothing can work (issue 25): once round 1 has tried every parameter of the
-           prefix over its whole range (the Δn grid, bounds included) and defocused, if no variant
-           moved any missing effect's margin (`World.scores`) by more than FLAT_TOL from the
-           others, the finer passes are skipped (they search the same single parameters more
-           densely, and a landscape flat at every grid point of every range gives them no slope
-           to follow) and the joint search is coarse: FLAT_JOINT_BUDGET pairs a pair, which hit
-           every window of 0.4 of both ranges (a success that needs two settings at once shows
-           no slope along either alone, so it is not skipped).  The incubation says so
-           (`search_end`, and the run's end reason if it ends unsolved).  The motion stage, a
-           new controller, still runs.
+flat       (`informed-flat` only: an addition, not on by default) stop where nothing can work
+           (issue 25): once round 1 has tried every parameter of the prefix over its whole range
+           (the Δn grid, bounds included) and defocused, if no variant moved any missing effect's
+           margin (`World.scores`) by more than FLAT_TOL from the others, the finer passes and
+           the joint search are skipped: they search the same parameters more densely, and a
+           landscape flat at every grid point of every range gives them no slope to follow.  The
+           incubation says so (`search_end`, and the run's end reason).  The motion stage, a new
+           controller, still runs.  What it gives up: a success that needs two settings at once
+           and shows no slope along either alone (wedged_cover's declared rule); such a world is
+           flat at every grid point too, which is why the part is not on by default.
 
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
@@ -92,7 +92,6 @@ JOINT_LATTICE = 17  # candidate values per parameter (the range in 16 steps): 28
 JOINT_LENGTH = 0.2  # the GP's length scale, as a fraction of each parameter's range
 JOINT_KAPPA = 2.0  # upper confidence bound: mean + kappa * standard deviation
 FLAT_TOL = 1e-3  # margins (m, rad, fractions) closer than this are "unchanged": 1 mm, 0.06 degrees
-FLAT_JOINT_BUDGET = 12  # pairs of a joint search after flat margins: every 0.4 x 0.4 window (121 placements)
 
 
 @dataclass(frozen=True)
@@ -107,8 +106,9 @@ class InformedStrategy(PaperStrategy):
     def from_options(cls, options) -> "InformedStrategy":
         off = options.strategy.removeprefix("informed-no-") if options.strategy.startswith("informed-no-") else None
         optimizer = "random" if options.strategy == "informed-motion-random" else "cma"
+        extra = {"flat"} if options.strategy == "informed-flat" else set()
         return cls(options.sigma, options.delta, options.grid, options.accept,
-                   frozenset(p for p in INFORMED_PARTS if p != off), options.strategy, optimizer)
+                   frozenset(p for p in INFORMED_PARTS if p != off) | extra, options.strategy, optimizer)
 
     @property
     def keep_exploring(self) -> bool:
@@ -137,7 +137,7 @@ class InformedStrategy(PaperStrategy):
                 inc.stage += 1
                 stop = flat(inc) if kind in ("dense", "joint") and "flat" in self.parts else ""
                 inc.stopped = inc.stopped or stop
-                if kind == "dense" and stop:
+                if stop:
                     yield []
                 elif kind == "defocused":
                     inc.mode = "defocused"
@@ -146,7 +146,7 @@ class InformedStrategy(PaperStrategy):
                     yield self._probed(sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args)))
                 elif kind == "joint":
                     inc.mode = "focused"
-                    yield [replace(a, budget=FLAT_JOINT_BUDGET if stop else 0) for a in joint_aeps(plan, order, kb, inc)]
+                    yield joint_aeps(plan, order, kb, inc)
                 elif kind == "motion":
                     inc.mode = "motion"
                     yield motion_search.motion_aeps(inc, kb, objects, rng)
@@ -170,7 +170,7 @@ class InformedStrategy(PaperStrategy):
         if aep.motion:
             return motion_search.generation(aep, spec, tried, self.optimizer)
         if aep.joint:
-            return joint_search(spec, current, tried, aep.budget or JOINT_BUDGET)
+            return joint_search(spec, current, tried)
         if aep.probe:
             return furthest(spec, current, self.delta, self.grid)
         if not aep.sweep:
@@ -187,7 +187,7 @@ class InformedStrategy(PaperStrategy):
         if aep.motion:
             return motion_search.generation(aep, spec, tried, self.optimizer)
         if aep.joint:
-            return joint_search(spec, current, tried, aep.budget or JOINT_BUDGET)
+            return joint_search(spec, current, tried)
         if aep.probe or "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
             return []
         return bisect(spec, current, tried, REFINE_BUDGET - len(tried))
@@ -234,7 +234,7 @@ def flat(inc: Incubation) -> str:
             return ""
         spans.append(f"{effect} at {values[0]:.4f}" if values else f"{effect} (no margin)")
     return (f"margins flat: {len(outcomes)} variants over the whole range of every parameter left "
-            f"{', '.join(spans)}; finer passes skipped, the joint search coarse ({FLAT_JOINT_BUDGET} pairs a pair)")
+            f"{', '.join(spans)}; finer passes and joint searches skipped")
 
 
 def _searching(tried) -> bool:

@@ -102,6 +102,7 @@ class Rollouts:
         self._pending: list = []  # (context key, call) not sent yet, the next needed first
         self._asked: set = set()  # (context key, call key) pending or running
         self._done: dict = {}  # (context key, call key) -> ("done", Rollout) | ("error", text)
+        self.started = self.read = 0  # rollouts sent to a worker, and read by the loop
         try:
             for _ in range(jobs):
                 parent, child = ctx.Pipe()
@@ -141,6 +142,7 @@ class Rollouts:
         while key not in self._done:
             self._receive()
         kind, value = self._done[key]
+        self.read += 1
         if kind == "error":
             raise PoolError(f"a rollout worker failed:\n{value}")
         return value
@@ -195,6 +197,7 @@ class Rollouts:
                     w.contexts.add(ckey)
                 self._send(w, ("run", ckey, call))
                 w.queued += 1
+                self.started += 1
 
     def _receive(self) -> None:
         """Wait for any worker's next result and file it."""
