@@ -102,7 +102,8 @@ class Rollouts:
         self._pending: list = []  # (context key, call) not sent yet, the next needed first
         self._asked: set = set()  # (context key, call key) pending or running
         self._done: dict = {}  # (context key, call key) -> ("done", Rollout) | ("error", text)
-        self.started = self.read = 0  # rollouts sent to a worker, and read by the loop
+        self.started = self.read = 0  # rollouts sent to a worker, and those of them the loop read
+        self._read: set = set()  # keys read (a value asked twice from one state is run once)
         try:
             for _ in range(jobs):
                 parent, child = ctx.Pipe()
@@ -142,7 +143,9 @@ class Rollouts:
         while key not in self._done:
             self._receive()
         kind, value = self._done[key]
-        self.read += 1
+        if key not in self._read:
+            self._read.add(key)
+            self.read += 1
         if kind == "error":
             raise PoolError(f"a rollout worker failed:\n{value}")
         return value
@@ -157,6 +160,7 @@ class Rollouts:
         self._pending = [(c, call) for c, call in self._pending if c != ckey]
         self._done = {k: v for k, v in self._done.items() if k[0] != ckey}
         self._asked = {k for k in self._asked if k[0] != ckey}
+        self._read = {k for k in self._read if k[0] != ckey}
         for w in self.workers:
             if ckey in w.contexts:
                 w.contexts.discard(ckey)
