@@ -2,7 +2,7 @@
 # chained shut.  No grip, pull or push of any setting turns it, so every variant leaves the door's
 # angle -- the margin of door_open -- where it was, and the informed strategy should say so and stop
 # rather than search ever finer.
-scenario locked_door
+scenario workshop_locked_door
 use workshop
 
 robot panda at (0.0, 0.0)
