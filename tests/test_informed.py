@@ -187,7 +187,7 @@ def test_informed_on_the_worlds_beyond_the_paper(tmp_path):
                for a in re.findall(r"\w+", step.split("(", 1)[1])}
     assert planned and not planned & {"mug", "mug_lid", "cap"}
     dead = run("dead_burner", tmp_path / "dead", "informed")
-    assert not dead["solved"] and dead["end"].startswith("no candidates left to explore")
+    assert not dead["solved"] and dead["end"] == "no candidates left to explore"
 
 
 # ---- two parameters jointly, contextual preconditions (issue 11 parts 5 and 6) -----------------
