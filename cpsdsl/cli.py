@@ -245,7 +245,7 @@ def cmd_run(args) -> int:
                    sigma=args.sigma, max_episodes=args.max_episodes, max_sim_s=args.max_sim_s,
                    max_variants=args.max_variants, max_wall_s=args.max_wall_s, run_through=args.run_through,
                    incubate=not args.no_incubation, planner=args.planner, validate=args.validate,
-                   knowledge_form=args.knowledge_form)
+                   knowledge_form=args.knowledge_form, jobs=args.jobs)
     view = None if args.json else LiveView()
     try:
         summary = run_scenario(model, novelty, opts, out, view=view,
@@ -481,7 +481,7 @@ def cmd_lsp(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench.batch import bench
+    from .bench.batch import bench, trial_workers
     from .cps.options import bench_size
 
     if args.rules and args.world_backend != "symbolic":
@@ -489,19 +489,22 @@ def cmd_bench(args) -> int:
     if args.planner is not None:
         _planner(args.planner, costs=True)
     options = tuple((k, getattr(args, k)) for k in BENCH_OPTIONS if getattr(args, k) is not None)
+    jobs = args.jobs or 1
+    workers = trial_workers(args.workers, jobs, os.cpu_count() or 1) if args.backend == "local" else args.workers
     files = _scenario_files(args.files)
     try:
         bench_size(args.trials, len(files), len(args.delta), len(args.strategy))
     except ValueError as e:
         raise InputError(f"--trials {args.trials}: {e}") from None
-    return bench(files, args.trials, args.delta, args.workers, args.seed, args.out,
+    return bench(files, args.trials, args.delta, workers, args.seed, args.out,
                  resume=args.resume, strategies=args.strategy, timeout_s=args.timeout_s,
                  search_path=tuple(args.path or ()), backend=args.backend, address=args.address,
-                 cpus_per_trial=args.cpus_per_trial, world=args.world_backend, rules=args.rules, options=options)
+                 cpus_per_trial=max(args.cpus_per_trial, jobs), world=args.world_backend, rules=args.rules,
+                 options=options)
 
 
 # agent options a batch may set for every trial
-BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s", "max_variants", "max_wall_s", "planner")
+BENCH_OPTIONS = ("grid", "accept", "sigma", "max_episodes", "max_sim_s", "max_variants", "max_wall_s", "planner", "jobs")
 
 
 def _scenario_files(patterns: list[str]) -> list[str]:
@@ -605,6 +608,7 @@ _natural = _rule("natural", _int)
 _positive_int = _rule("positive_int", _int)
 _positive_float = _rule("positive_float", _float)
 _delta = _rule("delta", _int)
+_jobs = _rule("jobs", _int)
 _sweep_points = _rule("sweep_points", _int)
 
 
@@ -729,6 +733,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--run-through", action="store_true",
                     help="execute the whole plan and take the last failed action as a_f (the authors' code)")
     sp.add_argument("--no-incubation", action="store_true", help="stop after the first failed episode")
+    sp.add_argument("--jobs", type=_jobs, default=default.jobs, metavar="N",
+                    help=f"worker processes that run an incubation's rollouts; the run is the same for every N "
+                         f"(default {default.jobs}: all in this process; not with --record or --gui)")
     sp.add_argument("--knowledge", metavar="RUN_DIR", help="start from a finished run's learned domain and controllers")
     sp.add_argument("--gui", action="store_true", help="open a PyBullet window (needs a display)")
     backend_args(sp)
@@ -851,6 +858,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--max-variants", type=_positive_int)
     g.add_argument("--max-wall-s", type=_positive_float)
     g.add_argument("--planner", metavar="NAME", help=f"as `cpsdsl run --planner` (default {DEFAULT_PLANNER})")
+    g.add_argument("--jobs", type=_jobs, help="as `cpsdsl run --jobs`; the trials at once are then the cores // N "
+                                              "(trials x jobs <= cores), and a Ray trial asks for N CPUs")
     sp.set_defaults(func=cmd_bench)
 
     sp = sub.add_parser("report", help="an HTML page of a run directory; a bench's table, summary.json, "

@@ -22,6 +22,11 @@ The contract, beyond the signatures:
   actions afterwards give the same observations), latch memory and the
   episode's start poses included; `discard(token)` frees it; `reset()` starts
   a new episode from time zero.
+* `pack(token)` is the token as bytes, and `unpack(data)` a token of this world
+  from another world's bytes (the same model and options): restoring it here is
+  as exact as restoring the original there.  Parallel rollouts (`cps.pool`) hand
+  the failure context to worker processes this way.  `pack` may leave the world
+  in the token's state.
 * `objects()` is what the world shows the agent of its objects: name -> type
   of every entity present and every location.
 * `describe()` names the world for reports: its `backend`, the `engine` that
@@ -38,6 +43,7 @@ from __future__ import annotations
 import ctypes
 import importlib
 import os
+import pickle
 import sys
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
@@ -79,6 +85,10 @@ class World(Protocol):
 
     def discard(self, token: Any) -> None: ...
 
+    def pack(self, token: Any) -> bytes: ...
+
+    def unpack(self, data: bytes) -> Any: ...
+
     def reset(self) -> None: ...
 
     def close(self) -> None: ...
@@ -101,6 +111,14 @@ class Observed:
         if gui and not cls.WINDOW:
             raise ValueError(f"a window needs the pybullet backend (the {backend} world has nothing to show)")
         return {"gui": True} if gui else {}
+
+    def pack(self, token: Any) -> bytes:
+        """A saved state as bytes, for a worker's world of the same model (cps.pool): a token
+        that is plain data (the symbolic world's, MuJoCo's arrays) pickles as it is."""
+        return pickle.dumps(token)
+
+    def unpack(self, data: bytes) -> Any:
+        return pickle.loads(data)
 
     def perceive(self) -> Snapshot:
         raise NotImplementedError

@@ -8,23 +8,28 @@ choice comes from one seeded generator.
 
 from __future__ import annotations
 
+import copy
+import itertools
 import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..ground import WorldDiverged
 from ..io import plan_file
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.compile import problem_ir
 from ..pddl.planner import Plan, PlannerError, resolve
 from . import incubate, lessons, motion_search
+from .pool import Call, Rollout, rollout
 from .options import Options  # noqa: F401  (re-exported: `cps.agent.Options` is where callers have found it)
 from .executor import fact_text, ground_literals, judge, literal_text, parse_literal, scored
 from ..provenance import Provenance, format_value, variant_name
 from .kb import COST_BASE, HERE, TOTAL_COST, TRIED, KAction, KnowledgeBase
 from .trace import Trace
+
+
+FORESIGHT = 3  # how far `_foresee` looks: refinements of one AEP, and AEPs of the queue
 
 
 class BudgetSpent(Exception):
@@ -43,11 +48,12 @@ class Tally:
     variant_executions_to_success: int | None = None
     planning_wall_s: float = 0.0
     reset_wall_s: float = 0.0
+    incubation_wall_s: float = 0.0  # babbling: what --jobs runs in parallel
 
 
 class Agent:
     def __init__(self, model: Model, world, options: Options, trace: Trace, kb: KnowledgeBase | None = None,
-                 view=None):
+                 view=None, rollouts=None):
         self.model = model  # the agent's knowledge: the original model
         self.world = world
         self.objects = world.objects()  # the objects it observes, with their types
@@ -58,6 +64,8 @@ class Agent:
         self.strategy = incubate.strategy(options)
         self.planner = resolve(options.planner, costs=True)
         self.view = view
+        self.rollouts = rollouts  # a `pool.Rollouts` of worker worlds (--jobs N), or None: every rollout here
+        self._sim_elsewhere = 0.0  # simulated seconds of the rollouts the workers ran, as if run here
         self.t = Tally()
         self.incubations: dict[incubate.Failure, incubate.Incubation] = {}  # one per diagnosed failure
         self.current: incubate.Incubation | None = None  # the incubation being served
@@ -118,30 +126,32 @@ class Agent:
         return tuple(literal_text(g) for g in self.model.problem.goal
                      if (Fact(g.predicate, g.args) in state) != g.positive)
 
-    def run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact]):
-        """Execute one action in the world: (skill result, atoms after, the executor's verdict)."""
+    def run_action(self, k: KAction, args: tuple[str, ...], before: frozenset[Fact], done: Rollout | None = None):
+        """Execute one action in the world: (skill result, atoms after, the executor's verdict);
+        `done`: its rollout, run already by a worker."""
         base = self.kb.base_action(k)
-        looked = lessons.look(self.world, args)  # the evidence of a lesson: its arguments as they were before
-        result = self.world.execute(base, k.base_args(base, args), k.setting())
-        try:
-            after = self.world.observe()
-        except WorldDiverged as e:  # nothing can be observed, let alone concluded
-            self.diverged = True
-            after, result = frozenset(), replace(result, ok=False, message=str(e))
+        done = done or rollout(self.world, base, k.base_args(base, args), k.setting())
+        self.diverged = self.diverged or done.diverged
+        result, after = done.result, done.after
+        looked = {a: v for a, v in done.looks.items() if a in args}  # a lesson's evidence: its arguments before
         effects = ground_literals(k.eff, tuple(p.name for p in k.params), args)
         verdict = judge(effects, before, after, result.ok, result.message)
         undone = any(set(f.args) & set(args) for f in verdict.unexpected.deleted)
         self.seen.append(lessons.Seen(k, args, before, verdict.ok and not undone, looked))
         return result, after, verdict
 
-    def margins(self, literals) -> list[dict]:
-        """How far each of `literals` (texts; a goal's or an effect's) is from holding now, as
-        the trace writes it; nothing for a diverged world or a text that is no atom."""
-        known = {p.name for p in self.model.predicates}
-        lits = [lit for lit in map(parse_literal, literals) if lit.predicate in known]
+    def margins(self, literals, done: Rollout | None = None) -> list[dict]:
+        """How far each of `literals` (texts; a goal's or an effect's) is from holding now (or after
+        the worker's rollout `done`), as the trace writes it; nothing for a diverged world or a text
+        that is no atom."""
+        lits = self._atoms(literals)
         if self.diverged or not lits:
             return []
-        return scored(tuple(lits), self.world.scores({Fact(lit.predicate, lit.args) for lit in lits}))
+        return scored(lits, done.scores if done else self.world.scores({Fact(x.predicate, x.args) for x in lits}))
+
+    def _atoms(self, literals) -> tuple[Literal, ...]:
+        known = {p.name for p in self.model.predicates}
+        return tuple(lit for lit in map(parse_literal, literals) if lit.predicate in known)
 
     # ---- planning ----------------------------------------------------------------------
     def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
@@ -231,9 +241,14 @@ class Agent:
             self._resolve(plan.steps, failed_at, ep)
             self.current = self._serve(self._diagnose(plan.steps, failed_at, missing, run, ep))
             if self.current is None:
-                self.end_reason = "no candidates left to explore"
+                stopped = [f"incubation {i.id}: {i.stopped}" for i in self.incubations.values() if i.stopped]
+                self.end_reason = "no candidates left to explore" + (f" ({'; '.join(stopped)})" if stopped else "")
                 return
-            self._incubate(self.current, ep)
+            start = time.perf_counter()
+            try:
+                self._incubate(self.current, ep)
+            finally:
+                self.t.incubation_wall_s += time.perf_counter() - start
             self._discard_unreachable()
 
     def _incubate(self, inc: incubate.Incubation, ep: int) -> None:
@@ -258,6 +273,8 @@ class Agent:
             if id(token) in live:
                 keep.append(token)
             else:
+                if self.rollouts is not None:
+                    self.rollouts.forget(token)
                 self.world.discard(token)
         self._saved = keep
 
@@ -325,7 +342,14 @@ class Agent:
         if inc.queue:
             return True
         failure_state = lambda: self.restore_world(inc.tokens[inc.failed_at])  # noqa: E731
+        stopped = inc.stopped
         for aeps in self.strategy.schedule(inc, self.kb, failure_state, self.objects, self.rng):
+            if inc.stopped != stopped:  # the strategy ended part of its search early: why, once
+                stopped = inc.stopped
+                tried = sum(len(t) for t in inc.tried.values())
+                self.trace.add("search_end", episode=self.t.episodes, incubation=inc.id, aep=str(inc.failure),
+                               tried=tried, reason=inc.stopped)
+                self._emit("search_end", aep=str(inc.failure), reason=inc.stopped)
             aeps = [a for a in aeps if a.key not in inc.explored]
             self.trace.add("aep_list", episode=self.t.episodes, incubation=inc.id, mode=inc.mode, round=inc.round,
                            aeps=[str(a) for a in aeps])
@@ -339,17 +363,15 @@ class Agent:
         """Active incubation of one AEP: each variant from the failure context, the strategy's
         first values and then any it asks for on seeing their outcomes."""
         inc.explored.add(c.key)
-        k = self.kb[c.action]
-        focus = c.focus
-        specs = tuple(self.kb.base_action(k).controller.spec(p) for p in focus)
-        spec, current = (specs, tuple(k.setting()[p] for p in focus)) if c.many else (specs[0], k.setting()[focus[0]])
+        k, focus, spec, current = self._focus(c)
         tried = inc.tried.setdefault(c.target, [])
         values = self.strategy.variants(c, spec, current, list(tried), self.rng)
         self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values,
                        context_episode=inc.context_episode, context_step=c.position)
         self._emit("aep", aep=str(c), mode=c.mode, n=len(values))
         while values:
-            for value in values:
+            for i, value in enumerate(values):
+                self._foresee(inc, c, values[i:], tried)
                 tried.append((value, *self._variant(inc, k, c, focus, value, ep)))
             values = self.strategy.refine(c, spec, current, list(tried), self.rng)
             if values:
@@ -359,19 +381,83 @@ class Agent:
             self.trace.add("search_end", episode=ep, incubation=inc.id, aep=str(c), tried=len(tried), reason=reason)
             self._emit("search_end", aep=str(c), reason=reason)
 
+    def _focus(self, c: incubate.AEP):
+        """The AEP's action, its focus, the focus's spec (a tuple of them, for a joint or motion AEP)
+        and its current setting."""
+        k = self.kb[c.action]
+        specs = tuple(self.kb.base_action(k).controller.spec(p) for p in c.focus)
+        if c.many:
+            return k, c.focus, specs, tuple(k.setting()[p] for p in c.focus)
+        return k, c.focus, specs[0], k.setting()[c.focus[0]]
+
+    def _call(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, value) -> Call:
+        """The rollout of one variant, as the pool runs it."""
+        base = self.kb.base_action(k)
+        facts = frozenset(Fact(x.predicate, x.args) for x in self._atoms(inc.failure.missing))
+        return Call(base, k.base_args(base, c.args), self._setting(k, c, c.focus, value), facts)
+
+    def _foresee(self, inc: incubate.Incubation, c: incubate.AEP, values: list, tried: list) -> None:
+        """Start on the workers the rollouts the loop is likely to ask for next, while some are
+        free: `values` (the AEP's next ones), then what the strategy would ask for if each turned
+        out as the commonest outcome so far (a space-filling search while nothing changes, a
+        grid that fails throughout), then the first values of the AEPs queued after this one.
+        The strategy is asked with a copy of the run's generator, so the run's own draws are
+        untouched; a guess that proves wrong costs only the rollouts no one reads.  Never more
+        than the variant budget leaves."""
+        pool = self.rollouts
+        if pool is None:
+            return
+        left = None if self.opt.max_variants is None else max(0, self.opt.max_variants - self.t.variant_executions)
+        for token, call in itertools.islice(self._expected(inc, c, values, tried), left):
+            if pool.free() <= 0:
+                return
+            pool.want(self.world, token, call)
+
+    def _expected(self, inc: incubate.Incubation, c: incubate.AEP, values: list, tried: list):
+        """(context, call) of the rollouts `_foresee` starts, most likely first."""
+        rng = copy.deepcopy(self.rng)
+        k, _, spec, current = self._focus(c)
+        token = inc.contexts[c.position]
+        yield from ((token, self._call(inc, k, c, v)) for v in values)
+        guessed = list(tried)
+        outcomes = [o for _, o, _ in tried]
+        guess = max(outcomes, key=outcomes.count) if outcomes else None
+        for _ in range(FORESIGHT):
+            if guess is None or not values:
+                break
+            guessed += [(v, guess, False) for v in values]
+            values = self.strategy.refine(c, spec, current, list(guessed), rng)
+            yield from ((token, self._call(inc, k, c, v)) for v in values)
+        for nxt in inc.queue[:FORESIGHT]:
+            k2, _, spec2, current2 = self._focus(nxt)
+            token2 = inc.contexts[nxt.position]
+            for v in self.strategy.variants(nxt, spec2, current2, list(inc.tried.get(nxt.target, [])), rng):
+                yield token2, self._call(inc, k2, nxt, v)
+
+    @staticmethod
+    def _setting(k: KAction, c: incubate.AEP, focus: tuple[str, ...], value) -> dict:
+        return {**k.setting(), **dict(zip(focus, value if c.many else (value,)))}
+
     def _variant(self, inc: incubate.Incubation, k: KAction, c: incubate.AEP, focus: tuple[str, ...], value, ep: int):
         """Run one variant from the failure context: (its outcome, accepted).  A joint AEP's
-        value is a pair, a motion search's a tuple: one per parameter of its focus."""
+        value is a pair, a motion search's a tuple: one per parameter of its focus.  With
+        workers, its rollout is theirs (read only now, after the budgets, in the serial order)."""
         self._check_budgets()
-        settings = {**k.setting(), **dict(zip(focus, value if c.many else (value,)))}
-        before = self.restore_world(inc.contexts[c.position])
+        settings = self._setting(k, c, focus, value)
+        done = None
+        if self.rollouts is None:
+            before = self.restore_world(inc.contexts[c.position])
+        else:
+            done = self.rollouts.get(self.world, inc.contexts[c.position], self._call(inc, k, c, value))
+            self.diverged, before = False, done.before
+            self._sim_elsewhere += done.result.sim_s
         self._emit("babble", episode=ep, aep=str(c), action=c.action, param=focus, value=value)
         variant = replace(k, settings=tuple(settings.items()))
-        result, after, verdict = self.run_action(variant, c.args, before)
+        result, after, verdict = self.run_action(variant, c.args, before, done)
         self.t.explore_sim_s += result.sim_s
         self.t.variant_executions += 1
         accepted = self.strategy.accept(c, verdict)
-        margins = self.margins(inc.failure.missing)
+        margins = self.margins(inc.failure.missing, done)
         self.trace.add(
             "variant", episode=ep, incubation=inc.id, aep=str(c), param=list(focus) if c.many else focus[0],
             value=list(value) if c.many else value, sim_s=result.sim_s,
@@ -383,12 +469,22 @@ class Agent:
                    value=" × ".join(f"{v:g}" for v in value) if c.many else value, accepted=accepted)
         if accepted:
             parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
-            self._grow(inc, k, c, settings, parent_eff, after, verdict, ep)
+            self._grow(inc, k, c, settings, parent_eff, after, verdict, ep,
+                       None if done is None else (lambda: self._replay(inc, variant, c)))
         self._progress()
-        return incubate.Outcome(verdict.controller_ok, after, motion_search.score(margins, after), result.sim_s), accepted
+        return incubate.Outcome(verdict.controller_ok, after, motion_search.score(margins, after), result.sim_s,
+                                tuple(m["margin"] for m in margins)), accepted
 
-    def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep) -> None:
-        """Add the accepted variant to Σ and M, with exactly the effects observed."""
+    def _replay(self, inc: incubate.Incubation, variant: KAction, c: incubate.AEP) -> None:
+        """A worker's variant run again here, so this world is where it left its own (exact): a
+        look-ahead goes on from there.  Its simulated time was counted once already."""
+        base = self.kb.base_action(variant)
+        self.restore_world(inc.contexts[c.position])
+        self._sim_elsewhere -= rollout(self.world, base, variant.base_args(base, c.args), variant.setting()).result.sim_s
+
+    def _grow(self, inc, k: KAction, c: incubate.AEP, settings, parent_eff, after, verdict, ep, arrive=None) -> None:
+        """Add the accepted variant to Σ and M, with exactly the effects observed; `arrive()` first
+        brings this world to the variant's outcome when a worker ran it."""
         k = self.kb.without_lessons(k)
         varied = c.params
         parent = k.parent
@@ -414,7 +510,7 @@ class Agent:
         new = self.kb.named(new, variant_name(parent, settings, varied, suffix),
                             variant_name(parent, settings, varied, suffix + entities))
         if self.kb.add(new):
-            found = incubate.Discovery(c, new.name, after, lambda: self._look_ahead(inc, c, new, after, ep))
+            found = incubate.Discovery(c, new.name, after, lambda: self._look_ahead(inc, c, new, after, ep, arrive))
             if self.strategy.promote(inc, found):
                 inc.untried.append(new.name)
             self.found_in[new.name] = inc
@@ -426,10 +522,13 @@ class Agent:
                            settings=dict(new.settings))
             self._emit("learned", action=new.name, mode=c.mode)
 
-    def _look_ahead(self, inc: incubate.Incubation, c: incubate.AEP, new: KAction, after, ep: int) -> incubate.LookAhead:
+    def _look_ahead(self, inc: incubate.Incubation, c: incubate.AEP, new: KAction, after, ep: int,
+                    arrive=None) -> incubate.LookAhead:
         """Run the rest of the failed plan on from a discovery's outcome (the world as its variant
         left it): after the step it replaced (focused) or from the step before which it ran
         (defocused; a motion, after the failing step it stands in for).  Simulated time counts as exploration."""
+        if arrive is not None:
+            arrive()
         start = c.position if c.mode == "defocused" else c.position + 1  # a motion replaces a_f
         state, failed_at, missing = after, None, ()
         for i in range(start, len(inc.plan)):
@@ -528,13 +627,16 @@ class Agent:
             "exec_sim_s": t.exec_sim_s,
             "final_exec_sim_s": t.final_exec_sim_s,
             "explore_sim_s": t.explore_sim_s,
-            "sim_s_total": self.world.sim_time,
+            "sim_s_total": self.world.sim_time + self._sim_elsewhere,
             "variant_executions": t.variant_executions,
             "variant_executions_to_success": t.variant_executions_to_success,
             "success_actions": self.success_actions,
             "learned_actions": sorted(a.name for a in self.kb.learned()),
             "planning_wall_s": t.planning_wall_s,
             "reset_wall_s": t.reset_wall_s,
+            "incubation_wall_s": t.incubation_wall_s,
+            "jobs": self.opt.jobs,
+            "rollouts_unread": 0 if self.rollouts is None else self.rollouts.started - self.rollouts.read,
         }
 
 

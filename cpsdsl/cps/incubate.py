@@ -72,6 +72,7 @@ class Outcome:
     after: frozenset
     score: float = field(default=0.0, compare=False)
     sim_s: float = field(default=0.0, compare=False)
+    margins: tuple = field(default=(), compare=False)  # each missing effect's margin (None: nothing measures it)
 
 
 @dataclass(frozen=True)
@@ -128,6 +129,7 @@ class Incubation:
     tried: dict = field(default_factory=dict)  # AEP target -> [(value, outcome, accepted)] of every pass
     untried: list[str] = field(default_factory=list)  # Ψ: its learned actions not yet executed in a plan
     resolved: bool = False  # an episode got past the failing action
+    stopped: str = ""  # why the strategy ended its search early ('' while it has not)
 
 
 # --------------------------------------------------------------------------

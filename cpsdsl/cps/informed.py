@@ -56,6 +56,16 @@ motion     a new controller, once every stage above is exhausted: a search (CMA-
            the domain on the failing action's arguments, from the failure state, scored by the
            missing effects' margins (`motion_search`).  A rollout that meets every missing effect
            and passes the novelty condition becomes a learned action with what it was seen to do.
+flat       (`informed-flat` only: an addition, not on by default) stop where nothing can work
+           (issue 25): once round 1 has tried every parameter of the prefix over its whole range
+           (the Δn grid, bounds included) and defocused, if no variant moved any missing effect's
+           margin (`World.scores`) by more than FLAT_TOL from the others, the finer passes and
+           the joint search are skipped: they search the same parameters more densely, and a
+           landscape flat at every grid point of every range gives them no slope to follow.  The
+           incubation says so (`search_end`, and the run's end reason).  The motion stage, a new
+           controller, still runs.  What it gives up: a success that needs two settings at once
+           and shows no slope along either alone (wedged_cover's declared rule); such a world is
+           flat at every grid point too, which is why the part is not on by default.
 
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
@@ -81,6 +91,7 @@ JOINT_BUDGET = 48  # values of one pair of parameters the joint search tries
 JOINT_LATTICE = 17  # candidate values per parameter (the range in 16 steps): 289 pairs
 JOINT_LENGTH = 0.2  # the GP's length scale, as a fraction of each parameter's range
 JOINT_KAPPA = 2.0  # upper confidence bound: mean + kappa * standard deviation
+FLAT_TOL = 1e-3  # margins (m, rad, fractions) closer than this are "unchanged": 1 mm, 0.06 degrees
 
 
 @dataclass(frozen=True)
@@ -95,8 +106,9 @@ class InformedStrategy(PaperStrategy):
     def from_options(cls, options) -> "InformedStrategy":
         off = options.strategy.removeprefix("informed-no-") if options.strategy.startswith("informed-no-") else None
         optimizer = "random" if options.strategy == "informed-motion-random" else "cma"
+        extra = {"flat"} if options.strategy == "informed-flat" else set()
         return cls(options.sigma, options.delta, options.grid, options.accept,
-                   frozenset(p for p in INFORMED_PARTS if p != off), options.strategy, optimizer)
+                   frozenset(p for p in INFORMED_PARTS if p != off) | extra, options.strategy, optimizer)
 
     @property
     def keep_exploring(self) -> bool:
@@ -123,7 +135,11 @@ class InformedStrategy(PaperStrategy):
             if inc.round == 1 and inc.stage < len(stages):
                 kind, order = stages[inc.stage]
                 inc.stage += 1
-                if kind == "defocused":
+                stop = flat(inc) if kind in ("dense", "joint") and "flat" in self.parts else ""
+                inc.stopped = inc.stopped or stop
+                if stop:
+                    yield []
+                elif kind == "defocused":
                     inc.mode = "defocused"
                     aeps = defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng, order=order)
                     latent = latent_types(kb)
@@ -202,6 +218,23 @@ class InformedStrategy(PaperStrategy):
         if "context" not in self.parts:
             return ()
         return tuple(lit for lit in distinguishing(worked + parent_failed, parent_worked) if lit not in variant.pre)
+
+
+def flat(inc: Incubation) -> str:
+    """Why nothing tried in `inc` moved a missing effect ('' if something did): every variant's
+    margins within FLAT_TOL of each other, effect by effect (an effect nothing measures counts as
+    unchanged while it stays missing).  Only a round 1 with variants says anything."""
+    outcomes = [o for tried in inc.tried.values() for _, o, _ in tried]
+    if not outcomes or any(len(o.margins) != len(inc.failure.missing) for o in outcomes):
+        return ""
+    spans = []
+    for i, effect in enumerate(inc.failure.missing):
+        values = [o.margins[i] for o in outcomes if o.margins[i] is not None]
+        if values and max(values) - min(values) > FLAT_TOL:
+            return ""
+        spans.append(f"{effect} at {values[0]:.4f}" if values else f"{effect} (no margin)")
+    return (f"margins flat: {len(outcomes)} variants over the whole range of every parameter left "
+            f"{', '.join(spans)}; finer passes and joint searches skipped")
 
 
 def _searching(tried) -> bool:
