@@ -115,7 +115,8 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
                              "sim_s": "float"},
 }
 OPTIONAL: dict[str, set[str]] = {
-    SUMMARY: {"format", "knowledge", "backend", "scenario_file", "scenario_digest", "assets", "jitter_seed", "world"},
+    SUMMARY: {"format", "knowledge", "backend", "scenario_file", "scenario_digest", "assets", "jitter_seed", "world",
+              "incubation_wall_s", "jobs", "rollouts_unread"},  # the last three: added with --jobs (issue 25)
     CONTROLLERS: {"bound", "provenance"},
     MEDIA_INDEX: {"fps", "size"},  # a page does without them; a replay's recorder requires them (sim.record)
     "episode": {"error"},

@@ -62,8 +62,18 @@ def cases():
                 name = f"{group.name}/{entry.name}" + (f":{command[0]}" if len(spec["commands"]) > 1 else "")
                 first = (group.name, command[0]) not in smoked
                 smoked.add((group.name, command[0]))
-                yield pytest.param(entry, command, spec, first, id=name,  # render opens its world in-process
-                                   marks=pytest.mark.physics if command[0] == "render" else ())
+                yield pytest.param(entry, command, spec, first, id=name,
+                                   marks=pytest.mark.physics if _subcommand(entry, command) in IN_PHYSICS else ())
+
+
+IN_PHYSICS = ("render", "replay")  # commands that open a PyBullet world in-process before they refuse
+
+
+def _subcommand(entry: Path, command: list[str]) -> str:
+    """The cpsdsl command a case runs (an .args file's first argument, for `{args}`)."""
+    if command[0] != "{args}":
+        return command[0]
+    return next((line for line in entry.read_text(encoding="utf-8").splitlines() if not line.startswith("#")), "")
 
 
 @pytest.fixture

@@ -327,7 +327,7 @@ def test_the_fuzzed_texts_often_parse():
     # the property is not vacuous: many drawn texts are formatted, not refused (about a third)
     seen = []
 
-    @settings(max_examples=40, database=None, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+    @settings(max_examples=100, database=None, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
     @given(respaced_source())
     def collect(case):
         seen.append(not parse_text(case[1], case[0])[1])
