@@ -42,7 +42,7 @@ STRATEGIES: dict[str, str] = {
 MAX_DELTA = 1000
 MAX_SWEEP_POINTS = 10_000  # values are rounded to 6 decimals: more points mostly repeat values
 MAX_TRIALS = 100_000  # trials of one bench: each is a run directory, a day of work per core at a second each
-MAX_JOBS = 256  # rollout workers of one run: each holds a world of its own, so more than the cores is waste
+MAX_JOBS = 32  # rollout workers of one run: each holds a world of its own (a PyBullet worker about 230 MB), so more than the cores is waste and 256 would need 60 GB
 
 
 def natural(value) -> int:
