@@ -18,7 +18,8 @@ if TYPE_CHECKING:  # what the names below are, for type checkers; at run time `_
     from .diagnostics import Diagnostic, InputError, LangError
     from .model import Model
     from .pddl.report import Report
-    from .rundir import Event, PDDLFile, RunDir, read_run
+    from .events import Event
+    from .rundir import PDDLFile, RunDir, read_run
     from .sim.record import Recording
 
 __version__ = "0.1.0"
@@ -34,7 +35,8 @@ _LAZY = {
     "Options": "cps.options",
     "Model": "model",
     "Report": "pddl.report",
-    **dict.fromkeys(["Event", "PDDLFile", "RunDir", "read_run"], "rundir"),
+    "Event": "events",
+    **dict.fromkeys(["PDDLFile", "RunDir", "read_run"], "rundir"),
     "Recording": "sim.record",
 }
 

@@ -15,6 +15,7 @@ from typing import Any, Callable, Iterable
 
 from .cps.options import Options, choice
 from .diagnostics import InputError
+from .events import Event
 from .model import Model
 from .pddl import ir
 from .pddl.report import Report
@@ -23,8 +24,8 @@ from .sim.record import Recording
 from .world import BACKENDS, World, world_options
 from .world import open_world as open_backend
 
-# The agent calls it as `on_event(name, **fields)`, synchronously; the events: docs/api.md.
-EventCallback = Callable[..., None]
+# The agent calls it as `on_event(event)`, synchronously, with each event of cpsdsl.events (docs/api.md).
+EventCallback = Callable[[Event], None]
 
 
 def load(file: str | Path, path: Iterable[str | Path] = ()) -> Model:
@@ -72,7 +73,7 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
     `out` is the run directory to write (docs/run-directory.md), None to write nothing;
     `record`: a `cpsdsl.Recording` (fps, width, height, video) films every episode and babbled
     variant into out/media/ as `cpsdsl run --record` does (pybullet; a GIF fallback warns);
-    `on_event(name, **fields)` hears the loop as it runs (the events: docs/api.md);
+    `on_event(event)` hears the loop as it runs, an object of cpsdsl.events per event (docs/api.md);
     `knowledge`: a finished run directory to start from (`cpsdsl run --knowledge`);
     `emit`: "informative" or "all" learned actions in domain.learned.pddl (`--emit`);
     `jitter_seed` draws the scenario's declared jitter into the world (bench trials)."""

@@ -260,7 +260,7 @@ def _incubations(run: RunDir) -> list[Incubation]:
     found: dict[int, Incubation] = {}
     babbling: dict[int, Babble] = {}
     for e in run.events:
-        n = e.incubation
+        n = e.get("incubation")
         if n is None:
             continue
         if e.type == "incubation":

@@ -19,6 +19,7 @@ from typing import Any, Callable
 
 from .cps.trace import FORMAT
 from .diagnostics import InputError
+from .events import TRACED, Event, record_fields
 from .io import (CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MAX_RECORDS_BYTES, MAX_SOURCE_BYTES, MAX_YAML_BYTES, MEDIA_INDEX,
                  RUN_FILES, SCENARIO, SUMMARY, TRACE, read_input)
 from .pddl import ir as pddl_ir  # the IR's classes only (no parser): PDDLFile's hints resolve
@@ -63,6 +64,11 @@ def _value(v: Any) -> bool:
 
 
 _EVENT = {"episode": "int", "incubation": "int"}  # of every record that has them, known type or not
+RECORD_TYPES = {  # a trace field's annotation in cpsdsl.events -> its type in docs/run-directory.md's words
+    "int": "int", "float": "float", "bool": "bool", "str": "string", "dict": "mapping", "list": "list",
+    "list[str]": "list of strings", "list[dict]": "list of mappings", "int | None": "int or null",
+    "str | None": "string or null", "list[str] | None": "list of strings or null",
+    "str | list[str]": "string, or a list of strings", "Value | list[Value]": "number or string, or a list of them"}
 FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> field -> type
     SUMMARY: {
         "format": "int", "scenario": "string", "novelty": "string or null", "seed": "int", "strategy": "string",
@@ -80,35 +86,7 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
         "provenance": "mapping", "provenance.parent": "string", "provenance.param": "string",
         "provenance.value": "string", "provenance.mode": "string", "provenance.episode": "string",
         "provenance.seed": "string"},
-    "episode": {"episode": "int", "plan": "list of strings or null", "forced": "string or null", "error": "string"},
-    "action": {
-        "episode": "int", "index": "int", "name": "string", "args": "list of strings", "params": "mapping",
-        "sim_s": "float", "observed_adds": "list of strings", "observed_deletes": "list of strings",
-        "missing": "list of strings", "margins": "list of mappings", "unexpected_adds": "list of strings",
-        "unexpected_deletes": "list of strings", "verdict": "string", "message": "string"},
-    "unplannable": {"episode": "int", "action": "string"},
-    "incubation": {"episode": "int", "incubation": "int", "failure": "string", "action": "string",
-                   "args": "list of strings", "missing": "list of strings", "resumed": "bool"},
-    "aep_list": {"episode": "int", "incubation": "int", "mode": "string", "round": "int", "aeps": "list of strings"},
-    "aep": {"episode": "int", "incubation": "int", "aep": "string", "mode": "string", "values": "list",
-            "context_episode": "int", "context_step": "int"},
-    "refine": {"episode": "int", "incubation": "int", "aep": "string", "values": "list"},
-    "variant": {
-        "episode": "int", "incubation": "int", "aep": "string", "param": "string, or a list of strings",
-        "value": "number or string, or a list of them", "sim_s": "float", "missing": "list of strings",
-        "margins": "list of mappings", "novel_adds": "list of strings", "novel_deletes": "list of strings", "controller": "string",
-        "verdict": "string"},
-    "learned": {"episode": "int", "incubation": "int", "action": "string", "mode": "string",
-                "params": "list of strings", "pre": "list of strings", "eff": "list of strings", "settings": "mapping"},
-    "look_ahead": {"episode": "int", "incubation": "int", "action": "string", "failed_at": "int or null",
-                   "missing": "list of strings", "margins": "list of mappings"},
-    "resolved": {"episode": "int", "incubation": "int", "failure": "string", "by": "list of strings"},
-    "revised": {"episode": "int", "incubation": "int", "action": "string", "precondition": "string",
-                "because": "string"},
-    "conditioned": {"episode": "int", "incubation": "int", "action": "string", "precondition": "string",
-                    "parent": "string"},
-    "search_end": {"episode": "int", "incubation": "int", "aep": "string", "tried": "int", "reason": "string"},
-    "end": {"solved": "bool", "reason": "string", "episodes": "int", "noe": "int"},
+    **{name: {f.name: RECORD_TYPES[str(f.type)] for f in record_fields(kind)} for name, kind in TRACED.items()},
     MEDIA_INDEX: {"format": "int", "fps": "int", "size": "[int, int]", "clips": "list"},
     f"{MEDIA_INDEX} clip": {"kind": "string", "episode": "int", "action": "string or null",
                              "verdict": "string or null", "file": "string", "poster": "string", "frames": "int",
@@ -119,9 +97,7 @@ OPTIONAL: dict[str, set[str]] = {
               "incubation_wall_s", "jobs", "rollouts_unread"},  # the last three: added with --jobs (issue 25)
     CONTROLLERS: {"bound", "provenance"},
     MEDIA_INDEX: {"fps", "size"},  # a page does without them; a replay's recorder requires them (sim.record)
-    "episode": {"error"},
-    "aep": {"context_episode", "context_step"},
-    **{kind: {"margins"} for kind in ("action", "variant", "look_ahead")},  # added in the third wave
+    **{name: {f.name for f in record_fields(kind) if f.metadata.get("optional")} for name, kind in TRACED.items()},
 }
 
 
@@ -165,35 +141,6 @@ def _no_constant(name: str):
 
 
 @dataclass(frozen=True)
-class Event:
-    """One trace.jsonl record.  `type`, `episode` and `incubation` are typed (None for a
-    record that has no such field: `end` has no episode, `action` no incubation); every
-    other field is an attribute too (`e.plan`, `e.verdict`), and `raw` is the record as written."""
-
-    type: str
-    episode: int | None
-    incubation: int | None
-    line: int  # its line in trace.jsonl, from 1
-    raw: dict[str, Any] = field(hash=False, repr=False)
-
-    @classmethod
-    def from_record(cls, record: dict[str, Any], line: int) -> "Event":
-        return cls(record["type"], record.get("episode"), record.get("incubation"), line, record)
-
-    def __getattr__(self, name: str) -> Any:
-        raw = self.__dict__.get("raw")  # absent while unpickling or copying: no recursion
-        if raw is None or name.startswith("__") or name not in raw:
-            raise AttributeError(f"`{self.__dict__.get('type', '?')}` events have no field `{name}`")
-        return raw[name]
-
-    def __getitem__(self, name: str) -> Any:
-        return self.raw[name]
-
-    def get(self, name: str, default: Any = None) -> Any:
-        return self.raw.get(name, default)
-
-
-@dataclass(frozen=True)
 class PDDLFile:
     """A PDDL file of the run: its text and the IR `pddl.read` makes of it."""
 
@@ -217,7 +164,11 @@ class RunDir:
     scenario: str | None = None  # scenario.cps: the scenario's text as the run read it; None if it has none
 
     def of_type(self, kind: str) -> tuple[Event, ...]:
-        """The events of one type, in order (`run.of_type("learned")`)."""
+        """The events of one type, in order (`run.of_type("learned")`); a kind the trace never
+        writes (`plan`, a typo) is a ValueError naming the kinds, not an empty answer."""
+        if kind not in TRACED and not any(e.type == kind for e in self.events):
+            raise ValueError(f"no event kind {kind!r} in a trace: the kinds are {', '.join(TRACED)} "
+                             f"(cpsdsl.events; docs/run-directory.md)")
         return tuple(e for e in self.events if e.type == kind)
 
 

@@ -15,6 +15,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn
 
+from . import events
 from .cps.executor import margin_text
 
 
@@ -59,55 +60,57 @@ class LiveView:
         self.bars: Progress | None = None  # on a terminal: the run line, and the AEP being babbled
         self.run_task = self.aep_task = None
 
-    def __call__(self, event: str, **d) -> None:
+    def __call__(self, e: events.Event) -> None:
         c = self.console
-        if event == "progress":
-            self.progress = d
+        if isinstance(e, events.Progress):
+            self.progress = e.fields()
             self._show_run()
             return
-        d = {k: [_escaped(x) for x in v] if isinstance(v, (list, tuple)) else _escaped(v) for k, v in d.items()}
-        if event == "plan":
+        d = {k: [_escaped(x) for x in v] if isinstance(v, (list, tuple)) else _escaped(v) for k, v in e.fields().items()}
+        if isinstance(e, events.Episode):
             self._end_aep()
             if not c.is_terminal and self.progress is not None:  # on a terminal, the bar at the bottom says it
                 c.print(f"run: {run_line(self.progress, self._wall())}")
             forced = f"  [dim](trying {d['forced']})[/dim]" if d.get("forced") else ""
-            c.print(f"[bold]episode {d['episode']}[/bold] plan: " + " → ".join(d["steps"]) + forced)
-        elif event == "action":
-            mark = "[green]ok[/green]" if d["ok"] else "[red]FAIL[/red]"
+            if e.plan is not None:
+                c.print(f"[bold]episode {d['episode']}[/bold] plan: " + " → ".join(d["plan"]) + forced)
+        elif isinstance(e, events.Action):
+            mark = "[green]ok[/green]" if e.ok else "[red]FAIL[/red]"
             why = ""
-            if not d["ok"]:
-                shown = [escape(margin_text(m)) for m in d.get("margins") or ()] or d["missing"]
+            if not e.ok:
+                shown = [escape(margin_text(m)) for m in e.margins or ()] or d["missing"]
                 why = "  missing " + ", ".join(shown) if shown else ""
                 why += f"  ({d['message']})" if d.get("message") else ""
-            c.print(f"  {d['index'] + 1}. {d['step']:<34} {mark}{why}")
-        elif event == "failure":
+            c.print(f"  {e.index + 1}. {escape(e.step):<34} {mark}{why}")
+        elif isinstance(e, events.Failure):
             c.print(f"  [red]episode {d['episode']} failed: a_f = {d['step']}[/red]")
-        elif event == "incubation":
+        elif isinstance(e, events.Incubation):
             again = "resuming" if d["resumed"] else "new failure:"
             c.print(f"  [magenta]incubation {d['incubation']}, {again} {d['failure']}[/magenta]")
-        elif event == "resolved":
+        elif isinstance(e, events.Resolved):
             c.print(f"  [green]incubation {d['incubation']} resolved: {d['failure']}[/green]")
-        elif event == "aeps":
+        elif isinstance(e, events.AEPList):
             shown = ", ".join(d["aeps"][:8]) + (" ..." if len(d["aeps"]) > 8 else "")
             c.print(f"  [cyan]{d['mode']} incubation (round {d['round']}):[/cyan] {len(d['aeps'])} AEPs  {shown}")
-        elif event == "aep":
+        elif isinstance(e, events.AEP):
             self._end_aep()
-            c.print(f"  babbling {d['aep']} ({d['mode']}): {d['n']} variants")
+            c.print(f"  babbling {d['aep']} ({d['mode']}): {e.n} variants")
             if self._bars() is not None:
-                self.aep_task = self.bars.add_task("babbling", total=d["n"], status=f"0/{d['n']} variants")
-        elif event == "variant":
+                self.aep_task = self.bars.add_task("babbling", total=e.n, status=f"0/{e.n} variants")
+        elif isinstance(e, events.Variant):
             if self.aep_task is not None:
                 self.bars.advance(self.aep_task)
                 task = self.bars.tasks[self.bars.task_ids.index(self.aep_task)]
                 self.bars.update(self.aep_task, status=f"{task.completed:g}/{task.total:g} variants")
-            verdict = "[green]accepted[/green]" if d["accepted"] else "[dim]rejected[/dim]"
-            value = d["value"] if isinstance(d["value"], str) else round(d["value"], 6)  # as the trace has it
+            verdict = "[green]accepted[/green]" if e.accepted else "[dim]rejected[/dim]"
+            value = (" × ".join(f"{v:g}" for v in d["value"]) if isinstance(d["value"], list)
+                     else d["value"] if isinstance(d["value"], str) else round(d["value"], 6))  # as the trace has it
             c.print(f"    variant {d['aep']} = {value}: {verdict}")
-        elif event == "learned":
+        elif isinstance(e, events.Learned):
             c.print(f"  [green]learned {d['action']}[/green] ({d['mode']})")
-        elif event == "search_end":
+        elif isinstance(e, events.SearchEnd):
             c.print(f"  search {d['aep']} ended: {d['reason']}")
-        elif event == "revised":
+        elif isinstance(e, (events.Revised, events.Conditioned)):
             c.print(f"  [green]revised {d['action']}: now requires {d['precondition']}[/green]")
 
     def _wall(self) -> float:

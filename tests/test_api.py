@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 
 import cpsdsl
-from cpsdsl.cps.trace import FORMAT
+from cpsdsl import events
+from cpsdsl.cps.trace import FORMAT, _round
 from cpsdsl.io import RUN_FILES
 from conftest import ROOT
 
@@ -40,15 +41,26 @@ def table(section: str) -> dict[str, list[str]]:
     return rows
 
 
-def emitted_events() -> dict[str, set[str]]:
-    """Event -> fields of every `self._emit("event", field=...)` of the agent."""
-    found: dict[str, set[str]] = {}
-    for node in ast.walk(ast.parse((ROOT / "cpsdsl/cps/agent.py").read_text(encoding="utf-8"))):
-        if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "_emit":
-            assert isinstance(node.args[0], ast.Constant) and all(k.arg for k in node.keywords), node.lineno
-            found.setdefault(node.args[0].value, set()).update(k.arg for k in node.keywords)
-    assert found, "no _emit calls found in cps/agent.py: has the event callback moved?"
+def constructed_events() -> set[str]:
+    """The `cpsdsl.events` classes the code makes an event of (`events.Variant(...)`) anywhere."""
+    found = set()
+    for path in sorted((ROOT / "cpsdsl").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                    and isinstance(node.func.value, ast.Name) and node.func.value.id == "events"
+                    and node.func.attr[0].isupper()):  # a class, not a list called events
+                assert all(k.arg for k in node.keywords), f"{path}:{node.lineno}: name an event's fields"
+                found.add(node.func.attr)
+    assert found, "no events.X(...) found in cpsdsl: has the agent's emitter moved?"
     return found
+
+
+def rows(section: str) -> dict[str, dict[str, str]]:
+    """First column -> {header: cell} of each row of the section's table."""
+    lines = [line for line in doc_section(section).splitlines() if line.startswith("|")]
+    header = [c.strip() for c in lines[0].strip("|").split("|")]
+    return {cells[0].strip("`"): dict(zip(header[1:], cells[1:]))
+            for cells in ([c.strip() for c in line.strip("|").split("|")] for line in lines[2:])}
 
 
 @pytest.fixture(scope="module")
@@ -104,8 +116,15 @@ def test_every_public_name_and_option_is_documented():
         cpsdsl.no_such_name
 
 
-def test_every_event_of_the_callback_is_documented():
-    assert {e: set(fields) for e, fields in table("Events").items()} == emitted_events()
+def test_every_event_kind_is_documented_and_emitted_somewhere():
+    documented = rows("Events")
+    assert list(documented) == list(events.KINDS), "docs/api.md's Events table: one row per kind, in KINDS' order"
+    for kind, row in documented.items():
+        k = events.KINDS[kind]
+        assert row == {"class": f"`{k.__name__}`", "traced": "yes" if k.TRACED else "no",
+                       "fields": ", ".join(f"`{f.name}`" for f in events.record_fields(k)),
+                       "when": " ".join((k.__doc__ or "").split())}, kind
+    assert constructed_events() == {k.__name__ for k in events.KINDS.values()}, "an event kind nobody emits"
 
 
 def test_import_is_cheap_and_a_symbolic_run_never_loads_pybullet(tmp_path):
@@ -185,17 +204,22 @@ def test_open_world_opens_a_backend_and_refuses_options_it_does_not_take():
 # ---- run -----------------------------------------------------------------------------------------
 
 def test_run_calls_back_every_event_with_its_documented_fields(tmp_path):
-    documented = {e: set(fields) for e, fields in table("Events").items()}
     heard = []
     model = cpsdsl.load(ROOT / "scenarios/burner.cps")
+    out = tmp_path / "burner"
     summary = cpsdsl.run(model, "needs_button", options=cpsdsl.Options(strategy="informed"), backend="symbolic",
-                         rules=RULES, on_event=lambda event, /, **fields: heard.append((event, fields)))
+                         rules=RULES, out=out, on_event=heard.append)
     assert summary["solved"] and summary["format"] == FORMAT
-    for event, fields in heard:
-        assert set(fields) == documented[event], event
-    # the burner, informed, meets every one but a motion search's end (tests/test_motion.py has it)
-    assert {e for e, _ in heard} == set(documented) - {"search_end"}
-    assert [f for e, f in heard if e == "revised"] == [{"action": "cook", "precondition": "powered(h)"}]
+    # the burner, informed, meets every kind but a motion search's end (tests/test_motion.py has it), a
+    # planner's refusal of a learned action, a finer search (narrow_window) and a condition (tall_block)
+    assert {e.type for e in heard} == set(events.KINDS) - {"search_end", "unplannable", "refine", "conditioned"}
+    assert [(e.action, e.precondition) for e in heard if e.type == "revised"] == [("cook", "powered(h)")]
+    # what was heard of the traced kinds is what the run wrote (floats to 6 places) and reads back, in order
+    assert [e.raw for e in cpsdsl.read_run(out).events] == [
+        json.loads(json.dumps(_round(e.record()))) for e in heard if e.TRACED]
+    assert [type(e) for e in cpsdsl.read_run(out).events] == [type(e) for e in heard if e.TRACED]
+    with pytest.raises(ValueError, match="no event kind 'plan'.*episode"):
+        cpsdsl.read_run(out).of_type("plan")
 
 
 def test_run_with_knowledge_and_out_writes_a_run_directory(heavy_run, tmp_path):

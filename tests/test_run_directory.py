@@ -2,7 +2,7 @@
 
 Its tables are read here and compared both with what real runs write (symbolic
 backend: the heavy cover, the two novelties and the burner, one from --knowledge)
-and with what the code can write (every `trace.add(...)` call and every
+and with what the code can write (every traced kind of `cpsdsl.events` and every
 summary key, read from the source), so a new file, field or event type without
 its line in the spec fails, and so does a line for something no code writes.
 """
@@ -16,6 +16,7 @@ import pytest
 import yaml
 
 import cpsdsl
+from cpsdsl.events import TRACED, record_fields
 from cpsdsl.cps.trace import FORMAT
 from cpsdsl.io import RUN_FILES
 from cpsdsl.provenance import Provenance
@@ -48,22 +49,9 @@ EVENTS = {name.split("/", 1)[1]: fields for name, fields in SPEC_TABLES.items() 
 
 
 def written_events() -> dict[str, set[str]]:
-    """Event type -> fields of every `trace.add("type", field=...)` call in cpsdsl."""
-    found: dict[str, set[str]] = {}
-    for path in sorted((ROOT / "cpsdsl").rglob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if not (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "add"):
-                continue
-            owner = node.func.value
-            if not (isinstance(owner, ast.Name) and owner.id == "trace"
-                    or isinstance(owner, ast.Attribute) and owner.attr == "trace"):
-                continue
-            where = f"{path.relative_to(ROOT)}:{node.lineno}"
-            assert node.args and isinstance(node.args[0], ast.Constant), f"{where}: a trace record's type must be a literal"
-            assert all(k.arg for k in node.keywords), f"{where}: name a record's fields (no **fields), so they are specified"
-            found.setdefault(node.args[0].value, set()).update(k.arg for k in node.keywords)
-    assert found, "no trace.add calls found: has the trace's writer moved?"
-    return found
+    """Event type -> fields of every traced kind of cpsdsl.events: the only way a record is
+    written (`Trace.add` takes an event; tests/test_api.py checks that every kind is emitted)."""
+    return {name: {f.name for f in record_fields(kind)} for name, kind in TRACED.items()}
 
 
 def written_summary_keys() -> set[str]:

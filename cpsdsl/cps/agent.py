@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .. import events
 from ..io import plan_file
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
@@ -83,9 +84,13 @@ class Agent:
         self._started = time.monotonic()  # for --max-wall-s; again as `run` starts
 
     # ---- helpers ---------------------------------------------------------------------
-    def _emit(self, event: str, **data) -> None:
+    def _event(self, event: events.Event) -> None:
+        """Emit one event of the loop: to the trace if its kind is traced, and to the view
+        (the live view, the recorder, the API's `on_event`)."""
+        if event.TRACED:
+            self.trace.add(event)
         if self.view is not None:
-            self.view(event, **data)
+            self.view(event)
 
     def _sim_spent(self) -> float:
         return self.t.exec_sim_s + self.t.final_exec_sim_s + self.t.explore_sim_s
@@ -105,8 +110,9 @@ class Agent:
 
     def _progress(self) -> None:
         """The whole run so far against its budgets, for a live view's run line."""
-        self._emit("progress", episode=self.t.episodes, max_episodes=self.opt.max_episodes, noe=self.t.noe,
-                   learned=len(self.kb.learned()), sim_s=self._sim_spent(), max_sim_s=self.opt.max_sim_s)
+        self._event(events.Progress(episode=self.t.episodes, max_episodes=self.opt.max_episodes, noe=self.t.noe,
+                                    learned=len(self.kb.learned()), sim_s=self._sim_spent(),
+                                    max_sim_s=self.opt.max_sim_s))
 
     def reset_world(self) -> frozenset[Fact]:
         start = time.perf_counter()
@@ -174,7 +180,7 @@ class Agent:
             except PlannerError as e:
                 if e.kind != "unsolvable":
                     raise
-                self.trace.add("unplannable", episode=self.t.episodes, action=forced)
+                self._event(events.Unplannable(episode=self.t.episodes, action=forced))
         return self._timed_plan(state, None), None
 
     def _timed_plan(self, state, forced: str | None) -> Plan:
@@ -195,7 +201,8 @@ class Agent:
             self.end_reason = "interrupted"
             raise
         finally:
-            self.trace.add("end", solved=self.solved, reason=self.end_reason, episodes=self.t.episodes, noe=self.t.noe)
+            self._event(events.End(solved=self.solved, reason=self.end_reason, episodes=self.t.episodes,
+                                   noe=self.t.noe))
         return self.summary()
 
     def _loop(self) -> None:
@@ -208,13 +215,12 @@ class Agent:
                 plan, forced = self.plan_episode(state)
             except PlannerError as e:
                 self.end_reason = f"planner: {e}"
-                self.trace.add("episode", episode=ep, plan=None, error=str(e))
+                self._event(events.Episode(episode=ep, plan=None, error=str(e)))
                 return
             steps = [str(s) for s in plan.steps]
-            self.trace.add("episode", episode=ep, plan=steps, forced=forced)
             self.trace.write(plan_file(ep), plan.text())
             self._progress()
-            self._emit("plan", episode=ep, steps=steps, forced=forced)
+            self._event(events.Episode(episode=ep, plan=steps, forced=forced))
             run = self.execute_plan(plan, state, ep)
             failed_at, missing, state, sim = run.failed_at, run.missing, run.state, run.sim_s
             unmet = self.unmet_goal(state)
@@ -234,7 +240,7 @@ class Agent:
                 failed_at, missing = len(plan.steps) - 1, unmet
             self.t.failures.append(plan.steps[failed_at].name)
             self._progress()
-            self._emit("failure", episode=ep, step=str(plan.steps[failed_at]))
+            self._event(events.Failure(episode=ep, step=str(plan.steps[failed_at])))
             if not self.opt.incubate:
                 self.end_reason = "stopped after the first failed episode (incubation off)"
                 return
@@ -288,15 +294,13 @@ class Agent:
             result, after, verdict = self.run_action(k, step.args, state)
             sim += result.sim_s
             margins = self.margins(verdict.missing)
-            self.trace.add(
-                "action", episode=ep, index=i, name=step.name, args=list(step.args), params=k.setting(),
+            self._event(events.Action(
+                episode=ep, index=i, name=step.name, args=list(step.args), params=k.setting(),
                 sim_s=result.sim_s, observed_adds=sorted(map(fact_text, after - state)),
                 observed_deletes=sorted(map(fact_text, state - after)), missing=list(verdict.missing),
                 margins=margins, unexpected_adds=sorted(map(fact_text, verdict.unexpected.added)),
                 unexpected_deletes=sorted(map(fact_text, verdict.unexpected.deleted)),
-                verdict="ok" if verdict.ok else "fail", message=verdict.message)
-            self._emit("action", episode=ep, index=i, step=str(step), ok=verdict.ok, missing=verdict.missing,
-                       margins=margins, message=verdict.message)
+                verdict="ok" if verdict.ok else "fail", message=verdict.message))
             self._progress()
             trail.append((state, after))
             self.contexts.setdefault((step.name, verdict.ok), []).append(
@@ -323,9 +327,9 @@ class Agent:
             self.incubations[failure] = inc
         inc.resolved = False
         if inc is not self.current:
-            self.trace.add("incubation", episode=ep, incubation=inc.id, failure=str(failure), action=step.name,
-                           args=list(step.args), missing=list(failure.missing), resumed=bool(inc.plan))
-            self._emit("incubation", incubation=inc.id, failure=str(failure), resumed=bool(inc.plan))
+            self._event(events.Incubation(episode=ep, incubation=inc.id, failure=str(failure), action=step.name,
+                                          args=list(step.args), missing=list(failure.missing),
+                                          resumed=bool(inc.plan)))
         inc.plan, inc.failed_at, inc.tokens, inc.trail, inc.episode = list(plan), failed_at, run.tokens, run.trail, ep
         return inc
 
@@ -347,13 +351,11 @@ class Agent:
             if inc.stopped != stopped:  # the strategy ended part of its search early: why, once
                 stopped = inc.stopped
                 tried = sum(len(t) for t in inc.tried.values())
-                self.trace.add("search_end", episode=self.t.episodes, incubation=inc.id, aep=str(inc.failure),
-                               tried=tried, reason=inc.stopped)
-                self._emit("search_end", aep=str(inc.failure), reason=inc.stopped)
+                self._event(events.SearchEnd(episode=self.t.episodes, incubation=inc.id, aep=str(inc.failure),
+                                             tried=tried, reason=inc.stopped))
             aeps = [a for a in aeps if a.key not in inc.explored]
-            self.trace.add("aep_list", episode=self.t.episodes, incubation=inc.id, mode=inc.mode, round=inc.round,
-                           aeps=[str(a) for a in aeps])
-            self._emit("aeps", mode=inc.mode, round=inc.round, aeps=[str(a) for a in aeps])
+            self._event(events.AEPList(episode=self.t.episodes, incubation=inc.id, mode=inc.mode, round=inc.round,
+                                       aeps=[str(a) for a in aeps]))
             if aeps:
                 inc.queue, inc.contexts, inc.context_episode = aeps, inc.tokens, inc.episode
                 return True
@@ -366,20 +368,18 @@ class Agent:
         k, focus, spec, current = self._focus(c)
         tried = inc.tried.setdefault(c.target, [])
         values = self.strategy.variants(c, spec, current, list(tried), self.rng)
-        self.trace.add("aep", episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values,
-                       context_episode=inc.context_episode, context_step=c.position)
-        self._emit("aep", aep=str(c), mode=c.mode, n=len(values))
+        self._event(events.AEP(episode=ep, incubation=inc.id, aep=str(c), mode=c.mode, values=values,
+                               context_episode=inc.context_episode, context_step=c.position))
         while values:
             for i, value in enumerate(values):
                 self._foresee(inc, c, values[i:], tried)
                 tried.append((value, *self._variant(inc, k, c, focus, value, ep)))
             values = self.strategy.refine(c, spec, current, list(tried), self.rng)
             if values:
-                self.trace.add("refine", episode=ep, incubation=inc.id, aep=str(c), values=values)
+                self._event(events.Refine(episode=ep, incubation=inc.id, aep=str(c), values=values))
         reason = self.strategy.ended(c, spec, list(tried))
         if reason:
-            self.trace.add("search_end", episode=ep, incubation=inc.id, aep=str(c), tried=len(tried), reason=reason)
-            self._emit("search_end", aep=str(c), reason=reason)
+            self._event(events.SearchEnd(episode=ep, incubation=inc.id, aep=str(c), tried=len(tried), reason=reason))
 
     def _focus(self, c: incubate.AEP):
         """The AEP's action, its focus, the focus's spec (a tuple of them, for a joint or motion AEP)
@@ -451,22 +451,20 @@ class Agent:
             done = self.rollouts.get(self.world, inc.contexts[c.position], self._call(inc, k, c, value))
             self.diverged, before = False, done.before
             self._sim_elsewhere += done.result.sim_s
-        self._emit("babble", episode=ep, aep=str(c), action=c.action, param=focus, value=value)
+        self._event(events.Babble(episode=ep, aep=str(c), action=c.action, param=focus, value=value))
         variant = replace(k, settings=tuple(settings.items()))
         result, after, verdict = self.run_action(variant, c.args, before, done)
         self.t.explore_sim_s += result.sim_s
         self.t.variant_executions += 1
         accepted = self.strategy.accept(c, verdict)
         margins = self.margins(inc.failure.missing, done)
-        self.trace.add(
-            "variant", episode=ep, incubation=inc.id, aep=str(c), param=list(focus) if c.many else focus[0],
+        self._event(events.Variant(
+            episode=ep, incubation=inc.id, aep=str(c), param=list(focus) if c.many else focus[0],
             value=list(value) if c.many else value, sim_s=result.sim_s,
             missing=list(verdict.missing), margins=margins,
             novel_adds=sorted(map(fact_text, verdict.unexpected.added)),
             novel_deletes=sorted(map(fact_text, verdict.unexpected.deleted)), controller=verdict.message,
-            verdict="accepted" if accepted else "rejected")
-        self._emit("variant", aep=str(c), param="×".join(focus),
-                   value=" × ".join(f"{v:g}" for v in value) if c.many else value, accepted=accepted)
+            verdict="accepted" if accepted else "rejected"))
         if accepted:
             parent_eff = ground_literals(k.eff, tuple(p.name for p in k.params), c.args)
             self._grow(inc, k, c, settings, parent_eff, after, verdict, ep,
@@ -516,11 +514,10 @@ class Agent:
             self.found_in[new.name] = inc
             self.found_on[new.name] = c.args
             self.found_at[new.name] = self.t.variant_executions
-            self.trace.add("learned", episode=ep, incubation=inc.id, action=new.name, mode=c.mode,
-                           params=[f"{p.name}: {p.type}" for p in new.params],
-                           pre=[literal_text(x) for x in new.pre], eff=[literal_text(x) for x in new.eff],
-                           settings=dict(new.settings))
-            self._emit("learned", action=new.name, mode=c.mode)
+            self._event(events.Learned(episode=ep, incubation=inc.id, action=new.name, mode=c.mode,
+                                       params=[f"{p.name}: {p.type}" for p in new.params],
+                                       pre=[literal_text(x) for x in new.pre], eff=[literal_text(x) for x in new.eff],
+                                       settings=dict(new.settings)))
 
     def _look_ahead(self, inc: incubate.Incubation, c: incubate.AEP, new: KAction, after, ep: int,
                     arrive=None) -> incubate.LookAhead:
@@ -539,8 +536,8 @@ class Agent:
             if not verdict.ok:
                 failed_at, missing = i, verdict.missing or ("controller failure",)
                 break
-        self.trace.add("look_ahead", episode=ep, incubation=inc.id, action=new.name, failed_at=failed_at,
-                       missing=list(missing), margins=self.margins(missing))
+        self._event(events.LookAhead(episode=ep, incubation=inc.id, action=new.name, failed_at=failed_at,
+                                     missing=list(missing), margins=self.margins(missing)))
         return incubate.LookAhead(failed_at, tuple(missing))
 
     # ---- after success -----------------------------------------------------------------
@@ -573,9 +570,8 @@ class Agent:
             for _, s in fixes:
                 self.kb.prefer(s.name)
             self.resolutions.append(tuple(dict.fromkeys(s.name for _, s in fixes)))
-            self.trace.add("resolved", episode=ep, incubation=inc.id, failure=str(inc.failure),
-                           by=sorted({s.name for _, s in fixes}))
-            self._emit("resolved", incubation=inc.id, failure=str(inc.failure))
+            self._event(events.Resolved(episode=ep, incubation=inc.id, failure=str(inc.failure),
+                                        by=sorted({s.name for _, s in fixes})))
             for i, s in fixes:
                 k = self.kb[s.name]
                 if k.provenance.mode == "focused":
@@ -585,9 +581,8 @@ class Agent:
                 for lit in precondition_lessons(novel_effects(self.kb, k, s.args), self.kb[steps[at].name],
                                                 steps[at].args):
                     if self.kb.add_precondition(steps[at].name, lit):
-                        self.trace.add("revised", episode=ep, incubation=inc.id, action=steps[at].name,
-                                       precondition=literal_text(lit), because=s.name)
-                        self._emit("revised", action=steps[at].name, precondition=literal_text(lit))
+                        self._event(events.Revised(episode=ep, incubation=inc.id, action=steps[at].name,
+                                                   precondition=literal_text(lit), because=s.name))
 
     def _condition(self, k: KAction, inc: incubate.Incubation, ep: int) -> None:
         """Tell the planner where a focused variant applies: the preconditions the strategy
@@ -596,9 +591,8 @@ class Agent:
         for lit in self.strategy.conditions(k, c.get((k.name, True), []), c.get((k.parent, True), []),
                                             c.get((k.parent, False), [])):
             if self.kb.add_precondition(k.name, lit):
-                self.trace.add("conditioned", episode=ep, incubation=inc.id, action=k.name,
-                               precondition=literal_text(lit), parent=k.parent)
-                self._emit("revised", action=k.name, precondition=literal_text(lit))
+                self._event(events.Conditioned(episode=ep, incubation=inc.id, action=k.name,
+                                               precondition=literal_text(lit), parent=k.parent))
 
     def teach(self, snapshot) -> dict[str, str]:
         """Write what this run learned into K as preconditions and facts (cps/lessons.py), unless

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from .. import events
 from ..ground import WorldDiverged
 from ..io import (CAMPAIGN, CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_MODULE, LEARNED_PROBLEM, LESSONS, PROBLEM,
                   SCENARIO, SUMMARY, load_yaml, write_atomic)
@@ -145,17 +146,17 @@ def filming(recorder, view=None):
     """The agent's events for `view`, cutting `recorder`'s clips on the way: an episode from
     its plan (the world just reset) to its failure or the run's end, a variant from the
     restored failure context (`babble`) to its verdict."""
-    def on_event(event: str, /, **fields) -> None:
-        if event == "plan":
-            recorder.start("episode", fields["episode"])
-        elif event == "babble":
-            recorder.start("variant", fields["episode"], fields["action"])
-        elif event == "variant":
-            recorder.stop("accepted" if fields["accepted"] else "rejected")
-        elif event == "failure":
+    def on_event(e: events.Event) -> None:
+        if isinstance(e, events.Episode) and e.plan is not None:
+            recorder.start("episode", e.episode)
+        elif isinstance(e, events.Babble):
+            recorder.start("variant", e.episode, e.action)
+        elif isinstance(e, events.Variant):
+            recorder.stop(e.verdict)
+        elif isinstance(e, events.Failure):
             recorder.stop()
         if view is not None:
-            view(event, **fields)
+            view(e)
     return on_event
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ..events import Event
 from ..io import MEDIA, MEDIA_INDEX, PLANS, REPORT, SCENARIO, TRACE, append_line, write_atomic
 
 # The run directory's format, written as summary.json's `format`; what bumps it: docs/run-directory.md.
@@ -45,8 +46,9 @@ class Trace:
                 if stale == out_dir / MEDIA_INDEX or stale.name.startswith(("episode-", "variant-")):
                     stale.unlink()
 
-    def add(self, kind: str, **fields) -> dict:
-        rec = _round({"type": kind, **fields})
+    def add(self, event: Event) -> dict:
+        """Append the record of a traced event (cpsdsl.events): its fields, floats to 6 places."""
+        rec = _round(event.record())
         self.records.append(rec)
         if self.out_dir is not None:
             append_line(self.out_dir / TRACE, json.dumps(rec, sort_keys=True))
