@@ -27,7 +27,7 @@ from pathlib import Path
 
 from cpsdsl.cps.agent import Agent, Options
 from cpsdsl.cps.run import load_knowledge, run_scenario
-from cpsdsl.cps.trace import Trace
+from cpsdsl.rundir.write import Trace
 from cpsdsl.lang import load
 from cpsdsl.pddl.dialect import DialectError, strips_domain, strips_problem
 from cpsdsl.pddl.planner import PlannerError, resolve

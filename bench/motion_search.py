@@ -25,7 +25,7 @@ import cpsdsl
 from cpsdsl.cps import incubate, motion_search
 from cpsdsl.cps.agent import Agent, Options
 from cpsdsl.cps.executor import judge
-from cpsdsl.cps.trace import Trace
+from cpsdsl.rundir.write import Trace
 
 
 def search(model, world, optimizer: str, seed: int) -> list[dict]:

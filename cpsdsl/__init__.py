@@ -19,7 +19,7 @@ if TYPE_CHECKING:  # what the names below are, for type checkers; at run time `_
     from .model import Model
     from .pddl.report import Report
     from .events import Event
-    from .rundir import PDDLFile, RunDir, read_run
+    from .rundir.read import PDDLFile, RunDir, read_run
     from .sim.record import Recording
 
 __version__ = "0.1.0"
@@ -36,7 +36,7 @@ _LAZY = {
     "Model": "model",
     "Report": "pddl.report",
     "Event": "events",
-    **dict.fromkeys(["PDDLFile", "RunDir", "read_run"], "rundir"),
+    **dict.fromkeys(["PDDLFile", "RunDir", "read_run"], "rundir.read"),
     "Recording": "sim.record",
 }
 

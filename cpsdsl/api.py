@@ -19,7 +19,7 @@ from .events import Event
 from .model import Model
 from .pddl import ir
 from .pddl.report import Report
-from .rundir import PDDLFile
+from .rundir.read import PDDLFile
 from .sim.record import Recording
 from .world import BACKENDS, World, world_options
 from .world import open_world as open_backend

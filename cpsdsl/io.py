@@ -1,8 +1,7 @@
-"""Writing outputs so that an interruption never leaves a half-written file,
+"""Writing outputs so that an interruption never leaves a half-written file, and
 reading input files (`read_input`: regular files only, with a size cap; the YAML
-ones strictly, `load_yaml`), and the names of
-the files a run directory holds (written by `cps.run`, read by `--knowledge`,
-`diff`, the bench and its validator)."""
+ones strictly, `load_yaml`).  The names of a run directory's files are in
+`cpsdsl.rundir.layout`."""
 
 from __future__ import annotations
 
@@ -11,29 +10,6 @@ import os
 import stat
 import tempfile
 from pathlib import Path
-
-
-DOMAIN = "domain.pddl"  # the original domain, compiled from the scenario
-PROBLEM = "problem.pddl"  # the problem in the world the run saw at time zero
-LEARNED_DOMAIN = "domain.learned.pddl"  # Σ': the original actions and what was learned, with action costs
-LEARNED_PROBLEM = "problem.learned.pddl"  # the problem for it (the total-cost metric)
-LEARNED_MODULE = "learned.cpsd"  # the predicates the learner invented, in the scenario language (when it did)
-CAMPAIGN = "campaign.json"  # `cpsdsl campaign`'s directory: one row per world, each run beside it
-LESSONS = "lessons.json"  # the lessons of the learned domain and the cases they were drawn from (when there are)
-CONTROLLERS = "controllers.yaml"  # M': every action's skill, base action, settings, cost, provenance
-TRACE = "trace.jsonl"  # one record per event of the loop
-SUMMARY = "summary.json"  # the run's measures
-RUN_FILES = (DOMAIN, PROBLEM, LEARNED_DOMAIN, LEARNED_PROBLEM, CONTROLLERS, TRACE, SUMMARY)
-PLANS = "plans"  # each episode's plan as the planner returned it, for VAL and other tools
-SCENARIO = "scenario.cps"  # the scenario's text as the run read it (absent for a model built otherwise)
-REPORT = "report.html"  # `cpsdsl report RUN_DIR`, `cpsdsl run --report`; a bench's DIR/report.html too
-MEDIA = "media"  # `--record` / `cpsdsl replay`: a video and a poster of each clip, and MEDIA_INDEX
-MEDIA_INDEX = f"{MEDIA}/index.json"  # the clips, in the order they happened (cpsdsl.sim.record)
-
-
-def plan_file(episode: int) -> str:
-    """The run directory's file for episode `episode`'s plan: `plans/episode-003.plan`."""
-    return f"{PLANS}/episode-{episode:03d}.plan"
 
 
 def write_atomic(path: str | Path, text: str | bytes) -> None:

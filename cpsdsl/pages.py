@@ -26,8 +26,9 @@ import markupsafe
 from . import __version__
 from .cps.executor import margin_text
 from .diagnostics import InputError
-from .io import DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, REPORT, SCENARIO, write_atomic
-from .rundir import Clip, Event, RunDir, read_media, read_run
+from .io import write_atomic
+from .rundir.layout import DOMAIN, LEARNED_DOMAIN, MEDIA_INDEX, REPORT, SCENARIO
+from .rundir.read import Clip, Event, RunDir, read_media, read_run
 
 TEMPLATES = Path(__file__).with_name("templates")
 RECORD_HINT = ("`cpsdsl run --record` records a run's episodes and variants as videos into media/ "

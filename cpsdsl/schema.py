@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from .bench import rows
-from .io import CONTROLLERS, MEDIA_INDEX, SUMMARY, TRACE
-from .rundir import FIELDS, OPTIONAL
+from .rundir.layout import CONTROLLERS, MEDIA_INDEX, SUMMARY, TRACE
+from .rundir.read import FIELDS, OPTIONAL
 
 FOLDER = Path(__file__).with_name("schemas")
 DRAFT = "https://json-schema.org/draft/2020-12/schema"

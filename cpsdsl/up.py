@@ -33,9 +33,10 @@ def problem(model: Model, novelty: str | None = None) -> Problem:
 def learned(run_dir: str | Path) -> Problem:
     """The UP Problem of a finished run's knowledge: domain.learned.pddl with problem.learned.pddl
     (action costs included, as `MinimizeActionCosts`)."""
-    from .io import LEARNED_PROBLEM, read_input
+    from .io import read_input
+    from .rundir.layout import LEARNED_PROBLEM
     from .pddl.read import MAX_PDDL_BYTES
-    from .rundir import read_run
+    from .rundir.read import read_run
 
     run = read_run(run_dir)  # a finished run directory, checked (InputError otherwise)
     problem_text = read_input(run.path / LEARNED_PROBLEM, MAX_PDDL_BYTES).decode("utf-8")  # regular, capped

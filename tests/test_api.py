@@ -15,8 +15,9 @@ import pytest
 
 import cpsdsl
 from cpsdsl import events
-from cpsdsl.cps.trace import FORMAT, _round
-from cpsdsl.io import RUN_FILES
+from cpsdsl.rundir.layout import FORMAT
+from cpsdsl.rundir.write import _round
+from cpsdsl.rundir.layout import RUN_FILES
 from conftest import ROOT
 
 pytestmark = pytest.mark.integration

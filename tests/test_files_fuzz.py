@@ -31,7 +31,7 @@ from cpsdsl.bench.rows import latest_rows, load_rows, row_problem
 from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import load_knowledge, run_scenario
 from cpsdsl.diagnostics import InputError
-from cpsdsl.io import CONTROLLERS, LEARNED_DOMAIN
+from cpsdsl.rundir.layout import CONTROLLERS, LEARNED_DOMAIN
 from cpsdsl.lang import load
 from cpsdsl.pddl.render import render_domain
 from cpsdsl.symbolic.rules import load_rules

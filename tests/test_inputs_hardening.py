@@ -131,7 +131,7 @@ def test_a_duplicate_key_in_a_rules_file_is_a_located_error(capsys, tmp_path, te
 
 
 def test_a_duplicate_key_in_controllers_yaml_is_refused(tmp_path):
-    from cpsdsl.cps.run import read_controllers
+    from cpsdsl.rundir.read import read_controllers
     from cpsdsl.diagnostics import InputError
 
     path = tmp_path / "controllers.yaml"

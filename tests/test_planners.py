@@ -22,7 +22,7 @@ import pytest
 from cpsdsl.cli import main
 from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import run_scenario
-from cpsdsl.io import plan_file
+from cpsdsl.rundir.layout import plan_file
 from cpsdsl.lang import load
 from cpsdsl.pddl import planner
 from cpsdsl.pddl.planner import (DEFAULT_PLANNER, PLANNERS, Plan, PlannerError, Step, fast_downward_script,

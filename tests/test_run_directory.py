@@ -17,8 +17,8 @@ import yaml
 
 import cpsdsl
 from cpsdsl.events import TRACED, record_fields
-from cpsdsl.cps.trace import FORMAT
-from cpsdsl.io import RUN_FILES
+from cpsdsl.rundir.layout import FORMAT
+from cpsdsl.rundir.layout import RUN_FILES
 from cpsdsl.provenance import Provenance
 from conftest import ROOT
 

@@ -208,7 +208,8 @@ def test_units_of_the_right_dimension_are_converted_and_an_empty_when_always_mat
 
 
 def test_the_knowledge_loader_shares_the_rules_loader_refusing_aliases_and_deep_nesting(tmp_path):
-    import cpsdsl.cps.run as run_module
+    import cpsdsl.rundir.read as run_module
+    from cpsdsl.rundir.read import read_controllers
     from cpsdsl.yamlin import SafeNoAliasLoader
 
     assert not [v for v in vars(run_module).values()
@@ -218,7 +219,7 @@ def test_the_knowledge_loader_shares_the_rules_loader_refusing_aliases_and_deep_
         path = tmp_path / "controllers.yaml"
         path.write_text(text)
         with pytest.raises(InputError) as e:
-            run_module.read_controllers(path)
+            read_controllers(path)
         assert str(e.value).startswith(f"{path}: not a controllers file") and words in str(e.value), str(e.value)
 
 

@@ -55,7 +55,8 @@ def cmd_fmt(args) -> int:
 
 
 def cmd_compile(args) -> int:
-    from ..io import DOMAIN, PROBLEM, write_atomic
+    from ..io import write_atomic
+    from ..rundir.layout import DOMAIN, PROBLEM
     from ..pddl.compile import compile_model
 
     if args.dump == "ast":

@@ -63,7 +63,7 @@ def strategy_list_arg(text: str) -> tuple[str, ...]:
 def cmd_report(args) -> int:
     """A bench directory (trials.jsonl): its table, summary, figures and page; a run directory
     (trace.jsonl): its page."""
-    from ..io import TRACE
+    from ..rundir.layout import TRACE
 
     where = Path(args.dir)
     if not where.is_dir():

@@ -20,7 +20,7 @@ def cmd_run(args) -> int:
 
     from ..api import run
     from ..cps.options import Options
-    from ..io import LEARNED_DOMAIN, MEDIA_INDEX
+    from ..rundir.layout import LEARNED_DOMAIN, MEDIA_INDEX
     from ..view import LiveView
 
     model = load_model(args, warn=True)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .. import events
-from ..io import plan_file
+from ..rundir.layout import plan_file
 from ..model import LOCATION_TYPE, Fact, Literal, Model
 from ..pddl import ir
 from ..pddl.compile import problem_ir
@@ -27,7 +27,7 @@ from .options import Options  # noqa: F401  (re-exported: `cps.agent.Options` is
 from .executor import fact_text, ground_literals, judge, literal_text, parse_literal, scored
 from ..provenance import Provenance, format_value, variant_name
 from .kb import COST_BASE, HERE, TOTAL_COST, TRIED, KAction, KnowledgeBase
-from .trace import Trace
+from ..rundir.write import Trace
 
 
 FORESIGHT = 3  # how far `_foresee` looks: refinements of one AEP, and AEPs of the queue

@@ -26,13 +26,13 @@ from typing import Callable
 from .. import assets
 from ..diagnostics import InputError
 from ..model import Param
-from ..io import TRACE
-from ..rundir import Event, RunDir, read_media, read_run
+from ..rundir.layout import TRACE
+from ..rundir.read import Event, RunDir, read_media, read_run
 from .agent import Agent, Options
 from .executor import fact_text, parse_literal
 from .kb import KAction, KnowledgeBase
 from .run import _settings as _checked_settings, load_knowledge, scenario_digest
-from .trace import Trace
+from ..rundir.write import Trace
 
 AEP = re.compile(r"(?P<name>[^(]+)\((?P<args>[^)]*)\)\[(?P<param>[^\]]+)\](?:#\d+)?(?:#probe)?")  # incubate.AEP.__str__
 

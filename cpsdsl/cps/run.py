@@ -14,12 +14,11 @@ from dataclasses import fields, is_dataclass, replace
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from .. import events
 from ..ground import WorldDiverged
-from ..io import (CAMPAIGN, CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_MODULE, LEARNED_PROBLEM, LESSONS, PROBLEM,
-                  SCENARIO, SUMMARY, load_yaml, write_atomic)
+from ..io import write_atomic
+from ..rundir.layout import CAMPAIGN, CONTROLLERS, DOMAIN, LEARNED_DOMAIN, LEARNED_MODULE, LEARNED_PROBLEM, LESSONS, PROBLEM, SCENARIO, SUMMARY
 from ..diagnostics import InputError
 from ..model import LOCATION_TYPE, ROOT_TYPE, Literal, Model, Param
 from ..pddl.validate import InvalidPDDL
@@ -33,7 +32,9 @@ from .agent import Agent, Options
 from . import lessons
 from .executor import literal_text
 from .kb import TOTAL_COST, KAction, KnowledgeBase
-from .trace import FORMAT, Trace
+from ..rundir.layout import FORMAT
+from ..rundir.read import read_controllers
+from ..rundir.write import Trace
 
 
 def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: Path | None,
@@ -306,18 +307,6 @@ def read_learned_predicates(run_dir: Path, domain: ir.DomainIR, model: Model, ty
             facts = frozenset(f.args for f in getattr(problem, "init", ()) if isinstance(f, ir.Atom) and f.predicate == name)
             out.append(lessons.LearnedPredicate(name, ps, facts=facts))
     return out
-
-
-def read_controllers(path: Path) -> dict:
-    """The `controllers:` mapping of a controllers.yaml (for --knowledge and `cpsdsl.read_run`);
-    InputError naming the file if it is not one."""
-    try:
-        doc = load_yaml(path)  # safe: no Python tags, no aliases, a RecursionError is a YAMLError
-    except (yaml.YAMLError, UnicodeDecodeError) as e:
-        raise InputError(f"{path}: not a controllers file ({' '.join(str(e).split())})") from None
-    if not isinstance(doc, dict) or not isinstance(doc.get("controllers"), dict):
-        raise InputError(f"{path}: expected a mapping `controllers:` of action name -> controller entry")
-    return doc["controllers"]
 
 
 def _settings(base, entry: dict, path: Path, name: str) -> tuple:

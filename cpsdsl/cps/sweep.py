@@ -16,7 +16,7 @@ from ..model import Model
 from .agent import Agent, Options
 from .executor import fact_text
 from .options import sweep_points
-from .trace import Trace
+from ..rundir.write import Trace
 
 
 @dataclass(frozen=True)

@@ -29,8 +29,8 @@ from typing import Any
 from rich.console import Console
 from rich.text import Text
 
-from ..diagnostics import inert
-from ..io import DOMAIN, LEARNED_DOMAIN
+from ..diagnostics import InputError, inert
+from ..rundir.layout import domains_to_compare
 from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, format_value, named_after, parse_comment, typed
 from . import ir
 from .render import render_domain, render_problem
@@ -406,27 +406,6 @@ def compare_problems(a: ir.ProblemIR, b: ir.ProblemIR, label_a: str, label_b: st
 # Arguments: files or run directories
 
 
-def resolve(a: str, b: str | None) -> tuple[Path, Path]:
-    """The two files to compare.
-
-    `diff RUN_DIR` compares that run's domain.pddl with its domain.learned.pddl;
-    otherwise each argument that is a directory stands for its learned domain.
-    """
-    pa = Path(a)
-    if b is None:
-        if not pa.is_dir():
-            raise Trouble(f"{a}: give a second file to compare with, or a run directory")
-        return _in_run(pa, DOMAIN), _in_run(pa, LEARNED_DOMAIN)
-    return tuple(_in_run(p, LEARNED_DOMAIN) if p.is_dir() else p for p in (pa, Path(b)))
-
-
-def _in_run(run: Path, name: str) -> Path:
-    path = run / name
-    if not path.is_file():
-        raise Trouble(f"{run}: a run directory should contain {name}, and this one does not")
-    return path
-
-
 def load(path: Path) -> ir.DomainIR | ir.ProblemIR:
     try:
         return read_file(path)
@@ -439,7 +418,10 @@ def load(path: Path) -> ir.DomainIR | ir.ProblemIR:
 
 
 def compare(a: str, b: str | None) -> Report:
-    path_a, path_b = resolve(a, b)
+    try:
+        path_a, path_b = domains_to_compare(a, b)
+    except InputError as e:
+        raise Trouble(str(e)) from None
     x, y = load(path_a), load(path_b)
     if type(x) is not type(y):
         kinds = {ir.DomainIR: "a domain", ir.ProblemIR: "a problem"}

@@ -31,10 +31,10 @@ from pathlib import Path
 from typing import Callable
 
 from ..diagnostics import InputError
-from ..io import MEDIA, MEDIA_INDEX, AtomicFile, write_atomic
+from ..io import AtomicFile, write_atomic
+from ..rundir.layout import MEDIA, MEDIA_FORMAT, MEDIA_INDEX
 
 # (the settings are read by the CLI's parser: PyBullet and imageio are imported by the Recorder only)
-INDEX_FORMAT = 1  # media/index.json's `format`; bumped as the run directory's is (docs/run-directory.md)
 VIDEO_FORMATS = ("mp4", "gif", "webp")  # mp4 through imageio-ffmpeg; the animated ones through Pillow
 DEFAULT_FPS = 10  # frames per simulated second: a babbled variant of ~7 s is ~70 frames, ~50 kB of MP4
 DEFAULT_SIZE = (320, 240)
@@ -105,10 +105,10 @@ def read_index(run_dir: Path) -> dict | None:
         return None
     try:
         index = json.loads(path.read_text(encoding="utf-8"))
-        ok = isinstance(index, dict) and index.get("format") == INDEX_FORMAT and isinstance(index.get("fps"), int) \
+        ok = isinstance(index, dict) and index.get("format") == MEDIA_FORMAT and isinstance(index.get("fps"), int) \
             and isinstance(index.get("size"), list) and len(index["size"]) == 2 and isinstance(index.get("clips"), list)
         if not ok:
-            raise ValueError(f"not a media index of format {INDEX_FORMAT} (format, fps, size, clips)")
+            raise ValueError(f"not a media index of format {MEDIA_FORMAT} (format, fps, size, clips)")
         for clip in index["clips"]:
             _order(clip)
     except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError) as e:
@@ -257,6 +257,6 @@ class Recorder:
                 (self.run_dir / f).unlink(missing_ok=True)
         self.clips.append(entry)
         self.clips.sort(key=_order)
-        index = {"format": INDEX_FORMAT, "fps": self.rec.fps, "size": [self.rec.width, self.rec.height],
+        index = {"format": MEDIA_FORMAT, "fps": self.rec.fps, "size": [self.rec.width, self.rec.height],
                  "clips": self.clips}
         write_atomic(self.run_dir / MEDIA_INDEX, json.dumps(index, indent=2) + "\n")

@@ -1,31 +1,32 @@
 """Reading a run directory back: summary.json, trace.jsonl, the domains, controllers.yaml,
 scenario.cps, and the media index of a recorded run.
 
-`cps.run` and `cps.trace` write a run directory (file names in `io`); this is
-the one reader of it as a whole, for notebooks and scripts (`cpsdsl.read_run`).
+`cps.run` and `rundir.write` write a run directory (file names in `rundir.layout`); this is
+the one reader of it as a whole, for notebooks and scripts (`cpsdsl.read_run`), and of
+controllers.yaml for `--knowledge`.
 The format, every file and every field: docs/run-directory.md.  What `--knowledge`,
 `diff` and the bench read they read themselves, with their own checks; the
-pieces here wrap those same readers (`pddl.read`, `cps.run`'s controllers
-loader) so that no second parser of any file exists.
+pieces here wrap those same readers (`pddl.read`, and `read_controllers`, which
+`--knowledge` uses) so that no second parser of any file exists.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
-from .cps.trace import FORMAT
-from .diagnostics import InputError
-from .events import TRACED, Event, record_fields
-from .io import (CONTROLLERS, DOMAIN, LEARNED_DOMAIN, MAX_RECORDS_BYTES, MAX_SOURCE_BYTES, MAX_YAML_BYTES, MEDIA_INDEX,
-                 RUN_FILES, SCENARIO, SUMMARY, TRACE, read_input)
-from .pddl import ir as pddl_ir  # the IR's classes only (no parser): PDDLFile's hints resolve
-from .provenance import typed
+from ..diagnostics import InputError
+from ..events import TRACED, Event, record_fields
+from ..io import MAX_RECORDS_BYTES, MAX_SOURCE_BYTES, MAX_YAML_BYTES, load_yaml, read_input
+from .layout import CONTROLLERS, DOMAIN, FORMAT, LEARNED_DOMAIN, MEDIA_FORMAT, MEDIA_INDEX, RUN_FILES, SCENARIO, SUMMARY, TRACE
+from ..pddl import ir as pddl_ir  # the IR's classes only (no parser): PDDLFile's hints resolve
+from ..provenance import typed
 
-__all__ = ["FIELDS", "FORMAT", "Clip", "Event", "PDDLFile", "RunDir", "read_events", "read_media", "read_run"]
+__all__ = ["FIELDS", "FORMAT", "OPTIONAL", "TYPES", "Clip", "Event", "PDDLFile", "RunDir", "read_controllers",
+           "read_events", "read_media", "read_run"]
 
 
 # ---- what each file holds ------------------------------------------------------------------------
@@ -175,8 +176,6 @@ class RunDir:
 def read_run(path: str | Path) -> RunDir:
     """The run directory at `path`; InputError, naming the file, when it is not a
     finished run of a format this cpsdsl reads (a missing file, a malformed line)."""
-    from .cps.run import read_controllers  # the loader --knowledge uses: no YAML aliases, a `controllers:` mapping
-
     path = Path(path)
     if not path.exists():
         raise InputError(f"{path}: no such run directory")
@@ -243,9 +242,6 @@ class Clip:
     sim_s: float
 
 
-MEDIA_FORMAT = 1  # media/index.json's `format` this reader knows
-
-
 def read_media(path: str | Path) -> tuple[Clip, ...] | None:
     """The clips of a run directory's media/index.json, in its order; None when the run was
     not recorded (no index).  InputError naming the file when it is not an index of this format
@@ -305,7 +301,7 @@ def _format(summary: dict[str, Any], path: Path) -> int:
 
 
 def _pddl(path: Path) -> PDDLFile:
-    from .pddl.read import MAX_PDDL_BYTES, PDDLError, read_file
+    from ..pddl.read import MAX_PDDL_BYTES, PDDLError, read_file
 
     try:
         return PDDLFile(path, read_input(path, MAX_PDDL_BYTES).decode("utf-8-sig"), read_file(path))
@@ -313,3 +309,17 @@ def _pddl(path: Path) -> PDDLFile:
         raise InputError(e.render()) from None
     except (OSError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from None
+
+
+def read_controllers(path: Path) -> dict:
+    """The `controllers:` mapping of a controllers.yaml (for --knowledge and `read_run`);
+    InputError naming the file if it is not one."""
+    import yaml
+
+    try:
+        doc = load_yaml(path)  # safe: no Python tags, no aliases, a RecursionError is a YAMLError
+    except (yaml.YAMLError, UnicodeDecodeError) as e:
+        raise InputError(f"{path}: not a controllers file ({' '.join(str(e).split())})") from None
+    if not isinstance(doc, dict) or not isinstance(doc.get("controllers"), dict):
+        raise InputError(f"{path}: expected a mapping `controllers:` of action name -> controller entry")
+    return doc["controllers"]

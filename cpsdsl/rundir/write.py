@@ -1,4 +1,5 @@
-"""The run directory: trace.jsonl records as they happen, and the final files.
+"""Writing a run directory: trace.jsonl records as they happen, and the final files (their
+contents are composed by `cps.run.write_outputs`; the recorder writes media/ through `io`).
 
 Records are appended one complete line at a time (an interrupted run leaves a
 valid prefix); everything else is written atomically.  Records hold simulated
@@ -12,11 +13,8 @@ import json
 from pathlib import Path
 
 from ..events import Event
-from ..io import MEDIA, MEDIA_INDEX, PLANS, REPORT, SCENARIO, TRACE, append_line, write_atomic
-
-# The run directory's format, written as summary.json's `format`; what bumps it: docs/run-directory.md.
-FORMAT = 1
-
+from ..io import append_line, write_atomic
+from .layout import MEDIA, MEDIA_INDEX, PLANS, REPORT, SCENARIO, TRACE
 
 def _round(x):
     if isinstance(x, float):
