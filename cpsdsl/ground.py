@@ -40,6 +40,7 @@ from .model import (
     Str,
     Term,
     Var,
+    walk,
 )
 
 
@@ -166,6 +167,10 @@ class Observer:
     model: Model
     latched: set = field(default_factory=set)
     _objects: dict = field(default_factory=dict, repr=False)  # present names -> objects per type
+    feeding: tuple = field(default=(), init=False, repr=False)  # what `feed` evaluates
+
+    def __post_init__(self) -> None:
+        self.feeding = _feeding_predicates(self.model)
 
     def reset(self) -> None:
         """A new episode: forget what has been latched."""
@@ -187,6 +192,21 @@ class Observer:
                     atoms.add(Fact(p.name, combo))
         return frozenset(atoms)
 
+    def feed(self, snap: Snapshot) -> None:
+        """Feed the latch memory with `snap` (a skill's latch feed, many times a second): what
+        evaluating the predicates with a `latched` formula, and those they use, does to it,
+        without the atoms, and without the used predicates that reach no `latched` formula
+        (they remember nothing)."""
+        preds = {p.name: p for p in self.model.predicates}
+        present = frozenset(snap.bodies) | frozenset(snap.locations)
+        objects = self._objects.get(present)
+        if objects is None:
+            objects = self._objects[present] = _present_objects(self.model, snap)
+        for p in self.feeding:
+            domains = [objects.get(par.type, ()) for par in p.params]
+            for combo in itertools.product(*domains):
+                _eval(p.grounding, {par.name: obj for par, obj in zip(p.params, combo)}, snap, preds, objects,
+                      self.latched)
 
     def score(self, snap: Snapshot, fact: Fact) -> "Score":
         """How far `fact` is from holding in `snap` (its predicate's grounding scored): >= 0
@@ -218,6 +238,25 @@ class Score:
         return Score(-self.margin if self.margin != 0 else -STEP_M, at, self.value)
 
 
+def _feeding_predicates(model: Model) -> tuple:
+    """The predicates the latch feed evaluates, in the model's order: those with a `latched`
+    formula of their own, and those they use (transitively) from which a `latched` formula is
+    reached.  (What they use that reaches none remembers nothing: it is evaluated where used.)"""
+    uses = {p.name: {n.name for n in walk(p.grounding) if isinstance(n, GPred)} for p in model.predicates}
+    own = {p.name for p in model.predicates if any(isinstance(n, GLatched) for n in walk(p.grounding))}
+    used, reaching = _closure(own, lambda n: uses[n]), _closure(own, lambda n: {m for m in uses if n in uses[m]})
+    return tuple(p for p in model.predicates if p.name in own or (p.name in used and p.name in reaching))
+
+
+def _closure(names: set[str], step) -> set[str]:
+    """`names` and every name reached from them by `step` (a name -> the names it leads to)."""
+    out, frontier = set(names), set(names)
+    while frontier:
+        frontier = set().union(*(step(n) for n in frontier)) - out
+        out |= frontier
+    return out
+
+
 def _present_objects(model: Model, snap: Snapshot) -> dict[str, tuple[str, ...]]:
     """Objects per type that exist in this snapshot (entities present, all locations)."""
     out: dict[str, tuple[str, ...]] = {}
@@ -235,8 +274,22 @@ def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
     Connectives and quantifiers evaluate every operand (no short-circuit), so
     a `latched` formula nested anywhere is fed every observation; its memory
     is keyed by the formula and its bindings, not by the predicate through
-    which it was reached, so every use of it sees the same history.
+    which it was reached, so every use of it sees the same history.  (The leaves and
+    predicates are asked for first: most calls are one of them, many times a second.)
     """
+    if isinstance(g, GPred):
+        p = preds[g.name]
+        sub = {par.name: _name(a, env) for par, a in zip(p.params, g.args)}
+        if any(v is None for v in sub.values()):
+            return False
+        return _eval(p.grounding, sub, snap, preds, objects, latched)
+    if isinstance(g, GRel):
+        return _relation(g.name, [_value(a, env) for a in g.args], snap)
+    if isinstance(g, GCompare):
+        m = _measure(g.measure, [_value(a, env) for a in g.args], snap)
+        if m is None:
+            return False
+        return {"<": m < g.value, "<=": m <= g.value, ">": m > g.value, ">=": m >= g.value}[g.op]
     if isinstance(g, GTrue):
         return True
     if isinstance(g, GFalse):
@@ -263,19 +316,6 @@ def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
         elif key not in latched:
             _raise_peak(latched, key, _score(g.body, env, snap, preds, objects, latched).margin)
         return now or key in latched
-    if isinstance(g, GPred):
-        p = preds[g.name]
-        sub = {par.name: _name(a, env) for par, a in zip(p.params, g.args)}
-        if any(v is None for v in sub.values()):
-            return False
-        return _eval(p.grounding, sub, snap, preds, objects, latched)
-    if isinstance(g, GRel):
-        return _relation(g.name, [_value(a, env) for a in g.args], snap)
-    if isinstance(g, GCompare):
-        m = _measure(g.measure, [_value(a, env) for a in g.args], snap)
-        if m is None:
-            return False
-        return {"<": m < g.value, "<=": m <= g.value, ">": m > g.value, ">=": m >= g.value}[g.op]
     raise TypeError(g)
 
 

@@ -45,8 +45,8 @@ EXTRA = "pip install 'cpsdsl[planners]'"  # Unified Planning, its pyperplan engi
 # Fast Downward driver exit codes (driver/returncodes.py of Fast Downward)
 _PLAN_FOUND = {0, 1, 2, 3}  # 1-3: found, then ran out of memory or time looking for a better one
 _UNSOLVABLE = {10, 11, 12}
-_OUT_OF_TIME = {23}
-_OUT_OF_MEMORY = {22, 24}
+_OUT_OF_TIME = {21, 23}
+_OUT_OF_MEMORY = {20, 22, 24}
 
 # Fast Downward searches known to return cost-optimal plans: A* on an admissible heuristic
 _OPTIMAL_SEARCH = re.compile(r"astar\((blind|lmcut|hmax|ipdb|cegar|merge_and_shrink|operatorcounting|cpdbs|zopdbs|"
@@ -270,13 +270,17 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
         d, p = Path(tmp, "domain.pddl"), Path(tmp, "problem.pddl")
         d.write_text(domain)
         p.write_text(problem)
+        build = script.parent / "builds" / "release" / "bin"
         if "(" in search:
             cmd = [sys.executable, str(script), "--plan-file", "sas_plan", str(d), str(p), "--search", search]
         else:  # portfolios need a time limit to divide among their searches
             cmd = [sys.executable, str(script), "--alias", search, "--overall-time-limit",
                    f"{max(1, math.ceil(timeout_s))}s", "--plan-file", "sas_plan", str(d), str(p)]
         try:
-            proc = _run(cmd, tmp, timeout_s)
+            if "(" in search and (build / "downward").is_file() and (build / "fast_downward").is_dir():
+                proc = _translate_and_search(build, str(d), str(p), search, tmp, timeout_s)
+            else:  # an alias (a portfolio, an anytime search): the driver runs it
+                proc = _run(cmd, tmp, timeout_s)
         except subprocess.TimeoutExpired:
             raise PlannerError("timeout", f"Fast Downward found no plan within {timeout_s:g} s") from None
         wall = time.perf_counter() - start
@@ -293,13 +297,37 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
     return Plan(steps, cost, wall)
 
 
-def _run(cmd: list[str], cwd: str, timeout_s: float) -> subprocess.CompletedProcess:
+def _translate_and_search(build: Path, domain: str, problem: str, search: str, cwd: str,
+                          timeout_s: float) -> subprocess.CompletedProcess:
+    """Fast Downward's two components run as its driver runs them for one search string (the
+    translator on the PDDL, then the search on its `output.sas`), without the driver: the driver
+    is a Python process of its own, and each Python start in this environment reads every
+    installed package's path hooks (measured 0.2 s a start on the shared machine), so a plan
+    took three starts where it needs one, and the translator's needs no site-packages (`-S`).
+    Same programs, same inputs: the same plan.  The exit code is the driver's: the
+    translator's if it failed, else the search's."""
+    deadline = time.monotonic() + timeout_s
+    env = {**os.environ, "PYTHONPATH": str(build)}
+    translated = _run([sys.executable, "-S", "-m", "fast_downward.translate", domain, problem], cwd, timeout_s, env=env)
+    if translated.returncode != 0:
+        code = 30 if translated.returncode == 1 else translated.returncode  # the driver's TRANSLATE_CRITICAL_ERROR
+        return subprocess.CompletedProcess(translated.args, code, translated.stdout, translated.stderr)
+    left = deadline - time.monotonic()
+    if left <= 0:
+        raise subprocess.TimeoutExpired(translated.args, timeout_s)
+    with open(Path(cwd, "output.sas")) as sas:
+        return _run([str(build / "downward"), "--search", search, "--internal-plan-file", "sas_plan"], cwd, left,
+                    stdin=sas)
+
+
+def _run(cmd: list[str], cwd: str, timeout_s: float, env: dict[str, str] | None = None,
+         stdin=None) -> subprocess.CompletedProcess:
     """`cmd` in `cwd`, its scratch folder, in a session of its own: on any way out before it
     ends (a timeout, Ctrl-C, SIGTERM raised by the CLI's handler) every process it started
     (Fast Downward's translator and search) is killed and reaped before the folder is removed,
     so none outlives the call or writes into the folder as it goes."""
-    with subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                          start_new_session=True) as proc:
+    with subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                          stdin=stdin, start_new_session=True) as proc:
         try:
             out, err = proc.communicate(timeout=timeout_s)
         except BaseException:

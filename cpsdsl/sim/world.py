@@ -23,13 +23,13 @@ from __future__ import annotations
 import os
 import pickle
 import tempfile
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Callable
 
 import pybullet as p
 
 from ..ground import Observer, Snapshot, WorldDiverged
-from ..model import Action, GLatched, GPred, Model, walk
+from ..model import Action, Model
 from ..world import Observed, SkillResult, controller_values, roles
 from . import scene as scene_mod
 from .perceive import Perception
@@ -82,7 +82,6 @@ class Stepped(Observed):
         """The settled scene is time zero: perception, latch memory, the start poses, the first save."""
         self.perception = perception
         self.observer = Observer(self.model)
-        self._latching = Observer(_latching_model(self.model), latched=self.observer.latched)
         self._start = {n: b.pos for n, b in self.perception.bodies().items()}
         self.snapshot()  # WorldDiverged here: the scene is not physical before any action
         self._zero = self.save()
@@ -107,8 +106,8 @@ class Stepped(Observed):
             self._budget -= 1
             if not self._budget:
                 raise SkillFailure(f"the skill ran past its budget of {SKILL_BUDGET_S:g} simulated seconds")
-        if self._feeding and self._skill_steps % OBSERVE_EVERY == 0 and self._latching.model.predicates:
-            self._latching.observe(self.snapshot())
+        if self._feeding and self._skill_steps % OBSERVE_EVERY == 0 and self.observer.feeding:
+            self.observer.feed(self.snapshot())
 
     # -- the agent's interface ---------------------------------------------------
     def perceive(self) -> Snapshot:
@@ -244,20 +243,4 @@ class PyBulletWorld(Stepped):
     def close(self) -> None:
         self.arm.close()
         p.disconnect(self.client)
-
-
-def _latching_model(model: Model) -> Model:
-    """The model cut down to the predicates with a `latched` formula, and those they use.
-
-    Feeding only these during a skill keeps latch memory complete (a latch
-    is remembered by its formula and bindings, whichever predicate reaches
-    it) at a fraction of a full observation's cost.
-    """
-    uses = {pr.name: {n.name for n in walk(pr.grounding) if isinstance(n, GPred)} for pr in model.predicates}
-    keep = {pr.name for pr in model.predicates if any(isinstance(n, GLatched) for n in walk(pr.grounding))}
-    frontier = set(keep)
-    while frontier:  # what they use must be there to be looked up
-        frontier = set().union(*(uses[n] for n in frontier)) - keep
-        keep |= frontier
-    return replace(model, predicates=tuple(pr for pr in model.predicates if pr.name in keep))
 
