@@ -1,13 +1,16 @@
 """Parallel rollouts (`--jobs`) and the early stop (issue 25): the numbers of docs/results.md.
 
-    python bench/parallel.py speedup [--jobs 1,2] [--strategy informed] [--backend pybullet] SCENARIO ...
-    python bench/parallel.py controls [--strategies paper,informed,informed-no-flat] SCENARIO ...
+    python bench/parallel.py speedup [--jobs 1,2] [--strategy informed] [--backend pybullet] [SCENARIO ...]
+    python bench/parallel.py controls [--strategies paper,informed-flat,informed] SCENARIO ...
 
-`speedup` runs each scenario's default novelty once per `--jobs` value, one run after another
-(seed 0), and prints the incubation's wall seconds (`incubation_wall_s`) and the whole run's,
-each as a ratio to the first value's, with the machine's load average over the minute before each
-run (other work shares the cores: a ratio is only what this machine gave then), and whether the
-trace, the learned domain and controllers.yaml are byte-identical to the first run's.
+`speedup` runs each scenario's default novelty (default: issue 25's three, from the checkout's
+root) once per `--jobs` value, one run after another (seed 0), and prints the machine (cores,
+processor, versions), then per run the incubation's wall seconds (`incubation_wall_s`) and the
+whole run's, each as a ratio to the first value's, the CPU seconds of this process and its
+workers, the 1-minute load average before and after the run and whether it stayed within the
+cores the run's jobs leave free (other work shares the cores: a ratio is only what this
+machine gave then), and whether the trace, the learned domain and controllers.yaml are
+byte-identical to the first run's; last, one verdict line a scenario against the 1.8× target.
 
 `controls` runs each scenario once per strategy and prints its end, NOE, variants and wall
 seconds, with the wall time as a ratio to the first strategy's, and any `search_end` reason of
@@ -19,7 +22,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import platform
+import resource
 import tempfile
+from importlib.metadata import version
 from pathlib import Path
 
 from cpsdsl.cps.options import Options
@@ -27,6 +33,7 @@ from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
 
 SAME = ("trace.jsonl", "domain.learned.pddl", "controllers.yaml")
+SPEEDUP = ("scenarios/heavy_tenth_push.cps", "scenarios/narrow_window.cps", "scenarios/burner.cps")  # issue 25's three
 
 
 def one(file: str, out: Path, backend: str, **options) -> dict:
@@ -36,22 +43,46 @@ def one(file: str, out: Path, backend: str, **options) -> dict:
 
 
 def speedup(files: list[str], jobs: list[int], strategy: str, backend: str, folder: Path) -> None:
-    print("| scenario | jobs | load (1 min) | variants | unread | incubation wall s | ratio | run wall s | ratio "
-          "| byte-identical |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    cores = len(os.sched_getaffinity(0))
+    print(f"machine: {cores} cores for this process ({os.cpu_count()} in all), {platform.processor() or platform.machine()}, "
+          f"Python {platform.python_version()}, pybullet {version('pybullet')}, load average now "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} (1, 5, 15 min)")
+    print(f"a ratio counts only where the other work left the run its cores: the 1-minute load before it at most "
+          f"cores - jobs + 0.5 (the 'free' column; the load after it includes the run's own); {strategy}, {backend}, seed 0, the scenarios' default novelties, runs one after another")
+    print("| scenario | jobs | load before → after (1 min) | free | variants | unread | incubation wall s | ratio "
+          "| run wall s | ratio | CPU s (this + workers) | byte-identical |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    verdicts = []
     for file in files:
         base = None
         for n in jobs:
             out = folder / f"{Path(file).stem}-j{n}"
-            load_avg = os.getloadavg()[0]
+            load_before = os.getloadavg()[0]
+            cpu0 = _cpu_s()
             s = one(file, out, backend, strategy=strategy, jobs=n)
+            cpu, load_after = _cpu_s() - cpu0, os.getloadavg()[0]
             if base is None:
                 base = (s, out)
             same = all((out / f).read_bytes() == (base[1] / f).read_bytes() for f in SAME)
-            print(f"| {s['scenario']} | {n} | {load_avg:.2f} | {s['variant_executions']} | {s['rollouts_unread']} "
-                  f"| {s['incubation_wall_s']:.1f} | {base[0]['incubation_wall_s'] / s['incubation_wall_s']:.2f}× "
-                  f"| {s['wall_s']:.1f} | {base[0]['wall_s'] / s['wall_s']:.2f}× | {'yes' if same else 'NO'} |",
+            free = load_before <= cores - n + 0.5
+            ratio = base[0]["incubation_wall_s"] / max(s["incubation_wall_s"], 1e-6)  # symbolic: 0.0 s
+            print(f"| {s['scenario']} | {n} | {load_before:.2f} → {load_after:.2f} | {'yes' if free else 'NO'} "
+                  f"| {s['variant_executions']} | {s['rollouts_unread']} "
+                  f"| {s['incubation_wall_s']:.1f} | {ratio:.2f}× "
+                  f"| {s['wall_s']:.1f} | {base[0]['wall_s'] / max(s['wall_s'], 1e-6):.2f}× | {cpu:.1f} | {'yes' if same else 'NO'} |",
                   flush=True)
+            if n != jobs[0]:
+                verdicts.append((s["scenario"], n, ratio, free, same))
+    for scenario, n, ratio, free, same in verdicts:
+        print(f"{scenario}: incubation speed-up at --jobs {n} over --jobs {jobs[0]} = {ratio:.2f}× (issue 25's target "
+              f"≥ 1.8× at 2); {'measured on free cores' if free else 'NOT on free cores: the machine was loaded'}; "
+              f"{'byte-identical' if same else 'OUTPUTS DIFFER'}")
+
+
+def _cpu_s() -> float:
+    """CPU seconds of this process and of its children that have ended (the rollout workers)."""
+    me, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + children.ru_utime + children.ru_stime
 
 
 def controls(files: list[str], strategies: list[str], backend: str, folder: Path) -> None:
@@ -72,17 +103,17 @@ def controls(files: list[str], strategies: list[str], backend: str, folder: Path
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("what", choices=("speedup", "controls"))
-    ap.add_argument("files", nargs="+")
+    ap.add_argument("files", nargs="*", help=f"speedup's default: {' '.join(SPEEDUP)}")
     ap.add_argument("--jobs", default="1,2", help="speedup: the --jobs values, the first the baseline")
     ap.add_argument("--strategy", default="informed", help="speedup: the strategy")
-    ap.add_argument("--strategies", default="paper,informed,informed-no-flat", help="controls: the first the baseline")
+    ap.add_argument("--strategies", default="paper,informed-flat,informed", help="controls: the first the baseline")
     ap.add_argument("--backend", default="pybullet")
     ap.add_argument("--out", type=Path, help="where the run directories go (default: a temporary folder)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="cpsdsl-parallel-") as tmp:
         folder = args.out or Path(tmp)
         if args.what == "speedup":
-            speedup(args.files, [int(j) for j in args.jobs.split(",")], args.strategy, args.backend, folder)
+            speedup(args.files or list(SPEEDUP), [int(j) for j in args.jobs.split(",")], args.strategy, args.backend, folder)
         else:
             controls(args.files, args.strategies.split(","), args.backend, folder)
 

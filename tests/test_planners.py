@@ -284,3 +284,41 @@ def test_the_default_planner_keeps_the_learned_pddl_of_before(learned):
     assert (learned / "problem.learned.pddl").read_text() == \
         (GOLDEN / "learned" / "burner-symbolic-seed0.problem.pddl").read_text()
     assert json.loads((learned / "summary.json").read_text())["planner"] == DEFAULT_PLANNER
+
+
+UNSOLVABLE = ("(define (domain nothing) (:requirements :strips) (:predicates (done) (never))\n"
+              "  (:action finish :parameters () :precondition (never) :effect (done)))\n",
+              "(define (problem no) (:domain nothing) (:objects) (:init) (:goal (done)))\n")
+
+
+def _answer(domain, problem, search):
+    try:
+        return planner.plan(domain, problem, search)
+    except PlannerError as e:
+        return e.kind, str(e)
+
+
+def test_a_search_string_runs_fast_downwards_components_without_its_driver_and_plans_as_the_driver(monkeypatch):
+    """Issue 25: the translator and the search run directly (the driver is one more Python start a
+    plan), and every answer -- plans, an unsolvable task, a bad search string -- is the driver's."""
+    from cpsdsl.pddl.compile import compile_model
+
+    tasks = [compile_model(load(ROOT / "scenarios" / f"{name}.cps"), None) for name in ("heavy_cover", "burner")]
+    asks = [(d, p, planner.DEFAULT_SEARCH) for d, p in tasks]
+    asks += [(*UNSOLVABLE, planner.DEFAULT_SEARCH), (*tasks[0], "astar(nosuchheuristic())")]
+    commands = []
+    real_run = planner._run
+
+    def run(cmd, *args, **kwargs):
+        commands.append(cmd)
+        return real_run(cmd, *args, **kwargs)
+
+    monkeypatch.setattr(planner, "_run", run)
+    direct = [_answer(*ask) for ask in asks]
+    assert not any("fast-downward.py" in " ".join(c) for c in commands), commands
+    monkeypatch.setattr(planner, "_components", lambda script: None)
+    driven = [_answer(*ask) for ask in asks]
+    assert all("fast-downward.py" in " ".join(c) for c in commands[-len(asks):])
+    assert [d if isinstance(d, tuple) else (d.steps, d.cost) for d in direct] == \
+           [d if isinstance(d, tuple) else (d.steps, d.cost) for d in driven]
+    assert direct[2][0] == "unsolvable" and "nosuchheuristic" in direct[3][1] and len(direct[1].steps) > 3

@@ -270,14 +270,14 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
         d, p = Path(tmp, "domain.pddl"), Path(tmp, "problem.pddl")
         d.write_text(domain)
         p.write_text(problem)
-        build = script.parent / "builds" / "release" / "bin"
+        build = _components(script) if "(" in search else None
         if "(" in search:
             cmd = [sys.executable, str(script), "--plan-file", "sas_plan", str(d), str(p), "--search", search]
         else:  # portfolios need a time limit to divide among their searches
             cmd = [sys.executable, str(script), "--alias", search, "--overall-time-limit",
                    f"{max(1, math.ceil(timeout_s))}s", "--plan-file", "sas_plan", str(d), str(p)]
         try:
-            if "(" in search and (build / "downward").is_file() and (build / "fast_downward").is_dir():
+            if build is not None:
                 proc = _translate_and_search(build, str(d), str(p), search, tmp, timeout_s)
             else:  # an alias (a portfolio, an anytime search): the driver runs it
                 proc = _run(cmd, tmp, timeout_s)
@@ -295,6 +295,13 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
             raise PlannerError("error", f"Fast Downward failed (exit {proc.returncode}): {_fd_reason(proc)}")
         steps, cost = parse_plan(plans[-1].read_text())
     return Plan(steps, cost, wall)
+
+
+def _components(script: Path) -> Path | None:
+    """The folder of Fast Downward's translator package and search binary beside its driver
+    (the wheel's release build), or None if they are not laid out as the driver finds them."""
+    build = script.parent / "builds" / "release" / "bin"
+    return build if (build / "downward").is_file() and (build / "fast_downward" / "translate").is_dir() else None
 
 
 def _translate_and_search(build: Path, domain: str, problem: str, search: str, cwd: str,
