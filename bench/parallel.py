@@ -2,6 +2,7 @@
 
     python bench/parallel.py speedup [--jobs 1,2] [--strategy informed] [--backend pybullet] [SCENARIO ...]
     python bench/parallel.py controls [--strategies paper,informed-flat,informed] SCENARIO ...
+    python bench/parallel.py library [SCENARIO ...]
 
 `speedup` runs each scenario's default novelty (default: issue 25's three, from the checkout's
 root) once per `--jobs` value, one run after another (seed 0), and prints the machine (cores,
@@ -15,6 +16,10 @@ byte-identical to the first run's; last, one verdict line a scenario against the
 `controls` runs each scenario once per strategy and prints its end, NOE, variants and wall
 seconds, with the wall time as a ratio to the first strategy's, and any `search_end` reason of
 the informed strategy's `flat` part (a control where margins move must show none).
+
+`library` runs each scenario (default: every scenarios/*.cps) under `informed` and `informed-flat`
+on the symbolic backend (its own rules file, else its domain's) and says where the early stop
+changes the result (solved, NOE): what making it the default would cost.
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ from pathlib import Path
 from cpsdsl.cps.options import Options
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
+from cpsdsl.world import world_options
 
 SAME = ("trace.jsonl", "domain.learned.pddl", "controllers.yaml")
 SPEEDUP = ("scenarios/heavy_tenth_push.cps", "scenarios/narrow_window.cps", "scenarios/burner.cps")  # issue 25's three
@@ -39,7 +45,18 @@ SPEEDUP = ("scenarios/heavy_tenth_push.cps", "scenarios/narrow_window.cps", "sce
 def one(file: str, out: Path, backend: str, **options) -> dict:
     model = load(file)
     novelty = model.default_novelty()
-    return run_scenario(model, novelty, Options(seed=0, **options), out, backend=backend)
+    extra = world_options(backend, str(rules_for(Path(file)))) if backend == "symbolic" else {}
+    return run_scenario(model, novelty, Options(seed=0, **options), out, backend=backend, world_options=extra)
+
+
+def rules_for(path: Path) -> Path:
+    """The symbolic backend's rules for a scenario: its own file (NAME.rules.yaml), else its domain's."""
+    domain = next((line.split()[1] for line in path.read_text().splitlines() if line.startswith("use ")), "")
+    for rules in (path.with_suffix(".rules.yaml"), path.parent / f"{domain}.rules.yaml"):
+        if rules.is_file():
+            return rules
+    raise SystemExit(f"{path}: no rules file for the symbolic backend ({path.with_suffix('.rules.yaml').name} or "
+                     f"{domain}.rules.yaml)")
 
 
 def speedup(files: list[str], jobs: list[int], strategy: str, backend: str, folder: Path) -> None:
@@ -100,9 +117,34 @@ def controls(files: list[str], strategies: list[str], backend: str, folder: Path
                   f"| {s['wall_s']:.1f} | {s['wall_s'] / base['wall_s']:.2f} | {flat[0] if flat else '–'} |", flush=True)
 
 
+def library(files: list[str], folder: Path) -> None:
+    """`informed` against `informed-flat` on the symbolic backend, scenario by scenario (each with its
+    own rules file, else its domain's): where the early stop would change a result."""
+    print("| scenario | informed: solved, NOE, variants | informed-flat: solved, NOE, variants | same result "
+          "| flat stop |")
+    print("|---|---|---|---|---|")
+    for file in files:
+        path = Path(file)
+        try:
+            rules_for(path)
+        except SystemExit as e:
+            print(f"| {path.stem} | {e} | | | |", flush=True)
+            continue
+        got = {}
+        for strategy in ("informed", "informed-flat"):
+            out = folder / f"{path.stem}-{strategy}"
+            got[strategy] = (one(file, out, "symbolic", strategy=strategy), out)
+        (a, _), (b, out) = got["informed"], got["informed-flat"]
+        recs = [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]
+        flat = [r["reason"][:60] for r in recs if r["type"] == "search_end" and r["reason"].startswith("margins flat")]
+        same = (a["solved"], a["noe"]) == (b["solved"], b["noe"])
+        print(f"| {path.stem} | {a['solved']}, {a['noe']}, {a['variant_executions']} | {b['solved']}, {b['noe']}, "
+              f"{b['variant_executions']} | {'yes' if same else 'NO'} | {flat[0] if flat else '–'} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("what", choices=("speedup", "controls"))
+    ap.add_argument("what", choices=("speedup", "controls", "library"))
     ap.add_argument("files", nargs="*", help=f"speedup's default: {' '.join(SPEEDUP)}")
     ap.add_argument("--jobs", default="1,2", help="speedup: the --jobs values, the first the baseline")
     ap.add_argument("--strategy", default="informed", help="speedup: the strategy")
@@ -114,6 +156,8 @@ def main() -> None:
         folder = args.out or Path(tmp)
         if args.what == "speedup":
             speedup(args.files or list(SPEEDUP), [int(j) for j in args.jobs.split(",")], args.strategy, args.backend, folder)
+        elif args.what == "library":
+            library(args.files or sorted(str(f) for f in Path("scenarios").glob("*.cps")), folder)
         else:
             controls(args.files, args.strategies.split(","), args.backend, folder)
 

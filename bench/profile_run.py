@@ -1,27 +1,29 @@
-"""Where a whole run's wall time goes (issue 25): the numbers of docs/results.md, "Overhead".
+"""Where a whole run's time goes (issue 25): the numbers of docs/results.md, "Overhead".
 
-    python bench/profile_run.py [--strategy informed] [--seed 0] SCENARIO ...
+    python bench/profile_run.py [--strategy informed] [--seed 0] [--cprofile] SCENARIO ...
 
-For each scenario (its default novelty, PyBullet) two runs of `cpsdsl run`, in this process:
-1. a plain one, timed: its simulated seconds (summary `sim_s_total`) per wall second, against
-   raw `stepSimulation` of the same scene at rest measured right after it (as bench/bench_sim.py
-   does); the share of its wall time spent inside `stepSimulation` (the same steps, so the fair
-   figure: a moving arm in contact costs more a step than a scene at rest); and its planning
-   share (`planning_wall_s` / `wall_s`);
-2. the same run under cProfile, whose wall time is split into the parts below, each the time
-   spent inside one group of functions (they do not nest into one another; "rest" is what no
-   group claims: the agent's loop, skills' own Python, imports, parsing).
-
-The profiler slows Python more than C, so the shares of (2) overstate Python's parts; the
-ratio of (1) is the figure to compare.  Other work shares the cores: compare before and after
-in one session.  The plan memo is emptied before each run, so each plans as a fresh process.
+For each scenario (its default novelty, PyBullet) a run of `cpsdsl run`'s loop in this process,
+timed by the wall clock and by the CPU clocks (this process's, and Fast Downward's from its
+ended children; on a loaded machine the CPU figures are the steadier): its simulated seconds
+(summary `sim_s_total`) per second, against raw `stepSimulation` of the same scene at rest
+measured right after it (as bench/bench_sim.py does), and its CPU time split into the parts of
+TIMED (a thread clock read around each call of the part's functions; none calls another's;
+"rest" is what none claims: the agent's loop, the skills' own Python, the arm's commands).  A
+moving arm in contact costs more a step than a scene at rest, so the share inside
+`stepSimulation` is the fair overhead figure.  `--cprofile` adds the same run under cProfile,
+split by function groups (PARTS): its hooks slow every Python call, so it overstates Python's
+parts (the latch feed by about 3x); it is there to find the functions, not to weigh them.
+The plan memo is emptied before each run, so each plans as a fresh process does.  Other work
+shares the cores: compare before and after in one session.
 """
 
 from __future__ import annotations
 
 import argparse
 import cProfile
+import os
 import pstats
+import resource
 import tempfile
 import time
 from pathlib import Path
@@ -30,8 +32,11 @@ import pybullet as p
 
 from cpsdsl.cps.options import Options
 from cpsdsl.cps.run import run_scenario
+from cpsdsl.cps.trace import Trace
+from cpsdsl.ground import Observer
 from cpsdsl.lang import load
 from cpsdsl.pddl import planner
+from cpsdsl.sim.perceive import Perception
 from cpsdsl.sim.world import PyBulletWorld
 
 RAW_STEPS = 3000
@@ -61,34 +66,67 @@ def parts(stats: pstats.Stats) -> dict[str, float]:
     return out
 
 
-def raw_x_realtime(model, novelty) -> float:
-    """Simulated seconds per wall second of plain stepping of the scene at rest."""
+def raw_rates(model, novelty) -> tuple[float, float]:
+    """Simulated seconds per wall second and per CPU second of plain stepping of the scene at rest."""
     world = PyBulletWorld(model.world(novelty))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(RAW_STEPS):
         p.stepSimulation(physicsClientId=world.client)
-    rate = RAW_STEPS * 1 / 240 / (time.perf_counter() - t0)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     world.close()
-    return rate
+    return RAW_STEPS / 240 / wall, RAW_STEPS / 240 / cpu
 
 
-def stepping_timed(call, *args) -> tuple[dict, float, float]:
-    """`call(*args)`'s result, its wall seconds and the seconds of them inside `stepSimulation`."""
-    inside = [0.0]
-    step = p.stepSimulation
+def children_cpu() -> float:
+    """CPU seconds of this process's children that have ended (Fast Downward's)."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
 
-    def timed_step(*a, **k):
-        t = time.perf_counter()
-        step(*a, **k)
-        inside[0] += time.perf_counter() - t
 
-    p.stepSimulation = timed_step
-    t0 = time.perf_counter()
+# part -> the (owner, attribute) callables whose CPU time it is; none calls another's
+TIMED = {
+    "physics stepping": ((p, "stepSimulation"),),
+    "IK": ((p, "calculateInverseKinematics"),),
+    "perception": ((Perception, "snapshot"),),
+    "grounding evaluation": ((Observer, "observe"), (Observer, "feed"), (Observer, "score")),
+    "state save/restore": tuple((p, f) for f in ("saveState", "restoreState", "removeState", "saveBullet")),
+    "scene loading": ((p, "loadURDF"),),
+    "planning (in this process)": ((planner.Planner, "solve"),),
+    "trace writing": ((Trace, "add"), (Trace, "write")),
+}
+
+
+def cpu_timed(call, *args):
+    """`call(*args)`'s result; its wall seconds; CPU seconds in all (this process and the planner's,
+    from its ended children); CPU seconds per part of TIMED (this thread's clock around each call:
+    about a microsecond a call, where cProfile's hooks slow every Python call); the planner's CPU."""
+    spent = dict.fromkeys(TIMED, 0.0)
+    saved = []
+    for part, targets in TIMED.items():
+        for owner, name in targets:
+            real = getattr(owner, name, None)
+            if real is None:  # an older tree (Observer.feed is new): before and after, one script
+                continue
+            saved.append((owner, name, real))
+            setattr(owner, name, _clocked(real, spent, part))
+    t0, c0, k0 = time.perf_counter(), time.process_time(), children_cpu()
     try:
         out = call(*args)
     finally:
-        p.stepSimulation = step
-    return out, time.perf_counter() - t0, inside[0]
+        for owner, name, real in reversed(saved):
+            setattr(owner, name, real)
+    planning_cpu = children_cpu() - k0
+    return out, time.perf_counter() - t0, time.process_time() - c0 + planning_cpu, spent, planning_cpu
+
+
+def _clocked(real, spent: dict, part: str):
+    def clocked(*a, **k):
+        c = time.thread_time()
+        try:
+            return real(*a, **k)
+        finally:
+            spent[part] += time.thread_time() - c
+    return clocked
 
 
 def main() -> None:
@@ -96,6 +134,7 @@ def main() -> None:
     ap.add_argument("files", nargs="+")
     ap.add_argument("--strategy", default="informed")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--cprofile", action="store_true", help="also the run under cProfile")
     ap.add_argument("--out", type=Path, help="where the run directories go (default: a temporary folder)")
     args = ap.parse_args()
     folder = args.out or Path(tempfile.mkdtemp(prefix="cpsdsl-profile-"))
@@ -105,14 +144,23 @@ def main() -> None:
         novelty = model.default_novelty()
         opts = Options(seed=args.seed, strategy=args.strategy)
         planner._MEMO.clear()
-        s, wall, stepping = stepping_timed(run_scenario, model, novelty, opts, folder / f"{Path(file).stem}-plain")
-        raw = raw_x_realtime(model, novelty)
-        run_rate = s["sim_s_total"] / wall
+        s, wall, cpu, spent, plan_cpu = cpu_timed(run_scenario, model, novelty, opts,
+                                                  folder / f"{Path(file).stem}-plain")
+        raw_wall, raw_cpu = raw_rates(model, novelty)
+        sim = s["sim_s_total"]
         print(f"\n{s['scenario']} ({args.strategy}, seed {args.seed}): NOE {s['noe']}, variants "
-              f"{s['variant_executions']}, {s['sim_s_total']:.1f} simulated s in {wall:.1f} wall s = "
-              f"{run_rate:.1f}x real time; raw stepping {raw:.1f}x; ratio {run_rate / raw:.2f}; inside "
-              f"stepSimulation {100 * stepping / wall:.1f} %; planning "
-              f"{s['planning_wall_s']:.2f} s = {100 * s['planning_wall_s'] / s['wall_s']:.1f} % of the run")
+              f"{s['variant_executions']}, {sim:.1f} simulated s; load average {os.getloadavg()[0]:.1f}")
+        print(f"  wall: {wall:.1f} s = {sim / wall:.1f}x real time; raw stepping {raw_wall:.1f}x; ratio "
+              f"{sim / wall / raw_wall:.2f}; planning {s['planning_wall_s']:.2f} s = "
+              f"{100 * s['planning_wall_s'] / s['wall_s']:.1f} %")
+        print(f"  CPU:  {cpu:.1f} s = {sim / cpu:.1f}x real time; raw stepping {raw_cpu:.1f}x; ratio "
+              f"{sim / cpu / raw_cpu:.2f}")
+        spent["planning (Fast Downward)"] = plan_cpu
+        spent["rest"] = cpu - sum(spent.values())
+        for part, sec in spent.items():
+            print(f"  CPU {part:27} {sec:7.2f} s  {100 * sec / cpu:5.1f} %")
+        if not args.cprofile:
+            continue
         planner._MEMO.clear()
         prof = cProfile.Profile()
         t0 = time.perf_counter()
