@@ -276,11 +276,9 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
         else:  # portfolios need a time limit to divide among their searches
             cmd = [sys.executable, str(script), "--alias", search, "--overall-time-limit",
                    f"{max(1, math.ceil(timeout_s))}s", "--plan-file", "sas_plan", str(d), str(p)]
-        try:
-            if build is not None:
-                proc = _translate_and_search(build, str(d), str(p), search, tmp, timeout_s)
-            else:  # an alias (a portfolio, an anytime search): the driver runs it
-                proc = _run(cmd, tmp, timeout_s)
+        try:  # an alias (a portfolio, an anytime search), or a build laid out otherwise: the driver
+            proc = (_run(cmd, tmp, timeout_s) if build is None
+                    else _translate_and_search(build, str(d), str(p), search, tmp, timeout_s))
         except subprocess.TimeoutExpired:
             raise PlannerError("timeout", f"Fast Downward found no plan within {timeout_s:g} s") from None
         wall = time.perf_counter() - start
