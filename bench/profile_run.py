@@ -32,7 +32,7 @@ import pybullet as p
 
 from cpsdsl.cps.options import Options
 from cpsdsl.cps.run import run_scenario
-from cpsdsl.cps.trace import Trace
+from cpsdsl.rundir.write import Trace
 from cpsdsl.ground import Observer
 from cpsdsl.lang import load
 from cpsdsl.pddl import planner
@@ -50,7 +50,7 @@ PARTS: dict[str, tuple[tuple[str, str], ...]] = {
     "grounding evaluation": (("ground.py", "observe"), ("ground.py", "feed"), ("ground.py", "score")),
     "state save/restore": tuple(("~", f"<built-in method pybullet.{f}>")
                                 for f in ("saveState", "restoreState", "removeState", "saveBullet")),
-    "trace writing": (("cps/trace.py", "add"), ("cps/trace.py", "write")),
+    "trace writing": (("rundir/write.py", "add"), ("rundir/write.py", "write")),
     "view": (("cpsdsl/view.py", "__call__"),),
     "scene loading": (("~", "<built-in method pybullet.loadURDF>"),),
 }
