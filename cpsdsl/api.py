@@ -124,11 +124,12 @@ def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,
     `report.equal`; `cpsdsl.pddl.diff.human_lines`/`as_json` print it.  InputError on trouble."""
     from .pddl import diff as pddl_diff
     from .pddl.read import PDDLError
+    from .rundir.layout import domains_to_compare
 
     paths = (str, Path)
     if isinstance(a, paths) and (b is None or isinstance(b, paths)):
         try:
-            return pddl_diff.compare(str(a), None if b is None else str(b))
+            return pddl_diff.compare(*domains_to_compare(str(a), None if b is None else str(b)))
         except pddl_diff.Trouble as e:
             raise InputError(str(e)) from None
         except PDDLError as e:

@@ -16,7 +16,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cpsdsl.pddl import ir
-from cpsdsl.pddl.diff import compare_domains, diff_command, fmt_command, grounding, parent_of, rename
+from cpsdsl.cli.authoring import diff_command, fmt_pddl_command as fmt_command
+from cpsdsl.pddl.diff import compare_domains, grounding, parent_of, rename
 from cpsdsl.pddl.read import read_text
 
 from test_pddl_read import domains

@@ -49,9 +49,58 @@ def cmd_check(args) -> int:
 
 
 def cmd_fmt(args) -> int:
-    from ..lang.fmt import fmt_command
-
     return fmt_command(args.files, check=args.check, diff=args.diff)
+
+
+def fmt_command(files: list[str], check: bool = False, diff: bool = False) -> int:
+    """`cpsdsl fmt FILE...`: rewrite each file in place (atomically), or with `check` / `diff`
+    only say which would change.  0 when nothing is wrong, 1 on syntax errors or (with
+    `check`) a file that would change, 2 when a file cannot be read; every file is tried."""
+    import difflib
+    import os
+    import stat
+
+    from ..io import write_atomic
+    from ..lang.check import read_source
+    from ..lang.fmt import format_text
+
+    status = 0
+    for name in files:
+        try:
+            text = read_source(Path(name), name)
+        except InputError as e:
+            print(inert(f"cpsdsl: error: {e}"), file=sys.stderr)
+            status = 2
+            continue
+        out, diags = format_text(text, name)
+        if out is None:
+            print(LangError(diags, {name: text}).render(), file=sys.stderr)
+            print(inert(f"{name}: not formatted (syntax errors)"), file=sys.stderr)
+            status = max(status, 1)
+            continue
+        if out == text:
+            continue
+        if diff:
+            sys.stdout.writelines(map(inert, difflib.unified_diff(  # a comment's ESC is shown, not obeyed
+                _lines(text), _lines(out), f"{name}", f"{name} (formatted)")))
+        if check:
+            print(inert(f"{name}: would be reformatted"))
+            status = max(status, 1)
+        elif not diff:
+            target = Path(name).resolve()  # through a symbolic link, which stays one
+            mode = stat.S_IMODE(target.stat().st_mode)
+            write_atomic(target, out)
+            os.chmod(target, mode)  # the file's own mode, not a new file's
+            print(f"{name}: reformatted")
+    return status
+
+
+def _lines(text: str) -> list[str]:
+    """Lines with their ends, cut at newlines only, as the parser counts them (splitlines also
+    cuts at a CR or form feed inside a comment, and the diff showed lines the file does not have)."""
+    lines = [line + "\n" for line in text.split("\n")]
+    lines[-1] = lines[-1][:-1]
+    return lines if lines[-1] else lines[:-1]
 
 
 def cmd_compile(args) -> int:
@@ -160,11 +209,11 @@ def _plain_repr(item) -> str:
 
 
 def cmd_fmt_pddl(args) -> int:
-    from ..pddl.diff import Trouble, fmt_command, load
+    from ..pddl.diff import Trouble, load
     from ..pddl.read import PDDLError
 
     if args.dialect == "costs" and args.domain is None:
-        return fmt_command(args.file)
+        return fmt_pddl_command(args.file)
     if args.dialect == "costs":
         raise InputError("--domain: only a problem in --dialect strips needs its domain")
     from ..pddl import ir
@@ -192,9 +241,64 @@ def cmd_fmt_pddl(args) -> int:
 
 
 def cmd_diff(args) -> int:
-    from ..pddl.diff import diff_command
-
     return diff_command(args.a, args.b, args.format, args.stat, None)
+
+
+def diff_command(a: str, b: str | None, fmt: str = "human", stat: bool = False, color: bool | None = None) -> int:
+    """`cpsdsl diff A [B]`: print the differences to stdout; 0 equal, 1 different, 2 trouble."""
+    from rich.console import Console
+    from rich.text import Text
+
+    from ..pddl.diff import Trouble, as_json, compare, human_lines, stat_lines, unified_lines
+    from ..pddl.read import PDDLError
+    from ..rundir.layout import domains_to_compare
+
+    if fmt not in ("human", "unified", "json"):
+        print(f"cpsdsl diff: error: unknown format `{fmt}` (human, unified or json)", file=sys.stderr)
+        return 2
+    try:
+        report = compare(*domains_to_compare(a, b))
+    except InputError as e:
+        print(inert(f"cpsdsl diff: error: {e}"), file=sys.stderr)
+        return 2
+    except PDDLError as e:
+        print(e.render(), file=sys.stderr)
+        return 2
+    except Trouble as e:
+        print(inert(f"cpsdsl diff: error: {e}"), file=sys.stderr)
+        return 2
+    console = Console(file=sys.stdout, force_terminal=color, no_color=color is False, highlight=False, soft_wrap=True)
+    if fmt == "json":
+        print(as_json(report))
+    elif stat:
+        for line in stat_lines(report):
+            print(line)
+    elif fmt == "unified":
+        for line in unified_lines(report):
+            console.print(Text(line, style=_unified_style(line) or ""))
+    else:
+        for text in human_lines(report):
+            console.print(text)
+    return 0 if report.equal else 1
+
+
+def fmt_pddl_command(path: str) -> int:
+    """`cpsdsl fmt-pddl FILE`: print a domain or problem in canonical form; 2 if it cannot be read."""
+    from ..pddl import ir
+    from ..pddl.diff import Trouble, load
+    from ..pddl.read import PDDLError
+    from ..pddl.render import render_domain, render_problem
+
+    try:
+        x = load(Path(path))
+    except PDDLError as e:
+        print(e.render(), file=sys.stderr)
+        return 2
+    except Trouble as e:
+        print(inert(f"cpsdsl fmt-pddl: error: {e}"), file=sys.stderr)
+        return 2
+    sys.stdout.write(render_domain(x) if isinstance(x, ir.DomainIR) else render_problem(x))
+    return 0
 
 
 def cmd_lsp(args) -> int:
@@ -261,3 +365,9 @@ def register(sub) -> None:
     sp = sub.add_parser("lsp", help="the language server, on stdin/stdout (pip install 'cpsdsl[lsp]')")
     sp.add_argument("--stdio", action="store_true", help="accepted for editor clients that pass it; stdio is the only transport")
     sp.set_defaults(func=cmd_lsp)
+
+
+def _unified_style(line: str) -> str | None:
+    if line.startswith(("+++", "---")):
+        return "bold"
+    return {"+": "green", "-": "red", "@": "cyan"}.get(line[:1])

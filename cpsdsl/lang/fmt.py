@@ -29,20 +29,14 @@ rewritten file).
 from __future__ import annotations
 
 import dataclasses
-import difflib
-import os
 import re
-import stat
-import sys
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
-from pathlib import Path
-
 import lark
 from lark import Token, Tree
 
-from ..diagnostics import Diagnostic, InputError, LangError, inert
+from ..diagnostics import Diagnostic
 from ..model import Span
 from .parse import parse_text, split_items
 
@@ -93,52 +87,6 @@ def format_text(text: str, file: str = "<text>") -> tuple[str | None, list[Diagn
     if again_diags or _plain(again.items) != _plain(module.items):
         raise RuntimeError(f"{file}: the formatted text does not parse to the same items; this is a bug in cpsdsl fmt")
     return out, []
-
-
-def _lines(text: str) -> list[str]:
-    """Lines with their ends, cut at newlines only, as the parser counts them (splitlines also
-    cuts at a CR or form feed inside a comment, and the diff showed lines the file does not have)."""
-    lines = [line + "\n" for line in text.split("\n")]
-    lines[-1] = lines[-1][:-1]
-    return lines if lines[-1] else lines[:-1]
-
-
-def fmt_command(files: list[str], check: bool = False, diff: bool = False) -> int:
-    """`cpsdsl fmt FILE...`: rewrite each file in place (atomically), or with `check` / `diff`
-    only say which would change.  0 when nothing is wrong, 1 on syntax errors or (with
-    `check`) a file that would change, 2 when a file cannot be read; every file is tried."""
-    from ..io import write_atomic
-    from .check import read_source
-
-    status = 0
-    for name in files:
-        try:
-            text = read_source(Path(name), name)
-        except InputError as e:
-            print(inert(f"cpsdsl: error: {e}"), file=sys.stderr)
-            status = 2
-            continue
-        out, diags = format_text(text, name)
-        if out is None:
-            print(LangError(diags, {name: text}).render(), file=sys.stderr)
-            print(inert(f"{name}: not formatted (syntax errors)"), file=sys.stderr)
-            status = max(status, 1)
-            continue
-        if out == text:
-            continue
-        if diff:
-            sys.stdout.writelines(map(inert, difflib.unified_diff(  # a comment's ESC is shown, not obeyed
-                _lines(text), _lines(out), f"{name}", f"{name} (formatted)")))
-        if check:
-            print(inert(f"{name}: would be reformatted"))
-            status = max(status, 1)
-        elif not diff:
-            target = Path(name).resolve()  # through a symbolic link, which stays one
-            mode = stat.S_IMODE(target.stat().st_mode)
-            write_atomic(target, out)
-            os.chmod(target, mode)  # the file's own mode, not a new file's
-            print(f"{name}: reformatted")
-    return status
 
 
 def _plain(x):

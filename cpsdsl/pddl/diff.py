@@ -21,20 +21,16 @@ import difflib
 import itertools
 import json
 import math
-import sys
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from rich.console import Console
 from rich.text import Text
 
-from ..diagnostics import InputError, inert
-from ..rundir.layout import domains_to_compare
 from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, format_value, named_after, parse_comment, typed
 from . import ir
 from .render import render_domain, render_problem
-from .read import PDDLError, read_file
+from .read import read_file
 from .report import Entry, Report, Variant
 
 # Requirements that stand for several others (PDDL 1.2 and 3.1).
@@ -403,7 +399,7 @@ def compare_problems(a: ir.ProblemIR, b: ir.ProblemIR, label_a: str, label_b: st
 
 
 # --------------------------------------------------------------------------
-# Arguments: files or run directories
+# Files
 
 
 def load(path: Path) -> ir.DomainIR | ir.ProblemIR:
@@ -417,11 +413,9 @@ def load(path: Path) -> ir.DomainIR | ir.ProblemIR:
         raise Trouble(f"{path}: {e.strerror}") from None
 
 
-def compare(a: str, b: str | None) -> Report:
-    try:
-        path_a, path_b = domains_to_compare(a, b)
-    except InputError as e:
-        raise Trouble(str(e)) from None
+def compare(path_a: Path, path_b: Path) -> Report:
+    """The report of two PDDL files, both domains or both problems (a run directory's files:
+    `rundir.layout.domains_to_compare`)."""
     x, y = load(path_a), load(path_b)
     if type(x) is not type(y):
         kinds = {ir.DomainIR: "a domain", ir.ProblemIR: "a problem"}
@@ -519,51 +513,3 @@ def as_json(report: Report) -> str:
         },
         indent=2,
     )
-
-
-def _unified_style(line: str) -> str | None:
-    if line.startswith(("+++", "---")):
-        return "bold"
-    return {"+": "green", "-": "red", "@": "cyan"}.get(line[:1])
-
-
-def diff_command(a: str, b: str | None, fmt: str = "human", stat: bool = False, color: bool | None = None) -> int:
-    """`cpsdsl diff A [B]`: print the differences to stdout; 0 equal, 1 different, 2 trouble."""
-    if fmt not in ("human", "unified", "json"):
-        print(f"cpsdsl diff: error: unknown format `{fmt}` (human, unified or json)", file=sys.stderr)
-        return 2
-    try:
-        report = compare(a, b)
-    except PDDLError as e:
-        print(e.render(), file=sys.stderr)
-        return 2
-    except Trouble as e:
-        print(inert(f"cpsdsl diff: error: {e}"), file=sys.stderr)
-        return 2
-    console = Console(file=sys.stdout, force_terminal=color, no_color=color is False, highlight=False, soft_wrap=True)
-    if fmt == "json":
-        print(as_json(report))
-    elif stat:
-        for line in stat_lines(report):
-            print(line)
-    elif fmt == "unified":
-        for line in unified_lines(report):
-            console.print(Text(line, style=_unified_style(line) or ""))
-    else:
-        for line in human_lines(report):
-            console.print(line)
-    return 0 if report.equal else 1
-
-
-def fmt_command(path: str) -> int:
-    """`cpsdsl fmt-pddl FILE`: print a domain or problem in canonical form; 2 if it cannot be read."""
-    try:
-        x = load(Path(path))
-    except PDDLError as e:
-        print(e.render(), file=sys.stderr)
-        return 2
-    except Trouble as e:
-        print(inert(f"cpsdsl fmt-pddl: error: {e}"), file=sys.stderr)
-        return 2
-    sys.stdout.write(render_domain(x) if isinstance(x, ir.DomainIR) else render_problem(x))
-    return 0
