@@ -108,6 +108,8 @@ FIELDS: dict[str, dict[str, str]] = {  # a file (or a trace record type) -> fiel
     "conditioned": {"episode": "int", "incubation": "int", "action": "string", "precondition": "string",
                     "parent": "string"},
     "search_end": {"episode": "int", "incubation": "int", "aep": "string", "tried": "int", "reason": "string"},
+    "blame": {"episode": "int", "incubation": "int", "failure": "string", "discovery": "string", "step": "int",
+              "found_by": "int", "blamed": "bool", "reason": "string"},
     "end": {"solved": "bool", "reason": "string", "episodes": "int", "noe": "int"},
     MEDIA_INDEX: {"format": "int", "fps": "int", "size": "[int, int]", "clips": "list"},
     f"{MEDIA_INDEX} clip": {"kind": "string", "episode": "int", "action": "string or null",

@@ -75,6 +75,7 @@ class Agent:
         self.contexts: dict[tuple[str, bool], list] = {}  # (action, it worked) -> contexts of its plan steps
         self.seen: list[lessons.Seen] = []  # every execution, the evidence of the lessons (cps/lessons.py)
         self.resolutions: list[tuple[str, ...]] = []  # the learned actions that resolved each failure
+        self.blamed: set[tuple[incubate.Failure, str]] = set()  # (later failure, earlier discovery) judged once
         self.end_reason = ""
         self.diverged = False  # the world stopped being physical in this episode (or babbling step)
         self.solved = False
@@ -239,7 +240,8 @@ class Agent:
                 self.end_reason = "stopped after the first failed episode (incubation off)"
                 return
             self._resolve(plan.steps, failed_at, ep)
-            self.current = self._serve(self._diagnose(plan.steps, failed_at, missing, run, ep))
+            inc = self._diagnose(plan.steps, failed_at, missing, run, ep)
+            self.current = self._serve(self._blame(inc, ep) if self.strategy.judges_rest else inc)
             if self.current is None:
                 stopped = [f"incubation {i.id}: {i.stopped}" for i in self.incubations.values() if i.stopped]
                 self.end_reason = "no candidates left to explore" + (f" ({'; '.join(stopped)})" if stopped else "")
@@ -328,6 +330,43 @@ class Agent:
             self._emit("incubation", incubation=inc.id, failure=str(failure), resumed=bool(inc.plan))
         inc.plan, inc.failed_at, inc.tokens, inc.trail, inc.episode = list(plan), failed_at, run.tokens, run.trail, ep
         return inc
+
+    def _blame(self, inc: incubate.Incubation, ep: int) -> incubate.Incubation:
+        """The incubation to serve after `inc`'s failure: that of an earlier discovery of its plan the
+        failure is blamed on (resumed, its new discoveries judged by the rest of its plan), else `inc`.
+        A discovery is blamed when the failing step works once the discovery's step is left out
+        (`_without`); each pair of failure and discovery is judged once, latest step first."""
+        for j in range(inc.failed_at - 1, -1, -1):
+            name = inc.plan[j].name
+            found = self.found_in.get(name)
+            if found is None or found is inc or (inc.failure, name) in self.blamed:
+                continue
+            self.blamed.add((inc.failure, name))
+            worked, reason = self._without(inc, j)
+            self.trace.add("blame", episode=ep, incubation=inc.id, failure=str(inc.failure), discovery=name,
+                           step=j, found_by=found.id, blamed=worked, reason=reason)
+            if worked:
+                failing = (inc.failure.action, inc.failure.args)
+                later = [i for i, s in enumerate(found.plan) if i > found.failed_at and self.kb.base_call(s) == failing]
+                found.beyond = max(later, default=len(found.plan) - 1)  # the whole rest, if it never ran there
+                found.resolved = False
+                return found
+        return inc
+
+    def _without(self, inc: incubate.Incubation, j: int) -> tuple[bool, str]:
+        """Run `inc`'s failed plan again from the world before step `j` to its failing step, with step
+        `j` left out (in simulation, counted as exploration): did the failing step work, and what happened."""
+        state = self.restore_world(inc.tokens[j])
+        for i in range(j + 1, inc.failed_at + 1):
+            step = inc.plan[i]
+            result, state, verdict = self.run_action(self.kb[step.name], step.args, state)
+            self.t.explore_sim_s += result.sim_s
+            if self.diverged:
+                return False, f"without step {j}, the world diverged at {step}"
+            if not verdict.ok:
+                return False, (f"without step {j}, {step} fails too" if i == inc.failed_at
+                               else f"without step {j}, {step} fails first")
+        return True, f"without step {j} ({inc.plan[j]}), {inc.plan[inc.failed_at]} works"
 
     def _serve(self, inc: incubate.Incubation) -> incubate.Incubation | None:
         """`inc` if it has work left (Ψ or AEPs), else the latest other incubation that has."""

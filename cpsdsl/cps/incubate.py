@@ -130,6 +130,8 @@ class Incubation:
     untried: list[str] = field(default_factory=list)  # Ψ: its learned actions not yet executed in a plan
     resolved: bool = False  # an episode got past the failing action
     stopped: str = ""  # why the strategy ended its search early ('' while it has not)
+    beyond: int | None = None  # a later failure was blamed on a discovery of this one: past which step of
+    # `plan` a new discovery's look-ahead must get (informed's `rest` part; None: never blamed)
 
 
 # --------------------------------------------------------------------------
@@ -372,6 +374,7 @@ class Strategy(Protocol):
         """Built from the run's options (`cps.agent.Options`: sigma, delta, grid, accept, ...)."""
 
     keep_exploring: bool  # after a failure, babble AEP after AEP until a variant is promoted (else one AEP)
+    judges_rest: bool  # a later failure may be blamed on an earlier discovery, whose incubation then resumes
 
     def schedule(self, inc: Incubation, kb: KnowledgeBase, failure_state, objects: dict[str, str],
                  rng: np.random.Generator) -> Iterator[list[AEP]]:
@@ -435,6 +438,7 @@ class PaperStrategy:
     accept_rule: str = "novel"
     name = "paper"
     keep_exploring = False
+    judges_rest = False  # every accepted variant is tried, whatever happens after it
 
     @classmethod
     def from_options(cls, options) -> "PaperStrategy":

@@ -56,6 +56,14 @@ motion     a new controller, once every stage above is exhausted: a search (CMA-
            the domain on the failing action's arguments, from the failure state, scored by the
            missing effects' margins (`motion_search`).  A rollout that meets every missing effect
            and passes the novelty condition becomes a learned action with what it was seen to do.
+rest       a discovery judged by the whole rest of the plan: when a later step of a plan fails and,
+           run again from the same state with an earlier discovery left out, that step would have
+           worked (`Agent._blame`, a `blame` record in the trace), the failure is blamed on the
+           discovery.  The incubation that found it resumes where it stopped (its variants, finer
+           passes, joint and motion searches still to come), and from then on a new discovery of
+           it goes to Ψ only if its look-ahead (the rest of its plan, run on from the candidate's
+           outcome) gets past the step that failed.  Without it a discovery that fixes its step
+           and ruins a later one is kept, and the later failure is babbled on its own.
 flat       (`informed-flat` only: an addition, not on by default) stop where nothing can work
            (issue 25): once round 1 has tried every parameter of the prefix over its whole range
            (the Δn grid, bounds included) and defocused, if no variant moved any missing effect's
@@ -105,7 +113,8 @@ class InformedStrategy(PaperStrategy):
     @classmethod
     def from_options(cls, options) -> "InformedStrategy":
         off = options.strategy.removeprefix("informed-no-") if options.strategy.startswith("informed-no-") else None
-        optimizer = "random" if options.strategy == "informed-motion-random" else "cma"
+        optimizer = options.strategy.removeprefix("informed-motion-") if options.strategy.startswith(
+            "informed-motion-") else "cma"
         extra = {"flat"} if options.strategy == "informed-flat" else set()
         return cls(options.sigma, options.delta, options.grid, options.accept,
                    frozenset(p for p in INFORMED_PARTS if p != off) | extra, options.strategy, optimizer)
@@ -113,6 +122,10 @@ class InformedStrategy(PaperStrategy):
     @property
     def keep_exploring(self) -> bool:
         return "explore" in self.parts
+
+    @property
+    def judges_rest(self) -> bool:
+        return "rest" in self.parts
 
     # ---- the schedule: credit assignment, then finer passes ------------------------------------
     def schedule(self, inc: Incubation, kb: KnowledgeBase, failure_state, objects, rng):
@@ -209,6 +222,9 @@ class InformedStrategy(PaperStrategy):
         if "prune" in self.parts and c.mode == "focused" and c.position < len(inc.trail):
             if found.after == inc.trail[c.position][1]:
                 return False  # the same atoms as the parent left there: the plan's course cannot change
+        if inc.beyond is not None:  # a later failure was blamed on this incubation's discoveries (`rest`)
+            ahead = found.look_ahead()
+            return ahead.failed_at is None or ahead.failed_at > inc.beyond
         if "lookahead" in self.parts:
             return gets_further(found.look_ahead(), inc)
         return True

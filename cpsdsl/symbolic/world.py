@@ -410,8 +410,12 @@ def pick_place(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) 
         raise SkillFailure(f"grasp of {obj} missed" if w.entities[obj].static else f"{obj} cannot go onto {onto}")
     ox, oy, _ = w.pos[onto]
     x, y, _ = w.pos[obj]
-    w.shift(w.stack(obj), ox - x, oy - y, w.top(onto) - w.bottom(obj))
-    w.support[obj] = onto
+    carried = w.stack(obj)
+    # set down over the target's centre, on whatever lies highest there: the target itself, or a body
+    # that has come to rest on it (a cover pushed onto the burner takes the cup placed there)
+    level = max(w.top(n) for n in w.pos if n not in carried and (n == onto or w.over(n, ox, oy)))
+    w.shift(carried, ox - x, oy - y, level - w.bottom(obj))
+    w.drop(obj)
     return took
 
 
