@@ -333,7 +333,8 @@ class Agent:
 
     def _blame(self, inc: incubate.Incubation, ep: int) -> incubate.Incubation:
         """The incubation to serve after `inc`'s failure: that of an earlier discovery of its plan the
-        failure is blamed on (resumed, its new discoveries judged by the rest of its plan), else `inc`.
+        failure is blamed on (resumed, its new discoveries judged by the rest of its plan; the discovery
+        no longer preferred), else `inc`.
         A discovery is blamed when the failing step works once the discovery's step is left out
         (`_without`); each pair of failure and discovery is judged once, latest step first."""
         for j in range(inc.failed_at - 1, -1, -1):
@@ -349,7 +350,9 @@ class Agent:
                 failing = (inc.failure.action, inc.failure.args)
                 later = [i for i, s in enumerate(found.plan) if i > found.failed_at and self.kb.base_call(s) == failing]
                 found.beyond = max(later, default=len(found.plan) - 1)  # the whole rest, if it never ran there
-                found.resolved = False
+                found.resolved = False  # ... and what it was resolved by is no fix
+                self.kb.demote(name)
+                self.resolutions = [r for r in self.resolutions if name not in r]
                 return found
         return inc
 

@@ -52,7 +52,7 @@ context    a focused variant that carried out what its parent failed to gains th
            parent worked (or the reverse, negated), so a planner keeps the parent where
            the parent works (the paper's "context-dependent use of discovered variants").
 motion     a new controller, once every stage above is exhausted: a search (CMA-ES, or random
-           search for `informed-motion-random`) over the parameters of each `motion` action of
+           search for `informed-motion-random`, Bayesian optimisation for `informed-motion-gp`) over the parameters of each `motion` action of
            the domain on the failing action's arguments, from the failure state, scored by the
            missing effects' margins (`motion_search`).  A rollout that meets every missing effect
            and passes the novelty condition becomes a learned action with what it was seen to do.
@@ -376,8 +376,8 @@ def joint_search(specs: tuple[ParamSpec, ...], current: tuple, tried, budget: in
     seen = [(np.asarray(current, float) - lows) / spans] + [(np.asarray(v, float) - lows) / spans for v, _, _ in tried]
     scores = np.array([0.0] + [float(o != common) for o in outcomes])
     x = np.array(seen)
-    gram = _rbf(x, x) + 1e-6 * np.eye(len(x))
-    cross = _rbf(lattice, x)
+    gram = motion_search.rbf(x, x, JOINT_LENGTH) + 1e-6 * np.eye(len(x))
+    cross = motion_search.rbf(lattice, x, JOINT_LENGTH)
     weights = np.linalg.solve(gram, scores)
     mean = cross @ weights
     var = np.clip(1.0 - np.einsum("ij,ji->i", cross, np.linalg.solve(gram, cross.T)), 0.0, None)
@@ -388,7 +388,3 @@ def joint_search(specs: tuple[ParamSpec, ...], current: tuple, tried, budget: in
             return [tuple(round(float(lo + sp * u), 6) for lo, sp, u in zip(lows, spans, lattice[i]))]
     return []
 
-
-def _rbf(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d2 = ((a[:, None, :] - b[None, :, :]) ** 2).sum(-1)
-    return np.exp(-d2 / (2 * JOINT_LENGTH ** 2))

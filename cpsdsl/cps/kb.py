@@ -111,6 +111,10 @@ class KnowledgeBase:
         """The variant solved what its parent could not: make it the cheaper choice."""
         self.actions[name] = replace(self.actions[name], cost=COST_PREFERRED)
 
+    def demote(self, name: str) -> None:
+        """The variant did its step but ruined a later one (a blamed discovery): no longer the cheaper choice."""
+        self.actions[name] = replace(self.actions[name], cost=COST_BASE)
+
     def add_precondition(self, name: str, lit: Literal) -> bool:
         k = self.actions[name]
         if lit in k.pre:

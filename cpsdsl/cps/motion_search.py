@@ -10,7 +10,7 @@ every missing effect holds).  CMA-ES (the `cma` package) proposes one generation
 of MOTION_POPSIZE settings at a time, independent rollouts from the same restored
 state (a parallel backend may run them together), in the declared bounds scaled
 to [0, 1] and starting at their middle; "random" draws uniformly instead, to
-measure what CMA-ES buys.  Both are seeded by the AEP, drawn from the run's seed,
+measure what CMA-ES buys, and "gp" is Bayesian optimisation (`_gp_batch`).  Both are seeded by the AEP, drawn from the run's seed,
 and stateless: each generation is computed again from the rollouts tried so far,
 so a search is a pure function of its history.  A search ends at an accepted
 rollout (every missing effect met, and the strategy's usual novelty condition),
@@ -34,11 +34,14 @@ from .kb import KnowledgeBase
 
 MOTION_SKILLS = ("motion", "motion_with")  # the family: motion_with makes the stroke with an instrument held
 INSTRUMENT = "instrument"  # motion_with's role for the tool: any present object of its type, not only the failing step's
-OPTIMIZERS = ("cma", "random")
+OPTIMIZERS = ("cma", "random", "gp")
 MOTION_POPSIZE = 8  # rollouts of one generation, all from the same failure state
 MOTION_ROLLOUTS = 96  # rollouts one search may spend
 MOTION_SIM_S = 1500.0  # simulated seconds one search may spend
 MOTION_SIGMA = 0.3  # CMA-ES's initial step, as a fraction of each parameter's range
+GP_LENGTH = 0.25  # the GP's length scale per parameter, as a fraction of its range (times sqrt(dimensions))
+GP_KAPPA = 2.0  # upper confidence bound: mean + kappa * standard deviation
+GP_POOL = 1024  # candidate settings a generation picks from: uniform draws, and a quarter near the best so far
 NO_SCORE = -1.0  # the score of an effect whose margin nothing measures, while it does not hold
 
 
@@ -99,6 +102,9 @@ def generation(aep: AEP, specs, tried, optimizer: str) -> list[tuple]:
     if optimizer == "random":
         draws = np.random.default_rng(aep.motion).random((len(tried) + MOTION_POPSIZE, len(specs)))
         xs = draws[len(tried):]
+    elif optimizer == "gp":
+        xs = _gp_batch(aep, (np.array([v for v, _, _ in tried], float).reshape(len(tried), len(specs)) - lows) / spans,
+                       np.array([o.score for _, o, _ in tried]))
     else:
         xs = np.clip(np.array(_cma(aep, len(specs), tried).ask()), 0.0, 1.0)
     return [tuple(round(float(lo + sp * x), 6) for lo, sp, x in zip(lows, spans, row)) for row in xs]
@@ -118,6 +124,44 @@ def _cma(aep: AEP, n: int, tried):
         asked = es.ask()
         es.tell(asked, [-outcome.score for _, outcome, _ in tried[k:k + MOTION_POPSIZE]])
     return es
+
+
+def _gp_batch(aep: AEP, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Bayesian optimisation, one generation at a time (numpy only): the first generation uniform
+    draws, then MOTION_POPSIZE picks from a seeded pool of candidates, each the one maximising a
+    Gaussian process's upper confidence bound on the scores so far, the GP then told its own mean
+    there (the "kriging believer"), so a generation spreads out instead of repeating one point.
+    Deterministic: the pool is drawn from the search's seed and the number of rollouts tried."""
+    n = x.shape[1]
+    rng = np.random.default_rng([aep.motion, len(x)])
+    if len(x) == 0:
+        return rng.random((MOTION_POPSIZE, n))
+    best = x[int(np.argmax(y))]
+    pool = np.vstack([rng.random((GP_POOL - GP_POOL // 4, n)),
+                      np.clip(best + rng.normal(0.0, 0.1, (GP_POOL // 4, n)), 0.0, 1.0)])
+    length = GP_LENGTH * np.sqrt(n)
+    spread = float(y.std()) or 1.0
+    ys = list((y - y.mean()) / spread)
+    xs = list(x)
+    out = []
+    for _ in range(MOTION_POPSIZE):
+        seen = np.array(xs)
+        gram = rbf(seen, seen, length) + 1e-6 * np.eye(len(seen))
+        cross = rbf(pool, seen, length)
+        mean = cross @ np.linalg.solve(gram, np.array(ys))
+        var = np.clip(1.0 - np.einsum("ij,ji->i", cross, np.linalg.solve(gram, cross.T)), 0.0, None)
+        i = int(np.argmax(mean + GP_KAPPA * np.sqrt(var)))
+        out.append(pool[i])
+        xs.append(pool[i])
+        ys.append(float(mean[i]))
+        pool = np.delete(pool, i, axis=0)
+    return np.array(out)
+
+
+def rbf(a: np.ndarray, b: np.ndarray, length: float) -> np.ndarray:
+    """The squared-exponential kernel between the rows of `a` and of `b` (settings scaled to [0, 1])."""
+    d2 = ((a[:, None, :] - b[None, :, :]) ** 2).sum(-1)
+    return np.exp(-d2 / (2 * length ** 2))
 
 
 def ended(aep: AEP, specs, tried, optimizer: str) -> str:
