@@ -1,6 +1,8 @@
-"""The motion search alone, from a scenario's failure state: CMA-ES vs random search at equal rollouts.
+"""The motion search alone, from a scenario's failure state: CMA-ES vs GP vs random search at equal rollouts.
 
     python bench/motion_search.py scenarios/sideways_crate.cps --backend pybullet --seeds 0 1 2
+    python bench/motion_search.py scenarios/sideways_crate.cps --backend symbolic --seeds 0 1 2 > rows.jsonl
+    python bench/motion_search.py --table rows.jsonl   # one markdown row per scenario, search and optimiser
 
 Runs the first plan step of the novel world (which fails), then the informed strategy's motion
 searches (`cpsdsl.cps.motion_search`, the same AEPs, generations, scores and stop rule as in a
@@ -61,14 +63,33 @@ def one(model, world, agent, token, aep, optimizer: str, seed: int) -> dict:
             v = judge((), before, seen, r.ok, r.message)
             ok = r.ok and motion_search.achieved(aep.goal, v.unexpected)
             tried.append((value, incubate.Outcome(r.ok, seen, motion_search.score(margins, seen), r.sim_s), ok))
-    return {"optimizer": optimizer, "seed": seed, "search": f"{aep.action}({', '.join(aep.args)})",
+    return {"scenario": model.name, "optimizer": optimizer, "seed": seed, "search": f"{aep.action}({', '.join(aep.args)})",
             "solved": any(a for _, _, a in tried), "rollouts": len(tried),
             "sim_s": round(sum(o.sim_s for _, o, _ in tried), 1),
             "best": round(max(o.score for _, o, _ in tried), 4),
             "reason": motion_search.ended(aep, specs, tried, optimizer)}
 
 
+def table(rows: list[dict]) -> str:
+    """The optimisers side by side: per scenario, search and optimiser, the searches solved, the
+    rollouts to success (median and range) and the mean simulated seconds of a search."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r.get("scenario", "?"), r["search"], r["optimizer"]), []).append(r)
+    out = ["| scenario | search | optimiser | solved | rollouts to success (median, range) | sim s (mean) |",
+           "|---|---|---|---|---|---|"]
+    for (scenario, what, optimizer), rs in groups.items():
+        won = sorted(r["rollouts"] for r in rs if r["solved"])
+        to = f"{float(np.median(won)):g} ({won[0]}–{won[-1]})" if won else "—"
+        sim = sum(r["sim_s"] for r in rs) / len(rs)
+        out.append(f"| `{scenario}` | `{what}` | {optimizer} | {len(won)}/{len(rs)} | {to} | {sim:.0f} |")
+    return "\n".join(out)
+
+
 def main() -> None:
+    if sys.argv[1:2] == ["--table"]:
+        print(table([json.loads(line) for path in sys.argv[2:] for line in open(path) if line.strip()]))
+        return
     ap = argparse.ArgumentParser()
     ap.add_argument("scenario")
     ap.add_argument("--backend", default="pybullet")

@@ -10,7 +10,9 @@ not the symbolic rule, lets a sideways stroke do it, and that the default is a n
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from cpsdsl.cps import motion_search
@@ -159,3 +161,31 @@ def test_a_generation_is_a_pure_function_of_the_rollouts_tried_and_the_budgets_e
     assert motion_search.ended(aep, specs, slow, "random").startswith("simulated-time budget")
     done = [(first[0], Outcome(True, frozenset(), 0.01, 1.0), True)]
     assert motion_search.generation(aep, specs, done, "random") == []
+
+
+def test_the_gp_optimiser_is_seeded_in_bounds_spreads_a_generation_and_climbs_toward_the_best():
+    from cpsdsl.cps.incubate import AEP, Outcome
+
+    specs = tuple(load(SCENARIO).action("stroke").controller.params)
+    aep = AEP("stroke", ("crate",), tuple(s.name for s in specs), "motion", 0, motion=5, goal=("at(crate, loc_b)",))
+    first = motion_search.generation(aep, specs, [], "gp")
+    assert len(first) == motion_search.MOTION_POPSIZE == len(set(first))
+    assert first == motion_search.generation(aep, specs, [], "gp")
+    assert first != motion_search.generation(replace(aep, motion=6), specs, [], "gp")
+    # a score that rises toward one corner of the box: the next generation's mean setting moves toward it
+    corner = np.array([s.upper for s in specs])
+    spans = np.array([s.upper - s.lower for s in specs])
+    tried = [(v, Outcome(True, frozenset(), -float(np.abs((np.array(v) - corner) / spans).sum()), 1.0), False)
+             for v in first]
+    second = motion_search.generation(aep, specs, tried, "gp")
+    assert second == motion_search.generation(aep, specs, list(tried), "gp")
+    assert all(s.lower <= v <= s.upper for row in second for s, v in zip(specs, row))
+    gap = lambda rows: float(np.abs((np.array(rows) - corner) / spans).sum(1).mean())  # noqa: E731
+    assert gap(second) < gap(first)
+
+
+def test_the_gp_strategy_solves_the_sideways_crate_by_a_motion(tmp_path):
+    summary = run(tmp_path, strategy="informed-motion-gp")
+    assert summary["solved"] and any(a.startswith("stroke_") for a in summary["success_actions"])
+    (end,) = of_type(tmp_path, "search_end")
+    assert end["reason"].startswith("a motion met every missing effect")
