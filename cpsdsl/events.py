@@ -192,6 +192,23 @@ class Incubation(Event):
 
 
 @dataclass(frozen=True, kw_only=True)
+class Blame(Event):
+    """A later failure checked against an earlier discovery of its plan (the informed strategy's
+    `rest` part): the plan run again from before the discovery's step (`step`), with it left out;
+    `blamed` when the failing step then works, and the incubation that found it (`found_by`) resumes."""
+
+    KIND = "blame"
+    episode: int
+    incubation: int
+    failure: str
+    discovery: str
+    step: int
+    found_by: int
+    blamed: bool
+    reason: str
+
+
+@dataclass(frozen=True, kw_only=True)
 class AEPList(Event):
     """A list of action-parameter pairs to babble (`focused` or `defocused`, round 1, 2, ...)."""
 
@@ -357,6 +374,6 @@ class End(Event):
 
 
 KINDS: dict[str, type[Event]] = {k.KIND: k for k in (
-    Episode, Unplannable, Action, Failure, Progress, Incubation, AEPList, AEP, Refine, Babble, Variant, Learned,
+    Episode, Unplannable, Action, Failure, Progress, Incubation, Blame, AEPList, AEP, Refine, Babble, Variant, Learned,
     LookAhead, SearchEnd, Resolved, Revised, Conditioned, End)}
 TRACED: dict[str, type[Event]] = {name: k for name, k in KINDS.items() if k.TRACED}

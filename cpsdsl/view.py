@@ -89,6 +89,9 @@ class LiveView:
             c.print(f"  [magenta]incubation {d['incubation']}, {again} {d['failure']}[/magenta]")
         elif isinstance(e, events.Resolved):
             c.print(f"  [green]incubation {d['incubation']} resolved: {d['failure']}[/green]")
+        elif isinstance(e, events.Blame):
+            verdict = "[yellow]blamed[/yellow]" if e.blamed else "not blamed"
+            c.print(f"  {d['discovery']} (step {e.step + 1}) checked for this failure: {verdict} ({d['reason']})")
         elif isinstance(e, events.AEPList):
             shown = ", ".join(d["aeps"][:8]) + (" ..." if len(d["aeps"]) > 8 else "")
             c.print(f"  [cyan]{d['mode']} incubation (round {d['round']}):[/cyan] {len(d['aeps'])} AEPs  {shown}")
