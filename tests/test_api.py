@@ -212,8 +212,10 @@ def test_run_calls_back_every_event_with_its_documented_fields(tmp_path):
                          rules=RULES, out=out, on_event=heard.append)
     assert summary["solved"] and summary["format"] == FORMAT
     # the burner, informed, meets every kind but a motion search's end (tests/test_motion.py has it), a
-    # planner's refusal of a learned action, a finer search (narrow_window) and a condition (tall_block)
-    assert {e.type for e in heard} == set(events.KINDS) - {"search_end", "unplannable", "refine", "conditioned"}
+    # planner's refusal of a learned action, a finer search (narrow_window), a condition (tall_block) and
+    # a later failure checked against an earlier discovery (tests/test_rest.py)
+    assert {e.type for e in heard} == set(events.KINDS) - {"search_end", "unplannable", "refine", "conditioned",
+                                                           "blame"}
     assert [(e.action, e.precondition) for e in heard if e.type == "revised"] == [("cook", "powered(h)")]
     # what was heard of the traced kinds is what the run wrote (floats to 6 places) and reads back, in order
     assert [e.raw for e in cpsdsl.read_run(out).events] == [
