@@ -173,11 +173,11 @@ def _planner(name: str, costs: bool, knowledge_form: str = "context"):
 
 
 def _val() -> None:
-    """--validate needs VAL (exit 2 naming the extra if it is not installed)."""
-    from .pddl.planner import PlannerError, val_command
+    """--validate needs Unified Planning's validator (exit 2 naming the extra if it is not installed)."""
+    from .pddl.planner import PlannerError, require_validator
 
     try:
-        val_command()
+        require_validator()
     except PlannerError as e:
         raise InputError(f"--validate: {e}") from None
 
@@ -653,7 +653,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help=f"{what}: fd:ALIAS or fd:SEARCH (Fast Downward), up:ENGINE (Unified Planning, "
                              f"pip install 'cpsdsl[planners]'); default {DEFAULT_PLANNER}")
         sp.add_argument("--validate", action="store_true",
-                        help="check every plan with VAL before it is used (pip install 'cpsdsl[planners]')")
+                        help="check every plan with Unified Planning's validator before it is used (pip install 'cpsdsl[planners]')")
 
     p = _Parser(prog="cpsdsl", description="Creative problem solving by behaviour babbling (Gizzi et al.), as a tool.")
     p.add_argument("--version", action="version", version=f"cpsdsl {__version__}")
