@@ -1,7 +1,7 @@
 """PDDL every tool reads (issue 14): what cpsdsl emits, original and learned, in both dialects,
 held to three independent readers -- the strict `pddl` package, tarski and Unified Planning --
-and the strips dialect planned by pyperplan, its plans checked by VAL against the costs
-dialect (the two dialects have the same plans).
+and the strips dialect planned by pyperplan, its plans checked by Unified Planning's validator
+against the costs dialect (the two dialects have the same plans).
 
 tarski reads a file in one pass and refuses a type whose parent it has not seen yet, which is
 why types are printed parents-first.
@@ -127,7 +127,7 @@ def test_parents_first_is_a_deterministic_order():
 
 @pytest.mark.parametrize("name, world", CASES)
 def test_the_strips_dialect_of_every_scenario_is_read_and_planned_by_pyperplan(name, world, tmp_path):
-    """...and pyperplan's plan, in the complements' world, is a valid plan of the costs dialect: VAL says so."""
+    """...and pyperplan's plan, in the complements' world, is a valid plan of the costs dialect: UP's validator says so."""
     domain, problem = compile_model(load(ROOT / "scenarios" / f"{name}.cps"), world)
     if name == "tall_block":  # its goal negates `at`, which no precondition of its domain does
         with pytest.raises(DialectError, match=r"the goal `\(not \(at short loc_a\)\)` has no STRIPS form"):
