@@ -59,7 +59,7 @@ from .model import LOCATION_TYPE, Fact, Model, Param, ParamSpec
 from .pddl.planner import Step
 from .jitter import apply_jitter
 from .symbolic.rules import Rule
-from .world import BACKENDS, DEFAULT_BACKEND, open_world, world_options
+from .world import BACKENDS, DEFAULT_BACKEND, World, open_world, world_options
 
 __all__ = ["CPSEnv", "ENV_ID", "GOAL_REWARD", "INAPPLICABLE_COST", "MAX_STEPS", "RENDER_SIZE", "STEP_COST"]
 
@@ -103,8 +103,8 @@ class CPSEnv(gymnasium.Env):
         self.backend, self.max_steps, self.poses, self.jitter = backend, max_steps, poses, jitter
         self.enforce_preconditions = enforce_preconditions
         self._options = _world_options(backend, rules)
-        self.world = open_world(backend, self.world_model, **self._options)
-        objects = self.world.objects()  # what the agent sees of the world: fixed for the environment's life
+        self.world: World | None = open_world(backend, self.world_model, **self._options)  # None once closed
+        objects = self._open().objects()  # what the agent sees of the world: fixed for the environment's life
         self.entities = tuple(n for n, t in objects.items() if t != LOCATION_TYPE)
         self.atoms = tuple(Fact(p.name, args) for p in self.model.predicates
                            for args in _tuples(self.model, objects, p.params))
@@ -125,7 +125,7 @@ class CPSEnv(gymnasium.Env):
                           for s in self.ground_actions)
         self._init = frozenset(self.model.problem.init)
         self._steps, self._episode_sim_s, self._diverged, self._ended = 0, 0.0, False, False
-        self._state = self.world.observe()
+        self._state = self._open().observe()
 
     def _observation_spaces(self) -> dict[str, spaces.Space]:
         out: dict[str, spaces.Space] = {"atoms": spaces.MultiBinary(len(self.atoms))}
@@ -144,12 +144,12 @@ class CPSEnv(gymnasium.Env):
         if options:
             raise ValueError(f"CPSEnv.reset takes no options, got {sorted(options)}")
         if self.jitter:
-            self.world.close()
+            self._open().close()
             self.world = open_world(self.backend, apply_jitter(self.world_model, self.np_random), **self._options)
         else:
-            self.world.reset()
+            self._open().reset()
         self._steps, self._episode_sim_s, self._diverged, self._ended = 0, 0.0, False, False
-        self._state = self.world.observe()
+        self._state = self._open().observe()
         return self._observation(self._state, self._bodies()), self._info(self._state)
 
     def action_masks(self) -> np.ndarray:
@@ -168,10 +168,10 @@ class CPSEnv(gymnasium.Env):
         act = self.model.action(step.name)
         if self.enforce_preconditions and not self._mask(self._state)[index]:
             return self._refused(index, settings)
-        result = self.world.execute(act, step.args, settings)
+        result = self._open().execute(act, step.args, settings)
         try:
             bodies = self._bodies()
-            after = self.world.observe()
+            after = self._open().observe()
         except WorldDiverged as e:  # nothing observed can be trusted: `not at(cover, loc_a)` would hold trivially
             self._diverged, bodies, after = True, {}, frozenset()
             result = replace(result, ok=False, message=str(e))
@@ -219,7 +219,14 @@ class CPSEnv(gymnasium.Env):
             return None
         from .sim.render import camera_image
 
-        return camera_image(self.world, *RENDER_SIZE)
+        return camera_image(self._open(), *RENDER_SIZE)
+
+    def _open(self) -> World:
+        """The world; RuntimeError once `close` closed it (Gymnasium leaves a closed environment's
+        behaviour open: this one says so, rather than failing on None)."""
+        if self.world is None:
+            raise RuntimeError("the environment is closed")
+        return self.world
 
     def close(self) -> None:
         """Close the world (again is allowed, as Gymnasium asks)."""
@@ -261,14 +268,14 @@ class CPSEnv(gymnasium.Env):
 
     # -- observation ---------------------------------------------------------------------
     def _bodies(self) -> Mapping:
-        return self.world.snapshot().bodies if self.poses else {}
+        return self._open().snapshot().bodies if self.poses else {}
 
     def _observation(self, atoms: frozenset[Fact], bodies: Mapping) -> dict[str, np.ndarray]:
         unknown = atoms - self._known
         if unknown:  # the World contract: objects() shows every entity present
             raise RuntimeError(f"the world observed {', '.join(sorted(map(fact_text, unknown)))}, over objects "
                                f"it did not show when the environment was built")
-        obs = {"atoms": np.array([f in atoms for f in self.atoms], dtype=np.int8)}
+        obs: dict[str, np.ndarray] = {"atoms": np.array([f in atoms for f in self.atoms], dtype=np.int8)}
         if self.poses:
             obs["poses"] = np.array([bodies[n].pos if n in bodies else (0.0, 0.0, 0.0) for n in self.entities],
                                     dtype=np.float32).reshape(len(self.entities), 3)

@@ -45,8 +45,8 @@ from pygls.workspace import TextDocument
 
 try:  # pygls 2
     from pygls.lsp.server import LanguageServer
-except ImportError:  # pygls 1.3
-    from pygls.server import LanguageServer
+except ImportError:  # pygls 1.3 (mypy reads the installed pygls 2, whose pygls.server has none)
+    from pygls.server import LanguageServer  # type: ignore[attr-defined, no-redef]
 
 from . import __version__, catalog
 from .diagnostics import Diagnostic
@@ -202,6 +202,7 @@ def resolve(a: Analysis, w: Word) -> Declaration | None:
     if local and not w.typed:
         return local[0]
     found = [d for d in declarations(a.modules) if d.name.value == w.text]
+    wanted: tuple[str, ...]
     if w.typed:
         wanted = ("type",)
     elif w.called:
@@ -289,10 +290,17 @@ class CpsServer(LanguageServer):
         text = _disk_text(uri)
         return None if text is None else TextDocument(uri, source=text, position_codec=self.workspace.position_codec)
 
-    def analysis(self, uri: str) -> Analysis | None:
+    def opened(self, uri: str) -> TextDocument:
+        """The document at `uri`, for a request `_answers` let through (it has the document);
+        LookupError, answered as an internal error, if it is gone since."""
         doc = self.document(uri)
         if doc is None:
-            return None
+            raise LookupError(f"no document {uri}")
+        return doc
+
+    def analysis(self, uri: str) -> Analysis:
+        """The analysis of the document at `uri` (`opened`), made again when its text changed."""
+        doc = self.opened(uri)
         a = self.analyses.get(uri)
         if a is None or a.text != doc.source:
             a = self.analyses[uri] = analyse(_path_of(doc), doc.source)
@@ -311,8 +319,8 @@ class CpsServer(LanguageServer):
         if hasattr(self, "text_document_publish_diagnostics"):  # pygls 2
             self.text_document_publish_diagnostics(
                 types.PublishDiagnosticsParams(uri=uri, diagnostics=diagnostics, version=version))
-        else:  # pygls 1.3
-            self.publish_diagnostics(uri, diagnostics, version)
+        else:  # pygls 1.3 (mypy reads the installed pygls 2, which has no such method)
+            self.publish_diagnostics(uri, diagnostics, version)  # type: ignore[attr-defined]
 
     def _diagnostic(self, doc, lines: list[str], a: Analysis, d: Diagnostic) -> types.Diagnostic:
         message = d.message + (f"\nexpected {d.expected}" if d.expected else "") + (f"\nhint: {d.hint}" if d.hint else "")
@@ -406,7 +414,7 @@ def _name_location(doc, a: Analysis, name: ast.Name) -> types.Location:
 def _word(ls: CpsServer, uri: str, position: types.Position) -> tuple[Analysis, Word | None]:
     a = ls.analysis(uri)
     lines = a.text.split("\n")
-    pos = ls.document(uri).position_codec.position_from_client_units(lines, position)
+    pos = ls.opened(uri).position_codec.position_from_client_units(lines, position)
     return a, word_at(a.text, pos.line, pos.character)
 
 
@@ -530,7 +538,7 @@ def make_server() -> CpsServer:
             text = _declaration_markdown(a, d) if d else None
         if text is None:
             return None
-        doc = ls.document(params.text_document.uri)
+        doc = ls.opened(params.text_document.uri)
         return types.Hover(types.MarkupContent(types.MarkupKind.Markdown, text),
                            _range(doc, a.text.split("\n"), w.line, w.start, w.end))
 
@@ -541,20 +549,20 @@ def make_server() -> CpsServer:
         if w is None or builtin_doc(w) is not None:
             return None
         d = resolve(a, w)
-        return _name_location(ls.document(params.text_document.uri), a, d.name) if d else None
+        return _name_location(ls.opened(params.text_document.uri), a, d.name) if d else None
 
     @ls.feature(types.TEXT_DOCUMENT_COMPLETION, types.CompletionOptions(trigger_characters=[":", " ", "("]))
     @_answers(types.CompletionList(is_incomplete=False, items=[]))
     def completion(ls: CpsServer, params: types.CompletionParams):
         a = ls.analysis(params.text_document.uri)
-        pos = ls.document(params.text_document.uri).position_codec.position_from_client_units(
+        pos = ls.opened(params.text_document.uri).position_codec.position_from_client_units(
             a.text.split("\n"), params.position)
         return types.CompletionList(is_incomplete=False, items=completions(a, pos.line, pos.character))
 
     @ls.feature(types.TEXT_DOCUMENT_FORMATTING)
     @_answers()
     def formatting(ls: CpsServer, params: types.DocumentFormattingParams):
-        doc = ls.document(params.text_document.uri)
+        doc = ls.opened(params.text_document.uri)
         out, _ = format_text(doc.source, str(_path_of(doc)))
         if out is None:  # syntax errors: the diagnostics show them
             return None

@@ -671,19 +671,25 @@ def _changed(old, ch: SetProperty):
     return tuple(v * ch.value for v in old) if isinstance(old, tuple) else old * ch.value
 
 
+def _at(ch: SetProperty) -> tuple[float, float]:
+    """The new (x, y) of an `at` change: the checker gives `at` a pair of numbers only."""
+    assert isinstance(ch.value, tuple) and len(ch.value) == 2, ch
+    return ch.value[0], ch.value[1]
+
+
 def _set_table(t: Table, ch: SetProperty) -> Table:
     if ch.prop == "size":
         sx, sy = _changed((t.sx, t.sy), ch)
         return replace(t, sx=sx, sy=sy)
     if ch.prop == "at":
-        x, y = ch.value
+        x, y = _at(ch)
         return replace(t, x=x, y=y)
     return replace(t, **{ch.prop: _changed(getattr(t, ch.prop), ch)})
 
 
 def _set_robot(r: Robot, ch: SetProperty) -> Robot:
     if ch.prop == "at":
-        x, y = ch.value
+        x, y = _at(ch)
         return replace(r, x=x, y=y)
     return replace(r, **{ch.prop: _changed(getattr(r, ch.prop), ch)})
 

@@ -230,16 +230,18 @@ def _episodes(run: RunDir) -> list[Episode]:
     episodes: dict[int, Episode] = {}
     pending_unplannable: dict[int, list[str]] = {}
     for e in run.events:
+        n = e.episode
+        if n is None:  # the records of no episode (`end`)
+            continue
         if e.type == "episode":
-            episodes[e.episode] = Episode(e.episode, e.plan, e.get("forced"), e.get("error"),
-                                          unplannable=pending_unplannable.pop(e.episode, []))
+            episodes[n] = Episode(n, e.plan, e.get("forced"), e.get("error"), unplannable=pending_unplannable.pop(n, []))
         elif e.type == "unplannable":  # precedes the episode record of the plan it was left out of
-            pending_unplannable.setdefault(e.episode, []).append(e.action)
-        elif e.type == "action" and e.episode in episodes:
-            episodes[e.episode].steps.append(e)
-            episodes[e.episode].exec_sim_s += e.sim_s
-        elif e.type == "variant" and e.episode in episodes:
-            episodes[e.episode].explore_sim_s += e.sim_s
+            pending_unplannable.setdefault(n, []).append(e.action)
+        elif e.type == "action" and n in episodes:
+            episodes[n].steps.append(e)
+            episodes[n].exec_sim_s += e.sim_s
+        elif e.type == "variant" and n in episodes:
+            episodes[n].explore_sim_s += e.sim_s
     ordered = [episodes[n] for n in sorted(episodes)]
     if ordered and ordered[-1].plan is None:
         ordered[-1].outcome = "planner failed"

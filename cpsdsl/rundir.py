@@ -15,7 +15,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Generic, TypeVar
 
 from .cps.trace import FORMAT
 from .diagnostics import InputError
@@ -193,13 +193,17 @@ class Event:
         return self.raw.get(name, default)
 
 
+IR = TypeVar("IR", pddl_ir.DomainIR, pddl_ir.ProblemIR)
+
+
 @dataclass(frozen=True)
-class PDDLFile:
-    """A PDDL file of the run: its text and the IR `pddl.read` makes of it."""
+class PDDLFile(Generic[IR]):
+    """A PDDL file of the run: its text and the IR `pddl.read` makes of it (`IR`: a DomainIR or a
+    ProblemIR; a run directory's files are domains, `PDDLFile[DomainIR]`)."""
 
     path: Path
     text: str
-    ir: pddl_ir.DomainIR | pddl_ir.ProblemIR
+    ir: IR
 
 
 @dataclass(frozen=True)
@@ -210,8 +214,8 @@ class RunDir:
     format: int  # summary.json's `format` (0: written before the field existed, the same files)
     summary: dict[str, Any]  # summary.json as written
     events: tuple[Event, ...]  # trace.jsonl, in order
-    domain: PDDLFile  # domain.pddl: the original domain
-    learned_domain: PDDLFile  # domain.learned.pddl: Σ', original and learned actions with costs
+    domain: PDDLFile[pddl_ir.DomainIR]  # domain.pddl: the original domain
+    learned_domain: PDDLFile[pddl_ir.DomainIR]  # domain.learned.pddl: Σ', original and learned actions with costs
     controllers: dict[str, dict[str, Any]]  # controllers.yaml: action name -> its entry (skill, base, settings, ...;
     # a learned action's `provenance` typed by `provenance.typed`)
     scenario: str | None = None  # scenario.cps: the scenario's text as the run read it; None if it has none
@@ -251,7 +255,7 @@ def read_run(path: str | Path) -> RunDir:
         _check(entry, CONTROLLERS, str(path / CONTROLLERS), f"`{name}`")
         if "provenance" in entry:  # text in the file, numbers once read (episode 3, not '3')
             entry["provenance"] = typed(entry["provenance"])
-    return RunDir(path, version, summary, events, _pddl(path / DOMAIN), _pddl(path / LEARNED_DOMAIN), controllers,
+    return RunDir(path, version, summary, events, _domain(path / DOMAIN), _domain(path / LEARNED_DOMAIN), controllers,
                   _text(path / SCENARIO, MAX_SOURCE_BYTES) if (path / SCENARIO).exists() else None)
 
 
@@ -353,12 +357,15 @@ def _format(summary: dict[str, Any], path: Path) -> int:
     return version
 
 
-def _pddl(path: Path) -> PDDLFile:
+def _domain(path: Path) -> PDDLFile[pddl_ir.DomainIR]:
     from .pddl.read import MAX_PDDL_BYTES, PDDLError, read_file
 
     try:
-        return PDDLFile(path, read_input(path, MAX_PDDL_BYTES).decode("utf-8-sig"), read_file(path))
+        text, read = read_input(path, MAX_PDDL_BYTES).decode("utf-8-sig"), read_file(path)
     except PDDLError as e:
         raise InputError(e.render()) from None
     except (OSError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from None
+    if not isinstance(read, pddl_ir.DomainIR):
+        raise InputError(f"{path}: a problem, where the run directory holds a domain")
+    return PDDLFile(path, text, read)

@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .model import Model
-from .pddl.planner import EXTRA, Plan, Step, up_cost, up_environment, up_steps
+from .pddl.planner import EXTRA, Plan, Step, up_cost, up_environment, up_steps, up_task
 
 try:  # the module is the bridge: without UP there is nothing to bridge to (and its hints name UP's classes)
     from unified_planning.model import Problem
@@ -69,6 +69,4 @@ def validate(plan: Plan | tuple[Step, ...], task: Problem) -> bool:
 
 
 def _read(domain: str, problem_text: str) -> Problem:
-    from unified_planning.io import PDDLReader
-
-    return PDDLReader(environment=up_environment("the UP bridge")).parse_problem_string(domain, problem_text)
+    return up_task(up_environment("the UP bridge"), domain, problem_text)

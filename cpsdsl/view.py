@@ -13,7 +13,7 @@ import time
 
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn
+from rich.progress import BarColumn, Progress, TaskID, TextColumn
 
 from .cps.executor import margin_text
 
@@ -44,9 +44,9 @@ def run_line(p: dict, wall_s: float, eta: bool = True) -> str:
     The ETA is when the first budget would be spent at the pace so far (episodes finished, or
     simulated seconds): an upper bound, since a solved run ends sooner; none before any pace is known."""
     spent = max(max(p["episode"] - 1, 0) / p["max_episodes"], p["sim_s"] / p["max_sim_s"])
-    eta = f" · ETA ≤ {duration(wall_s * (1 - spent) / spent)} (budget)" if eta and 0 < spent < 1 else ""
+    until = f" · ETA ≤ {duration(wall_s * (1 - spent) / spent)} (budget)" if eta and 0 < spent < 1 else ""
     return (f"episode {p['episode']}/{p['max_episodes']} · NOE {p['noe']} · learned {p['learned']} · "
-            f"sim {p['sim_s']:.1f}/{p['max_sim_s']:g} s · wall {duration(wall_s)}{eta}")
+            f"sim {p['sim_s']:.1f}/{p['max_sim_s']:g} s · wall {duration(wall_s)}{until}")
 
 
 class LiveView:
@@ -57,7 +57,8 @@ class LiveView:
         self.start = time.monotonic()
         self.progress: dict | None = None  # the latest `progress` event's fields
         self.bars: Progress | None = None  # on a terminal: the run line, and the AEP being babbled
-        self.run_task = self.aep_task = None
+        self.run_task: TaskID | None = None  # the run's bar
+        self.aep_task: TaskID | None = None  # the bar of the AEP being babbled
 
     def __call__(self, event: str, **d) -> None:
         c = self.console
@@ -93,10 +94,11 @@ class LiveView:
         elif event == "aep":
             self._end_aep()
             c.print(f"  babbling {d['aep']} ({d['mode']}): {d['n']} variants")
-            if self._bars() is not None:
-                self.aep_task = self.bars.add_task("babbling", total=d["n"], status=f"0/{d['n']} variants")
+            bars = self._bars()
+            if bars is not None:
+                self.aep_task = bars.add_task("babbling", total=d["n"], status=f"0/{d['n']} variants")
         elif event == "variant":
-            if self.aep_task is not None:
+            if self.aep_task is not None and self.bars is not None:
                 self.bars.advance(self.aep_task)
                 task = self.bars.tasks[self.bars.task_ids.index(self.aep_task)]
                 self.bars.update(self.aep_task, status=f"{task.completed:g}/{task.total:g} variants")
@@ -122,15 +124,15 @@ class LiveView:
         return self.bars
 
     def _show_run(self) -> None:
-        if self._bars() is None:
+        bars, p = self._bars(), self.progress
+        if bars is None or p is None:
             return
-        p = self.progress
         if self.run_task is None:
-            self.run_task = self.bars.add_task("[bold]run:[/bold]", total=p["max_episodes"], status="")
-        self.bars.update(self.run_task, completed=p["episode"], status=run_line(p, self._wall()))
+            self.run_task = bars.add_task("[bold]run:[/bold]", total=p["max_episodes"], status="")
+        bars.update(self.run_task, completed=p["episode"], status=run_line(p, self._wall()))
 
     def _end_aep(self) -> None:
-        if self.aep_task is not None:
+        if self.aep_task is not None and self.bars is not None:
             self.bars.remove_task(self.aep_task)
             self.aep_task = None
 

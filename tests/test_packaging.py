@@ -1,5 +1,5 @@
 """A package a lab can depend on (issue 27): the wheel built from the checkout installs
-into a folder of its own and works from there (grammar, domain library, templates,
+into a fresh virtual environment and works from there (grammar, domain library, templates,
 py.typed and the licence inside), and the citation, the licence and the version agree."""
 
 from __future__ import annotations
@@ -56,23 +56,35 @@ def test_the_wheel_carries_the_data_the_package_reads(wheel):
     assert "License-Expression: MIT" in text and "Provides-Extra: all" in text
 
 
-def test_the_installed_wheel_checks_and_compiles_a_scenario_outside_the_checkout(wheel, tmp_path):
-    target = tmp_path / "site"
-    subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "--quiet", "--target", str(target), str(wheel)],
-                   check=True, timeout=300)
+def test_the_wheel_installed_in_a_fresh_venv_checks_compiles_and_runs_outside_the_checkout(wheel, tmp_path):
+    """pip installs the wheel into a new virtual environment, and its `cpsdsl` command works there
+    from a folder that is not the checkout.  The dependencies come from this test's environment
+    by a path (a `.pth` line; no network): its site-packages' own `.pth` files are not run, so the
+    editable cpsdsl installed there is not seen, and the import is checked to come from the venv."""
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True, timeout=120)
+    python = venv / "bin" / "python"
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--quiet",
+                    str(wheel)], check=True, timeout=300)
+    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    deps = [p for p in sys.path if p.endswith("site-packages")]
+    (Path(site) / "deps-of-the-test-venv.pth").write_text("\n".join(deps) + "\n")
     work = tmp_path / "work"
     work.mkdir()
     shutil.copy(ROOT / "scenarios" / "heavy_cover.cps", work)  # `use kitchen`: the installed domain library
-    env = {**os.environ, "PYTHONPATH": str(target)}
-    env.pop("CPSDSL_PATH", None)
-    where = subprocess.run([sys.executable, "-c", "import cpsdsl; print(cpsdsl.__file__)"], cwd=work, env=env,
+    shutil.copy(ROOT / "scenarios" / "kitchen.rules.yaml", work)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "CPSDSL_PATH")}
+    where = subprocess.run([str(python), "-c", "import cpsdsl; print(cpsdsl.__file__)"], cwd=work, env=env,
                            capture_output=True, text=True, check=True).stdout
-    assert Path(where.strip()).is_relative_to(target)
-    for args in (["check", "heavy_cover.cps"], ["compile", "heavy_cover.cps", "--out", "pddl"]):
-        proc = subprocess.run([sys.executable, "-m", "cpsdsl", *args], cwd=work, env=env, capture_output=True,
-                              text=True, timeout=120)
+    assert Path(where.strip()).is_relative_to(venv)
+    command = venv / "bin" / "cpsdsl"  # the console script pip wrote from [project.scripts]
+    for args in (["check", "heavy_cover.cps"], ["compile", "heavy_cover.cps", "--out", "pddl"],
+                 ["run", "heavy_cover.cps", "--backend", "symbolic", "--rules", "kitchen.rules.yaml", "--out", "run"]):
+        proc = subprocess.run([str(command), *args], cwd=work, env=env, capture_output=True, text=True, timeout=300)
         assert proc.returncode == 0, proc.stderr
     assert "(define (domain" in (work / "pddl" / "domain.pddl").read_text()
+    assert proc.stdout.startswith("solved") and (work / "run" / "domain.learned.pddl").is_file()
 
 
 def test_citation_licence_changelog_and_version_agree():

@@ -209,8 +209,7 @@ class _Printer:
         for _, piece in split_items(text):
             tree = _tree_parser().parse(piece)
             for tok in tree.scan_values(lambda v: isinstance(v, Token)):
-                tok.start_pos += offset
-                tok.end_pos += offset
+                tok.start_pos, tok.end_pos = _pos(tok) + offset, _end(tok) + offset
             self.trees.append(tree)
             offset += len(piece)
         self.tokens = [t for tree in self.trees for t in tree.scan_values(lambda v: isinstance(v, Token))]
@@ -222,8 +221,8 @@ class _Printer:
     def _attach_comments(self) -> None:
         prev = None
         for tok in self.tokens + [None]:
-            start = len(self.text) if tok is None else tok.start_pos
-            gap = self.text[prev.end_pos if prev is not None else 0:start]
+            start = len(self.text) if tok is None else _pos(tok)
+            gap = self.text[_end(prev) if prev is not None else 0:start]
             own: list[tuple[str, bool]] = []
             last = 0
             for m in _COMMENT.finditer(gap):
@@ -244,7 +243,7 @@ class _Printer:
             prev = tok
 
     def _at(self, tok: Token) -> _Attached:
-        return self.attached.setdefault(tok.start_pos, _Attached())
+        return self.attached.setdefault(_pos(tok), _Attached())
 
     # ---- the output -------------------------------------------------------------
     def run(self) -> str:
@@ -263,7 +262,7 @@ class _Printer:
         tokens that no longer end a line) before it, the last token's trailing one after it."""
         comment_indent = line.indent + (1 if line.closer else 0)
         for i, tok in enumerate(line.toks):
-            a = self.attached[tok.start_pos]
+            a = self.attached[_pos(tok)]
             for comment, blank in a.before:
                 self._blank(entries, blank)
                 entries.append(_Comment(comment_indent, comment))
@@ -271,13 +270,25 @@ class _Printer:
                 self._blank(entries, a.blank_before and line.statement)
             if a.trailing and i < len(line.toks) - 1:
                 entries.append(_Comment(comment_indent, a.trailing))
-        line.trailing = self.attached[line.toks[-1].start_pos].trailing
+        line.trailing = self.attached[_pos(line.toks[-1])].trailing
         entries.append(line)
 
     @staticmethod
     def _blank(entries: list, wanted: bool) -> None:
         if wanted and entries and not isinstance(entries[-1], _Blank) and not getattr(entries[-1], "opener", False):
             entries.append(_Blank())
+
+
+def _pos(tok: Token) -> int:
+    """Where `tok` starts in the text: lark's lexer sets it on every token it makes (its type
+    allows None, for tokens made by hand)."""
+    assert tok.start_pos is not None
+    return tok.start_pos
+
+
+def _end(tok: Token) -> int:
+    assert tok.end_pos is not None
+    return tok.end_pos
 
 
 def _render(entries: list) -> str:
@@ -294,7 +305,7 @@ def _render(entries: list) -> str:
             while i + len(run) < len(entries) and isinstance(entries[i + len(run)], _Line) and entries[i + len(run)].trailing:
                 run.append(entries[i + len(run)])
             column = max(len(codes[id(r)]) for r in run) + 2
-            out += [codes[id(r)].ljust(column) + r.trailing for r in run]
+            out += [codes[id(r)].ljust(column) + (r.trailing or "") for r in run]  # each has one
             i += len(run)
             continue
         if isinstance(e, _Line):

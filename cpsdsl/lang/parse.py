@@ -160,7 +160,8 @@ def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str,
     """The diagnostic of one item's syntax error; `next_piece` is the item after it, if any."""
     line, col = getattr(e, "line", 1) or 1, getattr(e, "column", 1) or 1
     if isinstance(e, lark.exceptions.UnexpectedCharacters):
-        ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
+        pos = e.pos_in_stream
+        ch = text[pos] if pos is not None and pos < len(text) else ""
         hint = None
         if ch.isupper():
             hint = "names are written in lower case (PDDL is case-insensitive)"
@@ -183,9 +184,9 @@ def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str,
                           hint=f"line {n} starts a new item (`{keyword}`)")
     value = str(token)
     shown = value if len(value) <= 40 else value[:40] + "..."
-    expected = accepted(e, e.expected)
-    hint = _hint_for(token, expected)
-    return Diagnostic(file, token.line, token.column, f"unexpected `{shown}`", expected=_expected(expected), hint=hint)
+    allowed = accepted(e, getattr(e, "expected", ()))
+    return Diagnostic(file, token.line, token.column, f"unexpected `{shown}`", expected=_expected(allowed),
+                      hint=_hint_for(token, allowed))
 
 
 def _hint_for(token, expected: set[str]) -> str | None:

@@ -120,8 +120,8 @@ def _literals(f) -> dict[str, str]:
 
 def _set_changes(a: dict[str, str], b: dict[str, str], part: str | None = None) -> list[Entry]:
     """Added and removed entries between two key -> text maps, removed first, each sorted."""
-    return [Entry("removed", a[k], part=part) for k in sorted(a.keys() - b.keys(), key=a.get)] + [
-        Entry("added", b[k], part=part) for k in sorted(b.keys() - a.keys(), key=b.get)
+    return [Entry("removed", a[k], part=part) for k in sorted(a.keys() - b.keys(), key=a.__getitem__)] + [
+        Entry("added", b[k], part=part) for k in sorted(b.keys() - a.keys(), key=b.__getitem__)
     ]
 
 
@@ -238,7 +238,7 @@ def grounding(parent: ir.ActionIR, v: ir.ActionIR) -> dict[str, str]:
     for a in itertools.chain(ir.atoms(v.pre), ir.atoms(v.eff)):
         for i, t in enumerate(a.args):
             where.setdefault((a.predicate, i), set()).add(t)
-    candidates = {p: set() for p, _ in parent.params}
+    candidates: dict[str, set[str]] = {p: set() for p, _ in parent.params}
     for a in itertools.chain(ir.atoms(parent.pre), ir.atoms(parent.eff)):
         for i, t in enumerate(a.args):
             if t in candidates:
@@ -314,19 +314,19 @@ def compare_domains(a: ir.DomainIR, b: ir.DomainIR, label_a: str, label_b: str) 
             actions.append(Entry("changed", _head(ra[n]), details=tuple(changes)))
 
     variants = []
-    for n in sorted(n for n in names if parents[n]):
+    learned = {n: p for n, p in parents.items() if p}  # each variant and the name of its parent
+    for n, p in sorted(learned.items()):
         va, vb = acts_a.get(n), acts_b.get(n)
         details = tuple(action_changes(va, vb, costs)) if va and vb else ()
         if va and vb and not details:
             continue
+        v = vb or acts_a[n]  # in one domain at least
         # summarised against the parent in the variant's own domain, else in the other one
-        p = parents[n]
         own, other = ((b, acts_b), (a, acts_a)) if vb else ((a, acts_a), (b, acts_b))
         home, parent = next(((d, acts[p]) for d, acts in (own, other) if p in acts), (own[0], None))
         with_costs = _has_costs(own[0]) and _has_costs(home)
         kind = "changed" if details else ("added" if vb else "removed")
-        variants.append(Variant(n, p, kind, _summary(vb or va, parent, p, with_costs), typed(provenance(vb or va)),
-                                details))
+        variants.append(Variant(n, p, kind, _summary(v, parent, p, with_costs), typed(provenance(v)), details))
 
     ea, eb = _requirements(a.requirements), _requirements(b.requirements)
     categories = {
@@ -417,7 +417,8 @@ def resolve(a: str, b: str | None) -> tuple[Path, Path]:
         if not pa.is_dir():
             raise Trouble(f"{a}: give a second file to compare with, or a run directory")
         return _in_run(pa, DOMAIN), _in_run(pa, LEARNED_DOMAIN)
-    return tuple(_in_run(p, LEARNED_DOMAIN) if p.is_dir() else p for p in (pa, Path(b)))
+    first, second = (_in_run(p, LEARNED_DOMAIN) if p.is_dir() else p for p in (pa, Path(b)))
+    return first, second
 
 
 def _in_run(run: Path, name: str) -> Path:
@@ -441,12 +442,12 @@ def load(path: Path) -> ir.DomainIR | ir.ProblemIR:
 def compare(a: str, b: str | None) -> Report:
     path_a, path_b = resolve(a, b)
     x, y = load(path_a), load(path_b)
-    if type(x) is not type(y):
-        kinds = {ir.DomainIR: "a domain", ir.ProblemIR: "a problem"}
-        raise Trouble(f"{path_a} is {kinds[type(x)]} and {path_b} is {kinds[type(y)]}; compare two domains or two problems")
-    if isinstance(x, ir.DomainIR):
+    if isinstance(x, ir.DomainIR) and isinstance(y, ir.DomainIR):
         return compare_domains(x, y, str(path_a), str(path_b))
-    return compare_problems(x, y, str(path_a), str(path_b))
+    if isinstance(x, ir.ProblemIR) and isinstance(y, ir.ProblemIR):
+        return compare_problems(x, y, str(path_a), str(path_b))
+    kinds = {ir.DomainIR: "a domain", ir.ProblemIR: "a problem"}
+    raise Trouble(f"{path_a} is {kinds[type(x)]} and {path_b} is {kinds[type(y)]}; compare two domains or two problems")
 
 
 # --------------------------------------------------------------------------
@@ -568,8 +569,8 @@ def diff_command(a: str, b: str | None, fmt: str = "human", stat: bool = False, 
         for line in unified_lines(report):
             console.print(Text(line, style=_unified_style(line) or ""))
     else:
-        for line in human_lines(report):
-            console.print(line)
+        for text in human_lines(report):
+            console.print(text)
     return 0 if report.equal else 1
 
 

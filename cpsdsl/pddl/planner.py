@@ -195,7 +195,7 @@ def fast_downward_script() -> Path:
     except importlib.metadata.PackageNotFoundError:
         raise PlannerError("missing", "Fast Downward is not installed: pip install up-fast-downward") from None
     drivers = sorted((f for f in dist.files or () if f.name == "fast-downward.py"), key=lambda f: len(f.parts))
-    script = Path(dist.locate_file(drivers[0])) if drivers else None
+    script = Path(str(dist.locate_file(drivers[0]))) if drivers else None
     if script is None or not script.is_file():
         raise PlannerError("missing", f"Fast Downward's driver fast-downward.py is missing from the up-fast-downward "
                                       f"installation in {dist.locate_file('')}: pip install --force-reinstall "

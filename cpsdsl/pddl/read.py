@@ -151,6 +151,10 @@ _WORD = re.compile(r"[^\s()]+|.", re.S)
 _HEAD = re.compile(r"\(\s*([^\s()]+)")  # the operator or keyword of a parenthesised form
 
 
+def _printable(text: str | None) -> str | None:
+    return None if text is None else printable(text)
+
+
 class _Source:
     """The text being read, with what error messages and comments need from it."""
 
@@ -168,8 +172,8 @@ class _Source:
 
     def error(self, offset: int, message: str, hint: str | None = None, expected: str | None = None) -> PDDLError:
         line, col = self.where(offset)
-        message, hint, expected = (None if t is None else printable(t) for t in (message, hint, expected))
-        return PDDLError(Diagnostic(self.file, line, col, message, expected=expected, hint=hint), self.text)
+        return PDDLError(Diagnostic(self.file, line, col, printable(message), expected=_printable(expected),
+                                    hint=_printable(hint)), self.text)
 
     def comments_above(self, line: int) -> tuple[str, ...]:
         """The block of whole-line comments ending on the line just above `line`."""
@@ -215,7 +219,7 @@ class _Source:
     def syntax_error(self, e: lark.exceptions.UnexpectedInput) -> PDDLError:
         """A lark error, translated into words: what was found, what fits, and a hint."""
         at_end = isinstance(e, lark.exceptions.UnexpectedToken) and e.token.type == "$END"
-        offset = len(self.text.rstrip()) if at_end else e.pos_in_stream
+        offset = len(self.text.rstrip()) if at_end or e.pos_in_stream is None else e.pos_in_stream
         allowed = accepted(e)  # exact; the lexer's `allowed` is an LALR over-approximation
         expected = _expected_words(allowed)
         stack, closed_at = self.open_parens(offset)
@@ -225,9 +229,10 @@ class _Source:
             line, col = self.where(stack[-1]) if stack else (1, 1)
             hint = f"{len(stack)} `(` never closed; the innermost is `{self.snippet(stack[-1])}` at {line}:{col}" if stack else None
             return self.error(offset, "unexpected end of file", hint=hint, expected=expected)
-        word = _WORD.match(self.text, offset).group()
+        found = _WORD.match(self.text, offset)  # any one character matches: None only at the text's end
+        word = found.group() if found else ""
         head = _HEAD.match(self.text, stack[-1]) if stack else None
-        for w, at in ((word, offset), (head and head.group(1), head and head.start(1))):
+        for w, at in [(word, offset)] + ([(head.group(1), head.start(1))] if head else []):
             if w and w.lower() in _UNSUPPORTED:
                 return self.error(at, f"`{w}` is not supported: {_UNSUPPORTED[w.lower()]} are outside the subset cpsdsl reads", hint=SUBSET)
         hint = None

@@ -44,7 +44,7 @@ def _controller(ck: Checker, c: ast.ControllerA, env) -> m.Controller:
     if sig is None:
         ck.unknown("skill", c.skill, catalog.SKILLS, listed=True)
         return m.Controller(c.skill.value)
-    roles = []
+    roles: list[tuple[str, str]] = []  # (the skill's role, the action's parameter bound to it)
     for role, par in c.roles:
         if role.value in {r for r, _ in roles}:
             ck.error(role.span, f"role `{role.value}` is bound twice")
@@ -97,8 +97,8 @@ def _pspec(ck: Checker, ps: ast.PSpecA, dimension: str, skill: str) -> m.ParamSp
             if c.value in choices[:i]:
                 ck.error(c.span, f"choice `{c.value}` is listed twice")
         if not isinstance(ps.default, ast.Name) or ps.default.value not in choices:
-            d = ps.default
-            ck.error(d.span, f"default `{getattr(d, 'value', d)}` is not one of the choices",
+            given = ps.default
+            ck.error(given.span, f"default `{getattr(given, 'value', given)}` is not one of the choices",
                      expected=" or ".join(f"`{c}`" for c in choices))
             return None
         return m.ParamSpec(ps.name.value, "discrete", ps.default.value, choices=tuple(dict.fromkeys(choices)))

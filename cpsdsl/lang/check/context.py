@@ -49,7 +49,8 @@ class Checker:
         self.regions: dict[str, m.Region] = {}
         self.entities: dict[str, m.Entity] = {}
         self.first: dict[tuple[str, str], m.Span] = {}
-        self.subtypes_declared: list[ast.TypeDecl] = []  # parents are checked once all types are known
+        # (a type, its parent's name): parents are checked once all types are known
+        self.subtypes_declared: list[tuple[ast.TypeDecl, ast.Name]] = []
         self.added_types: dict[str, str] = {}  # entities a novelty adds -> their type
         # entities declared with errors: already reported, so a use of one is not "unknown" again
         self.poisoned: set[str] = set()
@@ -135,7 +136,7 @@ class Checker:
             locations=tuple(self.locations.values()),
             regions=tuple(self.regions.values()),
             entities=tuple(self.entities.values()),
-            problem=m.Problem(tuple(f for f in self.init if f), tuple(self.goal or ())),
+            problem=m.Problem(tuple(f for f in self.init if f), tuple(g for g in self.goal or () if g)),
             novelties=tuple(self.novelties),
             jitter=tuple(j for j in self.jitter if j),
             source=self.main_file,

@@ -38,7 +38,7 @@ def check_evaluation_cost(ck: Checker) -> None:
     for novelty in (None, *(n.name for n in model.novelties)):
         for name, count in model.world(novelty).evaluations().items():
             if count > m.MAX_EVALUATIONS:
-                span = ck.predicates[name].span
+                span = ck.pred_decls[name].name.span
                 where = f" under novelty `{novelty}`" if novelty else ""
                 ck.error(span, f"the grounding of `{name}` takes {count:.3g} relation checks per observation{where}, "
                                f"more than the limit of {m.MAX_EVALUATIONS:,}",
@@ -53,7 +53,7 @@ def _predicate(ck: Checker, it: ast.PredicateDecl) -> m.Predicate:
     return m.Predicate(it.name.value, tuple(m.Param(k, v) for k, v in env.items()), g, it.name.span)
 
 
-def _predicate_cycles(ck: Checker, decls) -> None:
+def _predicate_cycles(ck: Checker, decls: list[ast.PredicateDecl]) -> None:
     """Groundings may use other predicates, but not in a circle."""
     uses = {d.name.value: {c.name.value for c in _calls(d.grounding) if c.name.value in ck.pred_decls}
             for d in decls if ck.pred_decls.get(d.name.value) is d}
@@ -161,7 +161,7 @@ def _relation_args(ck: Checker, name: ast.Name, args, kinds, env) -> tuple[m.Ter
     if len(args) != len(kinds):
         ck.arity(name, len(kinds), len(args), "relation" if name.value in catalog.RELATIONS else "measure")
         return tuple(m.Num(0.0) for _ in kinds)
-    out = []
+    out: list[m.Term] = []
     for arg, kind in zip(args, kinds):
         if kind == "joint":
             out.append(_joint_arg(ck, name.value, arg, out[0], env))
@@ -194,6 +194,7 @@ def _joint_arg(ck: Checker, rel: str, arg, of: m.Term, env) -> m.Term:
     if isinstance(arg, ast.Number):
         ck.error(arg.span, f"argument of `{rel}` must be a joint's name, not a number")
         return m.Num(0.0)
+    owner: str | None  # who has the joints, in words; None: any shape
     if isinstance(of, m.Const) and of.name in ck.entities:
         e = ck.entities[of.name]
         known, owner = [j.name for j in e.joints], f"`{e.name}` ({an(f'`{e.shape.kind}`')})"

@@ -29,7 +29,7 @@ from .context import Checker
 @dataclass(frozen=True)
 class Issue:
     key: tuple  # what it is about, to tell the original world's from a novelty's
-    span_of: str | None  # the entity or location it is reported at (the novelty's name under a novelty)
+    span_of: str  # the entity or location it is reported at (the novelty's name under a novelty)
     message: str
     hint: str | None = None
     error: bool = False  # an error in the original world
@@ -41,7 +41,7 @@ def check_layout(ck: Checker) -> None:
     if ck.diags or not ck.is_scenario:
         return
     model = ck.model()
-    spans = {e.name: e.span for e in model.entities} | {n: ck.first[("object", n)] for n in ck.locations}
+    spans = {e.name: _located(e.span) for e in model.entities} | {n: ck.first[("object", n)] for n in ck.locations}
     original = issues(model)
     for i in original:
         (ck.error if i.error else ck.warn)(spans[i.span_of], i.message, hint=i.hint)
@@ -49,7 +49,15 @@ def check_layout(ck: Checker) -> None:
     for nov in model.novelties:
         for i in issues(model.world(nov.name)):
             if i.key not in seen:
-                (ck.error if i.always else ck.warn)(nov.span, f"under novelty `{nov.name}`, {i.message}", hint=i.hint)
+                (ck.error if i.always else ck.warn)(_located(nov.span), f"under novelty `{nov.name}`, {i.message}",
+                                                    hint=i.hint)
+
+
+def _located(span: m.Span | None) -> m.Span:
+    """The span of a part of the model the checker built from source, which gives every part one
+    (a Model built in Python has none, and is not laid out here)."""
+    assert span is not None
+    return span
 
 
 def issues(model: m.Model) -> list[Issue]:

@@ -127,11 +127,12 @@ def _novelty(ck: Checker, it: ast.NoveltyDecl) -> m.Novelty | None:
 
 def _no_stack_in_a_circle(ck: Checker, it: ast.NoveltyDecl, changes, entities: dict[str, m.Entity]) -> None:
     """Under the novelty too, no entity stands on itself through others (`a.on = b` with b on a)."""
-    on = {n: e.placement.ref for n, e in entities.items() if e.placement.kind == "on"}
+    # what each entity stands on (an `on` placement names what it is on)
+    on = {n: e.placement.ref for n, e in entities.items() if e.placement.kind == "on" and e.placement.ref}
     for c in changes:
         if isinstance(c, m.Move):
             on.pop(c.entity, None)
-            if c.placement.kind == "on":
+            if c.placement.kind == "on" and c.placement.ref:
                 on[c.entity] = c.placement.ref
     for ch in it.changes:
         if isinstance(ch, ast.SetPropA) and ch.prop.value == "on" and ch.entity.value in on:

@@ -38,14 +38,14 @@ def _type(ck: Checker, it: ast.TypeDecl) -> None:
     ck.types[it.name.value] = m.TypeDef(it.name.value, it.parent.value if it.parent else m.ROOT_TYPE)
     ck.type_spans[it.name.value] = it.name.span
     if it.parent:
-        ck.subtypes_declared.append(it)
+        ck.subtypes_declared.append((it, it.parent))
 
 
 def _type_cycles(ck: Checker) -> None:
-    for it in ck.subtypes_declared:
-        parent = it.parent.value
+    for it, declared in ck.subtypes_declared:
+        parent = declared.value
         if parent not in ck.types and parent != m.ROOT_TYPE:
-            ck.unknown("type", it.parent, list(ck.types) + [m.ROOT_TYPE])
+            ck.unknown("type", declared, list(ck.types) + [m.ROOT_TYPE])
             ck.types[it.name.value] = m.TypeDef(it.name.value, m.ROOT_TYPE)
     for name in list(ck.types):
         seen, cur = [name], ck.types[name].parent
