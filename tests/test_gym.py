@@ -266,6 +266,17 @@ def test_the_registered_spec_bounds_an_episode_and_step_after_the_end_raises():
         short.step(short.make_action(PUSH))
 
 
+def test_a_closed_environment_says_so_and_closes_again_quietly():
+    env = symbolic()
+    env.reset(seed=0)
+    env.close()
+    env.close()  # again is allowed, as Gymnasium asks
+    with pytest.raises(RuntimeError, match="the environment is closed"):
+        env.reset(seed=0)
+    with pytest.raises(RuntimeError, match="the environment is closed"):
+        env.step(env.make_action(PUSH))
+
+
 def test_a_bool_is_not_an_action_index():
     env = symbolic()
     with pytest.raises(ValueError, match="not a ground action"):
