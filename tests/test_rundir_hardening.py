@@ -187,6 +187,8 @@ def test_every_trace_record_tampered_is_refused_at_its_line(copies, pristine):
     ("controllers.yaml", lambda t: t + "  broken: 7\n", "`broken`: not a mapping"),
     ("controllers.yaml", lambda t: t + "  [\n", "not a controllers file"),
     ("domain.learned.pddl", lambda t: t[: len(t) // 2], "domain.learned.pddl:"),
+    ("domain.pddl", lambda t: (ROOT / "tests/golden/heavy_cover/problem.pddl").read_text(),
+     ": a problem, where the run directory holds a domain"),
 ])
 def test_a_damaged_file_is_refused_by_name(copies, file, text, located):
     run = copies.fresh()
