@@ -396,6 +396,7 @@ class Agent:
                 self._event(events.SearchEnd(episode=self.t.episodes, incubation=inc.id, aep=str(inc.failure),
                                              tried=tried, reason=inc.stopped))
             aeps = [a for a in aeps if a.key not in inc.explored]
+            assert inc.mode is not None, "a strategy schedules AEPs for a mode"
             self._event(events.AEPList(episode=self.t.episodes, incubation=inc.id, mode=inc.mode, round=inc.round,
                                        aeps=[str(a) for a in aeps]))
             if aeps:
