@@ -182,7 +182,7 @@ class Options:
     incubate: bool = True  # False: stop after the first failed episode
     planner_timeout_s: float = 60.0
     planner: str = DEFAULT_PLANNER  # a name of `pddl.planner.PLANNERS`; it must read action costs
-    validate: bool = False  # VAL checks every plan before it runs
+    validate: bool = False  # Unified Planning's validator checks every plan before it runs
     knowledge_form: str = "context"  # a name of KNOWLEDGE_FORMS: what domain.learned.pddl carries (cps/lessons.py)
     jobs: int = 1  # processes that run an incubation's rollouts (cps/pool.py); any N gives the same run
 
