@@ -258,15 +258,8 @@ def diff_command(a: str, b: str | None, fmt: str = "human", stat: bool = False, 
         return 2
     try:
         report = compare(*domains_to_compare(a, b))
-    except InputError as e:
-        print(inert(f"cpsdsl diff: error: {e}"), file=sys.stderr)
-        return 2
-    except PDDLError as e:
-        print(e.render(), file=sys.stderr)
-        return 2
-    except Trouble as e:
-        print(inert(f"cpsdsl diff: error: {e}"), file=sys.stderr)
-        return 2
+    except (InputError, PDDLError, Trouble) as e:
+        return _unread("diff", e)
     console = Console(file=sys.stdout, force_terminal=color, no_color=color is False, highlight=False, soft_wrap=True)
     if fmt == "json":
         print(as_json(report))
@@ -291,14 +284,18 @@ def fmt_pddl_command(path: str) -> int:
 
     try:
         x = load(Path(path))
-    except PDDLError as e:
-        print(e.render(), file=sys.stderr)
-        return 2
-    except Trouble as e:
-        print(inert(f"cpsdsl fmt-pddl: error: {e}"), file=sys.stderr)
-        return 2
+    except (PDDLError, Trouble) as e:
+        return _unread("fmt-pddl", e)
     sys.stdout.write(render_domain(x) if isinstance(x, ir.DomainIR) else render_problem(x))
     return 0
+
+
+def _unread(command: str, e: Exception) -> int:
+    """Say why `command` could not read its PDDL (a located error, or the trouble): exit 2."""
+    from ..pddl.read import PDDLError
+
+    print(e.render() if isinstance(e, PDDLError) else inert(f"cpsdsl {command}: error: {e}"), file=sys.stderr)
+    return EXIT_USAGE
 
 
 def cmd_lsp(args) -> int:
