@@ -318,7 +318,7 @@ def _recording(args):
         recording, note = Recording(args.fps or DEFAULT_FPS, width, height, args.video or "mp4").encoder(backend)
     except InputError as e:
         raise InputError(f"--record: {e}" + (f"; drop --backend {backend}" if backend != "pybullet" else "")) from None
-    backend_class("pybullet")  # the simulator, quietly
+    backend_class(backend)  # the simulator, quietly
     if note:
         print(f"cpsdsl: warning: {note}", file=sys.stderr)
     return recording

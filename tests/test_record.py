@@ -172,9 +172,9 @@ def test_replay_refuses_a_changed_scenario_and_a_trace_it_cannot_reproduce(runs,
     assert not list((run / "media").iterdir())  # nothing kept of a replay that is not the run
 
 
-def test_recording_needs_the_pybullet_world_and_replay_needs_a_run(tmp_path):
+def test_recording_needs_a_physics_world_and_replay_needs_a_run(tmp_path):
     proc = cli("run", HEAVY, "--backend", "symbolic", "--record", "--out", tmp_path / "s")
-    assert proc.returncode == 2 and "--record: recording films the pybullet world" in proc.stderr
+    assert proc.returncode == 2 and "--record: recording films a physics world, pybullet or mujoco" in proc.stderr
     proc = cli("run", HEAVY, "--fps", "5", "--out", tmp_path / "s")
     assert proc.returncode == 2 and "add --record" in proc.stderr
     proc = cli("run", HEAVY, "--record", "--size", "321x240", "--out", tmp_path / "s")
@@ -206,7 +206,7 @@ def test_the_python_api_records_as_the_cli_does(tmp_path):
 
     model, rec = cpsdsl.load(HEAVY), cpsdsl.Recording(fps=1, width=64, height=48)
     options = cpsdsl.Options(seed=0, strategy="informed")
-    for kw, message in (({"backend": "symbolic", "out": tmp_path / "s"}, "films the pybullet world"),
+    for kw, message in (({"backend": "symbolic", "out": tmp_path / "s"}, "films a physics world"),
                         ({}, "give `out`"),
                         ({"out": tmp_path / "odd", "record": cpsdsl.Recording(width=321)}, "even number")):
         with pytest.raises(cpsdsl.InputError, match=message):

@@ -175,12 +175,14 @@ class Replay:
     def __init__(self, run_dir: Path, scenario: Path | None = None, search_path: tuple[str, ...] = ()):
         from ..lang import load
         from ..jitter import apply_jitter
+        from ..sim.record import FILMED
 
         self.run = run = read_run(run_dir)
         s = run.summary
-        if s.get("backend", "pybullet") != "pybullet":
-            raise InputError(f"{run_dir}: a run in the {s['backend']} world; only a pybullet run can be replayed "
-                             f"(and filmed) in physics")
+        self.backend = s.get("backend", "pybullet")
+        if self.backend not in FILMED:
+            raise InputError(f"{run_dir}: a run in the {s['backend']} world; only a run in a physics world "
+                             f"({' or '.join(FILMED)}) can be replayed and filmed")
         file = scenario or (Path(s["scenario_file"]) if s.get("scenario_file") else None)
         if file is None:
             raise InputError(f"{run_dir}: summary.json does not say which file the scenario was; give it with --scenario FILE")
@@ -225,7 +227,7 @@ class Replay:
             w, h = index["size"]
             raise InputError(f"{self.run.path / 'media'} was recorded at {index['fps']} fps, {w}x{h}: "
                              f"replay with --fps {index['fps']} --size {w}x{h}")
-        world = backend_class("pybullet")(self.world_model)
+        world = backend_class(self.backend)(self.world_model)
         try:
             agent = Agent(self.model, world, Options(), Trace(None), kb=self.kb)
             recorder = Recorder(world, self.run.path, recording, index["clips"] if index else (), on_frame=on_frame)

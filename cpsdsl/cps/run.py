@@ -45,9 +45,12 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     `emit` is which learned actions domain.learned.pddl carries: "informative" or "all" (see `KnowledgeBase.domain`).
     `backend` names the world's simulator (`cpsdsl.world.BACKENDS`), `world_options` go to its constructor.
     `record` (a `sim.record.Recording`) films every episode and variant into the run directory's media/."""
-    if record is not None and (backend != "pybullet" or out_dir is None):
-        raise InputError("a recording films the pybullet world into a run directory"
-                         + (f" (the {backend} world has nothing to show)" if backend != "pybullet" else ""))
+    if record is not None:
+        from ..sim.record import FILMED
+
+        if backend not in FILMED or out_dir is None:
+            raise InputError(f"a recording films a physics world ({' or '.join(FILMED)}) into a run directory"
+                             + (f" (the {backend} world has nothing to show)" if backend not in FILMED else ""))
     World = backend_class(backend)
     start = time.perf_counter()
     trace = Trace(out_dir)

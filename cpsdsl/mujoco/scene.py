@@ -60,6 +60,8 @@ FLOOR_FRICTION = 1.0  # pybullet_data's plane.urdf
 FINGER_FRICTION = 1.0  # the Panda URDF's finger pads
 FINGER_TORSION_M = 0.005
 FINGER_TIMECONST_STEPS = 2.0  # the pads' contacts as stiff as MuJoCo allows (time constant 2 steps)
+FLOOR_RGBA = [0.75, 0.8, 0.9, 1.0]  # colours for the camera (`render`) only
+TABLE_RGBA = [0.45, 0.3, 0.17, 1.0]
 DETENT_TRAVEL = 0.002  # m or rad: a detent's actuator reaches its full force this far from rest
 FRICTION_SOLIMP = (0.999, 0.9999, 0.001, 0.5, 2.0)  # a joint's Coulomb friction as hard as MuJoCo allows
 ARMATURE_STEPS = 2.0  # armature >= ARMATURE_STEPS * stiffness * dt^2: stiffness stays stable
@@ -121,10 +123,10 @@ def build(model: Model) -> Scene:
     friction: dict[str, float] = {}  # owner prefix of a body name -> friction of its geoms
 
     floor = spec.worldbody.add_body(name="floor")
-    floor.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1])
+    floor.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], rgba=FLOOR_RGBA)
     t = model.table
     table = spec.worldbody.add_body(name="table", pos=[t.x, t.y, t.height / 2])
-    table.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[t.sx / 2, t.sy / 2, t.height / 2])
+    table.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[t.sx / 2, t.sy / 2, t.height / 2], rgba=TABLE_RGBA)
     base = model.robot_base()
     half = sim_scene.PEDESTAL_M / 2
     pedestal = spec.worldbody.add_body(name="pedestal", pos=[base[0], base[1], base[2] / 2])

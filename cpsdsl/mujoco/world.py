@@ -15,6 +15,7 @@ from importlib.metadata import version
 import mujoco
 import numpy as np
 
+from ..diagnostics import InputError
 from ..model import Model
 from ..sim.skills import SKILLS as SIM_SKILLS
 from ..sim.world import SETTLE_S, Stepped, Token
@@ -22,6 +23,7 @@ from ..world import check_skills
 from . import scene as scene_mod
 from .arm import Arm
 from .perceive import Perception
+from .render import Camera, NoCamera
 
 SKILLS = SIM_SKILLS
 check_skills("mujoco", SKILLS)
@@ -53,6 +55,20 @@ class MuJoCoWorld(Stepped):
             self._physics()
         self._state = np.empty(mujoco.mj_stateSize(self.scene.model, STATE))
         self._time_zero(Perception(model, self.scene, self.data))
+        self._camera: Camera | None = None
+
+    def picture(self, width: int, height: int) -> np.ndarray:
+        """What the fixed camera sees now (`sim.render.camera_image` asks a world that has one),
+        as an RGB array; InputError where this machine has no OpenGL for it."""
+        if self._camera is None or (self._camera.width, self._camera.height) != (width, height):
+            if self._camera is not None:
+                self._camera.close()
+            try:
+                self._camera = Camera(self.scene.model, self.model, width, height)
+            except NoCamera as e:
+                raise InputError(f"the mujoco world's camera: {e}; install EGL or OSMesa (libegl1, libosmesa6), "
+                                 f"or film with --backend pybullet") from None
+        return self._camera.image(self.data)
 
     def _physics(self) -> None:
         self.arm.drive()
@@ -84,3 +100,6 @@ class MuJoCoWorld(Stepped):
 
     def close(self) -> None:
         self.arm.close()
+        if self._camera is not None:
+            self._camera.close()
+            self._camera = None

@@ -1,4 +1,5 @@
-"""Recordings: a video of each episode and babbled variant of a PyBullet world, from the fixed camera.
+"""Recordings: a video of each episode and babbled variant of a physics world (PyBullet's or
+MuJoCo's), from the fixed camera.
 
 A `Recorder` films one world into a run directory's `media/`: `start` opens a
 clip (its first frame is the world as it is then), the world's step hook
@@ -47,6 +48,7 @@ def good_side(v) -> bool:
     return isinstance(v, int) and 16 <= v <= MAX_PIXELS and v % 2 == 0
 MAX_FPS = 60  # a frame every 4 physics steps; a picture costs ~50 ms, and the motion is smooth long before
 EXTRA = "pip install 'cpsdsl[record]'"
+FILMED = ("pybullet", "mujoco")  # the backends with a camera (`render.camera_image`)
 
 
 @dataclass(frozen=True)
@@ -62,8 +64,8 @@ class Recording:
         """These settings as they can be recorded here, and a note if the format had to change:
         MP4 needs imageio-ffmpeg's encoder, and without one clips are animated GIFs.
         InputError for a world with nothing to film, or naming the extra when imageio is missing."""
-        if backend != "pybullet":
-            raise InputError(f"recording films the pybullet world (the {backend} world has nothing to show)")
+        if backend not in FILMED:
+            raise InputError(f"recording films a physics world, {' or '.join(FILMED)} (the {backend} world has nothing to show)")
         if self.video not in VIDEO_FORMATS or not 1 <= self.fps <= MAX_FPS or not all(
                 map(good_side, (self.width, self.height))):
             raise InputError(f"recording: {self} is not one: fps 1 to {MAX_FPS}, width and height each "

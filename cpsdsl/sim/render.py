@@ -25,7 +25,11 @@ PILLOW_FORMATS = {".png": "PNG", ".jpg": "JPEG", ".jpeg": "JPEG", ".webp": "WEBP
 
 
 def camera_image(world: PyBulletWorld, width: int = 800, height: int = 600) -> np.ndarray:
-    """What the fixed camera sees of `world` now, as an RGB array (height, width, 3)."""
+    """What the fixed camera sees of `world` now, as an RGB array (height, width, 3); a world with a
+    camera of its own (MuJoCo's `picture`, the same shot) takes it itself."""
+    own = getattr(world, "picture", None)
+    if own is not None:
+        return own(width, height)
     model = world.model
     target = (model.robot.x + CAMERA_TARGET_AHEAD_M, model.robot.y, model.table.height + CAMERA_TARGET_UP_M)
     view = p.computeViewMatrixFromYawPitchRoll(

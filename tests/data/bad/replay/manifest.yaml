@@ -7,7 +7,7 @@ exit: 2
 names: "{copy}"
 cases:
   symbolic-run:
-    message: "only a pybullet run can be replayed"
+    message: "only a run in a physics world (pybullet or mujoco) can be replayed"
   action-without-params:
     names: "{copy}/trace.jsonl:2"
     message: "`action` record: `params` missing"
