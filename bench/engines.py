@@ -38,21 +38,26 @@ SHORT = {"mujoco": "MJ", "pybullet": "PB"}
 REFUSED = 2  # the CLI's exit status for input it will not take
 
 
+class Refused(Exception):
+    """The engine would not take the world (exit 2); the CLI's reason."""
+
+
 def run(file: str, out: Path, backend: str, *flags: str, seed: int, max_sim_s: float) -> dict:
-    """One `cpsdsl run`, or the summary of the one already in `out`."""
+    """One `cpsdsl run`, or the summary of the one already in `out`; Refused for a world the
+    engine will not take (also remembered in `out`.refused)."""
     summary = out / "summary.json"
     refusal = out.with_name(out.name + ".refused")
     if summary.is_file():
         return json.loads(summary.read_text())
     if refusal.is_file():
-        return {"refused": refusal.read_text()}
+        raise Refused(refusal.read_text())
     out.parent.mkdir(parents=True, exist_ok=True)
     cmd = [sys.executable, "-m", "cpsdsl", "run", file, "--backend", backend, "--seed", str(seed),
            "--max-sim-s", str(max_sim_s), "--out", str(out), "--json", *flags]
     done = subprocess.run(cmd, capture_output=True, text=True, env=os.environ.copy())
     if done.returncode == REFUSED and not summary.is_file():
         refusal.write_text(done.stderr.strip().splitlines()[-1] if done.stderr.strip() else "refused")
-        return {"refused": refusal.read_text()}
+        raise Refused(refusal.read_text())
     if not summary.is_file():
         raise SystemExit(f"{' '.join(cmd)} failed (exit {done.returncode}):\n{done.stderr}")
     return json.loads(summary.read_text())
@@ -75,9 +80,15 @@ def scenario(file: str, folder: Path, seed: int, max_sim_s: float) -> dict:
     go = lambda step, backend, *flags: run(file, step_dir(folder, file, step, seed), backend, *flags,  # noqa: E731
                                              seed=seed, max_sim_s=max_sim_s)
     row: dict = {"scenario": name, "seed": seed}
+    try:
+        return _scenario(row, file, folder, go)
+    except Refused as e:
+        return {**row, "refused": str(e)}
+
+
+def _scenario(row: dict, file: str, folder: Path, go) -> dict:
+    seed = row["seed"]
     original = go("original-mujoco", "mujoco", "--original")
-    if "refused" in original:
-        return {**row, "refused": original["refused"]}
     row["original_noe"] = original["noe"] if original["solved"] else None
     informed = {}
     for e in ENGINES:
@@ -128,7 +139,7 @@ def table(rows: list[dict]) -> str:
              "| discoveries |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "refused" in r:
-            lines.append(f"| {r['scenario']} | refused: {r['refused']} | | | | | | |")
+            lines.append(f"| {r['scenario']} | refused: {r['refused'].removeprefix('cpsdsl: error: ')} | | | | | | |")
             continue
         yes = lambda b: "yes" if b else "**no**"  # noqa: E731
         lines.append(" | ".join([
@@ -144,10 +155,11 @@ def seeds(files: list[str], folder: Path, seed_list: list[int], max_sim_s: float
     lines = ["| scenario | engine | seeds | solved | aNOE | aTAC (sim s) | NOE per seed |", "|---|---|---|---|---|---|---|"]
     for file in files:
         for e in ENGINES:
-            runs = [run(file, step_dir(folder, file, f"informed-{e}", s), e, "--strategy", "informed", seed=s,
-                        max_sim_s=max_sim_s) for s in seed_list]
-            if any("refused" in r for r in runs):
-                lines.append(f"| {Path(file).stem} | {e} | refused | | | | |")
+            try:
+                runs = [run(file, step_dir(folder, file, f"informed-{e}", s), e, "--strategy", "informed", seed=s,
+                            max_sim_s=max_sim_s) for s in seed_list]
+            except Refused as why:
+                lines.append(f"| {Path(file).stem} | {e} | refused: {why} | | | | |")
                 continue
             noes = [r["noe"] for r in runs]
             lines.append(f"| {Path(file).stem} | {e} | {','.join(map(str, seed_list))} | "
