@@ -71,7 +71,7 @@ def run(model: Model, novelty: str | None = None, *, options: Options | None = N
 
     `out` is the run directory to write (docs/run-directory.md), None to write nothing;
     `record`: a `cpsdsl.Recording` (fps, width, height, video) films every episode and babbled
-    variant into out/media/ as `cpsdsl run --record` does (pybullet; a GIF fallback warns);
+    variant into out/media/ as `cpsdsl run --record` does (pybullet or mujoco; a GIF fallback warns);
     `on_event(name, **fields)` hears the loop as it runs (the events: docs/api.md);
     `knowledge`: a finished run directory to start from (`cpsdsl run --knowledge`);
     `emit`: "informative" or "all" learned actions in domain.learned.pddl (`--emit`);

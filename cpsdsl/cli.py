@@ -749,7 +749,7 @@ def build_parser() -> argparse.ArgumentParser:
                                                           "when it ends (as `cpsdsl report RUN_DIR` does)")
     planner_args(sp, "the agent's planner; it must read action costs")
     sp.add_argument("--record", action="store_true",
-                    help="film every episode and babbled variant into DIR/media/ (pybullet; pip install 'cpsdsl[record]')")
+                    help="film every episode and babbled variant into DIR/media/ (pybullet or mujoco; pip install 'cpsdsl[record]')")
     record_args(sp, "with --record: ")
     sp.set_defaults(func=cmd_run)
 
@@ -769,7 +769,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_campaign)
 
     sp = sub.add_parser("replay", help="simulate one episode or variant of a run again, as its trace has it, and film it")
-    sp.add_argument("run_dir", metavar="RUN_DIR", help="a finished run directory (of the pybullet backend)")
+    sp.add_argument("run_dir", metavar="RUN_DIR", help="a finished run directory (of the pybullet or mujoco backend)")
     g = sp.add_mutually_exclusive_group(required=True)
     g.add_argument("--episode", type=_positive_int, metavar="N", help="episode N (from 1, as in the trace)")
     g.add_argument("--variant", metavar="K|NAME",
