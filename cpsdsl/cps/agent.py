@@ -154,8 +154,8 @@ class Agent:
         return tuple(lit for lit in map(parse_literal, literals) if lit.predicate in known)
 
     # ---- planning ----------------------------------------------------------------------
-    def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
-        domain = self.kb.domain(forced=forced, costs=True, objects=self.objects)
+    def make_plan(self, state: frozenset[Fact], forced: str | None, lessons: bool = True) -> Plan:
+        domain = self.kb.domain(forced=forced, costs=True, objects=self.objects, lessons=lessons)
         facts = state | frozenset(self.model.problem.init) | self.kb.facts
         goal_extra = (ir.Atom(TRIED),) if forced else ()
         here = (ir.Atom(HERE, self.found_on[forced]),) if forced and self.kb[forced].params else ()
@@ -175,12 +175,17 @@ class Agent:
                 if e.kind != "unsolvable":
                     raise
                 self.trace.add("unplannable", episode=self.t.episodes, action=forced)
-        return self._timed_plan(state, None), None
+        try:
+            return self._timed_plan(state, None), None
+        except PlannerError as e:
+            if e.kind != "unsolvable" or not self.kb.lessons:
+                raise
+        return self._timed_plan(state, None, lessons=False), None  # the lessons left no plan (cps/lessons.py)
 
-    def _timed_plan(self, state, forced: str | None) -> Plan:
+    def _timed_plan(self, state, forced: str | None, lessons: bool = True) -> Plan:
         start = time.perf_counter()
         try:
-            return self.make_plan(state, forced)
+            return self.make_plan(state, forced, lessons)
         finally:
             self.t.planning_wall_s += time.perf_counter() - start
 
@@ -239,7 +244,9 @@ class Agent:
                 self.end_reason = "stopped after the first failed episode (incubation off)"
                 return
             self._resolve(plan.steps, failed_at, ep)
-            self.current = self._serve(self._diagnose(plan.steps, failed_at, missing, run, ep))
+            inc = self._diagnose(plan.steps, failed_at, missing, run, ep)
+            self._limit(plan.steps[failed_at], inc, ep)
+            self.current = self._serve(inc)
             if self.current is None:
                 stopped = [f"incubation {i.id}: {i.stopped}" for i in self.incubations.values() if i.stopped]
                 self.end_reason = "no candidates left to explore" + (f" ({'; '.join(stopped)})" if stopped else "")
@@ -328,6 +335,17 @@ class Agent:
             self._emit("incubation", incubation=inc.id, failure=str(failure), resumed=bool(inc.plan))
         inc.plan, inc.failed_at, inc.tokens, inc.trail, inc.episode = list(plan), failed_at, run.tokens, run.trail, ep
         return inc
+
+    def _limit(self, step, inc: incubate.Incubation, ep: int) -> None:
+        """A learned action of the knowledge (an earlier world's) that failed here gets a limit: it is
+        not planned on these arguments again (cps/lessons.py; the run's own discoveries are the search's)."""
+        if self.opt.knowledge_form != "context" or step.name in self.found_in or not self.kb[step.name].learned:
+            return
+        lit = lessons.limit(self.kb, step.name, step.args)
+        if lit is not None:
+            self.trace.add("revised", episode=ep, incubation=inc.id, action=step.name, precondition=literal_text(lit),
+                           because=f"failed here: {step}")
+            self._emit("revised", action=step.name, precondition=literal_text(lit))
 
     def _serve(self, inc: incubate.Incubation) -> incubate.Incubation | None:
         """`inc` if it has work left (Ψ or AEPs), else the latest other incubation that has."""

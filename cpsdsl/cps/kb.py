@@ -167,20 +167,23 @@ class KnowledgeBase:
 
     # ---- PDDL ----------------------------------------------------------------------
     def domain(self, forced: str | None = None, costs: bool = False, objects: dict[str, str] | None = None,
-               emit: str = "all") -> ir.DomainIR:
+               emit: str = "all", lessons: bool = True) -> ir.DomainIR:
         """Σ as PDDL, checked valid; `forced` gets a `cps_tried` effect the goal will ask for,
         and requires `cps_here` of its arguments (the problem says where it was discovered:
         a variant found on one block is tried on that block, not on another that its
         parent still handles).
 
         emit="informative" leaves out learned actions that change nothing (they stay in M);
-        `objects` types the constants that learned actions name (default: the model's)."""
+        `objects` types the constants that learned actions name (default: the model's);
+        lessons=False leaves out the preconditions lessons wrote (what the agent plans with
+        when its beliefs leave no plan: they are evidence, not the world's laws)."""
+        taught = set() if lessons else set(self.lessons)
         actions = []
         kept = [k for k in self.actions.values() if emit == "all" or self.informative(k)]
         for k in sorted(kept, key=lambda a: a.name):
             names = {p.name for p in k.params}
             eff = [literal_formula(e, names) for e in k.eff]
-            pre = [literal_formula(lit, names) for lit in k.pre]
+            pre = [literal_formula(lit, names) for lit in k.pre if (k.name, lit) not in taught]
             if k.name == forced:
                 eff.append(ir.Atom(TRIED))
                 if k.params:

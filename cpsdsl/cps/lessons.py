@@ -202,17 +202,41 @@ class Case:
 
 
 def record(kb, seen: list[Seen], snapshot: Snapshot | None) -> None:
-    """Add to `kb.cases` every execution of an action of the original domain with its own setting,
+    """Add to `kb.cases` every execution of an action of Σ with its own setting (an action of the
+    original domain, or a learned one: where a discovery works or fails is evidence about it too),
     with its arguments' features as they were before it (else as the run's first snapshot saw them)."""
     first = {n: perceived(snapshot, n) for n in snapshot.bodies} if snapshot is not None else {}
     for s in seen:
-        parent = kb.actions.get(s.action.base)
-        if parent is None or not same_controller(s.action, parent):
+        own = kb.actions.get(s.action.name)
+        if own is None or not same_controller(s.action, own):
             continue
-        entities = tuple(a for a, p in zip(s.args, parent.params) if p.type != LOCATION_TYPE)
-        case = Case(entities, context_of(s.before, parent, s.args, kb.model),
+        entities = tuple(a for a, p in zip(s.args, own.params) if p.type != LOCATION_TYPE)
+        case = Case(entities, context_of(s.before, own, s.args, kb.model),
                     tuple(tuple(sorted((s.looked.get(e) or first.get(e, {})).items())) for e in entities), s.ok)
-        kb.cases.setdefault(parent.name, []).append(case)
+        kb.cases.setdefault(own.name, []).append(case)
+
+
+def limit(kb, name: str, args: tuple[str, ...]) -> Literal | None:
+    """A learned action from an earlier run's knowledge that failed on `args` in this world is not
+    planned on them again here: the precondition `not learned_resists_NAME(o)` with the fact about
+    these objects (known now, before any lesson is recomputed; `teach` revises it on all the cases,
+    into a kind where something perceivable tells).  The precondition, or None if it has one already
+    or no entity argument."""
+    k = kb[name]
+    positions = [i for i, p in enumerate(k.params) if p.type != LOCATION_TYPE]
+    if not k.learned or not positions:
+        return None
+    params = tuple(k.params[i] for i in positions)
+    name_ = kb.free_name(f"{PREFIX}resists_{k.name}", params)
+    old = kb.predicates.get(name_)
+    facts = (old.facts if old is not None else frozenset()) | {tuple(args[i] for i in positions)}
+    lit = Literal(name_, tuple(p.name for p in params), positive=False)
+    kb.learn_predicate(LearnedPredicate(name_, params, None, frozenset(facts)))
+    kb.facts = kb.facts | {Fact(name_, tuple(args[i] for i in positions))}
+    if not kb.add_precondition(k.name, lit):
+        return None
+    kb.lessons += ((k.name, lit),)
+    return lit
 
 
 def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[str, str]:
@@ -243,20 +267,38 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[
         cases = kb.cases.get(parent_name, [])
         failed, worked = [c for c in cases if not c.ok], [c for c in cases if c.ok]
         where = context(kb, parent, failed, worked) if failed else None
-        if where is None:
-            continue  # the parent never failed as itself (a later step did), or nothing tells: costs alone
-        lit, pred = where
-        if pred is not None:
-            kb.learn_predicate(pred)
-        against = Literal(lit.predicate, lit.args, not lit.positive)
-        for action, x in ((parent_name, against), *((n, lit) for n in names)):
+        taught: list[tuple[str, Literal]] = []
+        if where is not None:  # else the parent never failed as itself (a later step did), or nothing tells
+            lit, pred = where
+            if pred is not None:
+                kb.learn_predicate(pred)
+            taught = [(parent_name, Literal(lit.predicate, lit.args, not lit.positive)), *((n, lit) for n in names)]
+        for action, x in (*taught, *_limits(kb, names)):
             if kb.add_precondition(action, x):
                 kb.lessons += ((action, x),)
     now = {n for fixes in resolutions for n in fixes}
     merged: dict[str, str] = {}
     for parent_name, names in sorted(discoveries.items()):
         merged.update(_merge_twins(kb, sorted(names, key=lambda n: (n not in now, n))))
+    taught = {a for a, _ in kb.lessons}  # a learned action's cases are evidence about its lessons alone
+    kb.cases = {a: cs for a, cs in kb.cases.items() if a in taught or not kb[a].learned}
     return merged
+
+
+def _limits(kb, names: list[str]):
+    """(discovery, precondition) for each of `names` that failed somewhere (in a later world, say): it
+    is excluded where it failed and kept where it worked, by the same rules as its parent's lesson
+    (an existing predicate, an invented one, else the objects by name)."""
+    for n in names:
+        cases = kb.cases.get(n, [])
+        failed, worked = [c for c in cases if not c.ok], [c for c in cases if c.ok]
+        where = context(kb, kb[n], failed, worked, limit=True) if failed else None
+        if where is None:
+            continue
+        lit, pred = where
+        if pred is not None:
+            kb.learn_predicate(pred)
+        yield n, Literal(lit.predicate, lit.args, not lit.positive)
 
 
 def _merge_twins(kb, names: list[str]) -> dict[str, str]:
@@ -268,6 +310,7 @@ def _merge_twins(kb, names: list[str]) -> dict[str, str]:
         twin = next((k for k in kept if kb[n].same_as(kb[k])), None)
         if twin is not None:
             del kb.actions[n]
+            kb.cases.setdefault(twin, []).extend(kb.cases.pop(n, []))  # one action: its evidence is the twin's
             kb.lessons = tuple(x for x in kb.lessons if x[0] != n)
             merged[n] = twin
         else:
@@ -275,7 +318,7 @@ def _merge_twins(kb, names: list[str]) -> dict[str, str]:
     return merged
 
 
-def context(kb, parent, failed: list[Case], worked: list[Case]):
+def context(kb, parent, failed: list[Case], worked: list[Case], limit: bool = False):
     """The literal over `parent`'s parameters that holds where it failed and not where it worked,
     and the learned predicate it needs (None for an existing one); None if nothing can be said.
 
@@ -283,7 +326,8 @@ def context(kb, parent, failed: list[Case], worked: list[Case]):
     lesson: a heavy cover as narrow as the light one), the lesson is revised, not lost: the
     separator of the most entities that failed is kept for them, and the others are listed
     by name in the same predicate (a kind and its exceptions), so a new entity of the kind is
-    still recognised."""
+    still recognised.  `limit`: the cases are a discovery's, and an invented kind is named for
+    what it resists (`learned_wide_resists_push_orientation_120`: `learned_wide` is its parent's)."""
     found = distinguishing([c.context for c in failed], [c.context for c in worked])
     if found:
         return found[0], None
@@ -292,7 +336,7 @@ def context(kb, parent, failed: list[Case], worked: list[Case]):
         return None
     sep = separator(parent, positions, failed, worked)
     if sep is not None:
-        return _learned(kb, *sep)
+        return _learned(kb, *sep[:2], sep[2] + (f"_resists_{parent.name}" if limit else ""))
     bad, good = {c.entities for c in failed}, {c.entities for c in worked}
     params = tuple(parent.params[i] for i in positions)
     listed = frozenset(bad - good)  # an entity that worked and failed: nothing about it tells the two apart
