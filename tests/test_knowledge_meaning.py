@@ -9,6 +9,7 @@ All symbolic; a module's runs are shared."""
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 
@@ -143,6 +144,29 @@ def test_diff_names_the_learned_predicates_and_preconditions(runs):
     assert lessons == {("added", "predicate (learned_wide ?o - item)"), ("added", "push requires (not (learned_wide ?o))"),
                        ("added", f"{discovery} requires (learned_wide ?o)")}
     assert not cpsdsl.diff(runs / "heavy_costs").categories["lessons"]
+
+
+def test_diff_prints_what_a_learned_predicate_means_beside_the_pddl(runs, tmp_path, capsys):
+    """Its grounding in the scenario language (learned.cpsd), its objects by name (lessons.json),
+    and a meaning revised under the same name as a change (the PDDL alone shows none)."""
+    from cpsdsl.cli import main
+
+    report = cpsdsl.diff(runs / "mixed_covers")
+    wide = next(e for e in report.categories["lessons"] if e.text == "predicate (learned_wide ?o - item)")
+    assert [(d.part, d.kind, d.text) for d in wide.details] == [("means", "added", "size_x(o) >= 0.11")]
+    twin = next(e for e in cpsdsl.diff(runs / "look_alike_covers").categories["lessons"] if e.text.startswith("predicate"))
+    assert twin.details[0].text == "by name: heavy_twin"
+    revised = tmp_path / "revised"
+    shutil.copytree(runs / "mixed_covers", revised)
+    module = revised / "learned.cpsd"
+    module.write_text(module.read_text().replace("size_x(o) >= 0.11", "size_x(o) >= 0.12"))
+    assert main(["diff", str(runs / "mixed_covers"), str(revised)]) == 1
+    out = capsys.readouterr().out
+    assert "~ predicate (learned_wide ?o - item)" in out and "size_x(o) >= 0.11  ->  size_x(o) >= 0.12" in out
+    module.write_text("domain learned\nuse kitchen\npredicate learned_wide(o: item) := size_q(o) > 1\n")
+    assert main(["diff", str(revised)]) == 1
+    out = capsys.readouterr().out
+    assert f"{module} does not read" in out and "push requires (not (learned_wide ?o))" in out
 
 
 def test_bad_campaign_and_knowledge_form_arguments_are_refused_before_anything_runs(tmp_path, capsys):
