@@ -272,7 +272,8 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[
             lit, pred = where
             if pred is not None:
                 kb.learn_predicate(pred)
-            taught = [(parent_name, Literal(lit.predicate, lit.args, not lit.positive)), *((n, lit) for n in names)]
+            against = Literal(lit.predicate, lit.args, not lit.positive)
+            taught = [(parent_name, against), *((n, lit if _worked_in(kb, n, lit, pred) else against) for n in names)]
         for action, x in (*taught, *_limits(kb, names)):
             if kb.add_precondition(action, x):
                 kb.lessons += ((action, x),)
@@ -283,6 +284,49 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[
     taught = {a for a, _ in kb.lessons}  # a learned action's cases are evidence about its lessons alone
     kb.cases = {a: cs for a, cs in kb.cases.items() if a in taught or not kb[a].learned}
     return merged
+
+
+def _worked_in(kb, name: str, lit: Literal, pred) -> bool:
+    """Has the discovery `name` worked where `lit` holds (the context its parent fails in)?  The
+    search credits every variant of the incubation that the resolving plan used, also one found
+    and run on another object, where the parent works (a push of the cap before the heavy lid's):
+    that one is kept where it worked, not sent where the parent fails.  True without its cases
+    (knowledge from before they were kept)."""
+    cases = kb.cases.get(name)
+    return not cases or any(c.ok and _holds(lit, pred, kb[name], c) for c in cases)
+
+
+def _holds(lit: Literal, pred, k, case: Case) -> bool:
+    """Does `lit`, over `k`'s parameters, hold in `case`: an existing predicate among its atoms, a
+    learned one of its entities by name or on what was perceived of them (its grounding)."""
+    names = [p.name for p in k.params if p.type != LOCATION_TYPE]
+    if pred is None or not set(lit.args) <= set(names):
+        return (Literal(lit.predicate, lit.args) in case.context) == lit.positive
+    at = [names.index(a) for a in lit.args]
+    if tuple(case.entities[i] for i in at) in pred.facts:
+        return lit.positive
+    if pred.grounding is None:
+        return not lit.positive
+    seen = {a: dict(case.features[i]) for a, i in zip(lit.args, at)}
+    bind = dict(zip((p.name for p in pred.params), lit.args))
+    items = pred.grounding.items if isinstance(pred.grounding, GAnd) else (pred.grounding,)
+    return all(_atom_holds(g, bind, seen) for g in items) == lit.positive
+
+
+OPS = {">=": lambda v, t: v >= t, "<=": lambda v, t: v <= t, ">": lambda v, t: v > t, "<": lambda v, t: v < t,
+       "==": lambda v, t: v == t}
+
+
+def _atom_holds(g: GCompare | GRel, bind: dict[str, str], seen: dict[str, dict]) -> bool:
+    """One comparison or relation of an invented grounding (Feature.atom's forms) on the features
+    perceived of the entities `bind` names."""
+    features = seen[bind[g.args[0].name]]
+    if isinstance(g, GRel):
+        key = next(k for k, r in RELATION_OF.items() if r == g.name)
+        return features.get(key) == g.args[1].value
+    key = f"joint:{g.args[1].value}" if g.measure == "joint" else g.measure
+    value = features.get(key)
+    return isinstance(value, float) and OPS[g.op](value, g.value)
 
 
 def _limits(kb, names: list[str]):
