@@ -165,3 +165,27 @@ def test_same_seed_same_bytes(runs, tmp_path):
     go("three_covers", tmp_path / "again")
     for f in ("domain.learned.pddl", "problem.learned.pddl", "learned.cpsd", "lessons.json", "controllers.yaml"):
         assert (tmp_path / "again" / f).read_bytes() == (runs / "three_covers" / f).read_bytes(), f
+
+
+def test_a_context_is_read_back_on_a_case_by_what_was_seen_or_by_name(kb):
+    """A discovery the search credited is sent where its parent fails only if it worked there."""
+    from dataclasses import replace as copy
+
+    from cpsdsl.cps.lessons import LearnedPredicate, _holds, _worked_in
+    from cpsdsl.model import Literal
+
+    push = kb["push"]
+    wide = LearnedPredicate("learned_wide", (push.params[0],), GCompare("size_x", (Var("o"),), ">=", 0.11),
+                            frozenset({("twin",)}))
+    lit = Literal("learned_wide", ("o",))
+    assert _holds(lit, wide, push, case("lid", True, size_x=0.13))
+    assert not _holds(lit, wide, push, case("cap", True))
+    assert _holds(lit, wide, push, case("twin", True))  # by name, as narrow as the cap
+    assert _holds(Literal("learned_wide", ("o",), positive=False), wide, push, case("cap", True))
+    red = LearnedPredicate("learned_looks_red", (push.params[0],), GRel("colored", (Var("o"), Str("red"))))
+    assert _holds(Literal("learned_looks_red", ("o",)), red, push, case("lid", True, color="red"))
+    mine = copy(kb, cases={"push": [case("cap", True)]})
+    assert not _worked_in(mine, "push", lit, wide)
+    mine.cases["push"].append(case("lid", True, size_x=0.15))
+    assert _worked_in(mine, "push", lit, wide)
+    assert _worked_in(copy(kb, cases={}), "push", lit, wide)  # no cases kept: knowledge from before, as it was

@@ -281,8 +281,8 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[
     merged: dict[str, str] = {}
     for parent_name, names in sorted(discoveries.items()):
         merged.update(_merge_twins(kb, sorted(names, key=lambda n: (n not in now, n))))
-    taught = {a for a, _ in kb.lessons}  # a learned action's cases are evidence about its lessons alone
-    kb.cases = {a: cs for a, cs in kb.cases.items() if a in taught or not kb[a].learned}
+    with_lessons = {a for a, _ in kb.lessons}  # a learned action's cases are evidence about its lessons alone
+    kb.cases = {a: cs for a, cs in kb.cases.items() if a in with_lessons or not kb[a].learned}
     return merged
 
 
@@ -380,7 +380,8 @@ def context(kb, parent, failed: list[Case], worked: list[Case], limit: bool = Fa
         return None
     sep = separator(parent, positions, failed, worked)
     if sep is not None:
-        return _learned(kb, *sep[:2], sep[2] + (f"_resists_{parent.name}" if limit else ""))
+        params, grounding, word = sep
+        return _learned(kb, params, grounding, word + (f"_resists_{parent.name}" if limit else ""))
     bad, good = {c.entities for c in failed}, {c.entities for c in worked}
     params = tuple(parent.params[i] for i in positions)
     listed = frozenset(bad - good)  # an entity that worked and failed: nothing about it tells the two apart
