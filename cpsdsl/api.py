@@ -133,7 +133,9 @@ def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,
         except PDDLError as e:
             raise InputError(e.render()) from None
     parsed: list[tuple[ir.DomainIR | ir.ProblemIR, str]] = []
+    meanings: list[dict[str, str]] = []  # a run's file says what its learned predicates mean
     for given, label in ((a, "a"), (b, "b")):
+        meanings.append(pddl_diff.meanings(Path(given.path).parent) if isinstance(given, PDDLFile) else {})
         if isinstance(given, PDDLFile):
             label = str(given.path)
             given = given.ir
@@ -143,7 +145,7 @@ def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,
         parsed.append((given, label))
     (x, label_a), (y, label_b) = parsed
     if isinstance(x, ir.DomainIR) and isinstance(y, ir.DomainIR):
-        return pddl_diff.compare_domains(x, y, label_a, label_b)
+        return pddl_diff.with_meanings(pddl_diff.compare_domains(x, y, label_a, label_b), x, y, *meanings)
     if isinstance(x, ir.ProblemIR) and isinstance(y, ir.ProblemIR):
         return pddl_diff.compare_problems(x, y, label_a, label_b)
     raise InputError(f"{label_a} and {label_b}: compare two domains or two problems, not one of each")

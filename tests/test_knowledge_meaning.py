@@ -154,6 +154,8 @@ def test_diff_prints_what_a_learned_predicate_means_beside_the_pddl(runs, tmp_pa
     report = cpsdsl.diff(runs / "mixed_covers")
     wide = next(e for e in report.categories["lessons"] if e.text == "predicate (learned_wide ?o - item)")
     assert [(d.part, d.kind, d.text) for d in wide.details] == [("means", "added", "size_x(o) >= 0.11")]
+    run = cpsdsl.read_run(runs / "mixed_covers")  # the API's parsed files say it too
+    assert wide in cpsdsl.diff(run.domain, run.learned_domain).categories["lessons"]
     twin = next(e for e in cpsdsl.diff(runs / "look_alike_covers").categories["lessons"] if e.text.startswith("predicate"))
     assert twin.details[0].text == "by name: heavy_twin"
     revised = tmp_path / "revised"
