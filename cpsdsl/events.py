@@ -340,7 +340,8 @@ class Resolved(Event):
 
 @dataclass(frozen=True, kw_only=True)
 class Revised(Event):
-    """A defocused discovery (`because`) taught the failing action a precondition."""
+    """A defocused discovery (`because`) taught the failing action a precondition, or a learned
+    action of the knowledge that failed in this world was limited there (`because`: `failed here: STEP`)."""
 
     KIND = "revised"
     episode: int

@@ -161,8 +161,8 @@ class Agent:
         return tuple(lit for lit in map(parse_literal, literals) if lit.predicate in known)
 
     # ---- planning ----------------------------------------------------------------------
-    def make_plan(self, state: frozenset[Fact], forced: str | None) -> Plan:
-        domain = self.kb.domain(forced=forced, costs=True, objects=self.objects)
+    def make_plan(self, state: frozenset[Fact], forced: str | None, lessons: bool = True) -> Plan:
+        domain = self.kb.domain(forced=forced, costs=True, objects=self.objects, lessons=lessons)
         facts = state | frozenset(self.model.problem.init) | self.kb.facts
         goal_extra = (ir.Atom(TRIED),) if forced else ()
         here = (ir.Atom(HERE, self.found_on[forced]),) if forced and self.kb[forced].params else ()
@@ -182,12 +182,17 @@ class Agent:
                 if e.kind != "unsolvable":
                     raise
                 self._event(events.Unplannable(episode=self.t.episodes, action=forced))
-        return self._timed_plan(state, None), None
+        try:
+            return self._timed_plan(state, None), None
+        except PlannerError as e:
+            if e.kind != "unsolvable" or not self.kb.lessons:
+                raise
+        return self._timed_plan(state, None, lessons=False), None  # the lessons left no plan (cps/lessons.py)
 
-    def _timed_plan(self, state, forced: str | None) -> Plan:
+    def _timed_plan(self, state, forced: str | None, lessons: bool = True) -> Plan:
         start = time.perf_counter()
         try:
-            return self.make_plan(state, forced)
+            return self.make_plan(state, forced, lessons)
         finally:
             self.t.planning_wall_s += time.perf_counter() - start
 
@@ -247,6 +252,7 @@ class Agent:
                 return
             self._resolve(plan.steps, failed_at, ep)
             inc = self._diagnose(plan.steps, failed_at, missing, run, ep)
+            self._limit(plan.steps[failed_at], inc, ep)
             self.current = self._serve(self._blame(inc, ep) if self.strategy.judges_rest else inc)
             if self.current is None:
                 stopped = [f"incubation {i.id}: {i.stopped}" for i in self.incubations.values() if i.stopped]
@@ -374,6 +380,16 @@ class Agent:
                 return False, (f"without step {j}, {step} fails too" if i == inc.failed_at
                                else f"without step {j}, {step} fails first")
         return True, f"without step {j} ({inc.plan[j]}), {inc.plan[inc.failed_at]} works"
+
+    def _limit(self, step, inc: incubate.Incubation, ep: int) -> None:
+        """A learned action of the knowledge (an earlier world's) that failed here gets a limit: it is
+        not planned on these arguments again (cps/lessons.py; the run's own discoveries are the search's)."""
+        if self.opt.knowledge_form != "context" or step.name in self.found_in or not self.kb[step.name].learned:
+            return
+        lit = lessons.limit(self.kb, step.name, step.args)
+        if lit is not None:
+            self._event(events.Revised(episode=ep, incubation=inc.id, action=step.name,
+                                       precondition=literal_text(lit), because=f"failed here: {step}"))
 
     def _serve(self, inc: incubate.Incubation) -> incubate.Incubation | None:
         """`inc` if it has work left (Ψ or AEPs), else the latest other incubation that has."""
