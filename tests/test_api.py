@@ -333,8 +333,13 @@ def test_diff_of_a_run_directory_its_files_and_their_parsed_forms_agree(heavy_ru
     names = {v.name for v in by_dir.variants}
     assert names and names <= set(run.summary["learned_actions"])
     by_files = cpsdsl.diff(heavy_run / "domain.pddl", str(heavy_run / "domain.learned.pddl"))
-    for other in (by_files, cpsdsl.diff(run.domain, run.learned_domain), cpsdsl.diff(run.domain.ir, run.learned_domain.ir)):
+    for other in (by_files, cpsdsl.diff(run.domain, run.learned_domain)):
         assert other.variants == by_dir.variants and other.categories == by_dir.categories
+    bare = cpsdsl.diff(run.domain.ir, run.learned_domain.ir)  # IR alone: no run directory says what lessons mean
+    assert bare.variants == by_dir.variants
+    assert {k: [e.text for e in v] for k, v in bare.categories.items()} == \
+        {k: [e.text for e in v] for k, v in by_dir.categories.items()}
+    assert any(e.details for e in by_dir.categories["lessons"]) and not any(e.details for e in bare.categories["lessons"])
     assert cpsdsl.diff(heavy_run / "domain.learned.pddl", heavy_run).equal  # a directory stands for its learned domain
 
 

@@ -19,7 +19,7 @@ import yaml
 from cpsdsl.cps import lessons
 from cpsdsl.cps.agent import Agent, Options
 from cpsdsl.cps.run import load_knowledge, run_scenario
-from cpsdsl.cps.trace import Trace
+from cpsdsl.rundir.write import Trace
 from cpsdsl.lang import load
 from cpsdsl.pddl.planner import PlannerError
 from cpsdsl.symbolic.rules import load_rules
