@@ -5,8 +5,11 @@ learned PDDL once came out with undeclared constants and mistyped parameters).
 A run directory is one with a trace.jsonl; recorded fixtures copied into a test's
 folder (tests/data/pddl/runs, an old run among them) are not runs of this code."""
 
+import hashlib
 import json
 import os
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -33,6 +36,18 @@ def tier(item) -> str | None:
     return next((m.name for m in item.iter_markers() if m.name in TIERS), None)
 
 
+def one_tier_each(items) -> None:
+    """Each test carries its tier as its own marker, and the modules and classes none, so `-m
+    unit` selects the unit tests alone: without this, `-m` sees a unit module's `pytestmark`
+    on every test in it, and a test marked integration or physics there ran in `-m unit` too."""
+    for item in items:
+        if not any(m.name in TIERS for m in item.own_markers):
+            item.add_marker(tier(item))
+    for node in {parent for item in items for parent in item.listchain()[:-1]}:
+        node.own_markers[:] = [m for m in node.own_markers if m.name not in TIERS]
+
+
+@pytest.hookimpl(tryfirst=True)  # before `-m` deselects: it reads the tiers as settled here
 def pytest_collection_modifyitems(config, items):
     """Every test has a tier (a module's `pytestmark`, or the test's own marker), so `-m unit`
     is the fast loop.  The default run (CI's) keeps a bounded subset of the end-to-end physics:
@@ -41,6 +56,7 @@ def pytest_collection_modifyitems(config, items):
     if untiered:
         raise pytest.UsageError(f"tests without a tier ({', '.join(TIERS)}): {', '.join(untiered)}; "
                                 f"give the module a `pytestmark = pytest.mark.TIER` (README, Tests)")
+    one_tier_each(items)
     if config.getoption("--run-slow") or os.environ.get("CPSDSL_SLOW") == "1":
         return
     skip = pytest.mark.skip(reason="slow: run with --run-slow (or CPSDSL_SLOW=1)")
@@ -66,6 +82,38 @@ def interruptible() -> None:
 
 
 
+def main_in_process(args: list[str], cwd: Path = ROOT, timeout_s: int = 120) -> subprocess.CompletedProcess:
+    """`cpsdsl ARGS` through `cli.main` in this process, from `cwd` (the checkout), stdout and
+    stderr captured; an alarm ends a case that hangs.  For the cases whose point is the command
+    and not the process: each command keeps a test that starts it as one."""
+    import contextlib
+    import io
+    import signal
+
+    from cpsdsl.cli import main
+
+    def hung(signum, frame):
+        raise TimeoutError(f"cpsdsl {' '.join(args)}: still running after {timeout_s} s")
+
+    out, err = io.StringIO(), io.StringIO()
+    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGALRM)}
+    signal.signal(signal.SIGALRM, hung)
+    signal.alarm(timeout_s)
+    try:
+        with contextlib.chdir(cwd), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main(args)
+            except SystemExit as e:  # argparse's usage errors
+                code = e.code
+    except TimeoutError as e:
+        pytest.fail(str(e))
+    finally:
+        signal.alarm(0)
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
+
+
 @pytest.fixture
 def folder(tmp_path, monkeypatch):
     """A working folder laid out like the repository: `domains/` beside the files a test
@@ -76,6 +124,25 @@ def folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.delenv("CPSDSL_PATH", raising=False)
     return tmp_path
+
+
+@pytest.fixture(scope="session", autouse=True)
+def own_temp_folder(tmp_path_factory):
+    """The session's temporary files (Fast Downward's scratch folders, a world's saved state, a
+    child process's) go to a folder of the session's own, so a test that counts what is left in
+    the temp folder (tests/test_pool.py) sees only its own: with pytest-xdist each worker has one,
+    and other programs on the machine write to /tmp too."""
+    import tempfile
+
+    folder = tmp_path_factory.mktemp("TMPDIR", numbered=False)
+    saved = os.environ.get("TMPDIR")
+    os.environ["TMPDIR"], tempfile.tempdir = str(folder), None
+    yield folder
+    if saved is None:
+        os.environ.pop("TMPDIR", None)
+    else:
+        os.environ["TMPDIR"] = saved
+    tempfile.tempdir = None
 
 
 _checked: set[Path] = set()
@@ -116,8 +183,60 @@ def written_files_follow_their_schemas():
     run_module.write_outputs = real
 
 
+_listed: dict[str, tuple[int, tuple[str, ...], bool]] = {}  # folder -> (mtime, its folders, holds a learned domain)
+_SETTLED_NS = 2_000_000_000  # a folder changed this recently may change again within its mtime's granularity
+
+
+def learned_domains(root: Path, skip: Path | None = None) -> list[Path]:
+    """Every domain.learned.pddl under `root` but not under `skip`, as `root.rglob` finds them
+    (the session's temp folder, `own_temp_folder`, was /tmp's before), without listing again a
+    folder listed after an earlier test whose mtime has not moved since (a file created, renamed or
+    removed in it moves it; one changed in place is not a new run).  A folder that had changed
+    less than `_SETTLED_NS` before it was listed is listed again next time."""
+    now = time.time_ns()
+    found, stack = [], [str(root)]
+    while stack:
+        folder = stack.pop()
+        if skip is not None and folder == str(skip):
+            continue
+        try:
+            mtime = os.stat(folder).st_mtime_ns
+        except OSError:
+            _listed.pop(folder, None)
+            continue
+        entry = _listed.get(folder)
+        if entry is None or entry[0] != mtime:
+            subfolders, holds = [], False
+            try:
+                with os.scandir(folder) as it:
+                    for e in it:
+                        if e.is_dir(follow_symlinks=False):
+                            subfolders.append(e.path)
+                        elif e.name == "domain.learned.pddl":
+                            holds = True
+            except OSError:
+                continue
+            entry = (mtime, tuple(subfolders), holds)
+            if now - mtime > _SETTLED_NS:
+                _listed[folder] = entry
+            else:
+                _listed.pop(folder, None)
+        if entry[2]:
+            found.append(Path(folder, "domain.learned.pddl"))
+        stack.extend(entry[1])
+    return sorted(found)
+
+
+_planned: dict[bytes, frozenset[str]] = {}  # digest of a (domain, problem) pair -> its plan's actions
+_valid: set[bytes] = set()  # digests of domain texts and (domain, problem) pairs that passed the parsers
+
+
 @pytest.fixture(autouse=True)
-def learned_pddl_is_valid(tmp_path_factory):
+def learned_pddl_is_valid(tmp_path_factory, own_temp_folder):
+    """After each test, every run directory it left (under the session's temp folder) is checked
+    once.  Run directories of one scenario and seed hold the same texts, so the parsers and Fast
+    Downward see each distinct text once (remembered by digest); each directory's own
+    summary is still held to the plan."""
     yield
     problems, _schema_problems[:] = list(_schema_problems), []
     assert not problems, "written files their JSON Schema refuses:\n" + "\n".join(problems)
@@ -127,20 +246,29 @@ def learned_pddl_is_valid(tmp_path_factory):
     from cpsdsl.pddl.read import read_file
     from cpsdsl.pddl.validate import check_domain, check_problem
 
-    for domain in sorted(tmp_path_factory.getbasetemp().rglob("domain.learned.pddl")):
+    for domain in learned_domains(tmp_path_factory.getbasetemp(), skip=own_temp_folder):
         if domain in _checked or not domain.with_name("trace.jsonl").exists():
             continue
         _checked.add(domain)
         problem = domain.with_name("problem.learned.pddl")
-        parse_domain(domain)
-        d = read_file(domain)
-        check_domain(d)
+        domain_text = domain.read_text()
+        key = hashlib.sha256(domain_text.encode()).digest()
+        if key not in _valid:
+            parse_domain(domain)
+            check_domain(read_file(domain))
+            _valid.add(key)
         if problem.exists():
-            parse_problem(problem)
-            check_problem(read_file(problem), d)
+            problem_text = problem.read_text()
+            pair = hashlib.sha256(b"%s\0%s" % (domain_text.encode(), problem_text.encode())).digest()
+            if pair not in _valid:
+                parse_problem(problem)
+                check_problem(read_file(problem), read_file(domain))
+                _valid.add(pair)
             summary = domain.with_name("summary.json")
             if summary.exists() and json.loads(summary.read_text()).get("solved"):
-                steps = {s.name for s in plan(domain.read_text(), problem.read_text(), search="astar(lmcut())").steps}
+                if pair not in _planned:
+                    _planned[pair] = frozenset(s.name for s in plan(domain_text, problem_text, search="astar(lmcut())").steps)
+                steps = _planned[pair]
                 assert set(json.loads(summary.read_text())["success_actions"]) <= steps, (domain, steps)
 
 
@@ -154,8 +282,6 @@ def tier_is_kept(request):
     if kind == "physics":
         yield
         return
-    import subprocess
-
     import pybullet
 
     broken: list[str] = []

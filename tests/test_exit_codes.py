@@ -35,7 +35,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from conftest import ROOT
+from conftest import ROOT, main_in_process
 
 pytestmark = pytest.mark.integration
 
@@ -86,37 +86,6 @@ def scratch():
 
 def limited():
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_BYTES, MEMORY_BYTES))
-
-
-def main_in_process(args: list[str]) -> subprocess.CompletedProcess:
-    """`cpsdsl ARGS` through `cli.main` in this process, from the checkout, stdout and stderr
-    captured; an alarm ends a case that hangs."""
-    import contextlib
-    import io
-    import signal
-
-    from cpsdsl.cli import main
-
-    def hung(signum, frame):
-        raise TimeoutError(f"cpsdsl {' '.join(args)}: still running after {TIMEOUT_S} s")
-
-    out, err = io.StringIO(), io.StringIO()
-    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGALRM)}
-    signal.signal(signal.SIGALRM, hung)
-    signal.alarm(TIMEOUT_S)
-    try:
-        with contextlib.chdir(ROOT), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                code = main(args)
-            except SystemExit as e:  # argparse's usage errors
-                code = e.code
-    except TimeoutError as e:
-        pytest.fail(str(e))
-    finally:
-        signal.alarm(0)
-        for sig, handler in handlers.items():
-            signal.signal(sig, handler)
-    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
 
 
 def run_cli(args: list[str]) -> subprocess.CompletedProcess:

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from cpsdsl.lang import LangError, load
-from conftest import ROOT
+from conftest import ROOT, main_in_process
 
 pytestmark = pytest.mark.unit
 
@@ -1045,16 +1045,20 @@ def test_a_very_long_flat_conjunction_is_fine(folder):
     assert r.returncode == 0, r.stderr.decode()[-500:]
 
 
-@pytest.mark.integration
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
-def test_truncated_scenarios(folder, path):
+def test_truncated_scenarios(folder, path, monkeypatch):
+    """`cpsdsl check` through `cli.main` in-process (the command's exit codes in a process: the
+    tests above); a crash here is the exception itself."""
+    monkeypatch.delenv("CPSDSL_DEBUG", raising=False)  # the output a user sees
     text = path.read_text(encoding="utf-8")
     # cut before the goal (no goal, or a broken item) or inside the novelty's braces (no `}`):
     # never a valid file, so always exit 1
     start, goal, brace, end = text.index("scenario "), text.index("\ngoal "), text.index("{"), text.rindex("}")
     for cut in (start + (goal - start) // 2, goal + 8, (brace + end) // 2):
         Path(f"cut{cut}.cps").write_text(text[:cut], encoding="utf-8")
-        assert no_crash(Path(f"cut{cut}.cps"), folder).returncode == 1
+        r = main_in_process(["check", f"cut{cut}.cps"], cwd=folder, timeout_s=30)
+        assert "Traceback" not in r.stderr and "internal error" not in r.stderr, r.stderr[-2000:]
+        assert r.returncode == 1, (r.returncode, r.stderr[-2000:])
 
 
 @pytest.mark.parametrize("path", SHIPPED + [ROOT / "domains" / "kitchen.cpsd"], ids=lambda p: p.name)

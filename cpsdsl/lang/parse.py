@@ -54,26 +54,40 @@ def parse_text(text: str, file: str) -> tuple[ast.Module, list[Diagnostic]]:
     items: list = []
     pieces = split_items(text)
     for i, (start_line, chunk) in enumerate(pieces):
-        too_deep = _nesting_error(chunk, start_line, file)
-        if too_deep:
-            diags.append(too_deep)
-            continue
         try:
-            tree, used = _parse_at(chunk, start_line)
+            parsed = _item(chunk, start_line, file)
         except _Failed as f:
             diags.append(_syntax_diagnostic(f.error, f.text, file, pieces[i + 1] if i + 1 < len(pieces) else None))
             continue
-        try:
-            items.extend(ToAst(file).transform(tree).children)
-        except RecursionError:
-            diags.append(Diagnostic(file, start_line, 1, "this item is nested too deeply",
-                                    hint=f"cpsdsl accepts at most {MAX_NESTING} levels of nesting"))
-        except lark.exceptions.VisitError as e:
-            if isinstance(e.orig_exc, _Refused):
-                diags.append(e.orig_exc.diagnostic)
-            else:
-                raise
+        if isinstance(parsed, Diagnostic):
+            diags.append(parsed)
+        else:
+            items.extend(parsed)
     return ast.Module(file, tuple(items)), diags
+
+
+@lru_cache(maxsize=4096)
+def _item(chunk: str, start_line: int, file: str) -> tuple | Diagnostic:
+    """One top-level item's AST nodes, or the diagnostic that refuses it; `_Failed` on a syntax error.
+
+    Memoised (the nodes are frozen): a file is loaded again and again with most of its items
+    unchanged (every scenario that uses `kitchen` parses kitchen.cpsd; an editor's buffer, a
+    checker run on each keystroke), and an item's nodes depend only on its text, first line and
+    file.  A syntax error is not remembered (lru_cache keeps no exception): its diagnostic looks
+    at the item after it."""
+    too_deep = _nesting_error(chunk, start_line, file)
+    if too_deep:
+        return too_deep
+    tree, _ = _parse_at(chunk, start_line)
+    try:
+        return tuple(ToAst(file).transform(tree).children)
+    except RecursionError:
+        return Diagnostic(file, start_line, 1, "this item is nested too deeply",
+                          hint=f"cpsdsl accepts at most {MAX_NESTING} levels of nesting")
+    except lark.exceptions.VisitError as e:
+        if isinstance(e.orig_exc, _Refused):
+            return e.orig_exc.diagnostic
+        raise
 
 
 class _Failed(Exception):
