@@ -46,30 +46,44 @@ def bodies(draw):
     return Body((x, y, z), (x - sx / 2, y - sy / 2, z - sz / 2), (x + sx / 2, y + sy / 2, z + sz / 2))
 
 
+# The strategies a snapshot draws from, built once (one built anew at every draw was most of the
+# property's time: hypothesis validates each new strategy).
+_BODY = bodies()
+_NAME = st.sampled_from(NAMES)
+_OTHERS = list(NAMES) + ["table", "floor", "robot"]
+_PAIR = st.tuples(_NAME, st.sampled_from(_OTHERS))
+_PRESENT, _VISIBLE = st.lists(_NAME, min_size=1, unique=True), st.lists(_NAME, unique=True)
+_GAP = st.sampled_from((-0.006, -0.005, -0.004, 0.0, 0.004))
+_CONTACTS, _SUPPORTS = st.lists(_PAIR, max_size=6), st.lists(_PAIR, max_size=4)
+_START = st.tuples(coord, coord, height)
+_TABLE_TOP = grid_or_float(0.0, 1.0)
+_SHAPE, _COLOR = st.sampled_from(sorted(catalog.SHAPES)), st.sampled_from(sorted(catalog.COLORS))
+_TYPE = st.sampled_from(("item", "lid"))
+_FLIP = st.booleans()
+
+
 @st.composite
 def snapshots(draw):
-    present = draw(st.lists(st.sampled_from(NAMES), min_size=1, unique=True))
-    bs = {n: draw(bodies()) for n in present}
-    if len(present) > 1 and draw(st.booleans()):  # a stack: one body's bottom at the other's top, give or take
+    present = draw(_PRESENT)
+    bs = {n: draw(_BODY) for n in present}
+    if len(present) > 1 and draw(_FLIP):  # a stack: one body's bottom at the other's top, give or take
         a, b = present[:2]
         d = (bs[b].pos[0] - bs[a].pos[0], bs[b].pos[1] - bs[a].pos[1],
-             bs[b].hi[2] - bs[a].lo[2] + draw(st.sampled_from((-0.006, -0.005, -0.004, 0.0, 0.004))))
+             bs[b].hi[2] - bs[a].lo[2] + draw(_GAP))
         bs[a] = Body(*(tuple(v + dv for v, dv in zip(p, d)) for p in (bs[a].pos, bs[a].lo, bs[a].hi)))
-    others = list(NAMES) + ["table", "floor", "robot"]
-    pairs = draw(st.lists(st.tuples(st.sampled_from(NAMES), st.sampled_from(others)), max_size=6))
+    pairs = draw(_CONTACTS)
     return Snapshot(
         bodies=bs,
         contacts=frozenset(frozenset(p) for p in pairs),
-        supports=frozenset(draw(st.lists(st.tuples(st.sampled_from(NAMES), st.sampled_from(others)), max_size=4))),
+        supports=frozenset(draw(_SUPPORTS)),
         joints={},
-        visible=frozenset(draw(st.lists(st.sampled_from(NAMES), unique=True))),
-        start={n: draw(st.tuples(coord, coord, height)) for n in present if draw(st.booleans())},
+        visible=frozenset(draw(_VISIBLE)),
+        start={n: draw(_START) for n in present if draw(_FLIP)},
         robot_base=(draw(coord), draw(coord)),
-        table_top=draw(grid_or_float(0.0, 1.0)),
+        table_top=draw(_TABLE_TOP),
         locations={"l1": (draw(coord), draw(coord))},
         regions={"r1": tuple(sorted((draw(coord), draw(coord)))) + tuple(sorted((draw(coord), draw(coord))))},
-        looks={n: Look(draw(st.sampled_from(sorted(catalog.SHAPES))), draw(st.sampled_from(sorted(catalog.COLORS))),
-                       draw(st.sampled_from(("item", "lid")))) for n in present if draw(st.booleans())},
+        looks={n: Look(draw(_SHAPE), draw(_COLOR), draw(_TYPE)) for n in present if draw(_FLIP)},
     )
 
 
@@ -86,13 +100,16 @@ KIND_VALUES = {
 }
 
 
+_SNAPSHOT = snapshots()
+
+
 @settings(max_examples=400, deadline=None)
 @given(data=st.data())
 def test_every_relation_margin_is_non_negative_exactly_when_it_holds(data):
-    snap = data.draw(snapshots())
+    snap = data.draw(_SNAPSHOT)
     for name, r in sorted(RELATIONS.items()):
         args = [data.draw(KIND_VALUES[k]) for k in r.args]
-        if len(snap.bodies) > 1 and r.args[:2] == ("entity", "entity") and data.draw(st.booleans()):
+        if len(snap.bodies) > 1 and r.args[:2] == ("entity", "entity") and data.draw(_FLIP):
             args[:2] = sorted(snap.bodies)[:2]  # the stacked pair, in its order
         body = snap.bodies.get(args[0])
         if body is None:

@@ -7,6 +7,7 @@ import subprocess
 import sys
 import time
 from dataclasses import replace
+from functools import lru_cache
 from pathlib import Path
 
 import pytest
@@ -389,11 +390,13 @@ TYPES = (("t0", "object"), ("t1", "t0"), ("t2", "object"))
 PREDICATES = (("p", ()), ("q", (("?a", "t0"),)), ("r", (("?a", "t1"), ("?b", "t2"))))
 
 
-@st.composite
-def formulas(draw, scope, depth=0):
-    """Preconditions over the fixed predicates, arguments drawn from variables in scope and constant k."""
+@lru_cache(maxsize=None)
+def formulas(scope: frozenset[str], depth: int = 0) -> st.SearchStrategy:
+    """Preconditions over the fixed predicates, arguments drawn from variables in scope and constant k.
+    One strategy per (scope, depth), built once: a strategy built anew at every draw cost most of
+    the test's time (hypothesis validates each new one)."""
     terms = st.sampled_from(sorted(scope) + ["k"])
-    atom = st.sampled_from(PREDICATES).flatmap(lambda p: st.tuples(*[terms] * len(p[1])).map(lambda args, p=p: ir.Atom(p[0], args)))
+    atom = st.one_of([st.tuples(*[terms] * len(p[1])).map(lambda args, p=p: ir.Atom(p[0], args)) for p in PREDICATES])
     choices = [atom, st.tuples(terms, terms).map(lambda t: ir.Eq(*t))]
     if depth < 3:
         sub = formulas(scope, depth + 1)
@@ -407,15 +410,15 @@ def formulas(draw, scope, depth=0):
                 lambda t, var=var: getattr(ir, t[0])(((var, "t0"),), t[1])
             ),
         ]
-    return draw(st.one_of(choices))
+    return st.one_of(choices)
 
 
-@st.composite
-def effects(draw, scope):
+@lru_cache(maxsize=None)
+def effects(scope: frozenset[str]) -> st.SearchStrategy:
     literals = formulas(scope, depth=3).filter(lambda f: isinstance(f, ir.Atom))
     literal = st.one_of(literals, literals.map(ir.Not))
-    items = draw(st.lists(st.one_of(literal, st.tuples(formulas(scope, 2), literal).map(lambda t: ir.When(*t))), min_size=1, max_size=4))
-    return ir.And(tuple(items))
+    items = st.lists(st.one_of(literal, st.tuples(formulas(scope, 2), literal).map(lambda t: ir.When(*t))), min_size=1, max_size=4)
+    return items.map(lambda xs: ir.And(tuple(xs)))
 
 
 @st.composite
@@ -423,7 +426,7 @@ def domains(draw):
     actions = []
     for i in range(draw(st.integers(1, 3))):
         params = tuple((v, draw(st.sampled_from([t for t, _ in TYPES]))) for v in VARS[: draw(st.integers(0, 3))])
-        scope = {v for v, _ in params}
+        scope = frozenset(v for v, _ in params)
         actions.append(ir.ActionIR(f"act{i}", params, draw(st.none() | formulas(scope)), draw(effects(scope)), comment=draw(st.sampled_from([(), ("learned: parent=act0",)]))))
     d = ir.DomainIR("gen", (), TYPES, (("k", "t0"),), PREDICATES, (), tuple(actions), comment=("generated",))
     return replace(d, requirements=ir.requirements(d))
