@@ -129,12 +129,15 @@ def folder(tmp_path, monkeypatch):
 @pytest.fixture(scope="session", autouse=True)
 def own_temp_folder(tmp_path_factory):
     """The session's temporary files (Fast Downward's scratch folders, a world's saved state, a
-    child process's) go to a folder of the session's own, so a test that counts what is left in
-    the temp folder (tests/test_pool.py) sees only its own: with pytest-xdist each worker has one,
-    and other programs on the machine write to /tmp too."""
+    child process's, a Ray cluster's) go to a folder of the session's own in the temp folder, so
+    a test that counts what is left there (tests/test_pool.py) sees only its own: with
+    pytest-xdist each worker has one, and other programs on the machine write to /tmp too.  A
+    short path, not under pytest's: Ray's socket paths under it must stay within 107 bytes."""
+    import shutil
     import tempfile
 
-    folder = tmp_path_factory.mktemp("TMPDIR", numbered=False)
+    tmp_path_factory.getbasetemp()  # pytest's own folder stays where it was, in /tmp
+    folder = Path(tempfile.mkdtemp(prefix="cpsdsl-tests-"))
     saved = os.environ.get("TMPDIR")
     os.environ["TMPDIR"], tempfile.tempdir = str(folder), None
     yield folder
@@ -143,6 +146,7 @@ def own_temp_folder(tmp_path_factory):
     else:
         os.environ["TMPDIR"] = saved
     tempfile.tempdir = None
+    shutil.rmtree(folder, ignore_errors=True)
 
 
 _checked: set[Path] = set()
@@ -187,9 +191,8 @@ _listed: dict[str, tuple[int, tuple[str, ...], bool]] = {}  # folder -> (mtime, 
 _SETTLED_NS = 2_000_000_000  # a folder changed this recently may change again within its mtime's granularity
 
 
-def learned_domains(root: Path, skip: Path | None = None) -> list[Path]:
-    """Every domain.learned.pddl under `root` but not under `skip`, as `root.rglob` finds them
-    (the session's temp folder, `own_temp_folder`, was /tmp's before), without listing again a
+def learned_domains(root: Path) -> list[Path]:
+    """Every domain.learned.pddl under `root`, as `root.rglob` finds them, without listing again a
     folder listed after an earlier test whose mtime has not moved since (a file created, renamed or
     removed in it moves it; one changed in place is not a new run).  A folder that had changed
     less than `_SETTLED_NS` before it was listed is listed again next time."""
@@ -197,8 +200,6 @@ def learned_domains(root: Path, skip: Path | None = None) -> list[Path]:
     found, stack = [], [str(root)]
     while stack:
         folder = stack.pop()
-        if skip is not None and folder == str(skip):
-            continue
         try:
             mtime = os.stat(folder).st_mtime_ns
         except OSError:
@@ -232,7 +233,7 @@ _valid: set[bytes] = set()  # digests of domain texts and (domain, problem) pair
 
 
 @pytest.fixture(autouse=True)
-def learned_pddl_is_valid(tmp_path_factory, own_temp_folder):
+def learned_pddl_is_valid(tmp_path_factory):
     """After each test, every run directory it left (under the session's temp folder) is checked
     once.  Run directories of one scenario and seed hold the same texts, so the parsers and Fast
     Downward see each distinct text once (remembered by digest); each directory's own
@@ -246,7 +247,7 @@ def learned_pddl_is_valid(tmp_path_factory, own_temp_folder):
     from cpsdsl.pddl.read import read_file
     from cpsdsl.pddl.validate import check_domain, check_problem
 
-    for domain in learned_domains(tmp_path_factory.getbasetemp(), skip=own_temp_folder):
+    for domain in learned_domains(tmp_path_factory.getbasetemp()):
         if domain in _checked or not domain.with_name("trace.jsonl").exists():
             continue
         _checked.add(domain)

@@ -12,6 +12,7 @@ import dataclasses
 import re
 import shutil
 import stat
+from functools import lru_cache
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -44,8 +45,16 @@ def plain(x):
     return x
 
 
-def fmt(text: str, name: str = "x.cps") -> str:
+@lru_cache(maxsize=1024)
+def _formatted(text: str, name: str) -> tuple[str | None, tuple]:
+    """`format_text`, once per text: each shipped-file case formats every shipped file (the
+    modules its scenario uses among them), the same texts in every case."""
     out, diags = format_text(text, name)
+    return out, tuple(diags)
+
+
+def fmt(text: str, name: str = "x.cps") -> str:
+    out, diags = _formatted(text, name)
     assert not diags, diags
     return out
 

@@ -31,7 +31,7 @@ from cpsdsl.model import Fact
 from cpsdsl.pddl import planner
 from cpsdsl.pddl.compile import compile_model, domain_ir, initial_facts
 from cpsdsl.pddl.planner import PlannerError, plan
-from conftest import ROOT
+from conftest import ROOT, main_in_process
 
 pytestmark = pytest.mark.unit
 
@@ -75,13 +75,12 @@ def test_golden_domain_and_problems(name):
     assert domain_o == domain
 
 
-@pytest.mark.integration
 def test_the_cli_writes_the_golden_bytes(tmp_path):
+    """Through `cli.main` in-process (`compile` in a process: the test below)."""
     for name in NAMES:
         for flags, problem in (([], "problem.pddl"), (["--original"], "problem.original.pddl")):
             out = tmp_path / name / (flags[0][2:] if flags else "default")
-            r = subprocess.run([sys.executable, "-m", "cpsdsl", "compile", str(ROOT / "scenarios" / f"{name}.cps"),
-                                "--out", str(out), *flags], capture_output=True, text=True, timeout=60)
+            r = main_in_process(["compile", str(ROOT / "scenarios" / f"{name}.cps"), "--out", str(out), *flags])
             assert r.returncode == 0, r.stderr
             assert (out / "domain.pddl").read_bytes() == (GOLDEN / name / "domain.pddl").read_bytes()
             assert (out / "problem.pddl").read_bytes() == (GOLDEN / name / problem).read_bytes()
@@ -353,13 +352,11 @@ def test_plan_file_parsing():
 # ---- --dump shows each stage ----------------------------------------------------------------------
 
 
-@pytest.mark.integration
 def test_dump_stages():
     import yaml
 
     def dump(stage):
-        r = subprocess.run([sys.executable, "-m", "cpsdsl", "compile", "scenarios/heavy_cover.cps",
-                            "--dump", stage], capture_output=True, text=True, timeout=60, cwd=ROOT)
+        r = main_in_process(["compile", "scenarios/heavy_cover.cps", "--dump", stage])
         assert r.returncode == 0, r.stderr
         return r.stdout
 
