@@ -277,8 +277,13 @@ def test_a_variant_is_tried_where_it_was_found_and_learns_where_it_applies(tmp_p
     assert reused["solved"] and reused["noe"] == 0
     # the paper's cost-only knowledge cannot say where the variant applies (issue 22: the lessons
     # of cps/lessons.py, written for every strategy by default, can; tests/test_knowledge_meaning.py)
+    # it throws the short block off once; the failure then limits the kept variant there (a learned
+    # action that fails in a later world, cps/lessons.limit) and the parent pushes the short block
     go("informed-no-context", tmp_path / "costs-only", form="costs")
-    assert not go("informed", tmp_path / "reuse-blind", tmp_path / "costs-only")["solved"]
+    blind = go("informed", tmp_path / "reuse-blind", tmp_path / "costs-only")
+    assert blind["solved"] and blind["noe"] == 1 and blind["failures"] == ["push_movement_magnitude_0_2033"]
+    assert [r["because"] for r in records(tmp_path / "reuse-blind", "revised")] == \
+        ["failed here: push_movement_magnitude_0_2033(short, loc_a)"]
 
 
 def test_a_probe_tries_the_furthest_grid_value_and_the_grid_does_not_repeat_it():
