@@ -125,11 +125,13 @@ def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,
     from .pddl import diff as pddl_diff
     from .pddl.read import PDDLError
     from .rundir.layout import domains_to_compare
+    from .rundir.read import learned_meanings
 
     paths = (str, Path)
     if isinstance(a, paths) and (b is None or isinstance(b, paths)):
         try:
-            return pddl_diff.compare(*domains_to_compare(str(a), None if b is None else str(b)))
+            path_a, path_b = domains_to_compare(str(a), None if b is None else str(b))
+            return pddl_diff.compare(path_a, path_b, (learned_meanings(path_a.parent), learned_meanings(path_b.parent)))
         except pddl_diff.Trouble as e:
             raise InputError(str(e)) from None
         except PDDLError as e:
@@ -137,7 +139,7 @@ def diff(a: str | Path | PDDLFile | ir.DomainIR | ir.ProblemIR,
     parsed: list[tuple[ir.DomainIR | ir.ProblemIR, str]] = []
     meanings: list[dict[str, str]] = []  # a run's file says what its learned predicates mean
     for given, label in ((a, "a"), (b, "b")):
-        meanings.append(pddl_diff.meanings(Path(given.path).parent) if isinstance(given, PDDLFile) else {})
+        meanings.append(learned_meanings(Path(given.path).parent) if isinstance(given, PDDLFile) else {})
         if isinstance(given, PDDLFile):
             label = str(given.path)
             given = given.ir

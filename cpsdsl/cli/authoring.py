@@ -252,12 +252,14 @@ def diff_command(a: str, b: str | None, fmt: str = "human", stat: bool = False, 
     from ..pddl.diff import Trouble, as_json, compare, human_lines, stat_lines, unified_lines
     from ..pddl.read import PDDLError
     from ..rundir.layout import domains_to_compare
+    from ..rundir.read import learned_meanings
 
     if fmt not in ("human", "unified", "json"):
         print(f"cpsdsl diff: error: unknown format `{fmt}` (human, unified or json)", file=sys.stderr)
         return 2
     try:
-        report = compare(*domains_to_compare(a, b))
+        path_a, path_b = domains_to_compare(a, b)
+        report = compare(path_a, path_b, (learned_meanings(path_a.parent), learned_meanings(path_b.parent)))
     except (InputError, PDDLError, Trouble) as e:
         return _unread("diff", e)
     console = Console(file=sys.stdout, force_terminal=color, no_color=color is False, highlight=False, soft_wrap=True)

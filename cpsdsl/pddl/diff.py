@@ -27,9 +27,6 @@ from typing import Any
 
 from rich.text import Text
 
-from ..diagnostics import inert
-from ..io import read_input
-from ..rundir.layout import LEARNED_MODULE, LESSONS
 from ..provenance import COMMENT_PREFIX, PREDICATE_PREFIX, format_value, named_after, parse_comment, typed
 from . import ir
 from .render import render_domain, render_problem
@@ -416,53 +413,22 @@ def load(path: Path) -> ir.DomainIR | ir.ProblemIR:
         raise Trouble(f"{path}: {e.strerror}") from None
 
 
-def compare(path_a: Path, path_b: Path) -> Report:
+def compare(path_a: Path, path_b: Path, meanings: tuple[dict[str, str], dict[str, str]] = ({}, {})) -> Report:
     """The report of two PDDL files, both domains or both problems (a run directory's files:
-    `rundir.layout.domains_to_compare`)."""
+    `rundir.layout.domains_to_compare`), with what each side's learned predicates mean
+    (`rundir.read.learned_meanings` of the folder each lies in)."""
     x, y = load(path_a), load(path_b)
     if isinstance(x, ir.DomainIR) and isinstance(y, ir.DomainIR):
-        return with_meanings(compare_domains(x, y, str(path_a), str(path_b)), x, y,
-                             meanings(path_a.parent), meanings(path_b.parent))
+        return with_meanings(compare_domains(x, y, str(path_a), str(path_b)), x, y, *meanings)
     if isinstance(x, ir.ProblemIR) and isinstance(y, ir.ProblemIR):
         return compare_problems(x, y, str(path_a), str(path_b))
     kinds = {ir.DomainIR: "a domain", ir.ProblemIR: "a problem"}
     raise Trouble(f"{path_a} is {kinds[type(x)]} and {path_b} is {kinds[type(y)]}; compare two domains or two problems")
 
 
-MAX_LESSONS_BYTES = 64 * 2**20  # as cps.lessons reads lessons.json
-
-
-def meanings(run: Path) -> dict[str, str]:
-    """What each learned predicate of the run directory `run` means (none elsewhere): its
-    grounding in the scenario language, as learned.cpsd declares it (read by the language's
-    checker), and the objects it holds of by name (lessons.json); a file that does not read
-    says so in place of the meaning."""
-    out: dict[str, str] = {}
-    module, evidence = run / LEARNED_MODULE, run / LESSONS
-    if module.is_file():
-        from ..lang import LangError, load as load_module  # only here: reading PDDL loads no scenario language
-
-        try:
-            text = module.read_text(encoding="utf-8").splitlines()
-            for p in load_module(str(module), (str(run),)).predicates:
-                if p.span is not None and Path(p.span.file).resolve() == module.resolve():
-                    out[p.name] = text[p.span.line - 1].strip().removeprefix("predicate ").split(":=", 1)[1].strip()
-        except (LangError, OSError, UnicodeDecodeError, IndexError) as e:
-            return {"": f"{module} does not read: {' '.join(str(e).split())[:200]}"}
-    if evidence.is_file():
-        try:
-            facts = json.loads(read_input(evidence, MAX_LESSONS_BYTES).decode("utf-8")).get("facts", {})
-            for name, args in sorted(facts.items()):
-                objects = ", ".join("(" + " ".join(map(str, a)) + ")" if len(a) > 1 else str(a[0]) for a in args)
-                out[name] = f"{out[name]}, or by name: {objects}" if name in out else f"by name: {objects}"
-        except (ValueError, OSError, AttributeError, TypeError, IndexError) as e:
-            out[""] = f"{evidence} does not read: {' '.join(str(e).split())[:200]}"
-    return out
-
-
 def with_meanings(report: Report, a: ir.DomainIR, b: ir.DomainIR, mean_a: dict[str, str],
                   mean_b: dict[str, str]) -> Report:
-    """The lessons of `report` with each learned predicate's meaning beside it (`meanings`):
+    """The lessons of `report` with each learned predicate's meaning beside it (`rundir.read.learned_meanings`):
     an added one's from the second run, a removed one's from the first, and a predicate of
     both whose meaning was revised as a change."""
     def meaning(entry: Entry) -> Entry:

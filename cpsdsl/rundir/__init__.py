@@ -14,11 +14,11 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from .read import (FIELDS, FORMAT, OPTIONAL, TYPES, Clip, Event, PDDLFile, RunDir, read_controllers,
-                       read_events, read_media, read_run)
+    from .read import (FIELDS, FORMAT, OPTIONAL, TYPES, Clip, Event, PDDLFile, RunDir, learned_meanings,
+                       read_controllers, read_events, read_media, read_run)
 
-__all__ = ["FIELDS", "FORMAT", "OPTIONAL", "TYPES", "Clip", "Event", "PDDLFile", "RunDir", "read_controllers",
-           "read_events", "read_media", "read_run"]
+__all__ = ["FIELDS", "FORMAT", "OPTIONAL", "TYPES", "Clip", "Event", "PDDLFile", "RunDir", "learned_meanings",
+           "read_controllers", "read_events", "read_media", "read_run"]
 
 
 def __getattr__(name: str) -> Any:

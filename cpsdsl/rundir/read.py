@@ -21,12 +21,13 @@ from typing import Any, Callable, Generic, TypeVar
 from ..diagnostics import InputError
 from ..events import TRACED, Event, record_fields
 from ..io import MAX_RECORDS_BYTES, MAX_SOURCE_BYTES, MAX_YAML_BYTES, load_yaml, read_input
-from .layout import CONTROLLERS, DOMAIN, FORMAT, LEARNED_DOMAIN, MEDIA_FORMAT, MEDIA_INDEX, RUN_FILES, SCENARIO, SUMMARY, TRACE
+from .layout import (CONTROLLERS, DOMAIN, FORMAT, LEARNED_DOMAIN, LEARNED_MODULE, LESSONS, MEDIA_FORMAT, MEDIA_INDEX,
+                     RUN_FILES, SCENARIO, SUMMARY, TRACE)
 from ..pddl import ir as pddl_ir  # the IR's classes only (no parser): PDDLFile's hints resolve
 from ..provenance import typed
 
-__all__ = ["FIELDS", "FORMAT", "OPTIONAL", "TYPES", "Clip", "Event", "PDDLFile", "RunDir", "read_controllers",
-           "read_events", "read_media", "read_run"]
+__all__ = ["FIELDS", "FORMAT", "OPTIONAL", "TYPES", "Clip", "Event", "PDDLFile", "RunDir", "learned_meanings",
+           "read_controllers", "read_events", "read_media", "read_run"]
 
 
 # ---- what each file holds ------------------------------------------------------------------------
@@ -330,3 +331,34 @@ def read_controllers(path: Path) -> dict:
     if not isinstance(doc, dict) or not isinstance(doc.get("controllers"), dict):
         raise InputError(f"{path}: expected a mapping `controllers:` of action name -> controller entry")
     return doc["controllers"]
+
+
+MAX_LESSONS_BYTES = 64 * 2**20  # as cps.lessons reads lessons.json
+
+
+def learned_meanings(run: Path) -> dict[str, str]:
+    """What each learned predicate of the run directory `run` means (none elsewhere): its
+    grounding in the scenario language, as learned.cpsd declares it (read by the language's
+    checker), and the objects it holds of by name (lessons.json); a file that does not read
+    says so in place of the meaning."""
+    out: dict[str, str] = {}
+    module, evidence = run / LEARNED_MODULE, run / LESSONS
+    if module.is_file():
+        from ..lang import LangError, load as load_module  # only here: reading a run loads no scenario language
+
+        try:
+            text = module.read_text(encoding="utf-8").splitlines()
+            for p in load_module(str(module), (str(run),)).predicates:
+                if p.span is not None and Path(p.span.file).resolve() == module.resolve():
+                    out[p.name] = text[p.span.line - 1].strip().removeprefix("predicate ").split(":=", 1)[1].strip()
+        except (LangError, OSError, UnicodeDecodeError, IndexError) as e:
+            return {"": f"{module} does not read: {' '.join(str(e).split())[:200]}"}
+    if evidence.is_file():
+        try:
+            facts = json.loads(read_input(evidence, MAX_LESSONS_BYTES).decode("utf-8")).get("facts", {})
+            for name, args in sorted(facts.items()):
+                objects = ", ".join("(" + " ".join(map(str, a)) + ")" if len(a) > 1 else str(a[0]) for a in args)
+                out[name] = f"{out[name]}, or by name: {objects}" if name in out else f"by name: {objects}"
+        except (ValueError, OSError, AttributeError, TypeError, IndexError) as e:
+            out[""] = f"{evidence} does not read: {' '.join(str(e).split())[:200]}"
+    return out
