@@ -272,13 +272,8 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
         d.write_text(domain)
         p.write_text(problem)
         build = _components(script) if "(" in search else None
-        if "(" in search:
-            cmd = [sys.executable, str(script), "--plan-file", "sas_plan", str(d), str(p), "--search", search]
-        else:  # portfolios need a time limit to divide among their searches
-            cmd = [sys.executable, str(script), "--alias", search, "--overall-time-limit",
-                   f"{max(1, math.ceil(timeout_s))}s", "--plan-file", "sas_plan", str(d), str(p)]
         try:  # an alias (a portfolio, an anytime search), or a build laid out otherwise: the driver
-            proc = (_run(cmd, tmp, timeout_s) if build is None
+            proc = (_run(_driver_command(script, d, p, search, timeout_s), tmp, timeout_s) if build is None
                     else _translate_and_search(build, str(d), str(p), search, tmp, timeout_s))
         except subprocess.TimeoutExpired:
             raise PlannerError("timeout", f"Fast Downward found no plan within {timeout_s:g} s") from None
@@ -294,6 +289,15 @@ def plan(domain: str, problem: str, search: str = DEFAULT_SEARCH, timeout_s: flo
             raise PlannerError("error", f"Fast Downward failed (exit {proc.returncode}): {_fd_reason(proc)}")
         steps, cost = parse_plan(plans[-1].read_text())
     return Plan(steps, cost, wall)
+
+
+def _driver_command(script: Path, domain: Path, problem: Path, search: str, timeout_s: float) -> list[str]:
+    """Fast Downward's driver on the two files, for a search string or an alias (a portfolio
+    needs a time limit to divide among its searches)."""
+    if "(" in search:
+        return [sys.executable, str(script), "--plan-file", "sas_plan", str(domain), str(problem), "--search", search]
+    return [sys.executable, str(script), "--alias", search, "--overall-time-limit",
+            f"{max(1, math.ceil(timeout_s))}s", "--plan-file", "sas_plan", str(domain), str(problem)]
 
 
 def _components(script: Path) -> Path | None:
