@@ -432,3 +432,18 @@ def test_a_figure_is_written_whole_over_whatever_held_its_name(capsys, tmp_path,
     assert code == 0, err
     assert figure.is_file() and figure.read_bytes().startswith(b"\x89PNG")
     assert not [p for p in folder.iterdir() if p.name.startswith(".")]
+
+
+@pytest.mark.unit
+def test_a_runs_learned_module_too_large_or_a_fifo_is_said_not_read_by_diff(tmp_path):
+    """What a run's learned predicates mean (`cpsdsl diff`) is read from learned.cpsd with the cap
+    every source has: a sparse 2 MiB file is refused in place of the meaning, a FIFO never opened."""
+    from cpsdsl.rundir.read import learned_meanings
+
+    with open(tmp_path / "learned.cpsd", "wb") as f:
+        f.truncate(2 * 2**20)
+    (said,) = learned_meanings(tmp_path).values()
+    assert "does not read" in said and "larger than the 1 MiB" in said, said
+    (tmp_path / "learned.cpsd").unlink()
+    with fifo_at(tmp_path / "learned.cpsd"):
+        assert learned_meanings(tmp_path) == {}

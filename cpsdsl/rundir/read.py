@@ -347,7 +347,7 @@ def learned_meanings(run: Path) -> dict[str, str]:
         from ..lang import LangError, load as load_module  # only here: reading a run loads no scenario language
 
         try:
-            text = module.read_text(encoding="utf-8").splitlines()
+            text = read_input(module, MAX_SOURCE_BYTES).decode("utf-8").splitlines()  # capped, as every source
             for p in load_module(str(module), (str(run),)).predicates:
                 if p.span is not None and Path(p.span.file).resolve() == module.resolve():
                     out[p.name] = text[p.span.line - 1].strip().removeprefix("predicate ").split(":=", 1)[1].strip()
