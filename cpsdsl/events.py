@@ -87,8 +87,14 @@ class Event:
 
 
 def record_fields(kind: type[Event]) -> tuple[dataclasses.Field, ...]:
-    """The fields a kind writes to the trace (not `line` and `raw`)."""
-    return tuple(f for f in dataclasses.fields(kind) if f.name not in ("line", "raw"))
+    """The fields a kind writes to the trace (not `line` and `raw`); worked out once per kind,
+    since every record written and every field read back asks."""
+    if kind not in _RECORD_FIELDS:
+        _RECORD_FIELDS[kind] = tuple(f for f in dataclasses.fields(kind) if f.name not in ("line", "raw"))
+    return _RECORD_FIELDS[kind]
+
+
+_RECORD_FIELDS: dict[type[Event], tuple[dataclasses.Field, ...]] = {}
 
 
 @dataclass(frozen=True, kw_only=True)
