@@ -232,13 +232,23 @@ def test_a_check_stopped_while_measuring_leaves_no_asset_folder(folder, tmp_path
     tmp = tmp_path_factory.mktemp("tmp")
     (folder / "w.obj").write_text(CUBE)
     path = scenario(folder, 'entity w : item asset("w.obj") at loc_a')
-    proc = subprocess.Popen([sys.executable, "-m", "cpsdsl", "check", str(path)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(tmp)},
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # as from a terminal
-    # the child is measuring (it takes a second to start PyBullet); a killed check waits for it to start
-    while not _leftovers(tmp) or sig == signal.SIGKILL and not list(tmp.glob("cpsdsl-asset-*/as-is.urdf")):
-        assert proc.poll() is None, proc.communicate()
-        time.sleep(0.002)
+    def measuring() -> bool:
+        # the child is measuring (it takes a second to start PyBullet); a killed check waits for it to start
+        return bool(_leftovers(tmp)) and (sig != signal.SIGKILL or bool(list(tmp.glob("cpsdsl-asset-*/as-is.urdf"))))
+
+    for _ in range(5):  # a check that measured and ended between two looks is started again: not yet the case
+        proc = subprocess.Popen([sys.executable, "-m", "cpsdsl", "check", str(path)], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True,
+                                env={**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(tmp)},
+                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # as from a terminal
+        while not measuring() and proc.poll() is None:
+            time.sleep(0.002)
+        if measuring() and proc.poll() is None:
+            break
+        out = proc.communicate()
+        assert proc.returncode == 0 and _leftovers(tmp) == [], out  # it ended on its own, and clean
+    else:
+        pytest.fail("the check was never caught while measuring in 5 tries")
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == code and (said is None or err.strip().endswith(f"cpsdsl: {said}")), err
