@@ -36,21 +36,23 @@ class AEP:
     probe: bool = False  # one value only, the one furthest from the current setting (before the grid)
     motion: int = 0  # a motion search (`motion_search`): its seed; a value sets every parameter of `params`
     goal: tuple[str, ...] = ()  # a motion search's target: the failing action's missing effects
+    array: bool = False  # an orthogonal array over the Δn grid: a value sets every parameter of `params`
+    held: tuple = ()  # a motion search after flat margins: the margins round 1 held (it ends unless one moves)
 
     @property
     def many(self) -> bool:
         """A value is a tuple, one per parameter of the focus."""
-        return self.joint or bool(self.motion)
+        return self.joint or self.array or bool(self.motion)
 
     @property
     def key(self) -> tuple:
         """What an incubation babbles at most once."""
-        return self.action, self.args, self.params, self.sweep, self.joint, self.probe, self.motion
+        return self.action, self.args, self.params, self.sweep, self.joint, self.probe, self.motion, self.array
 
     @property
     def focus(self) -> tuple[str, ...]:
-        """The parameters this AEP sets: the last one, or the last two searched jointly."""
-        return self.params if self.motion else self.params[-2:] if self.joint else self.params[-1:]
+        """The parameters this AEP sets: the last one, the last two searched jointly, or all of them."""
+        return self.params if self.motion or self.array else self.params[-2:] if self.joint else self.params[-1:]
 
     @property
     def target(self) -> tuple:
@@ -59,7 +61,8 @@ class AEP:
 
     def __str__(self) -> str:
         return (f"{self.action}({', '.join(self.args)})[{'×'.join(self.focus)}]"
-                + (f"#{self.sweep}" if self.sweep else "") + ("#probe" if self.probe else ""))
+                + (f"#{self.sweep}" if self.sweep else "") + ("#probe" if self.probe else "")
+                + ("#array" if self.array else ""))
 
 
 @dataclass(frozen=True)
@@ -319,6 +322,38 @@ def lift_effects(k: KAction, args: tuple[str, ...], expected: tuple[Literal, ...
 
 def _key(f: Fact):
     return (f.predicate, f.args)
+
+
+# --------------------------------------------------------------------------
+# Margins: did anything move a missing effect toward true?
+
+FLAT_TOL = 1e-3  # margins (m, rad, fractions) closer than this are "unchanged": 1 mm, 0.06 degrees
+FLAT_SHARE = 0.1  # progress under this share of the way to true is "moved a little, then held"
+
+
+def held_margins(outcomes: list, n: int, reference: tuple = ()) -> tuple | None:
+    """The margins every one of `outcomes` held, effect by effect (None where nothing measures an
+    effect), or None when some outcome moved one of the `n` missing effects toward true.
+
+    Relative, not absolute: an outcome moved effect i when its margin rose above the reference
+    (`reference[i]`, else the median over `outcomes`: what most variants left, the failure's own
+    margin where the parameters do nothing) by more than FLAT_SHARE of the reference's distance
+    from true, and by more than FLAT_TOL.  A chained door that a strong grip wiggles 0.015 rad of
+    its 0.30 to open has held; a cover pushed 2 cm of the 5 it must go has moved.  Moving away
+    from true is no progress.  An effect nothing measures has held while it stays missing."""
+    if not outcomes or any(len(o.margins) != n for o in outcomes):
+        return None
+    out = []
+    for i in range(n):
+        values = [o.margins[i] for o in outcomes if o.margins[i] is not None]
+        if not values:
+            out.append(None)
+            continue
+        ref = reference[i] if reference and reference[i] is not None else float(np.median(values))
+        if max(values) - ref > max(FLAT_TOL, FLAT_SHARE * abs(ref)):
+            return None
+        out.append(round(ref, 6))
+    return tuple(out)
 
 
 # --------------------------------------------------------------------------

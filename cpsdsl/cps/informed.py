@@ -64,16 +64,20 @@ rest       a discovery judged by the whole rest of the plan: when a later step o
            it goes to Ψ only if its look-ahead (the rest of its plan, run on from the candidate's
            outcome) gets past the step that failed.  Without it a discovery that fixes its step
            and ruins a later one is kept, and the later failure is babbled on its own.
-flat       (`informed-flat` only: an addition, not on by default) stop where nothing can work
-           (issue 25): once round 1 has tried every parameter of the prefix over its whole range
-           (the Δn grid, bounds included) and defocused, if no variant moved any missing effect's
-           margin (`World.scores`) by more than FLAT_TOL from the others, the finer passes and
-           the joint search are skipped: they search the same parameters more densely, and a
-           landscape flat at every grid point of every range gives them no slope to follow.  The
-           incubation says so (`search_end`, and the run's end reason).  The motion stage, a new
-           controller, still runs.  What it gives up: a success that needs two settings at once
-           and shows no slope along either alone (wedged_cover's declared rule); such a world is
-           flat at every grid point too, which is why the part is not on by default.
+flat       stop where nothing can work (issue 25): once round 1 has tried every parameter of the
+           prefix over its whole range (the Δn grid, bounds included) and defocused, and no variant
+           moved any missing effect's margin (`World.scores`) toward true (`held_margins`: by more
+           than FLAT_SHARE of the way, relative, so a chained door's wiggle is no progress), a
+           strength-2 orthogonal array (`orthogonal_array`, OA(16, 5, 4, 2)) sets every numeric
+           parameter of a_f and the blamed steps at once, on four levels of each range: every pair
+           of parameters meets every pair of levels in 16 variants, so a window that needs two
+           settings at once and shows no slope along either alone (wedged_cover's) is hit where a
+           grid point lies in it.  If the array held the margins too, the finer passes and the
+           joint search are skipped (they search the same parameters more densely, and a landscape
+           flat along every parameter and every pair gives them no slope to follow), the incubation
+           says so (`search_end`, and the run's end reason), and the motion stage, where the domain
+           has one, ends after its first generation unless a rollout of it moves a margin: a new
+           controller that can reach the effect shows it there (docs/strategies.md).
 
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
@@ -87,8 +91,8 @@ import numpy as np
 
 from ..model import Fact, ParamSpec
 from .executor import Change, ground_literals
-from .incubate import (INFORMED_PARTS, Discovery, Incubation, LookAhead, PaperStrategy, defocused_aeps,
-                       distinguishing, focused_aeps, joint_aeps, novelty, prefix_order, variant_values)
+from .incubate import (AEP, INFORMED_PARTS, Discovery, Incubation, LookAhead, PaperStrategy, defocused_aeps,
+                       distinguishing, focused_aeps, held_margins, joint_aeps, novelty, prefix_order, variant_values)
 from .kb import KnowledgeBase
 from . import motion_search
 
@@ -99,7 +103,7 @@ JOINT_BUDGET = 48  # values of one pair of parameters the joint search tries
 JOINT_LATTICE = 17  # candidate values per parameter (the range in 16 steps): 289 pairs
 JOINT_LENGTH = 0.2  # the GP's length scale, as a fraction of each parameter's range
 JOINT_KAPPA = 2.0  # upper confidence bound: mean + kappa * standard deviation
-FLAT_TOL = 1e-3  # margins (m, rad, fractions) closer than this are "unchanged": 1 mm, 0.06 degrees
+ARRAY_LEVELS = 4  # levels of each parameter in the orthogonal array: the paper's Δn = 3 grid, bounds included
 
 
 @dataclass(frozen=True)
@@ -140,33 +144,39 @@ class InformedStrategy(PaperStrategy):
         else:
             first = every = None  # IPS order, as the paper
             round1 = [("focused", None), ("defocused", None)]
+        array = [("array", first or [failed_at])] if "flat" in self.parts else []
         dense = [("dense", first or [failed_at])] * DENSE_PASSES if "refine" in self.parts else []
         joint = [("joint", first or [failed_at])] if "joint" in self.parts else []
         motion = [("motion", None)] if "motion" in self.parts and motion_search.has_motion(kb) else []
-        stages = round1 + dense + joint + motion
+        stages = round1 + array + dense + joint + motion
         for _ in range(len(stages) + 1):
             if inc.round == 1 and inc.stage < len(stages):
                 kind, order = stages[inc.stage]
                 inc.stage += 1
-                stop = flat(inc) if kind in ("dense", "joint") and "flat" in self.parts else ""
-                inc.stopped = inc.stopped or stop
-                if stop:
+                if inc.stage == len(round1 + array) + 1 and "flat" in self.parts:
+                    inc.stopped = flat(inc)  # judged once, after round 1 and the array: later outcomes move the median
+                if inc.stopped and kind in ("dense", "joint"):
                     yield []
                 elif kind == "defocused":
                     inc.mode = "defocused"
                     aeps = defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng, order=order)
                     latent = latent_types(kb)
                     yield self._probed(sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args)))
+                elif kind == "array":  # only after a flat round 1 (`flat`)
+                    inc.mode = "focused"
+                    yield array_aeps(plan, order, kb) if held(inc) is not None else []
                 elif kind == "joint":
                     inc.mode = "focused"
                     yield joint_aeps(plan, order, kb, inc)
                 elif kind == "motion":
                     inc.mode = "motion"
-                    yield motion_search.motion_aeps(inc, kb, objects, rng)
+                    aeps = motion_search.motion_aeps(inc, kb, objects, rng)
+                    margins = held(inc) if "flat" in self.parts and inc.stopped else None
+                    yield aeps if margins is None else [replace(a, held=margins) for a in aeps]
                 elif kind == "dense":
                     inc.mode = "focused"
                     aeps = focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order)
-                    yield [replace(a, sweep=inc.stage - len(round1)) for a in aeps]
+                    yield [replace(a, sweep=inc.stage - len(round1 + array)) for a in aeps]
                 else:
                     inc.mode = "focused"
                     yield self._probed(focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order))
@@ -184,6 +194,8 @@ class InformedStrategy(PaperStrategy):
             return motion_search.generation(aep, spec, tried, self.optimizer)
         if aep.joint:
             return joint_search(spec, current, tried)
+        if aep.array:
+            return array_values(spec, current, tried)
         if aep.probe:
             return furthest(spec, current, self.delta, self.grid)
         if not aep.sweep:
@@ -201,7 +213,7 @@ class InformedStrategy(PaperStrategy):
             return motion_search.generation(aep, spec, tried, self.optimizer)
         if aep.joint:
             return joint_search(spec, current, tried)
-        if aep.probe or "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
+        if aep.probe or aep.array or "refine" not in self.parts or spec.kind == "discrete" or not _searching(tried):
             return []
         return bisect(spec, current, tried, REFINE_BUDGET - len(tried))
 
@@ -236,21 +248,55 @@ class InformedStrategy(PaperStrategy):
         return tuple(lit for lit in distinguishing(worked + parent_failed, parent_worked) if lit not in variant.pre)
 
 
+def held(inc: Incubation) -> tuple | None:
+    """The margins every variant tried in `inc` held (`held_margins`), None if one moved."""
+    return held_margins([o for tried in inc.tried.values() for _, o, _ in tried], len(inc.failure.missing))
+
+
 def flat(inc: Incubation) -> str:
-    """Why nothing tried in `inc` moved a missing effect ('' if something did): every variant's
-    margins within FLAT_TOL of each other, effect by effect (an effect nothing measures counts as
-    unchanged while it stays missing).  Only a round 1 with variants says anything."""
-    outcomes = [o for tried in inc.tried.values() for _, o, _ in tried]
-    if not outcomes or any(len(o.margins) != len(inc.failure.missing) for o in outcomes):
+    """Why nothing tried in `inc` moved a missing effect toward true ('' if something did).
+    Only a round 1 with variants says anything."""
+    margins = held(inc)
+    if margins is None:
         return ""
-    spans = []
-    for i, effect in enumerate(inc.failure.missing):
-        values = [o.margins[i] for o in outcomes if o.margins[i] is not None]
-        if values and max(values) - min(values) > FLAT_TOL:
-            return ""
-        spans.append(f"{effect} at {values[0]:.4f}" if values else f"{effect} (no margin)")
-    return (f"margins flat: {len(outcomes)} variants over the whole range of every parameter left "
-            f"{', '.join(spans)}; finer passes and joint searches skipped")
+    spans = [f"{effect} at {m:.4f}" if m is not None else f"{effect} (no margin)"
+             for effect, m in zip(inc.failure.missing, margins)]
+    tried = sum(len(t) for t in inc.tried.values())
+    return (f"margins flat: {tried} variants (every parameter over its whole range, every pair on an orthogonal "
+            f"array) left {', '.join(spans)}; finer passes and joint searches skipped")
+
+
+def orthogonal_array() -> list[tuple[int, ...]]:
+    """OA(16, 5, 4, 2), Bush's construction over GF(4): row (a, b) is (b, a + t·b for t in GF(4)).
+    Any two columns show each of the 16 pairs of levels exactly once (strength 2): two rows that
+    agreed in two columns would give two lines a + t·b through two points of GF(4)², one line."""
+    def mul(x: int, y: int) -> int:  # GF(4) = GF(2)[z] / (z² + z + 1); addition is XOR
+        product = (x if y & 1 else 0) ^ ((x << 1) if y & 2 else 0)
+        return product ^ 0b111 if product & 0b100 else product
+    return [(b, *(a ^ mul(t, b) for t in range(ARRAY_LEVELS))) for a in range(ARRAY_LEVELS) for b in range(ARRAY_LEVELS)]
+
+
+def array_aeps(plan, positions: list[int], kb: KnowledgeBase) -> list[AEP]:
+    """One orthogonal array per action at `positions` with two to five numeric parameters (one
+    alone, round 1 covered; past five, the array has no columns: the first five are set)."""
+    out = []
+    for pos in positions:
+        step = plan[pos]
+        k = kb[step.name]
+        numeric = [s.name for s in kb.base_action(k).controller.params if s.kind != "discrete" and s.upper > s.lower]
+        if not k.learned and len(numeric) >= 2:
+            out.append(AEP(k.name, step.args, tuple(numeric[:ARRAY_LEVELS + 1]), "focused", pos, array=True))
+    return out
+
+
+def array_values(specs: tuple[ParamSpec, ...], current: tuple, tried) -> list:
+    """The array's rows as settings: level i of a parameter is lower + i·(upper − lower) / 3 (the
+    paper's Δn = 3 grid); a row equal to the current setting or already tried is left out."""
+    levels = [[round(float(s.lower + i * (s.upper - s.lower) / (ARRAY_LEVELS - 1)), 6) for i in range(ARRAY_LEVELS)]
+              for s in specs]
+    seen = {tuple(v) for v, _, _ in tried} | {tuple(current)}
+    rows = [tuple(levels[j][row[j]] for j in range(len(specs))) for row in orthogonal_array()]
+    return [r for r in dict.fromkeys(rows) if r not in seen]
 
 
 def _searching(tried) -> bool:

@@ -17,7 +17,9 @@ rollout (every missing effect met, and the strategy's usual novelty condition),
 at MOTION_ROLLOUTS rollouts or MOTION_SIM_S simulated seconds, when CMA-ES
 stops by itself, or after a first generation in which every rollout was a
 controller failure (a target out of the hand's reach: no setting of the
-stroke gets there, and the family's next member, a motion with a tool, may);
+stroke gets there, and the family's next member, a motion with a tool, may),
+or, after margins the informed `flat` part found flat, a first generation that moved none of them
+toward true either (`held_margins` against round 1's margins);
 `ended` says which, for the trace.
 """
 
@@ -29,7 +31,7 @@ import numpy as np
 
 from ..model import Fact
 from .executor import parse_literal
-from .incubate import AEP, Incubation
+from .incubate import AEP, Incubation, held_margins
 from .kb import KnowledgeBase
 
 MOTION_SKILLS = ("motion", "motion_with")  # the family: motion_with makes the stroke with an instrument held
@@ -173,6 +175,9 @@ def ended(aep: AEP, specs, tried, optimizer: str) -> str:
     if len(tried) >= MOTION_POPSIZE and not any(o.ok for _, o, _ in tried):
         return (f"the controller failed in each of the first {len(tried)} rollouts (nothing the motion can do "
                 f"from here: a target out of reach, a tool that will not stay held)")
+    if aep.held and len(tried) >= MOTION_POPSIZE and held_margins([o for _, o, _ in tried], len(aep.goal), aep.held) is not None:
+        return (f"margins flat: the first {len(tried)} rollouts moved no missing effect toward true either "
+                f"(round 1 and the orthogonal array left them where they were)")
     if len(tried) >= MOTION_ROLLOUTS:
         return f"rollout budget ({MOTION_ROLLOUTS}) spent{best_text}"
     spent = sum(o.sim_s for _, o, _ in tried)

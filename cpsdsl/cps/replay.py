@@ -34,7 +34,7 @@ from .kb import KAction, KnowledgeBase
 from .run import _settings as _checked_settings, load_knowledge, scenario_digest
 from ..rundir.write import Trace
 
-AEP = re.compile(r"(?P<name>[^(]+)\((?P<args>[^)]*)\)\[(?P<param>[^\]]+)\](?:#\d+)?(?:#probe)?")  # incubate.AEP.__str__
+AEP = re.compile(r"(?P<name>[^(]+)\((?P<args>[^)]*)\)\[(?P<param>[^\]]+)\](?:#\d+)?(?:#probe)?(?:#array)?")  # incubate.AEP.__str__
 
 
 class ReplayMismatch(Exception):

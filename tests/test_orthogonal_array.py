@@ -1,0 +1,79 @@
+"""The `flat` part's pieces (issue 25): the orthogonal array that sets every parameter at once, the
+relative test that tells "moved a little, then held" from "moved toward true", and the motion
+stage that ends after one flat generation."""
+
+import itertools
+
+import pytest
+
+from cpsdsl.cps import incubate, motion_search
+from cpsdsl.cps.incubate import FLAT_SHARE, FLAT_TOL, held_margins
+from cpsdsl.cps.informed import ARRAY_LEVELS, array_values, orthogonal_array
+from cpsdsl.model import ParamSpec
+
+pytestmark = pytest.mark.unit
+
+
+def outcome(*margins):
+    return incubate.Outcome(True, frozenset(), margins=margins)
+
+
+def test_the_array_has_strength_two_for_every_pair_of_columns():
+    rows = orthogonal_array()
+    assert len(rows) == ARRAY_LEVELS ** 2 and {len(r) for r in rows} == {ARRAY_LEVELS + 1}
+    assert {v for r in rows for v in r} == set(range(ARRAY_LEVELS))
+    for i, j in itertools.combinations(range(ARRAY_LEVELS + 1), 2):
+        pairs = [(r[i], r[j]) for r in rows]
+        assert sorted(pairs) == sorted(itertools.product(range(ARRAY_LEVELS), repeat=2)), (i, j)
+
+
+def test_the_array_sets_the_grid_levels_and_skips_the_current_setting_and_what_was_tried():
+    specs = (ParamSpec("orientation", "continuous", 0.0, 0.0, 180.0), ParamSpec("magnitude", "continuous", 0.01, 0.01, 0.3))
+    rows = array_values(specs, (0.0, 0.01), [((60.0, 0.3), outcome(-0.05), False)])
+    full = {(o, m) for o in (0.0, 60.0, 120.0, 180.0) for m in (0.01, 0.106667, 0.203333, 0.3)}
+    assert set(rows) == full - {(0.0, 0.01), (60.0, 0.3)} and len(rows) == 14
+    assert (120.0, 0.203333) in rows  # wedged_cover's window, which no single parameter reaches
+
+
+def test_a_wiggle_held_and_a_push_toward_true_moved():
+    # the chained door: a strong grip wiggles it 0.0145 rad of the 0.30 to open (under FLAT_SHARE)
+    door = [outcome(-0.2998)] * 14 + [outcome(-0.2853)]
+    assert held_margins(door, 1) == (-0.2998,)
+    # the absolute test of the last round called that movement: the relative one must not be a no-op
+    assert -0.2853 - -0.2998 > FLAT_TOL and -0.2853 - -0.2998 < FLAT_SHARE * 0.2998
+    # a cover pushed 2 cm of the 5 it must go has moved
+    assert held_margins([outcome(-0.05)] * 6 + [outcome(-0.03)], 1) is None
+    # just over the share moves, just under holds
+    assert held_margins([outcome(-0.3)] * 4 + [outcome(-0.3 + 0.031)], 1) is None
+    assert held_margins([outcome(-0.3)] * 4 + [outcome(-0.3 + 0.029)], 1) == (-0.3,)
+    # near true, FLAT_TOL is the floor
+    assert held_margins([outcome(-0.002)] * 3 + [outcome(-0.002 + 0.0009)], 1) == (-0.002,)
+    # moving away from true is no progress
+    assert held_margins([outcome(-0.05)] * 3 + [outcome(-0.2)], 1) == (-0.05,)
+
+
+def test_every_effect_of_every_outcome_is_read():
+    assert held_margins([], 1) is None  # nothing tried: nothing to say
+    two = [outcome(-0.05, None), outcome(-0.05, None)]
+    assert held_margins(two, 2) == (-0.05, None)
+    assert held_margins(two + [outcome(-0.05, -0.1)], 2) == (-0.05, -0.1)
+    assert held_margins(two + [outcome(-0.01, None)], 2) is None
+    assert held_margins([outcome(-0.05)], 2) is None  # margins of another failure
+    # a fixed reference (the motion stage's: round 1's margins), not the outcomes' own median
+    assert held_margins([outcome(-0.2)] * 8, 1, (-0.3,)) is None
+    assert held_margins([outcome(-0.29)] * 8, 1, (-0.3,)) == (-0.3,)
+
+
+def motion(held=()):
+    return incubate.AEP("motion", ("door1",), ("x", "y"), "motion", 0, motion=7, goal=("door_open(door1)",), held=held)
+
+
+def test_after_flat_margins_the_motion_stage_ends_at_its_first_flat_generation():
+    specs = (ParamSpec("x", "continuous", 0.5, 0.0, 1.0), ParamSpec("y", "continuous", 0.5, 0.0, 1.0))
+    flat = [((0.5, 0.5), outcome(-0.298), False)] * motion_search.MOTION_POPSIZE
+    assert "margins flat" in motion_search.ended(motion((-0.3,)), specs, flat, "cma")
+    assert motion_search.ended(motion((-0.3,)), specs, flat[:-1], "cma") == ""  # a generation not yet done
+    assert motion_search.ended(motion(), specs, flat, "cma") == ""  # without flat margins: the budgets end it
+    moved = flat[:-1] + [((0.5, 0.5), outcome(-0.1), False)]
+    assert motion_search.ended(motion((-0.3,)), specs, moved, "cma") == ""
+    assert motion_search.generation(motion((-0.3,)), specs, flat, "cma") == []
