@@ -1,15 +1,15 @@
 """Stop where nothing can work (issue 25): the `flat` part of the `informed-flat` strategy.
 
-Where round 1 left every missing effect's margin where it was, over every parameter's whole
-range, the incubation ends with that reason (a `search_end` record, the run's end); where margins
-moved, the run is the informed strategy's own, record for record.
+Where round 1 and the orthogonal array left every missing effect's margin where it was, the
+incubation ends with that reason (a `search_end` record, the run's end); where margins moved, the
+run is the informed strategy's own, record for record; where only two settings at once move
+them, the array finds them.  The unit pieces are in tests/test_orthogonal_array.py.
 """
 
 import pytest
 
-from cpsdsl.cps import incubate
+from cpsdsl.cps import motion_search
 from cpsdsl.cps.agent import Options
-from cpsdsl.cps.informed import FLAT_TOL, flat
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
 from cpsdsl.symbolic.rules import load_rules
@@ -24,17 +24,34 @@ def run(name: str, rules: str, strategy: str, out) -> dict:
                         world_options={"rules": load_rules(ROOT / "scenarios" / f"{rules}.rules.yaml")})
 
 
-def test_flat_margins_end_the_incubation_with_the_reason(tmp_path):
-    """wedged_cover's rule leaves the cover where it is under every push but a steep long one: no
-    margin moves in round 1, so informed-flat stops there, saying so; informed searches the pairs
-    on and finds the window (what the stop gives up, and why it is not on by default)."""
-    stopped = run("wedged_cover", "wedged_cover", "informed-flat", tmp_path / "flat")
+def test_the_array_finds_a_window_no_single_parameter_reaches(tmp_path):
+    """wedged_cover's rule moves the cover only under a push both steep and long: round 1 leaves
+    its margin flat, and the orthogonal array, setting every parameter at once, hits the window
+    (120°, 0.2033 m), so the run is solved in fewer variants than informed's joint search takes."""
+    found = run("wedged_cover", "wedged_cover", "informed-flat", tmp_path / "flat")
     searched = run("wedged_cover", "wedged_cover", "informed", tmp_path / "informed")
-    (end,) = [r for r in records(tmp_path / "flat", "search_end") if r["reason"].startswith("margins flat")]
-    assert end["aep"] == "push(cover, loc_a) missing not at(cover, loc_a)" and end["tried"] == stopped["variant_executions"]
-    assert "not at(cover, loc_a) at -0.0500" in end["reason"]
-    assert not stopped["solved"] and stopped["end"] == f"no candidates left to explore (incubation 1: {end['reason']})"
-    assert searched["solved"] and stopped["variant_executions"] < searched["variant_executions"] / 4
+    assert found["solved"] and searched["solved"] and found["noe"] == searched["noe"] == 1
+    (accepted,) = [r for r in records(tmp_path / "flat", "variant") if r["verdict"] == "accepted"]
+    assert accepted["aep"].endswith("#array") and accepted["value"][1:] == [120.0, 0.203333]
+    assert not [r for r in records(tmp_path / "flat", "search_end") if r["reason"].startswith("margins flat")]
+    assert found["variant_executions"] < searched["variant_executions"] / 4
+
+
+def test_flat_margins_end_the_incubation_and_the_motion_stage_with_the_reason(tmp_path):
+    """anchored_crate: nothing moves the crate.  Round 1 and the array leave its margin where it was,
+    so the finer passes and the joint search are skipped, and the motion stage ends after one
+    generation that moves nothing either; informed searches on for ten times as long."""
+    stopped = run("anchored_crate", "crates", "informed-flat", tmp_path / "flat")
+    ends = [r for r in records(tmp_path / "flat", "search_end") if r["reason"].startswith("margins flat")]
+    (end,) = [r for r in ends if "finer passes and joint searches skipped" in r["reason"]]
+    searches = {r["aep"] for r in records(tmp_path / "flat", "aep") if r["mode"] == "motion"}
+    motions = [r for r in ends if "rollouts moved no missing effect" in r["reason"]]
+    assert searches and {r["aep"] for r in motions} == searches
+    assert all(r["tried"] == motion_search.MOTION_POPSIZE for r in motions)
+    assert not any("#" in r["aep"] and "#array" not in r["aep"] and "#probe" not in r["aep"]
+                   for r in records(tmp_path / "flat", "variant"))  # no finer pass
+    assert not stopped["solved"] and stopped["end"].startswith(f"no candidates left to explore (incubation 1: {end['reason']}")
+    assert stopped["variant_executions"] <= 40
 
 
 def test_where_margins_move_the_run_is_the_informed_one(tmp_path):
@@ -43,14 +60,3 @@ def test_where_margins_move_the_run_is_the_informed_one(tmp_path):
     run("heavy_tenth_push", "kitchen", "informed", tmp_path / "informed")
     assert (tmp_path / "flat" / "trace.jsonl").read_bytes() == (tmp_path / "informed" / "trace.jsonl").read_bytes()
     assert not [r for r in records(tmp_path / "flat", "search_end") if r["reason"].startswith("margins flat")]
-
-
-def test_flat_reads_every_margin_of_every_variant():
-    failure = incubate.Failure("push", ("cover", "loc_a"), ("not at(cover, loc_a)", "pressed(b)"))
-    inc = incubate.Incubation(1, failure)
-    out = lambda *m: (0.5, incubate.Outcome(True, frozenset(), margins=m), False)  # noqa: E731
-    assert flat(inc) == ""  # nothing tried: nothing to say
-    inc.tried[("push", ("cover", "loc_a"), ("rate",))] = [out(-0.05, None), out(-0.05 + FLAT_TOL / 2, None)]
-    assert "not at(cover, loc_a) at -0.0500, pressed(b) (no margin)" in flat(inc)
-    inc.tried[("push", ("cup", "loc_a"), ("rate",))] = [out(-0.05 + 2 * FLAT_TOL, None)]
-    assert flat(inc) == ""  # one variant elsewhere moved it

@@ -77,3 +77,15 @@ def test_after_flat_margins_the_motion_stage_ends_at_its_first_flat_generation()
     moved = flat[:-1] + [((0.5, 0.5), outcome(-0.1), False)]
     assert motion_search.ended(motion((-0.3,)), specs, moved, "cma") == ""
     assert motion_search.generation(motion((-0.3,)), specs, flat, "cma") == []
+
+
+def test_after_flat_margins_the_first_generation_is_a_uniform_probe_and_cma_starts_at_its_best():
+    """No CMA-ES for a probe that usually ends the search (its import alone costs seconds); the
+    probe is the random search's first generation, and a moved probe hands CMA-ES its best setting."""
+    specs = (ParamSpec("x", "continuous", 0.5, 0.0, 1.0), ParamSpec("y", "continuous", 0.5, 0.0, 1.0))
+    probe = motion_search.generation(motion((-0.3,)), specs, [], "cma")
+    assert probe == motion_search.generation(motion((-0.3,)), specs, [], "random")
+    assert probe != motion_search.generation(motion(), specs, [], "cma")
+    scored = lambda m: incubate.Outcome(True, frozenset(), score=m, margins=(m,))  # noqa: E731
+    tried = [(v, scored(-0.1 if i == 3 else -0.3), False) for i, v in enumerate(probe)]
+    assert motion_search._cma(motion((-0.3,)), specs, tried).x0.tolist() == pytest.approx(list(probe[3]), abs=1e-6)

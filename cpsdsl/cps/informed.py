@@ -149,7 +149,20 @@ class InformedStrategy(PaperStrategy):
         joint = [("joint", first or [failed_at])] if "joint" in self.parts else []
         motion = [("motion", None)] if "motion" in self.parts and motion_search.has_motion(kb) else []
         stages = round1 + array + dense + joint + motion
-        for _ in range(len(stages) + 1):
+        made = 0
+        # a list per stage, then one of the next round; the array counts only where it ran, so a run whose
+        # margins moved makes the same lists as informed-no-flat
+        while made < len(stages) + 1 - (bool(array) and not any(key[-1] for key in inc.explored)):  # AEP.key ends in `array`
+            if inc.round == 1 and inc.stage < len(stages) and stages[inc.stage][0] == "array":
+                kind, order = stages[inc.stage]
+                inc.stage += 1
+                aeps = array_aeps(plan, order, kb) if held(inc) is not None else []
+                if aeps:  # after a flat round 1 (`flat`)
+                    made += 1
+                    inc.mode = "focused"
+                    yield aeps
+                continue
+            made += 1
             if inc.round == 1 and inc.stage < len(stages):
                 kind, order = stages[inc.stage]
                 inc.stage += 1
@@ -162,9 +175,6 @@ class InformedStrategy(PaperStrategy):
                     aeps = defocused_aeps(plan, failed_at, kb, failure_state(), objects, self.sigma, rng, order=order)
                     latent = latent_types(kb)
                     yield self._probed(sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args)))
-                elif kind == "array":  # only after a flat round 1 (`flat`)
-                    inc.mode = "focused"
-                    yield array_aeps(plan, order, kb) if held(inc) is not None else []
                 elif kind == "joint":
                     inc.mode = "focused"
                     yield joint_aeps(plan, order, kb, inc)

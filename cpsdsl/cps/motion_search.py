@@ -101,27 +101,35 @@ def generation(aep: AEP, specs, tried, optimizer: str) -> list[tuple]:
         return []
     lows = np.array([s.lower for s in specs])
     spans = np.array([s.upper - s.lower for s in specs])
-    if optimizer == "random":
+    if optimizer == "random" or (optimizer == "cma" and aep.held and not tried):
         draws = np.random.default_rng(aep.motion).random((len(tried) + MOTION_POPSIZE, len(specs)))
         xs = draws[len(tried):]
     elif optimizer == "gp":
         xs = _gp_batch(aep, (np.array([v for v, _, _ in tried], float).reshape(len(tried), len(specs)) - lows) / spans,
                        np.array([o.score for _, o, _ in tried]))
     else:
-        xs = np.clip(np.array(_cma(aep, len(specs), tried).ask()), 0.0, 1.0)
+        xs = np.clip(np.array(_cma(aep, specs, tried).ask()), 0.0, 1.0)
     return [tuple(round(float(lo + sp * x), 6) for lo, sp, x in zip(lows, spans, row)) for row in xs]
 
 
-def _cma(aep: AEP, n: int, tried):
-    """CMA-ES told every full generation tried so far (asking again gives the same settings: seeded)."""
+def _cma(aep: AEP, specs, tried):
+    """CMA-ES told every full generation tried so far (asking again gives the same settings: seeded).
+    After flat margins (`aep.held`) the first generation was uniform draws, a probe that needs no
+    CMA-ES (whose import alone costs seconds where rollouts cost milliseconds); CMA-ES then starts
+    at the probe's best setting and is told only its own generations."""
     import cma
 
-    es = cma.CMAEvolutionStrategy([0.5] * n, MOTION_SIGMA, {"seed": aep.motion, "popsize": MOTION_POPSIZE,
-                                                           "bounds": [0.0, 1.0], "verbose": -9,
-                                                           # a plateau (no rollout touched anything yet) is no
-                                                           # convergence: only the budgets end such a search
-                                                           "tolflatfitness": 10 ** 6, "tolfun": 0, "tolfunhist": 0,
-                                                           "tolstagnation": 10 ** 6})
+    start = [0.5] * len(specs)
+    if aep.held:
+        probe, tried = tried[:MOTION_POPSIZE], tried[MOTION_POPSIZE:]
+        best = max(probe, key=lambda t: t[1].score)[0]
+        start = [float((v - s.lower) / (s.upper - s.lower)) for v, s in zip(best, specs)]
+    es = cma.CMAEvolutionStrategy(start, MOTION_SIGMA, {"seed": aep.motion, "popsize": MOTION_POPSIZE,
+                                                      "bounds": [0.0, 1.0], "verbose": -9,
+                                                      # a plateau (no rollout touched anything yet) is no
+                                                      # convergence: only the budgets end such a search
+                                                      "tolflatfitness": 10 ** 6, "tolfun": 0, "tolfunhist": 0,
+                                                      "tolstagnation": 10 ** 6})
     for k in range(0, len(tried) - len(tried) % MOTION_POPSIZE, MOTION_POPSIZE):
         asked = es.ask()
         es.tell(asked, [-outcome.score for _, outcome, _ in tried[k:k + MOTION_POPSIZE]])
@@ -184,7 +192,7 @@ def ended(aep: AEP, specs, tried, optimizer: str) -> str:
     if spent >= MOTION_SIM_S:
         return f"simulated-time budget ({MOTION_SIM_S:g} s) spent after {len(tried)} rollouts{best_text}"
     if optimizer == "cma" and tried and len(tried) % MOTION_POPSIZE == 0:
-        stop = _cma(aep, len(specs), tried).stop()
+        stop = _cma(aep, specs, tried).stop()
         if stop:
             return f"CMA-ES converged ({', '.join(sorted(stop))}) after {len(tried)} rollouts{best_text}"
     return ""
