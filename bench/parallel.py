@@ -1,7 +1,7 @@
 """Parallel rollouts (`--jobs`) and the early stop (issue 25): the numbers of docs/results.md.
 
     python bench/parallel.py speedup [--jobs 1,2] [--strategy informed] [--backend pybullet] [SCENARIO ...]
-    python bench/parallel.py controls [--strategies paper,informed-flat,informed] SCENARIO ...
+    python bench/parallel.py controls [--strategies paper,informed,informed-no-flat] SCENARIO ...
     python bench/parallel.py library [SCENARIO ...]
 
 `speedup` runs each scenario's default novelty (default: issue 25's three, from the checkout's
@@ -17,9 +17,9 @@ byte-identical to the first run's; last, one verdict line a scenario against the
 seconds, with the wall time as a ratio to the first strategy's, and any `search_end` reason of
 the informed strategy's `flat` part (a control where margins move must show none).
 
-`library` runs each scenario (default: every scenarios/*.cps) under `informed` and `informed-flat`
+`library` runs each scenario (default: every scenarios/*.cps) under `informed-no-flat` and `informed`
 on the symbolic backend (its own rules file, else its domain's) and says where the early stop
-changes the result (solved, NOE): what making it the default would cost.
+changes the result (solved, NOE): what having it on by default costs.
 """
 
 from __future__ import annotations
@@ -118,9 +118,9 @@ def controls(files: list[str], strategies: list[str], backend: str, folder: Path
 
 
 def library(files: list[str], folder: Path) -> None:
-    """`informed` against `informed-flat` on the symbolic backend, scenario by scenario (each with its
-    own rules file, else its domain's): where the early stop would change a result."""
-    print("| scenario | informed: solved, NOE, variants | informed-flat: solved, NOE, variants | same result "
+    """`informed-no-flat` against `informed` on the symbolic backend, scenario by scenario (each with its
+    own rules file, else its domain's): where the early stop changes a result."""
+    print("| scenario | informed-no-flat: solved, NOE, variants | informed: solved, NOE, variants | same result "
           "| flat stop |")
     print("|---|---|---|---|---|")
     for file in files:
@@ -131,10 +131,10 @@ def library(files: list[str], folder: Path) -> None:
             print(f"| {path.stem} | {e} | | | |", flush=True)
             continue
         got = {}
-        for strategy in ("informed", "informed-flat"):
+        for strategy in ("informed-no-flat", "informed"):
             out = folder / f"{path.stem}-{strategy}"
             got[strategy] = (one(file, out, "symbolic", strategy=strategy), out)
-        (a, _), (b, out) = got["informed"], got["informed-flat"]
+        (a, _), (b, out) = got["informed-no-flat"], got["informed"]
         recs = [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]
         flat = [r["reason"][:60] for r in recs if r["type"] == "search_end" and r["reason"].startswith("margins flat")]
         same = (a["solved"], a["noe"]) == (b["solved"], b["noe"])
@@ -148,7 +148,7 @@ def main() -> None:
     ap.add_argument("files", nargs="*", help=f"speedup's default: {' '.join(SPEEDUP)}")
     ap.add_argument("--jobs", default="1,2", help="speedup: the --jobs values, the first the baseline")
     ap.add_argument("--strategy", default="informed", help="speedup: the strategy")
-    ap.add_argument("--strategies", default="paper,informed-flat,informed", help="controls: the first the baseline")
+    ap.add_argument("--strategies", default="paper,informed,informed-no-flat", help="controls: the first the baseline")
     ap.add_argument("--backend", default="pybullet")
     ap.add_argument("--out", type=Path, help="where the run directories go (default: a temporary folder)")
     args = ap.parse_args()

@@ -1,8 +1,8 @@
-"""Stop where nothing can work (issue 25): the `flat` part of the `informed-flat` strategy.
+"""Stop where nothing can work (issue 25): the informed strategy's `flat` part (`informed-no-flat` without it).
 
 Where round 1 and the orthogonal array left every missing effect's margin where it was, the
 incubation ends with that reason (a `search_end` record, the run's end); where margins moved, the
-run is the informed strategy's own, record for record; where only two settings at once move
+run is informed-no-flat's, record for record; where only two settings at once move
 them, the array finds them.  The unit pieces are in tests/test_orthogonal_array.py.
 """
 
@@ -10,8 +10,10 @@ import pytest
 
 from cpsdsl.cps import motion_search
 from cpsdsl.cps.agent import Options
+from cpsdsl.cps.replay import plan_clip
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.lang import load
+from cpsdsl.rundir import read_run
 from cpsdsl.symbolic.rules import load_rules
 from conftest import ROOT, records
 
@@ -27,12 +29,15 @@ def run(name: str, rules: str, strategy: str, out) -> dict:
 def test_the_array_finds_a_window_no_single_parameter_reaches(tmp_path):
     """wedged_cover's rule moves the cover only under a push both steep and long: round 1 leaves
     its margin flat, and the orthogonal array, setting every parameter at once, hits the window
-    (120°, 0.2033 m), so the run is solved in fewer variants than informed's joint search takes."""
-    found = run("wedged_cover", "wedged_cover", "informed-flat", tmp_path / "flat")
-    searched = run("wedged_cover", "wedged_cover", "informed", tmp_path / "informed")
+    (120°, 0.2033 m), so the run is solved in fewer variants than informed-no-flat's joint search takes."""
+    found = run("wedged_cover", "wedged_cover", "informed", tmp_path / "flat")
+    searched = run("wedged_cover", "wedged_cover", "informed-no-flat", tmp_path / "searched")
     assert found["solved"] and searched["solved"] and found["noe"] == searched["noe"] == 1
     (accepted,) = [r for r in records(tmp_path / "flat", "variant") if r["verdict"] == "accepted"]
     assert accepted["aep"].endswith("#array") and accepted["value"][1:] == [120.0, 0.203333]
+    (winner,) = found["success_actions"]  # `cpsdsl replay --variant` finds where the array's variant ran
+    (step,) = plan_clip(read_run(tmp_path / "flat"), variant=winner).steps
+    assert [step.settings[p] for p in accepted["param"]] == accepted["value"]
     assert not [r for r in records(tmp_path / "flat", "search_end") if r["reason"].startswith("margins flat")]
     assert found["variant_executions"] < searched["variant_executions"] / 4
 
@@ -40,8 +45,8 @@ def test_the_array_finds_a_window_no_single_parameter_reaches(tmp_path):
 def test_flat_margins_end_the_incubation_and_the_motion_stage_with_the_reason(tmp_path):
     """anchored_crate: nothing moves the crate.  Round 1 and the array leave its margin where it was,
     so the finer passes and the joint search are skipped, and the motion stage ends after one
-    generation that moves nothing either; informed searches on for ten times as long."""
-    stopped = run("anchored_crate", "crates", "informed-flat", tmp_path / "flat")
+    generation that moves nothing either; informed-no-flat searches on for ten times as long."""
+    stopped = run("anchored_crate", "crates", "informed", tmp_path / "flat")
     ends = [r for r in records(tmp_path / "flat", "search_end") if r["reason"].startswith("margins flat")]
     (end,) = [r for r in ends if "finer passes and joint searches skipped" in r["reason"]]
     searches = {r["aep"] for r in records(tmp_path / "flat", "aep") if r["mode"] == "motion"}
@@ -54,9 +59,10 @@ def test_flat_margins_end_the_incubation_and_the_motion_stage_with_the_reason(tm
     assert stopped["variant_executions"] <= 40
 
 
-def test_where_margins_move_the_run_is_the_informed_one(tmp_path):
-    """heavy_tenth_push: a push moves the cover, so its margin moves and nothing stops early."""
-    run("heavy_tenth_push", "kitchen", "informed-flat", tmp_path / "flat")
-    run("heavy_tenth_push", "kitchen", "informed", tmp_path / "informed")
-    assert (tmp_path / "flat" / "trace.jsonl").read_bytes() == (tmp_path / "informed" / "trace.jsonl").read_bytes()
+def test_where_margins_move_the_run_is_the_one_without_the_stop(tmp_path):
+    """heavy_tenth_push: a push moves the cover, so its margin moves, nothing stops early and no
+    array runs: the trace is informed-no-flat's, byte for byte."""
+    run("heavy_tenth_push", "kitchen", "informed", tmp_path / "flat")
+    run("heavy_tenth_push", "kitchen", "informed-no-flat", tmp_path / "searched")
+    assert (tmp_path / "flat" / "trace.jsonl").read_bytes() == (tmp_path / "searched" / "trace.jsonl").read_bytes()
     assert not [r for r in records(tmp_path / "flat", "search_end") if r["reason"].startswith("margins flat")]

@@ -189,7 +189,7 @@ def test_informed_on_the_worlds_beyond_the_paper(tmp_path):
                for a in re.findall(r"\w+", step.split("(", 1)[1])}
     assert planned and not planned & {"mug", "mug_lid", "cap"}
     dead = run("dead_burner", tmp_path / "dead", "informed")
-    assert not dead["solved"] and dead["end"] == "no candidates left to explore"
+    assert not dead["solved"] and dead["end"].startswith("no candidates left to explore (incubation 1: margins flat")
 
 
 # ---- two parameters jointly, contextual preconditions (issue 11 parts 5 and 6) -----------------
@@ -215,25 +215,26 @@ def test_the_joint_search_finds_every_quarter_window_and_is_deterministic():
     assert len(search(2, 2, 0.1)) == JOINT_BUDGET  # bounded when there is nothing to find
 
 
-def test_a_success_that_needs_two_parameters_at_once_is_found_only_by_the_joint_search(tmp_path):
+def test_a_success_that_needs_two_parameters_at_once_is_found_by_the_joint_search(tmp_path):
+    """Without the `flat` part's orthogonal array (which finds it first: tests/test_early_stop.py)."""
     rules = load_rules(ROOT / "scenarios" / "wedged_cover.rules.yaml")
     model = load(ROOT / "scenarios" / "wedged_cover.cps")
     out = {s: run_scenario(model, "wedged", Options(seed=0, strategy=s), tmp_path / s, backend="symbolic",
-                           world_options={"rules": rules}) for s in ("paper", "informed-no-joint", "informed")}
-    assert not out["paper"]["solved"] and not out["informed-no-joint"]["solved"]
-    assert out["informed"]["solved"] and out["informed"]["noe"] == 1
-    learned = records(tmp_path / "informed", "learned")
+                           world_options={"rules": rules}) for s in ("paper", "informed-no-flat")}
+    assert not out["paper"]["solved"]
+    assert out["informed-no-flat"]["solved"] and out["informed-no-flat"]["noe"] == 1
+    learned = records(tmp_path / "informed-no-flat", "learned")
     assert [set(r["settings"]) for r in learned][-1] >= {"orientation", "movement_magnitude"}
-    (winner,) = out["informed"]["success_actions"]
+    (winner,) = out["informed-no-flat"]["success_actions"]
     settings = next(r["settings"] for r in learned if r["action"] == winner)
     assert 100 <= settings["orientation"] <= 140 and 0.2 <= settings["movement_magnitude"] <= 0.27
-    joint = [r for r in records(tmp_path / "informed", "variant") if isinstance(r["param"], list)]
+    joint = [r for r in records(tmp_path / "informed-no-flat", "variant") if isinstance(r["param"], list)]
     assert joint and len(joint) <= 3 * JOINT_BUDGET and all(len(r["value"]) == 2 for r in joint)
     # `cpsdsl replay --variant` finds where a joint variant and a probe ran, with their settings
-    trail = read_run(tmp_path / "informed")
+    trail = read_run(tmp_path / "informed-no-flat")
     (step,) = plan_clip(trail, variant=winner).steps
     assert step.settings == settings
-    variants = records(tmp_path / "informed", "variant")
+    variants = records(tmp_path / "informed-no-flat", "variant")
     k = next(i for i, r in enumerate(variants, 1) if r["aep"].endswith("#probe"))
     (step,) = plan_clip(trail, variant=str(k)).steps
     assert step.settings[variants[k - 1]["param"]] == variants[k - 1]["value"]

@@ -59,6 +59,10 @@ def test_every_effect_of_every_outcome_is_read():
     assert held_margins(two + [outcome(-0.05, -0.1)], 2) == (-0.05, -0.1)
     assert held_margins(two + [outcome(-0.01, None)], 2) is None
     assert held_margins([outcome(-0.05)], 2) is None  # margins of another failure
+    # a controller that failed did not act: no evidence either way (far_switch's press, out of reach)
+    unreached = incubate.Outcome(False, frozenset(), margins=(-0.004,))
+    assert held_margins([unreached] * 12, 1) is None
+    assert held_margins([unreached, incubate.Outcome(False, frozenset(), margins=(0.5,)), outcome(-0.004)], 1) == (-0.004,)
     # a fixed reference (the motion stage's: round 1's margins), not the outcomes' own median
     assert held_margins([outcome(-0.2)] * 8, 1, (-0.3,)) is None
     assert held_margins([outcome(-0.29)] * 8, 1, (-0.3,)) == (-0.3,)

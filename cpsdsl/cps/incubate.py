@@ -340,10 +340,13 @@ def held_margins(outcomes: list, n: int, reference: tuple = ()) -> tuple | None:
     margin where the parameters do nothing) by more than FLAT_SHARE of the reference's distance
     from true, and by more than FLAT_TOL.  A chained door that a strong grip wiggles 0.015 rad of
     its 0.30 to open has held; a cover pushed 2 cm of the 5 it must go has moved.  Moving away
-    from true is no progress.  An effect nothing measures has held while it stays missing."""
+    from true is no progress.  An effect nothing measures has held while it stays missing.  A
+    variant whose controller failed did not act (far_switch's press, out of reach every time): it
+    is no evidence, and with no other there is nothing to say."""
+    outcomes = [o for o in outcomes if o.ok]
     if not outcomes or any(len(o.margins) != n for o in outcomes):
         return None
-    out = []
+    out: list[float | None] = []
     for i in range(n):
         values = [o.margins[i] for o in outcomes if o.margins[i] is not None]
         if not values:

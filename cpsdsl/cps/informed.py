@@ -64,7 +64,7 @@ rest       a discovery judged by the whole rest of the plan: when a later step o
            it goes to Ψ only if its look-ahead (the rest of its plan, run on from the candidate's
            outcome) gets past the step that failed.  Without it a discovery that fixes its step
            and ruins a later one is kept, and the later failure is babbled on its own.
-flat       stop where nothing can work (issue 25): once round 1 has tried every parameter of the
+flat       stop where nothing can work (issue 25; `informed-no-flat` searches on): once round 1 has tried every parameter of the
            prefix over its whole range (the Δn grid, bounds included) and defocused, and no variant
            moved any missing effect's margin (`World.scores`) toward true (`held_margins`: by more
            than FLAT_SHARE of the way, relative, so a chained door's wiggle is no progress), a
@@ -76,8 +76,9 @@ flat       stop where nothing can work (issue 25): once round 1 has tried every 
            joint search are skipped (they search the same parameters more densely, and a landscape
            flat along every parameter and every pair gives them no slope to follow), the incubation
            says so (`search_end`, and the run's end reason), and the motion stage, where the domain
-           has one, ends after its first generation unless a rollout of it moves a margin: a new
-           controller that can reach the effect shows it there (docs/strategies.md).
+           has one and a margin measures every missing effect, ends after its first generation (a
+           uniform probe) unless a rollout of it moves a margin: a new controller that can reach
+           the effect shows it there (README, "Strategies").
 
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
@@ -119,9 +120,8 @@ class InformedStrategy(PaperStrategy):
         off = options.strategy.removeprefix("informed-no-") if options.strategy.startswith("informed-no-") else None
         optimizer = options.strategy.removeprefix("informed-motion-") if options.strategy.startswith(
             "informed-motion-") else "cma"
-        extra = {"flat"} if options.strategy == "informed-flat" else set()
         return cls(options.sigma, options.delta, options.grid, options.accept,
-                   frozenset(p for p in INFORMED_PARTS if p != off) | extra, options.strategy, optimizer)
+                   frozenset(p for p in INFORMED_PARTS if p != off), options.strategy, optimizer)
 
     @property
     def keep_exploring(self) -> bool:
@@ -182,7 +182,8 @@ class InformedStrategy(PaperStrategy):
                     inc.mode = "motion"
                     aeps = motion_search.motion_aeps(inc, kb, objects, rng)
                     margins = held(inc) if "flat" in self.parts and inc.stopped else None
-                    yield aeps if margins is None else [replace(a, held=margins) for a in aeps]
+                    gated = margins is not None and None not in margins  # an unmeasured effect is no evidence
+                    yield [replace(a, held=margins) for a in aeps] if gated else aeps
                 elif kind == "dense":
                     inc.mode = "focused"
                     aeps = focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order)

@@ -24,7 +24,8 @@ IPS_SIGMA = 3.0  # ORIGINAL.md: half-normal with sigma = 3 plan steps from the f
 ACCEPT_RULES = ("novel", "paper", "code")
 GRIDS = ("paper", "code")
 KNOWLEDGE_FORMS = ("context", "costs")  # context: learned preconditions and facts, costs break ties; costs: the paper's
-INFORMED_PARTS = ("explore", "credit", "probe", "prune", "lookahead", "refine", "joint", "context", "motion", "rest")  # each one can be switched off: an ablation
+INFORMED_PARTS = ("explore", "credit", "probe", "prune", "lookahead", "refine", "joint", "context", "motion", "rest",
+                  "flat")  # each one can be switched off: an ablation
 
 # name -> "module:class"; a class reads its variant from `options.strategy` (the informed ablations)
 STRATEGIES: dict[str, str] = {
@@ -33,7 +34,6 @@ STRATEGIES: dict[str, str] = {
     **{f"informed-no-{part}": "cpsdsl.cps.informed:InformedStrategy" for part in INFORMED_PARTS},
     "informed-motion-random": "cpsdsl.cps.informed:InformedStrategy",  # motion search by random search, not CMA-ES
     "informed-motion-gp": "cpsdsl.cps.informed:InformedStrategy",  # motion search by Bayesian optimisation (a GP)
-    "informed-flat": "cpsdsl.cps.informed:InformedStrategy",  # + the `flat` part: stop where no margin moved
 }
 
 # Sizes past which a plan of work is refused before it starts.  Δn: a grid of Δn + 1 values
