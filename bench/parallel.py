@@ -3,6 +3,7 @@
     python bench/parallel.py speedup [--jobs 1,2] [--strategy informed] [--backend pybullet] [SCENARIO ...]
     python bench/parallel.py controls [--strategies paper,informed,informed-no-flat] SCENARIO ...
     python bench/parallel.py library [SCENARIO ...]
+    python bench/parallel.py order [--seeds 0,1,2] SCENARIO ...
 
 `speedup` runs each scenario's default novelty (default: issue 25's three, from the checkout's
 root) once per `--jobs` value, one run after another (seed 0), and prints the machine (cores,
@@ -20,6 +21,10 @@ the informed strategy's `flat` part (a control where margins move must show none
 `library` runs each scenario (default: every scenarios/*.cps) under `informed-no-flat` and `informed`
 on the symbolic backend (its own rules file, else its domain's) and says where the early stop
 changes the result (solved, NOE): what having it on by default costs.
+
+`order` runs each scenario (symbolic) under `informed` and `informed-ordered` (the finer passes and
+the joint search by margin progress) for each seed and prints solved, NOE and the variants to the
+end of the run, per seed and summed: what ordering by margin progress buys.
 """
 
 from __future__ import annotations
@@ -46,7 +51,7 @@ def one(file: str, out: Path, backend: str, **options) -> dict:
     model = load(file)
     novelty = model.default_novelty()
     extra = world_options(backend, str(rules_for(Path(file)))) if backend == "symbolic" else {}
-    return run_scenario(model, novelty, Options(seed=0, **options), out, backend=backend, world_options=extra)
+    return run_scenario(model, novelty, Options(**{"seed": 0, **options}), out, backend=backend, world_options=extra)
 
 
 def rules_for(path: Path) -> Path:
@@ -142,20 +147,41 @@ def library(files: list[str], folder: Path) -> None:
               f"{b['variant_executions']} | {'yes' if same else 'NO'} | {flat[0] if flat else '–'} |", flush=True)
 
 
+def order(files: list[str], seeds: list[int], folder: Path) -> None:
+    """`informed` against `informed-ordered`, seed by seed, on the symbolic backend."""
+    print("| scenario | seed | informed: solved, NOE, variants | informed-ordered: solved, NOE, variants |")
+    print("|---|---|---|---|")
+    total = {"informed": 0, "informed-ordered": 0}
+    for file in files:
+        for seed in seeds:
+            got = {}
+            for strategy in total:
+                got[strategy] = one(file, folder / f"{Path(file).stem}-{seed}-{strategy}", "symbolic",
+                                    strategy=strategy, seed=seed)
+                total[strategy] += got[strategy]["variant_executions"]
+            a, b = got["informed"], got["informed-ordered"]
+            print(f"| {Path(file).stem} | {seed} | {a['solved']}, {a['noe']}, {a['variant_executions']} "
+                  f"| {b['solved']}, {b['noe']}, {b['variant_executions']} |", flush=True)
+    print(f"| all | | {total['informed']} variants | {total['informed-ordered']} variants |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("what", choices=("speedup", "controls", "library"))
+    ap.add_argument("what", choices=("speedup", "controls", "library", "order"))
     ap.add_argument("files", nargs="*", help=f"speedup's default: {' '.join(SPEEDUP)}")
     ap.add_argument("--jobs", default="1,2", help="speedup: the --jobs values, the first the baseline")
     ap.add_argument("--strategy", default="informed", help="speedup: the strategy")
     ap.add_argument("--strategies", default="paper,informed,informed-no-flat", help="controls: the first the baseline")
     ap.add_argument("--backend", default="pybullet")
+    ap.add_argument("--seeds", default="0,1,2", help="order: the seeds")
     ap.add_argument("--out", type=Path, help="where the run directories go (default: a temporary folder)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="cpsdsl-parallel-") as tmp:
         folder = args.out or Path(tmp)
         if args.what == "speedup":
             speedup(args.files or list(SPEEDUP), [int(j) for j in args.jobs.split(",")], args.strategy, args.backend, folder)
+        elif args.what == "order":
+            order(args.files, [int(x) for x in args.seeds.split(",")], folder)
         elif args.what == "library":
             library(args.files or sorted(str(f) for f in Path("scenarios").glob("*.cps")), folder)
         else:

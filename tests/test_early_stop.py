@@ -66,3 +66,13 @@ def test_where_margins_move_the_run_is_the_one_without_the_stop(tmp_path):
     run("heavy_tenth_push", "kitchen", "informed-no-flat", tmp_path / "searched")
     assert (tmp_path / "flat" / "trace.jsonl").read_bytes() == (tmp_path / "searched" / "trace.jsonl").read_bytes()
     assert not [r for r in records(tmp_path / "flat", "search_end") if r["reason"].startswith("margins flat")]
+
+
+def test_ordering_by_margin_progress_saves_variants_on_narrow_window(tmp_path):
+    """informed-ordered (an addition, not on): the finer passes take the magnitude, whose values came
+    closest to taking the cover off, before the other parameters (docs/results.md: 36 variants
+    against 39-42 over seeds 0-2, and nothing saved on six other worlds)."""
+    ordered = run("narrow_window", "narrow_window", "informed-ordered", tmp_path / "ordered")
+    plain = run("narrow_window", "narrow_window", "informed", tmp_path / "plain")
+    assert ordered["solved"] and plain["solved"] and ordered["noe"] == plain["noe"] == 1
+    assert ordered["variant_executions"] < plain["variant_executions"]

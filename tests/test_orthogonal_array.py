@@ -1,6 +1,6 @@
 """The `flat` part's pieces (issue 25): the orthogonal array that sets every parameter at once, the
-relative test that tells "moved a little, then held" from "moved toward true", and the motion
-stage that ends after one flat generation."""
+relative test that tells "moved a little, then held" from "moved toward true", the motion
+stage that ends after one flat generation; and `informed-ordered`'s order by margin progress."""
 
 import itertools
 
@@ -93,3 +93,20 @@ def test_after_flat_margins_the_first_generation_is_a_uniform_probe_and_cma_star
     scored = lambda m: incubate.Outcome(True, frozenset(), score=m, margins=(m,))  # noqa: E731
     tried = [(v, scored(-0.1 if i == 3 else -0.3), False) for i, v in enumerate(probe)]
     assert motion_search._cma(motion((-0.3,)), specs, tried).x0.tolist() == pytest.approx(list(probe[3]), abs=1e-6)
+
+
+def test_informed_ordered_takes_the_targets_that_came_closest_first():
+    from cpsdsl.cps.informed import InformedStrategy, progress
+
+    failure = incubate.Failure("push", ("cover", "loc_a"), ("not at(cover, loc_a)",))
+    inc = incubate.Incubation(1, failure)
+    scored = lambda m: (0.5, incubate.Outcome(True, frozenset(), score=m, margins=(m,)), False)  # noqa: E731
+    inc.tried[("push", ("cover", "loc_a"), ("rate",))] = [scored(-0.05), scored(-0.05)]
+    inc.tried[("push", ("cover", "loc_a"), ("magnitude",))] = [scored(-0.05), scored(-0.01)]
+    aeps = [incubate.AEP("push", ("cover", "loc_a"), (p,), "focused", 0, sweep=1) for p in ("rate", "orientation", "magnitude")]
+    assert [progress(a, inc) for a in aeps] == [-0.05, float("-inf"), -0.01]
+    ordered = InformedStrategy(parts=frozenset({"order"}))._ordered(aeps, inc)
+    assert [a.params for a in ordered] == [("magnitude",), ("rate",), ("orientation",)]
+    assert InformedStrategy()._ordered(aeps, inc) == aeps  # informed keeps the list's order
+    pair = incubate.AEP("push", ("cover", "loc_a"), ("rate", "magnitude"), "focused", 0, joint=True)
+    assert progress(pair, inc) == -0.01

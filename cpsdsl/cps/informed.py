@@ -80,6 +80,10 @@ flat       stop where nothing can work (issue 25; `informed-no-flat` searches on
            uniform probe) unless a rollout of it moves a margin: a new controller that can reach
            the effect shows it there (README, "Strategies").
 
+order      (`informed-ordered` only: an addition, measured in docs/results.md) the finer passes and
+           the joint search take their targets in order of margin progress (`progress`): the
+           parameter, or pair, whose values came closest to the missing effects first.
+
 The agent loop is unchanged: it asks the strategy (`incubate.Strategy`) and
 runs what it decides.
 """
@@ -120,8 +124,9 @@ class InformedStrategy(PaperStrategy):
         off = options.strategy.removeprefix("informed-no-") if options.strategy.startswith("informed-no-") else None
         optimizer = options.strategy.removeprefix("informed-motion-") if options.strategy.startswith(
             "informed-motion-") else "cma"
+        extra = {"order"} if options.strategy == "informed-ordered" else set()
         return cls(options.sigma, options.delta, options.grid, options.accept,
-                   frozenset(p for p in INFORMED_PARTS if p != off), options.strategy, optimizer)
+                   frozenset(p for p in INFORMED_PARTS if p != off) | extra, options.strategy, optimizer)
 
     @property
     def keep_exploring(self) -> bool:
@@ -177,7 +182,7 @@ class InformedStrategy(PaperStrategy):
                     yield self._probed(sorted(aeps, key=lambda a: -sum(objects.get(x) in latent for x in a.args)))
                 elif kind == "joint":
                     inc.mode = "focused"
-                    yield joint_aeps(plan, order, kb, inc)
+                    yield self._ordered(joint_aeps(plan, order, kb, inc), inc)
                 elif kind == "motion":
                     inc.mode = "motion"
                     aeps = motion_search.motion_aeps(inc, kb, objects, rng)
@@ -187,13 +192,18 @@ class InformedStrategy(PaperStrategy):
                 elif kind == "dense":
                     inc.mode = "focused"
                     aeps = focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order)
-                    yield [replace(a, sweep=inc.stage - len(round1 + array)) for a in aeps]
+                    yield self._ordered([replace(a, sweep=inc.stage - len(round1 + array)) for a in aeps], inc)
                 else:
                     inc.mode = "focused"
                     yield self._probed(focused_aeps(plan, failed_at, kb, self.sigma, rng, 1, order=order))
             else:
                 inc.mode, inc.round = "focused", inc.round + 1
                 yield self._probed(focused_aeps(plan, failed_at, kb, self.sigma, rng, inc.round, order=every))
+
+    def _ordered(self, aeps: list, inc: Incubation) -> list:
+        """With `order` (`informed-ordered`), the AEPs whose parameters came closest to the missing
+        effects so far first (`progress`); the list's own order breaks ties."""
+        return sorted(aeps, key=lambda a: -progress(a, inc)) if "order" in self.parts else aeps
 
     def _probed(self, aeps: list) -> list:
         """Breadth before depth: each AEP's probe, then the AEPs' grids (see `probe`)."""
@@ -308,6 +318,13 @@ def array_values(specs: tuple[ParamSpec, ...], current: tuple, tried) -> list:
     seen = {tuple(v) for v, _, _ in tried} | {tuple(current)}
     rows = [tuple(levels[j][row[j]] for j in range(len(specs))) for row in orthogonal_array()]
     return [r for r in dict.fromkeys(rows) if r not in seen]
+
+
+def progress(aep: AEP, inc: Incubation) -> float:
+    """The best score (the missing effects' smallest margin) any value of the AEP's parameters
+    reached alone in `inc`: one parameter's for a finer pass, the better of a pair's."""
+    scores = [o.score for p in aep.focus for _, o, _ in inc.tried.get((aep.action, aep.args, (p,)), [])]
+    return max(scores, default=float("-inf"))
 
 
 def _searching(tried) -> bool:

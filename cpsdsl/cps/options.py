@@ -34,6 +34,7 @@ STRATEGIES: dict[str, str] = {
     **{f"informed-no-{part}": "cpsdsl.cps.informed:InformedStrategy" for part in INFORMED_PARTS},
     "informed-motion-random": "cpsdsl.cps.informed:InformedStrategy",  # motion search by random search, not CMA-ES
     "informed-motion-gp": "cpsdsl.cps.informed:InformedStrategy",  # motion search by Bayesian optimisation (a GP)
+    "informed-ordered": "cpsdsl.cps.informed:InformedStrategy",  # + the `order` part: finer searches by margin progress
 }
 
 # Sizes past which a plan of work is refused before it starts.  Δn: a grid of Δn + 1 values
