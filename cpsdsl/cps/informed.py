@@ -64,19 +64,20 @@ rest       a discovery judged by the whole rest of the plan: when a later step o
            it goes to Ψ only if its look-ahead (the rest of its plan, run on from the candidate's
            outcome) gets past the step that failed.  Without it a discovery that fixes its step
            and ruins a later one is kept, and the later failure is babbled on its own.
-flat       stop where nothing can work (issue 25; `informed-no-flat` searches on): once round 1 has tried every parameter of the
-           prefix over its whole range (the Δn grid, bounds included) and defocused, and no variant
-           moved any missing effect's margin (`World.scores`) toward true (`held_margins`: by more
-           than FLAT_SHARE of the way, relative, so a chained door's wiggle is no progress), a
-           strength-2 orthogonal array (`orthogonal_array`, OA(16, 5, 4, 2)) sets every numeric
-           parameter of a_f and the blamed steps at once, on four levels of each range: every pair
-           of parameters meets every pair of levels in 16 variants, so a window that needs two
-           settings at once and shows no slope along either alone (wedged_cover's) is hit where a
-           grid point lies in it.  If the array held the margins too, the finer passes and the
-           joint search are skipped (they search the same parameters more densely, and a landscape
-           flat along every parameter and every pair gives them no slope to follow), the incubation
-           says so (`search_end`, and the run's end reason), and the motion stage, where the domain
-           has one and a margin measures every missing effect, ends after its first generation (a
+flat       stop where nothing can work (issue 25; `informed-no-flat` searches on): once round 1
+           has tried every parameter of the prefix over its whole range (the Δn grid, bounds
+           included) and defocused, and no variant moved any missing effect's margin
+           (`World.scores`) toward true (`held_margins`: by more than FLAT_SHARE of the way,
+           relative, so a chained door's wiggle is no progress), a strength-2 orthogonal array
+           (`orthogonal_array`, OA(16, 5, 4, 2)) sets every numeric parameter of a_f and the
+           blamed steps at once, on four levels of each range: every pair of parameters meets
+           every pair of levels in 16 variants, so a window that needs two settings at once and
+           shows no slope along either alone (wedged_cover's) is hit where a grid point lies in
+           it.  If the array held the margins too, the finer passes and the joint search are
+           skipped (they search the same parameters more densely, and a landscape flat along
+           every parameter and every pair gives them no slope to follow), the incubation says so
+           (`search_end`, and the run's end reason), and the motion stage, where the domain has
+           one and a margin measures every missing effect, ends after its first generation (a
            uniform probe) unless a rollout of it moves a margin: a new controller that can reach
            the effect shows it there (README, "Strategies").
 
@@ -155,9 +156,9 @@ class InformedStrategy(PaperStrategy):
         motion = [("motion", None)] if "motion" in self.parts and motion_search.has_motion(kb) else []
         stages = round1 + array + dense + joint + motion
         made = 0
-        # a list per stage, then one of the next round; the array counts only where it ran, so a run whose
-        # margins moved makes the same lists as informed-no-flat
-        while made < len(stages) + 1 - (bool(array) and not any(key[-1] for key in inc.explored)):  # AEP.key ends in `array`
+        # a list per stage, then one of the next round; the array counts only where it ran (AEP.key ends
+        # in `array`), so a run whose margins moved makes the same lists as informed-no-flat
+        while made < len(stages) + 1 - (bool(array) and not any(key[-1] for key in inc.explored)):
             if inc.round == 1 and inc.stage < len(stages) and stages[inc.stage][0] == "array":
                 kind, order = stages[inc.stage]
                 inc.stage += 1
@@ -289,12 +290,14 @@ def flat(inc: Incubation) -> str:
 
 def orthogonal_array() -> list[tuple[int, ...]]:
     """OA(16, 5, 4, 2), Bush's construction over GF(4): row (a, b) is (b, a + t·b for t in GF(4)).
-    Any two columns show each of the 16 pairs of levels exactly once (strength 2): two rows that
-    agreed in two columns would give two lines a + t·b through two points of GF(4)², one line."""
+    Any two columns show each of the 16 pairs of levels exactly once (strength 2): rows (a, b) and
+    (a', b') equal in columns t and t' give (t − t')·(b − b') = 0, so b = b' and then a = a' (and
+    with column b, the same); 16 rows, 16 pairs, each pair once."""
     def mul(x: int, y: int) -> int:  # GF(4) = GF(2)[z] / (z² + z + 1); addition is XOR
         product = (x if y & 1 else 0) ^ ((x << 1) if y & 2 else 0)
         return product ^ 0b111 if product & 0b100 else product
-    return [(b, *(a ^ mul(t, b) for t in range(ARRAY_LEVELS))) for a in range(ARRAY_LEVELS) for b in range(ARRAY_LEVELS)]
+    q = range(ARRAY_LEVELS)
+    return [(b, *(a ^ mul(t, b) for t in q)) for a in q for b in q]
 
 
 def array_aeps(plan, positions: list[int], kb: KnowledgeBase) -> list[AEP]:

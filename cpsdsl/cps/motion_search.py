@@ -183,7 +183,8 @@ def ended(aep: AEP, specs, tried, optimizer: str) -> str:
     if len(tried) >= MOTION_POPSIZE and not any(o.ok for _, o, _ in tried):
         return (f"the controller failed in each of the first {len(tried)} rollouts (nothing the motion can do "
                 f"from here: a target out of reach, a tool that will not stay held)")
-    if aep.held and len(tried) >= MOTION_POPSIZE and held_margins([o for _, o, _ in tried], len(aep.goal), aep.held) is not None:
+    flat = bool(aep.held) and held_margins([o for _, o, _ in tried], len(aep.goal), aep.held) is not None
+    if flat and len(tried) >= MOTION_POPSIZE:
         return (f"margins flat: the first {len(tried)} rollouts moved no missing effect toward true either "
                 f"(round 1 and the orthogonal array left them where they were)")
     if len(tried) >= MOTION_ROLLOUTS:
