@@ -104,3 +104,39 @@ def test_where_the_lessons_leave_no_plan_the_agent_plans_without_them(campaign):
         assert any(s.args[0] == "tray_lid" for s in plan.steps)
     finally:
         world.close()
+
+
+def test_a_credited_variant_that_worked_only_where_the_parent_works_leaves_the_parent_preferred_there():
+    """Negative transfer (the PyBullet campaign's steps 5-7): the search credited a push found on the
+    cap, a narrow cover the default push moves, beside the discovery for the wide lid.  It is no
+    discovery: it loses its preference, the learned domain leaves it out (its effects and context
+    are the parent's), and the narrow cover is pushed by the parent alone, without costs."""
+    from dataclasses import replace
+
+    from cpsdsl.cps.kb import COST_BASE, COST_PREFERRED, KnowledgeBase
+    from cpsdsl.cps.lessons import Case
+    from cpsdsl.provenance import Provenance
+
+    kb = KnowledgeBase.from_model(load(ROOT / "scenarios" / "mixed_covers.cps"))
+    push = kb["push"]
+    box = {"size_x": 0.09, "size_y": 0.07, "size_z": 0.02, "position_x": 0.5, "position_y": -0.13, "height": 0.09}
+
+    def seen(entity, ok, **f):
+        return Case((entity,), frozenset(), (tuple(sorted({**box, **f}.items())),), ok)
+
+    for name, setting in (("push_orientation_120", ("orientation", 120.0)), ("push_movement_magnitude_0_1067",
+                                                                             ("movement_magnitude", 0.1067))):
+        settings = tuple(setting if k == setting[0] else (k, v) for k, v in push.settings)
+        kb.add(replace(push, name=name, settings=settings, cost=COST_PREFERRED,
+                       provenance=Provenance("push", (setting[0],), (str(setting[1]),), "focused", 1, 0)))
+    kb.cases = {"push": [seen("wide_cover", False, size_x=0.13), seen("cover", True)],
+                "push_orientation_120": [seen("wide_cover", True, size_x=0.13)],
+                "push_movement_magnitude_0_1067": [seen("cover", True)]}
+    lessons.teach(kb, [], [("push_orientation_120", "push_movement_magnitude_0_1067")], None)
+    assert [(a, lessons.literal_text(x)) for a, x in kb.lessons] == [
+        ("push", "not learned_wide(o)"), ("push_orientation_120", "learned_wide(o)")]
+    assert kb["push_movement_magnitude_0_1067"].cost == COST_BASE
+    written = {a.name: a for a in kb.domain(costs=True).actions}
+    assert "push_movement_magnitude_0_1067" not in {a.name for a in kb.domain(emit="informative").actions}
+    assert "learned_wide" not in str(written["push_movement_magnitude_0_1067"].pre)  # --emit all: the parent's cost
+    assert "push_movement_magnitude_0_1067" not in kb.cases

@@ -268,13 +268,20 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[
         failed, worked = [c for c in cases if not c.ok], [c for c in cases if c.ok]
         where = context(kb, parent, failed, worked) if failed else None
         taught: list[tuple[str, Literal]] = []
+        demoted: set[str] = set()
         if where is not None:  # else the parent never failed as itself (a later step did), or nothing tells
             lit, pred = where
             if pred is not None:
                 kb.learn_predicate(pred)
-            against = Literal(lit.predicate, lit.args, not lit.positive)
-            taught = [(parent_name, against), *((n, lit if _worked_in(kb, n, lit, pred) else against) for n in names)]
-        for action, x in (*taught, *_limits(kb, names)):
+            taught = [(parent_name, Literal(lit.predicate, lit.args, not lit.positive))]
+            for n in names:
+                if _worked_in(kb, n, lit, pred):
+                    taught.append((n, lit))
+                else:  # it did the parent's work where the parent works: the parent is preferred there
+                    kb.demote(n)
+                    demoted.add(n)
+        kept = [n for n in names if n not in demoted]  # a demoted one says nothing its parent does not
+        for action, x in (*taught, *_limits(kb, kept)):
             if kb.add_precondition(action, x):
                 kb.lessons += ((action, x),)
     now = {n for fixes in resolutions for n in fixes}
@@ -290,8 +297,10 @@ def _worked_in(kb, name: str, lit: Literal, pred) -> bool:
     """Has the discovery `name` worked where `lit` holds (the context its parent fails in)?  The
     search credits every variant of the incubation that the resolving plan used, also one found
     and run on another object, where the parent works (a push of the cap before the heavy lid's):
-    that one is kept where it worked, not sent where the parent fails.  True without its cases
-    (knowledge from before they were kept)."""
+    that one is no discovery.  It loses its preference, so where the parent works the parent is
+    planned, by any planner: with the default `--emit` the learned domain leaves it out (its effects
+    and context are the parent's), with `--emit all` it has the parent's cost.  True without its
+    cases (knowledge from before they were kept)."""
     cases = kb.cases.get(name)
     return not cases or any(c.ok and _holds(lit, pred, kb[name], c) for c in cases)
 
