@@ -189,3 +189,72 @@ def test_a_context_is_read_back_on_a_case_by_what_was_seen_or_by_name(kb):
     mine.cases["push"].append(case("lid", True, size_x=0.15))
     assert _worked_in(mine, "push", lit, wide)
     assert _worked_in(copy(kb, cases={}), "push", lit, wide)  # no cases kept: knowledge from before, as it was
+
+
+def test_a_relation_between_two_arguments_separates_where_neither_alone_does(kb):
+    """Two crates by their walls failed, one on either side; two farther from a wall worked: no
+    crate's own feature tells them, the distance between crate and wall (the second argument) does."""
+    from cpsdsl.cps.lessons import between
+    from cpsdsl.model import Param
+
+    def pair(entity, ok, x, y, wall_y):
+        looks = [{**BOX, "position_x": x, "position_y": y, "height": 0.025},
+                 {**BOX, "size_x": 0.24, "position_x": 0.5, "position_y": wall_y, "height": 0.05}]
+        return Case((entity, "wall"), frozenset(),
+                    tuple(tuple(sorted({**f, **between(looks, i)}.items())) for i, f in enumerate(looks)), ok)
+
+    slide = type("Slide", (), {"params": (Param("o", "item"), Param("w", "wall"), Param("from", "location"))})
+    failed = [pair("a", False, 0.45, 0.25, 0.33), pair("b", False, 0.55, -0.25, -0.33)]
+    worked = [pair("c", True, 0.5, 0.1, 0.33), pair("d", True, 0.5, -0.1, -0.33)]
+    params, grounding, word = separator(slide, [0, 1], failed, worked)
+    assert (grounding, word) == (GCompare("distance", (Var("o"), Var("w")), "<=", 0.1645), "close")
+    assert [p.name for p in params] == ["o", "w"]
+    crossed = [failed[0], pair("d", False, 0.5, -0.1, -0.33)]  # the control: one close, one far
+    assert separator(slide, [0, 1], crossed, [failed[1], worked[0]]) is None
+
+
+WALLS = load_rules(ROOT / "scenarios" / "walls.rules.yaml")
+
+
+def walls(name, out, knowledge=None, planner="fd:astar(lmcut())"):
+    model = load(ROOT / "scenarios" / f"{name}.cps")
+    return run_scenario(model, model.novelties[0].name, Options(seed=0, planner=planner), out, backend="symbolic",
+                        world_options={"rules": WALLS}, knowledge=knowledge)
+
+
+@pytest.fixture(scope="module")
+def wall_runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("walls")
+    for name in ("crates_by_walls", "crates_by_walls_control"):
+        assert walls(name, root / name)["solved"]
+    return root
+
+
+def test_the_relation_is_written_in_the_language_and_as_ground_facts_of_pairs(wall_runs):
+    run = wall_runs / "crates_by_walls"
+    line = "predicate learned_close(o: item, w: wall) := distance(o, w) <= 0.1645"
+    assert line in (run / "learned.cpsd").read_text().splitlines()
+    assert "learned_close" in {p.name for p in cpsdsl.load(run / "learned.cpsd", [str(ROOT / "scenarios")]).predicates}
+    facts = {x.strip() for x in (run / "problem.learned.pddl").read_text().splitlines() if "(learned_" in x}
+    assert facts == {"(learned_close crate_a wall_a)", "(learned_close crate_b wall_b)"}
+    domain = (run / "domain.learned.pddl").read_text()
+    assert "(learned_close ?o - item ?w - wall)" in domain and "(not (learned_close ?o ?w))" in domain
+
+
+def test_the_control_where_nothing_between_them_tells_gets_facts_about_the_crates(wall_runs):
+    run = wall_runs / "crates_by_walls_control"
+    assert "distance(" not in (run / "learned.cpsd").read_text()
+    facts = {x.strip() for x in (run / "problem.learned.pddl").read_text().splitlines() if "(learned_" in x}
+    assert facts == {"(learned_resists_slide crate_a wall_a)", "(learned_resists_slide crate_d wall_b)"}
+
+
+@pytest.mark.integration
+def test_lama_first_slides_a_crate_newly_close_to_a_wall_with_the_discovery(wall_runs, tmp_path):
+    """crate_newly_close: crate_c, moved close to a wall, rubs too.  The relation recognises the pair
+    it never saw (facts about crate_a and crate_b alone cost 2 failed episodes here)."""
+    after = walls("crate_newly_close", tmp_path / "after", knowledge=wall_runs / "crates_by_walls",
+                  planner="fd:lama-first")
+    assert after["solved"] and after["noe"] == 0
+    plan = records(tmp_path / "after", "episode")[0]["plan"]
+    assert {s.split("(")[1].split(",")[0] for s in plan if not s.startswith("slide(")} == {
+        "crate_a", "crate_b", "crate_c"}, plan

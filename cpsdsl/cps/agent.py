@@ -653,10 +653,10 @@ class Agent:
                 self._event(events.Conditioned(episode=ep, incubation=inc.id, action=k.name,
                                                precondition=literal_text(lit), parent=k.parent))
 
-    def teach(self, snapshot) -> dict[str, str]:
+    def teach(self, snapshot) -> dict[str, str | None]:
         """Write what this run learned into K as preconditions and facts (cps/lessons.py), unless
         the paper's cost-only knowledge is asked for (`knowledge_form`); the discoveries kept once
-        (merged name -> kept name)."""
+        (merged name -> kept name) and the credited variants that are no discovery (-> None)."""
         if self.opt.knowledge_form == "context":
             return lessons.teach(self.kb, self.seen, self.resolutions, snapshot)
         return {}

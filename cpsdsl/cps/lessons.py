@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -68,8 +69,11 @@ class Feature:
     below: str = ""
     state: bool = False
 
-    def atom(self, var: Var, op: str, value) -> GCompare | GRel:
-        """The grounding `var`'s feature OP value (op `==` for a word)."""
+    def atom(self, var: Var, op: str, value, other: Var | None = None) -> GCompare | GRel:
+        """The grounding `var`'s feature OP value (op `==` for a word); `other`: the argument a
+        relation between two objects (`distance@J`) is measured to."""
+        if other is not None:
+            return GCompare("distance", (var, other), op, value)
         if self.key in RELATION_OF:
             return GRel(RELATION_OF[self.key], (var, Str(value)))
         if self.key.startswith("joint:"):
@@ -84,6 +88,7 @@ class Feature:
 
 
 RELATION_OF = {"color": "colored", "shape": "shaped", "type": "typed"}
+BETWEEN = "distance@"  # a Case's feature of entity argument i: its centre's distance to argument J's (J > i)
 FEATURES = {f.key: f for f in (
     Feature("size_x", 0, "wide", "narrow"), Feature("size_y", 0, "deep", "shallow"), Feature("size_z", 0, "thick", "thin"),
     Feature("type", 1), Feature("shape", 1), Feature("color", 2),
@@ -97,7 +102,25 @@ def feature(key: str) -> Feature | None:
     if key.startswith("joint:"):
         j = key[len("joint:"):]
         return Feature(key, 4, f"{j}_high", f"{j}_low", True)
+    if key.startswith(BETWEEN) and key[len(BETWEEN):].isdigit():
+        return Feature(key, 3, "apart", "close", True)
     return FEATURES.get(key)
+
+
+def between(looks: list[dict], i: int) -> dict[str, float]:
+    """What the camera gives between entity argument `i` and each later one: the distance of their
+    centres (the language's `distance(a, b)`), from their perceived positions and heights."""
+    def centre(f: dict):
+        xyz = [f.get(k) for k in ("position_x", "position_y", "height")]
+        return xyz if all(isinstance(v, float) for v in xyz) else None
+
+    here = centre(looks[i])
+    out = {}
+    for j in range(i + 1, len(looks)):
+        there = centre(looks[j])
+        if here is not None and there is not None:
+            out[f"{BETWEEN}{j}"] = round(math.dist(here, there), 6)
+    return out
 
 
 @dataclass(frozen=True)
@@ -211,8 +234,9 @@ def record(kb, seen: list[Seen], snapshot: Snapshot | None) -> None:
         if own is None or not same_controller(s.action, own):
             continue
         entities = tuple(a for a, p in zip(s.args, own.params) if p.type != LOCATION_TYPE)
+        looks = [s.looked.get(e) or first.get(e, {}) for e in entities]
         case = Case(entities, context_of(s.before, own, s.args, kb.model),
-                    tuple(tuple(sorted((s.looked.get(e) or first.get(e, {})).items())) for e in entities), s.ok)
+                    tuple(tuple(sorted({**f, **between(looks, i)}.items())) for i, f in enumerate(looks)), s.ok)
         kb.cases.setdefault(own.name, []).append(case)
 
 
@@ -239,15 +263,17 @@ def limit(kb, name: str, args: tuple[str, ...]) -> Literal | None:
     return lit
 
 
-def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[str, str]:
+def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[str, str | None]:
     """Write into `kb` what this run and the runs its knowledge came from teach: for each parent
     of a focused discovery that resolved a failure now or carries a lesson from before, the
     preconditions of the parent and its discoveries, recomputed from all the cases (a lesson
     contradicted by new evidence is revised, not stacked), and the learned predicates they use.
-    Returns the discoveries revision made twins of another, each with the name it is kept as."""
+    Returns the discoveries revision made twins of another, each with the name it is kept as, and
+    those that turned out no discovery (they did their parent's work where it works), with None."""
     record(kb, seen, snapshot)
     fixed = {n for fixes in resolutions for n in fixes} | {a for a, _ in kb.lessons}
     discoveries: dict[str, list] = {}
+    no_discovery: set[str] = set()
     for name in sorted(fixed):
         d = kb.actions.get(name)
         if d is not None and d.learned and d.provenance.mode == "focused" and d.parent in kb.actions:
@@ -280,12 +306,13 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[
                 else:  # it did the parent's work where the parent works: the parent is preferred there
                     kb.demote(n)
                     demoted.add(n)
+        no_discovery |= demoted
         kept = [n for n in names if n not in demoted]  # a demoted one says nothing its parent does not
         for action, x in (*taught, *_limits(kb, kept)):
             if kb.add_precondition(action, x):
                 kb.lessons += ((action, x),)
     now = {n for fixes in resolutions for n in fixes}
-    merged: dict[str, str] = {}
+    merged: dict[str, str | None] = dict.fromkeys(sorted(no_discovery))
     for parent_name, names in sorted(discoveries.items()):
         merged.update(_merge_twins(kb, sorted(names, key=lambda n: (n not in now, n))))
     with_lessons = {a for a, _ in kb.lessons}  # a learned action's cases are evidence about its lessons alone
@@ -317,23 +344,27 @@ def _holds(lit: Literal, pred, k, case: Case) -> bool:
     if pred.grounding is None:
         return not lit.positive
     seen = {a: dict(case.features[i]) for a, i in zip(lit.args, at)}
+    index = dict(zip(lit.args, at))
     bind = dict(zip((p.name for p in pred.params), lit.args))
     items = pred.grounding.items if isinstance(pred.grounding, GAnd) else (pred.grounding,)
-    return all(_atom_holds(g, bind, seen) for g in items) == lit.positive
+    return all(_atom_holds(g, bind, seen, index) for g in items) == lit.positive
 
 
 OPS = {">=": lambda v, t: v >= t, "<=": lambda v, t: v <= t, ">": lambda v, t: v > t, "<": lambda v, t: v < t,
        "==": lambda v, t: v == t}
 
 
-def _atom_holds(g: GCompare | GRel, bind: dict[str, str], seen: dict[str, dict]) -> bool:
+def _atom_holds(g: GCompare | GRel, bind: dict[str, str], seen: dict[str, dict], index: dict[str, int]) -> bool:
     """One comparison or relation of an invented grounding (Feature.atom's forms) on the features
-    perceived of the entities `bind` names."""
+    perceived of the entities `bind` names (`index`: their positions among the case's entities)."""
     features = seen[bind[g.args[0].name]]
     if isinstance(g, GRel):
         key = next(k for k, r in RELATION_OF.items() if r == g.name)
         return features.get(key) == g.args[1].value
-    key = f"joint:{g.args[1].value}" if g.measure == "joint" else g.measure
+    if len(g.args) == 2 and isinstance(g.args[1], Var):  # between two arguments
+        key = f"{BETWEEN}{index[bind[g.args[1].name]]}"
+    else:
+        key = f"joint:{g.args[1].value}" if g.measure == "joint" else g.measure
     value = features.get(key)
     return isinstance(value, float) and OPS[g.op](value, g.value)
 
@@ -444,8 +475,14 @@ def separator(parent, positions: list[int], failed: list[Case], worked: list[Cas
         return None
     best = min(allowed, key=lambda c: (max(a[0].state for a in c), max(a[0].group for a in c), -min(a[4] for a in c),
                                        [(a[1], a[0].key, a[2]) for a in c]))
-    params = tuple(dict.fromkeys(parent.params[a[1]] for a in best))
-    items = tuple(a[0].atom(Var(parent.params[a[1]].name), a[2], a[3]) for a in best)
+    def other(a):  # the parameter a relation between two arguments is measured to, else None
+        key = a[0].key
+        return parent.params[positions[int(key[len(BETWEEN):])]] if key.startswith(BETWEEN) else None
+
+    used = {parent.params[a[1]] for a in best} | {other(a) for a in best} - {None}
+    params = tuple(p for p in parent.params if p in used)
+    items = tuple(a[0].atom(Var(parent.params[a[1]].name), a[2], a[3], Var(other(a).name) if other(a) else None)
+                  for a in best)
     return params, items[0] if len(items) == 1 else GAnd(items), "_and_".join(a[0].word(a[2], a[3]) for a in best)
 
 

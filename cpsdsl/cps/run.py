@@ -94,8 +94,8 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
         if rollouts is not None:
             rollouts.close()
         world.close()
-    merged = agent.teach(seen)  # a discovery kept once is named by its twin in the learned domain
-    summary["success_actions"] = sorted({merged.get(n, n) for n in summary["success_actions"]})
+    merged = agent.teach(seen)  # a discovery kept once is named by its twin in the learned domain, no discovery not
+    summary["success_actions"] = sorted({merged.get(n, n) for n in summary["success_actions"]} - {None})
     kb.ground(seen, world_model)
     summary["novelty"] = world_model.novelty
     summary["wall_s"] = time.perf_counter() - start
