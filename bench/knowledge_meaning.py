@@ -4,14 +4,18 @@ For each scenario and seed: one run of the novelty world in the knowledge form a
 for (`context` or the paper's `costs`), then its learned domain is
   - planned by the agent itself with `--knowledge RUN --planner fd:lama-first` in the same
     world: a success is a solved run at NOE 0;
-  - put in the strips dialect (`cpsdsl fmt-pddl --dialect strips`) and planned by
-    pyperplan (Unified Planning), and that plan executed step by step in the same world
-    with the learned controllers: a success is the goal holding at the end.
+  - put in the strips dialect (`cpsdsl fmt-pddl --dialect strips`: no costs) and planned by
+    each Unified Planning engine of `--engines` (default `up:pyperplan`; installed here also
+    `up:pyperplan-opt`, `up:fast-downward`, `up:fast-downward-opt`), and that plan executed
+    step by step in the same world with the learned controllers: a success is the goal
+    holding at the end.
 
     python bench/knowledge_meaning.py --backend symbolic --seeds 0 1 2 --out runs/meaning
     python bench/knowledge_meaning.py --backend pybullet --seeds 0 --scenarios heavy_cover
     python bench/knowledge_meaning.py --backend pybullet --seeds 0 --forms context \
         --scenarios painted_covers three_covers burner mirrored_covers
+    python bench/knowledge_meaning.py --backend symbolic --seeds 0 1 2 --forms context \
+        --engines up:pyperplan up:pyperplan-opt up:fast-downward up:fast-downward-opt
 
 The worlds for each kind of invented predicate: painted_covers (colour), three_covers (a
 conjunction), round_covers (shape kind; symbolic only), mirrored_covers (width again, a
@@ -41,19 +45,20 @@ SCENARIOS = {  # name -> (novelty, symbolic rules)
     "look_alike_covers": ("heavier", "kitchen"), "tall_block": ("sand", "tall_block"),
     "painted_covers": ("heavier", "kitchen"), "three_covers": ("heavier", "kitchen"),
     "mirrored_covers": ("heavier", "kitchen"), "round_covers": ("heavier", "kitchen"),
+    "crates_by_walls": (None, "walls"),
 }
 
 
-def pyperplan_succeeds(model, novelty, run: Path, backend: str, wopt: dict) -> bool | None:
-    """pyperplan's plan of the strips dialect of the run's learned domain, executed in the world
-    (None: the problem has no strips form, e.g. a negative goal no precondition negates)."""
+def engine_succeeds(engine: str, model, novelty, run: Path, backend: str, wopt: dict) -> bool | None:
+    """The UP engine's plan of the strips dialect of the run's learned domain (no costs), executed
+    in the world (None: the problem has no strips form, e.g. a negative goal no precondition negates)."""
     d, p = read_file(run / "domain.learned.pddl"), read_file(run / "problem.learned.pddl")
     try:
         strips = strips_domain(d), strips_problem(p, d)
     except DialectError:
         return None
     try:
-        plan = resolve("up:pyperplan").solve(*strips, timeout_s=120)
+        plan = resolve(engine).solve(*strips, timeout_s=120)
     except PlannerError:
         return False
     kb = load_knowledge(model, run)
@@ -73,6 +78,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--scenarios", nargs="+", default=list(SCENARIOS))
     ap.add_argument("--forms", nargs="+", default=["costs", "context"])
+    ap.add_argument("--engines", nargs="+", default=["up:pyperplan"], help="UP engines planning the strips dialect")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix="meaning-"))
@@ -94,19 +100,22 @@ def main() -> None:
                                          out / f"{name}-{form}-{seed}-lama", knowledge=run, backend=args.backend,
                                          world_options=wopt)
                     row["lama_noe0"] = again["solved"] and again["noe"] == 0
-                    row["pyperplan_ok"] = pyperplan_succeeds(model, novelty, run, args.backend, wopt)
+                    row["replay"] = {e: engine_succeeds(e, model, novelty, run, args.backend, wopt) for e in args.engines}
                 rows.append(row)
                 print(json.dumps(row), flush=True)
-    print("\n| scenario | form | solved | lama-first NOE 0 | pyperplan (strips) plan succeeds |")
-    print("|---|---|---|---|---|")
+    print("\n| scenario | form | solved | lama-first NOE 0 | " + " | ".join(f"{e} (strips) plan succeeds"
+                                                                      for e in args.engines) + " |")
+    print("|---|---|---|---|" + "---|" * len(args.engines))
     for name in args.scenarios:
         for form in args.forms:
             mine = [r for r in rows if r["scenario"] == name and r["form"] == form]
             solved = [r for r in mine if r["solved"]]
             lama = sum(r["lama_noe0"] for r in solved)
-            strips = [r for r in solved if r["pyperplan_ok"] is not None]
-            pyp = f"{sum(r['pyperplan_ok'] for r in strips)}/{len(strips)}" if strips else "no strips form"
-            print(f"| `{name}` | {form} | {len(solved)}/{len(mine)} | {lama}/{len(solved)} | {pyp} |")
+            cells = []
+            for e in args.engines:
+                strips = [r["replay"][e] for r in solved if r["replay"][e] is not None]
+                cells.append(f"{sum(strips)}/{len(strips)}" if strips else "no strips form")
+            print(f"| `{name}` | {form} | {len(solved)}/{len(mine)} | {lama}/{len(solved)} | {' | '.join(cells)} |")
 
 
 if __name__ == "__main__":

@@ -101,14 +101,20 @@ def test_the_knowledge_generalises_to_a_lid_never_seen_and_keeps_the_parent_wher
     assert mixed["noe"] == 0 and "push(cover, loc_b)" in first_plan(tmp_path / "original")
 
 
-def test_pyperplan_plans_the_strips_dialect_of_the_learned_domain_right(runs):
-    pytest.importorskip("up_pyperplan")
-    run = runs / "mixed_covers"
+@pytest.mark.parametrize("engine, wheel", [("up:pyperplan", "up_pyperplan"), ("up:pyperplan-opt", "up_pyperplan"),
+                                           ("up:fast-downward", "up_fast_downward"),
+                                           ("up:fast-downward-opt", "up_fast_downward")])
+@pytest.mark.parametrize("name, heavy", [("mixed_covers", "wide_cover"), ("look_alike_covers", "heavy_twin")])
+def test_unified_plannings_engines_plan_the_strips_dialect_of_the_learned_domain_right(runs, engine, wheel, name,
+                                                                                      heavy):
+    """No costs in the strips dialect: each installed one-shot engine of UP plans the discovery for
+    the cover the parent fails on, and the parent for the other (bench/knowledge_meaning.py --engines)."""
+    pytest.importorskip(wheel)
+    run = runs / name
     d, p = read_file(run / "domain.learned.pddl"), read_file(run / "problem.learned.pddl")
-    plan = resolve("up:pyperplan").solve(strips_domain(d), strips_problem(p, d))
-    steps = {(s.name, s.args) for s in plan.steps}
-    assert ("push", ("cover", "loc_b")) in steps and ("push", ("wide_cover", "loc_a")) not in steps
-    assert len(steps) == 2
+    plan = resolve(engine).solve(strips_domain(d), strips_problem(p, d))
+    steps = {(s.name, s.args[0]) for s in plan.steps}
+    assert len(steps) == 2 and ("push", "cover") in steps and {n for n, o in steps if o == heavy} - {"push"}, steps
 
 
 def test_the_costs_form_is_the_papers_domain(runs):
