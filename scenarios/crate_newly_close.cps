@@ -20,7 +20,7 @@ entity crate_b : item box(0.06, 0.06, 0.05)  mass 0.3  friction 0.5  at loc_b  c
 entity crate_c : item box(0.06, 0.06, 0.05)  mass 0.3  friction 0.5  at loc_c  color orange
 entity crate_d : item box(0.06, 0.06, 0.05)  mass 0.3  friction 0.5  at loc_d  color orange
 
-goal not at(crate_a, loc_a) and not at(crate_b, loc_b) and not at(crate_c, loc_c) and not at(crate_d, loc_d)
+goal off(crate_a, loc_a) and off(crate_b, loc_b) and off(crate_c, loc_c) and off(crate_d, loc_d)
 
 novelty new_close "crate_c, moved close to the first wall, rubs on it, as do the two close crates" {
   location loc_c = (0.57, 0.26)

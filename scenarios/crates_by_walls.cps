@@ -22,7 +22,7 @@ entity crate_b : item box(0.06, 0.06, 0.05)  mass 0.3  friction 0.5  at loc_b  c
 entity crate_c : item box(0.06, 0.06, 0.05)  mass 0.3  friction 0.5  at loc_c  color orange
 entity crate_d : item box(0.06, 0.06, 0.05)  mass 0.3  friction 0.5  at loc_d  color orange
 
-goal not at(crate_a, loc_a) and not at(crate_b, loc_b) and not at(crate_c, loc_c) and not at(crate_d, loc_d)
+goal off(crate_a, loc_a) and off(crate_b, loc_b) and off(crate_c, loc_c) and off(crate_d, loc_d)
 
 novelty rubbing "the two crates close to a wall rub on it: a push away from the robot stalls them" {
   crate_a.friction = 2.0
