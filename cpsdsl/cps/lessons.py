@@ -13,7 +13,8 @@ its arguments, whether it did what it says.  The context is, in this order:
    parent failed and nowhere it worked, or the reverse (`incubate.distinguishing`);
 2. a predicate *invented* from what the camera and the joints' encoders report of
    the arguments just before the action ran (FEATURES: sizes, type, shape kind,
-   colour, position, height, joint positions; never mass or friction): the simplest
+   colour, position, height, joint positions, and between two entity arguments the
+   distance of their centres, `distance(o, w)`; never mass or friction): the simplest
    separator of the cases where the parent failed from those where it worked, one
    threshold or one equality on one feature, else a conjunction of two, e.g.
    `predicate learned_wide(o: item) := size_x(o) >= 0.11`.  What an object is (its
@@ -25,6 +26,9 @@ its arguments, whether it did what it says.  The context is, in this order:
    not about a kind; where a separator holds of some of the objects that failed,
    it is kept for them and the others are listed by name in the same predicate
    (`learned_wide_or_resists_push`: a kind and its exceptions).
+
+A variant the search credited that never worked where its parent fails is no
+discovery: it loses its preference, so the parent is planned where it works.
 
 Every strategy learns this way, after its search (the agent hands over its
 evidence when the run's outputs are written), so the paper strategy's episodes,
