@@ -3,6 +3,7 @@ that on it too): its scene, exact save/restore, the physical-sanity invariant, a
 joint as the model declares it, a whole run, and a clear error where mujoco is not installed.
 Skipped where `mujoco`, an extra (pip install '.[mujoco]'), is missing."""
 
+import math
 import subprocess
 import sys
 
@@ -154,3 +155,85 @@ def test_what_the_mujoco_scene_does_not_build_is_refused_naming_it(capsys, tmp_p
     code = main(["run", str(ROOT / "scenarios" / "icy_patch.cps"), "--backend", "mujoco", "--out", str(tmp_path / "r")])
     err = capsys.readouterr().err
     assert code == 2 and "does not model a region's surface friction (region ice)" in err, err
+
+
+BOUNCE = """scenario bounce
+use kitchen
+table at (0.375, 0.0) size (0.55, 0.9)
+location loc_a = (0.50, 0.00)
+entity cup   : container cylinder(r=0.05, h=0.08) static restitution {r} at loc_a
+entity cover : lid       box(0.04, 0.04, 0.04)   mass 0.5 restitution {r} on cup
+goal not at(cover, loc_a)
+"""
+
+
+def _rebound(tmp_path, restitution: float) -> float:
+    """The cover dropped 10 cm onto the cup, both of `restitution`: its speed up after the first
+    impact over its speed down before it."""
+    (tmp_path / "b.cps").write_text(BOUNCE.format(r=restitution))
+    world = open_world("mujoco", load(tmp_path / "b.cps").world(None))
+    try:
+        m, d = world.scene.model, world.data
+        body = world.scene.bodies["cover"]
+        z, vz = m.jnt_qposadr[m.body_jntadr[body]] + 2, m.body_dofadr[body] + 2
+        d.qpos[z] += 0.10
+        d.qvel[:] = 0
+        speeds = []
+        for _ in range(240):
+            mujoco.mj_step(m, d)
+            speeds.append(d.qvel[vz])
+        down = int(np.argmin(speeds))
+        return -max(speeds[down:]) / speeds[down]
+    finally:
+        world.close()
+
+
+def test_restitution_is_bullets_product_as_a_contacts_damping(tmp_path):
+    """Two bodies of restitution 0.9 bounce at 0.81 (Bullet's product), as the damping ratio of
+    the pair's contact makes it; of restitution 0 (MuJoCo's critically damped contact) they do not."""
+    from cpsdsl.mujoco.scene import damping_ratio
+
+    assert damping_ratio(0.0) == 1.0 and damping_ratio(1.0) == 0.0
+    assert math.exp(-damping_ratio(0.3) * math.pi / math.sqrt(1 - damping_ratio(0.3) ** 2)) == pytest.approx(0.3)
+    assert _rebound(tmp_path, 0.9) == pytest.approx(0.81, abs=0.05)
+    assert _rebound(tmp_path, 0.0) < 0.15
+
+
+DUCK = f"""scenario ducks
+use kitchen
+table at (0.375, 0.0) size (0.55, 0.9)
+location loc_a = (0.50, 0.00)
+entity duck : item asset("duck_vhacd.urdf", scale=1.6) mass 0.7 at loc_a
+entity b : item asset("bracket.urdf", scale=2) mass 2 yaw 90 deg at (0.35, -0.2)
+goal not at(duck, loc_a)
+"""
+
+
+def test_a_scaled_urdf_asset_is_pybullets_in_size_place_and_mass(tmp_path):
+    """MuJoCo's URDF parser scales nothing: the backend scales every length of the file, and
+    spreads the entity's mass over its links as the file's masses (3 : 1 here) -- the bracket's
+    box at twice its size, where PyBullet's `globalScaling` puts it; the duck's meshes scaled,
+    its centre PyBullet's (its box is not: PyBullet's box of a mesh has Bullet's collision margin)."""
+    from test_assets import OFF_CENTRE_URDF
+
+    (tmp_path / "bracket.urdf").write_text(OFF_CENTRE_URDF)
+    (tmp_path / "ducks.cps").write_text(DUCK)
+    model = load(tmp_path / "ducks.cps").world(None)
+    seen = {}
+    for backend in ("pybullet", "mujoco"):
+        world = open_world(backend, model)
+        try:
+            seen[backend] = {n: b for n, b in world.snapshot().bodies.items() if n in ("duck", "b")}
+            if backend == "mujoco":
+                m = world.scene.model
+                masses = sorted(float(m.body_mass[i]) for i in range(m.nbody) if m.body(i).name.startswith("b/"))
+                assert masses == pytest.approx([0.5, 1.5])
+                assert float(m.body_mass[world.scene.bodies["duck"]]) == pytest.approx(0.7)  # the file: 0.1 kg
+                assert m.mesh_scale[m.mesh("duck/duck_vhacd").id] == pytest.approx([0.05 * 1.6] * 3)  # the file's 0.05, times the scale
+        finally:
+            world.close()
+    mine, theirs = seen["mujoco"], seen["pybullet"]
+    assert mine["b"].lo == pytest.approx(theirs["b"].lo, abs=0.002) and mine["b"].hi == pytest.approx(theirs["b"].hi, abs=0.002)
+    assert mine["b"].hi[2] - mine["b"].lo[2] == pytest.approx(2 * 0.03, abs=0.001)
+    assert mine["duck"].pos == pytest.approx(theirs["duck"].pos, abs=0.005)
+    assert mine["duck"].lo[2] == pytest.approx(model.table.height, abs=0.003)

@@ -27,7 +27,15 @@ reaching the detent's force DETENT_TRAVEL from it (the button's plunger: PHYSICS
 Joints take their springs (`stiffness`), damping and Coulomb friction (`frictionloss`) from
 the model natively, the friction as hard as MuJoCo allows (FRICTION_SOLIMP: with the default
 impedance a friction loss is soft, and a 70 N drawer crept open under the pads' 17 N).  Stiffness is integrated explicitly, so a light part gets the armature that
-keeps its spring and detent stable at the time step (ARMATURE_STEPS).  Restitution is not modelled (MuJoCo's soft contacts have none).
+keeps its spring and detent stable at the time step (ARMATURE_STEPS).
+
+Restitution, too, is Bullet's product of the two bodies' (the table, floor and robot have 0, so
+only two bouncy entities bounce).  MuJoCo's contact is a spring-damper, critically damped by
+default: a pair that bounces keeps the default stiffness and gets the damping ratio whose
+half-cycle returns `e` of the speed (`damping_ratio`).  Not exact: the contact lets go when its
+force reaches zero, a little before the spring is back at rest (measured: e = 0.25 comes out
+0.33, 0.81 as 0.81).  A URDF asset is scaled as PyBullet's `globalScaling` scales it, every length
+of the file, and has the entity's mass spread over its links as `sim.scene` does (`_fit_asset`).
 
 The time step is PyBullet's 1/240 s (the arm's motions are timed in its steps), with the
 implicit-fast integrator, elliptic friction cones (impratio IMPRATIO, for grasps) and several
@@ -63,6 +71,8 @@ FINGER_TIMECONST_STEPS = 2.0  # the pads' contacts as stiff as MuJoCo allows (ti
 FLOOR_RGBA = [0.75, 0.8, 0.9, 1.0]  # colours for the camera (`render`) only
 TABLE_RGBA = [0.45, 0.3, 0.17, 1.0]
 DETENT_TRAVEL = 0.002  # m or rad: a detent's actuator reaches its full force this far from rest
+BOUNCE_TIMECONST_S = 0.02  # MuJoCo's default contact time constant: a bouncing pair keeps its stiffness
+BOUNCE_ZETA_MIN = 1e-3  # the least damping ratio of a bouncing pair (restitution 0.997; 1 would be none)
 FRICTION_SOLIMP = (0.999, 0.9999, 0.001, 0.5, 2.0)  # a joint's Coulomb friction as hard as MuJoCo allows
 ARMATURE_STEPS = 2.0  # armature >= ARMATURE_STEPS * stiffness * dt^2: stiffness stays stable
 ARM_KP = (4500.0,) * 4 + (2000.0,) * 3  # N m/rad of joints 1-7 (MuJoCo Menagerie's Panda), damping a tenth
@@ -121,6 +131,7 @@ def build(model: Model) -> Scene:
     opt.impratio = IMPRATIO
     opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     friction: dict[str, float] = {}  # owner prefix of a body name -> friction of its geoms
+    restitution: dict[str, float] = {}  # entity prefix -> its restitution (Bullet's default 0 elsewhere)
 
     floor = spec.worldbody.add_body(name="floor")
     floor.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], rgba=FLOOR_RGBA)
@@ -147,16 +158,16 @@ def build(model: Model) -> Scene:
     for e in model.entities:
         text, base_z = sim_scene.urdf(e)
         at, yaw, scaling = sim_scene.spawn_pose(model, e, poses[e.name], base_z)
-        if scaling != 1.0:
-            raise InputError(f"the mujoco backend cannot scale a URDF asset ({e.name}: scale {scaling:g}); "
-                             f"scale the file itself, or use --backend pybullet")
+        child = mujoco.MjSpec.from_string(_with_compiler(text, e.name))
+        if sim_scene.urdf_asset(e):
+            _fit_asset(child, scaling, e.mass)
         frame = spec.worldbody.add_frame(pos=list(at), quat=_yaw_quat(yaw))
-        root = frame.attach_body(mujoco.MjSpec.from_string(_with_compiler(text, e.name)).worldbody.first_body(),
-                                 f"{e.name}/", "")
+        root = frame.attach_body(child.worldbody.first_body(), f"{e.name}/", "")
         roots[e.name] = root.name
         if not e.static:
             root.add_freejoint()
         friction[f"{e.name}/"] = e.friction
+        restitution[f"{e.name}/"] = e.restitution
         for j in e.joints:
             _mechanism_joint(spec, e.name, j)
 
@@ -186,6 +197,8 @@ def build(model: Model) -> Scene:
         geom.name = geom.name or f"geom{g}"
         geom.contype = geom.conaffinity = 0
     mu = [_friction(first.body(first.geom_bodyid[g]).name, friction) for g in range(first.ngeom)]
+    bounce = [restitution.get(first.body(first.geom_bodyid[g]).name.split("/", 1)[0] + "/", 0.0)
+              for g in range(first.ngeom)]
     fingers = {g for g in range(first.ngeom) if first.body(first.geom_bodyid[g]).name.endswith("finger")}
     for a in range(len(geoms)):
         for b in range(a + 1, len(geoms)):
@@ -196,6 +209,9 @@ def build(model: Model) -> Scene:
                                  friction=[mu[a] * mu[b], mu[a] * mu[b], torsion, 0.0, 0.0])
             if torsion:
                 pair.solref = [FINGER_TIMECONST_STEPS * TIME_STEP, 1.0]
+            elif bounce[a] * bounce[b] > 0:
+                zeta = max(damping_ratio(bounce[a] * bounce[b]), BOUNCE_ZETA_MIN)
+                pair.solref = [BOUNCE_TIMECONST_S / zeta, zeta]  # the default stiffness, less damping
     m = spec.compile()
 
     bodies = {e.name: m.body(roots[e.name]).id for e in model.entities}
@@ -222,6 +238,41 @@ def _mechanism_joint(spec: mujoco.MjSpec, entity: str, j) -> None:
         act.set_to_position(kp=kp)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-j.detent, j.detent]
+
+
+def damping_ratio(restitution: float) -> float:
+    """The damping ratio of a contact's spring-damper whose half-cycle of a bounce ends at
+    `restitution` times the speed it began with: e = exp(-zeta pi / sqrt(1 - zeta^2))."""
+    if restitution <= 0:
+        return 1.0  # critically damped: MuJoCo's default, no bounce
+    log = math.log(restitution)
+    return -log / math.sqrt(math.pi**2 + log**2)
+
+
+def _fit_asset(child: mujoco.MjSpec, scale: float, mass: float) -> None:
+    """A URDF asset as PyBullet loads it (`globalScaling`, then `sim.scene._spread_mass`): every
+    length times `scale`, the entity's mass over the links in the proportions of the file's masses,
+    each link's inertia following its mass and the square of the scale."""
+    links = [b for b in child.bodies if b.name != "world"]
+    total = sum(b.mass for b in links)
+    for b in links:
+        share = b.mass / total if total > 0 else 1 / len(links)
+        grow = scale**2 * (mass * share / b.mass if b.mass > 0 else 1.0)
+        b.pos = b.pos * scale
+        b.ipos = b.ipos * scale
+        b.mass = mass * share
+        if math.isnan(b.fullinertia[0]):
+            b.inertia = b.inertia * grow
+        else:
+            b.fullinertia = b.fullinertia * grow
+    for g in child.geoms:
+        g.pos = g.pos * scale
+        if g.type != mujoco.mjtGeom.mjGEOM_MESH:
+            g.size = g.size * scale
+    for m in child.meshes:
+        m.scale = m.scale * scale
+    for j in child.joints:
+        j.pos = j.pos * scale
 
 
 def _has_body(m: mujoco.MjModel, name: str) -> bool:

@@ -282,7 +282,7 @@ def _asset(e: Entity, d: dict, common: dict) -> tuple[str, float]:
     an OBJ gets a URDF of its own around it, the mesh's box centred on the link's frame, as the checker
     measured it."""
     a = e.shape.asset
-    if _urdf_asset(e):
+    if urdf_asset(e):
         return assets.loadable(a), d["sz"] / 2 - a.offset[2]
     text = assets.mesh_urdf(e.name, Path(a.path), a.scale, common["mass"],
                             _box_inertia(common["mass"], d["sx"], d["sy"], d["sz"]), a.offset, e.color)
@@ -352,7 +352,7 @@ def build(model: Model, client: int) -> Scene:
             _patch(r, t, Path(tmp), client)
         for e in model.entities:
             source, base_z = urdf(e)
-            from_file = _urdf_asset(e)
+            from_file = urdf_asset(e)
             path = Path(tmp) / f"{e.name}.urdf"
             path.write_text(source)
             at, yaw, scaling = spawn_pose(model, e, poses[e.name], base_z)
@@ -394,13 +394,13 @@ def spawn_pose(model: Model, e: Entity, pose: layout.Pose, base_z: float) -> tup
     if SHAPES[e.shape.kind].faces_robot:  # its front (-x) toward the arm's base, then turned by its yaw
         yaw += math.atan2(pose.y - base[1], pose.x - base[0])
     at = (pose.x, pose.y, bottom + base_z + gap)
-    if _urdf_asset(e):
+    if urdf_asset(e):
         at, scaling = _urdf_asset_frame(e, at, yaw)
         return at, yaw, scaling
     return at, yaw, 1.0
 
 
-def _urdf_asset(e: Entity) -> bool:
+def urdf_asset(e: Entity) -> bool:
     """Is `e` a URDF asset (its own base frame, scale and masses, unlike every generated body)?"""
     return e.shape.kind == "asset" and e.shape.asset.path.lower().endswith(".urdf")
 
