@@ -237,3 +237,26 @@ def test_a_scaled_urdf_asset_is_pybullets_in_size_place_and_mass(tmp_path):
     assert mine["b"].hi[2] - mine["b"].lo[2] == pytest.approx(2 * 0.03, abs=0.001)
     assert mine["duck"].pos == pytest.approx(theirs["duck"].pos, abs=0.005)
     assert mine["duck"].lo[2] == pytest.approx(model.table.height, abs=0.003)
+
+
+def test_a_grip_pushes_with_its_force_whatever_the_handle_is_wide(monkeypatch):
+    """A 50 or 70 N grip on the drawer's 2 cm tab: each finger pushes with that force, as
+    Bullet's finger motor does (with one stiffness for all grips, 5 mm short of the target at
+    20 N, a finger 1 cm from it pushed at most 43 N, whatever grip was asked)."""
+    model = load(ROOT / "scenarios/workshop_jammed_drawer.cps")
+    world = open_world("mujoco", model.world("jammed"))
+    try:
+        drive, seen = world.arm.drive, []
+
+        def recording() -> None:
+            seen.append(np.abs(world.data.actuator_force[world.arm._facts]).min())
+            drive()
+
+        monkeypatch.setattr(world.arm, "drive", recording)
+        for grip in (50.0, 70.0):
+            world.reset()
+            seen.clear()
+            world.execute(model.action("open_drawer"), ("drawer1",), {"grip": grip})
+            assert max(seen) == pytest.approx(grip, abs=0.5)
+    finally:
+        world.close()

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..model import Robot
 from ..sim import robot as sim_robot
-from .scene import FINGERS, ROBOT, TIME_STEP, TOOL_BODY, Scene
+from .scene import FINGERS, ROBOT, TIME_STEP, TOOL_BODY, Scene, finger_gains
 
 IK_DAMPING = 0.01  # damped least squares: lambda
 IK_REST_GAIN = 0.05  # null-space pull toward the home pose, per iteration
@@ -96,6 +96,9 @@ class Arm(sim_robot.Arm):
         self._finger_cmd_speed = speed
         self._finger_force = force
         self.m.actuator_forcerange[self._facts] = (-force, force)
+        kp, kv = finger_gains(force)
+        self.m.actuator_gainprm[self._facts, 0] = kp
+        self.m.actuator_biasprm[self._facts, 1:3] = (-kp, -kv)
 
     def drive(self) -> None:
         """Before a step: each motor's reference a step closer to its command, at its speed limit."""

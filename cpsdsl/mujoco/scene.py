@@ -21,8 +21,10 @@ Bullet's motors are constraints with a force bound; MuJoCo's are actuators, stif
 explicitly integrated, and a velocity servo whose force is clamped loses its implicit damping
 (measured: the fingers then chatter at +-0.8 m/s).  So a motor here is a position actuator with
 its force limit: the arm's joints at the Panda's usual gains (ARM_KP), their references moved at
-the joint's speed limit by the arm; the fingers stiff enough (FINGER_KP) to push with the full
-grip force on anything 2 x GRIP_TRAVEL wide or more; a detent holding its joint at rest,
+the joint's speed limit by the arm; the fingers, at each grip, stiff enough (`finger_gains`) to
+push with that grip's full force on anything 2 x GRIP_TRAVEL wide or more (Bullet's finger motor
+pushes with its force whatever the gap: with one stiffness for all grips, a 70 N grip on a 2 cm
+tab pushed with 43 N); a detent holding its joint at rest,
 reaching the detent's force DETENT_TRAVEL from it (the button's plunger: PHYSICS-NOTES).
 Joints take their springs (`stiffness`), damping and Coulomb friction (`frictionloss`) from
 the model natively, the friction as hard as MuJoCo allows (FRICTION_SOLIMP: with the default
@@ -78,8 +80,7 @@ ARMATURE_STEPS = 2.0  # armature >= ARMATURE_STEPS * stiffness * dt^2: stiffness
 ARM_KP = (4500.0,) * 4 + (2000.0,) * 3  # N m/rad of joints 1-7 (MuJoCo Menagerie's Panda), damping a tenth
 ARM_ARMATURE = 0.1  # kg m^2 of each arm joint's motor (the Panda's rotors)
 GRIP_TRAVEL = 0.005  # m: a finger pushes with the grip force this far short of its target
-FINGER_KP = Robot.grip_force / GRIP_TRAVEL
-FINGER_KV = 2 * math.sqrt(FINGER_KP * 0.1)  # critically damped on the 0.1 kg finger
+FINGER_KG = 0.1  # kg of a finger (the Panda URDF's)
 ROBOT = "robot/"
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
 TOOL_BODY = "panda_grasptarget"
@@ -185,7 +186,7 @@ def build(model: Model) -> Scene:
         spec.joint(j).actfrcrange = [-torque, torque]
     for f in FINGERS:
         act = spec.add_actuator(name=ROBOT + f, target=ROBOT + f, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_position(kp=FINGER_KP, kv=FINGER_KV)
+        act.set_to_position(*finger_gains(model.robot.grip_force))
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-model.robot.grip_force, model.robot.grip_force]  # the arm sets each grip's force
 
@@ -238,6 +239,13 @@ def _mechanism_joint(spec: mujoco.MjSpec, entity: str, j) -> None:
         act.set_to_position(kp=kp)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-j.detent, j.detent]
+
+
+def finger_gains(force: float) -> tuple[float, float]:
+    """A finger's position gain and damping for a grip of `force`: the force GRIP_TRAVEL short of
+    the target, critically damped on the finger."""
+    kp = force / GRIP_TRAVEL
+    return kp, 2 * math.sqrt(kp * FINGER_KG)
 
 
 def damping_ratio(restitution: float) -> float:
