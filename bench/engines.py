@@ -116,7 +116,10 @@ def cell(result: dict | None) -> str:
 
 
 def informed_cell(r: dict) -> str:
+    """Solved / NOE / TAC and what was learned (of an unsolved run, how many: its babble's by-products)."""
     head = f"{'solved' if r['solved'] else 'unsolved'} / {r['noe']} / {r['tac_sim_s']:.1f}"
+    if r["learned_actions"] and not r["solved"]:
+        return head + f" ({len(r['learned_actions'])} learned, none reaching the goal)"
     return head + (f" `{', '.join(r['learned_actions'])}`" if r["learned_actions"] else "")
 
 
