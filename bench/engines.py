@@ -11,7 +11,7 @@ For each scenario, one `cpsdsl run` after another (never two at once: the machin
 3. the novelty with `--strategy informed` in each engine;
 4. each engine's informed run as `--knowledge` in the other.
 
-A world MuJoCo refuses (exit 2: an icy patch, a scaled URDF asset) is reported with its reason
+A world MuJoCo refuses (exit 2: an icy patch) is reported with its reason
 and nothing more is run for it.  Each run's directory is DIR/SCENARIO/STEP; a run whose
 summary.json is there already is read, not run again, so a bench cut short resumes.  The table
 goes to stdout (markdown, docs/results.md's) and its rows to DIR/rows.jsonl.
@@ -116,7 +116,10 @@ def cell(result: dict | None) -> str:
 
 
 def informed_cell(r: dict) -> str:
+    """Solved / NOE / TAC and what was learned (of an unsolved run, how many: its babble's by-products)."""
     head = f"{'solved' if r['solved'] else 'unsolved'} / {r['noe']} / {r['tac_sim_s']:.1f}"
+    if r["learned_actions"] and not r["solved"]:
+        return head + f" ({len(r['learned_actions'])} learned, none reaching the goal)"
     return head + (f" `{', '.join(r['learned_actions'])}`" if r["learned_actions"] else "")
 
 
