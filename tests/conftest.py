@@ -5,6 +5,7 @@ learned PDDL once came out with undeclared constants and mistyped parameters).
 A run directory is one with a trace.jsonl; recorded fixtures copied into a test's
 folder (tests/data/pddl/runs, an old run among them) are not runs of this code."""
 
+import copy
 import hashlib
 import json
 import os
@@ -21,6 +22,15 @@ from hypothesis import settings
 settings.register_profile("repeatable", derandomize=True, database=None, print_blob=True)
 settings.register_profile("explore", derandomize=False, print_blob=True)
 settings.load_profile(os.environ.get("CPSDSL_HYPOTHESIS", "repeatable"))
+
+# Every test's folder (pytest's, tmp_path's) on a RAM disk where the machine has one: a run fsyncs
+# each trace record it appends and each file it writes (cpsdsl/io.py: an interrupted run leaves
+# whole records), and on this machine's disk each fsync took 7 ms against 0.13 ms in /dev/shm, a
+# second and more of waiting for most runs.  The files, the renames and the modes are the same;
+# only a power cut, which no test makes, would tell them apart.  Set before pytest makes its
+# folder; its own clean-up (the last three sessions kept) holds there too.
+if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK):
+    os.environ.setdefault("PYTEST_DEBUG_TEMPROOT", "/dev/shm")
 
 
 def pytest_addoption(parser):
@@ -136,7 +146,7 @@ def own_temp_folder(tmp_path_factory):
     import shutil
     import tempfile
 
-    tmp_path_factory.getbasetemp()  # pytest's own folder stays where it was, in /tmp
+    tmp_path_factory.getbasetemp()  # pytest's own folder stays where it was (see PYTEST_DEBUG_TEMPROOT above)
     folder = Path(tempfile.mkdtemp(prefix="cpsdsl-tests-"))
     saved = os.environ.get("TMPDIR")
     os.environ["TMPDIR"], tempfile.tempdir = str(folder), None
@@ -147,6 +157,52 @@ def own_temp_folder(tmp_path_factory):
         os.environ["TMPDIR"] = saved
     tempfile.tempdir = None
     shutil.rmtree(folder, ignore_errors=True)
+
+
+_factory: list = []  # the session's tmp_path_factory, for `shared_run`'s folders under pytest's own
+
+
+@pytest.fixture(scope="session", autouse=True)
+def session_folders(tmp_path_factory):
+    _factory[:] = [tmp_path_factory]
+    yield
+    _factory.clear()
+
+
+_shared: dict[tuple, tuple[dict, Path]] = {}  # a run's key -> its summary and run directory, per process
+
+
+def shared_run(scenario: str | Path, novelty: str | None, options, backend: str = "pybullet",
+               rules: str | Path | None = None, into: Path | None = None) -> tuple[dict, Path]:
+    """`run_scenario` of (scenario, novelty, options, backend, rules), made once per test process
+    and read by every test that asks for the same: a run is a pure function of those (the seed is
+    in `options`), so several tests that only read one need not pay for it again; `--dist
+    loadscope` keeps a module's tests in one process, so a module's share it.  The summary is a
+    copy each time; `into` gets a copy of the run directory, for a test that changes its files or
+    reads them from its own folder.  A test of determinism runs again itself, never through here.
+    The run lands under pytest's folder, so the after-test checks below hold it like any other."""
+    from cpsdsl.cps.run import run_scenario
+    from cpsdsl.lang import load
+
+    path = Path(scenario) if Path(scenario).is_absolute() else ROOT / scenario
+    rules_path = None if rules is None else (Path(rules) if Path(rules).is_absolute() else ROOT / rules)
+    digest = hashlib.sha256(path.read_bytes() + (rules_path.read_bytes() if rules_path else b"")).hexdigest()
+    key = (str(path), digest, novelty, repr(options), backend, str(rules_path))
+    if key not in _shared:
+        out = _factory[0].mktemp(f"shared-{path.stem}")
+        world_options = None
+        if rules_path is not None:
+            from cpsdsl.symbolic.rules import load_rules
+
+            world_options = {"rules": load_rules(rules_path)}
+        summary = run_scenario(load(path), novelty, options, out, backend=backend, world_options=world_options)
+        _shared[key] = (summary, out)
+    summary, out = _shared[key]
+    if into is not None:
+        import shutil
+
+        out = Path(shutil.copytree(out, into, dirs_exist_ok=True))
+    return copy.deepcopy(summary), out
 
 
 _checked: set[Path] = set()

@@ -30,17 +30,19 @@ from cpsdsl.lang import load
 from cpsdsl.model import Fact, Literal, ParamSpec
 from cpsdsl.rundir import read_run
 from cpsdsl.symbolic.rules import load_rules
-from conftest import ROOT, records
+from conftest import ROOT, records, shared_run
 
 pytestmark = pytest.mark.physics
 
-RULES = load_rules(ROOT / "scenarios" / "kitchen.rules.yaml")
+RULES = ROOT / "scenarios" / "kitchen.rules.yaml"
 
 
 def run(name: str, out: Path, strategy: str = "paper", seed: int = 0, novelty: str | None = None) -> dict:
-    model = load(ROOT / "scenarios" / f"{name}.cps")
-    return run_scenario(model, novelty or model.novelties[0].name, Options(seed=seed, strategy=strategy), out,
-                        backend="symbolic", world_options={"rules": RULES})
+    """A symbolic run into `out`: the pinned digests and the comparisons read the same runs, made
+    once (conftest.shared_run)."""
+    scenario = ROOT / "scenarios" / f"{name}.cps"
+    return shared_run(scenario, novelty or load(scenario).novelties[0].name, Options(seed=seed, strategy=strategy),
+                      backend="symbolic", rules=RULES, into=out)[0]
 
 
 ADDED = {"context_episode", "context_step", "margins"}  # record fields added since (issues 15, 23): not the strategy's doing
