@@ -33,6 +33,41 @@ if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK):
     os.environ.setdefault("PYTEST_DEBUG_TEMPROOT", "/dev/shm")
 
 
+# The modules whose tests take longest, longest first (the slowest tests of the last full runs,
+# docs/results.md "The test suite's time"): with `--dist loadscope` they are handed out first, so
+# the last module a worker takes is a short one.  xdist's own order, by number of tests, handed
+# these few-test modules out last, and one worker ran the last of them alone.  Only the order
+# changes; a module left out keeps xdist's order after these.
+LONGEST_FIRST = ("test_cps_agent", "test_cps_rules", "test_bench_ray", "test_browser", "test_bench",
+                 "test_informed", "test_pool", "test_record", "test_files_fuzz", "test_types",
+                 "test_mujoco_engines", "test_knowledge_files", "test_cli_manners", "test_campaign",
+                 "test_scenario_library", "test_mujoco_record", "test_hardening", "test_symbolic")
+
+
+def pytest_configure(config):
+    """Under `--dist loadscope` the modules go out in `longest_first`'s order, not by test count."""
+    if getattr(config.option, "dist", "no") == "loadscope":
+        config.option.loadscopereorder = False
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node):
+    """(pytest-xdist, in the controller) Tell each worker to sort its collection: a worker's own
+    options say `--dist no`."""
+    node.workerinput["longest_first"] = node.config.option.dist == "loadscope"
+
+
+def longest_first(items) -> None:
+    """Sort `items` (stably) by module: those of LONGEST_FIRST in its order, then the others by
+    their number of tests, most first (xdist's own order); a module's tests stay in theirs."""
+    module = {item: Path(item.nodeid.split("::")[0]).stem for item in items}
+    count: dict[str, int] = {}
+    for name in module.values():
+        count[name] = count.get(name, 0) + 1
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    items.sort(key=lambda item: (rank.get(module[item], len(rank)), -count[module[item]]))
+
+
 def pytest_addoption(parser):
     parser.addoption("--run-slow", action="store_true", default=False,
                      help="also run the tests marked slow (long physics runs; CPSDSL_SLOW=1 does the same)")
@@ -67,6 +102,8 @@ def pytest_collection_modifyitems(config, items):
         raise pytest.UsageError(f"tests without a tier ({', '.join(TIERS)}): {', '.join(untiered)}; "
                                 f"give the module a `pytestmark = pytest.mark.TIER` (README, Tests)")
     one_tier_each(items)
+    if getattr(config, "workerinput", {}).get("longest_first"):
+        longest_first(items)  # every worker sorts alike, so their collections stay the same
     if config.getoption("--run-slow") or os.environ.get("CPSDSL_SLOW") == "1":
         return
     skip = pytest.mark.skip(reason="slow: run with --run-slow (or CPSDSL_SLOW=1)")
