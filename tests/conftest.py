@@ -60,12 +60,13 @@ def pytest_configure_node(node):
 def longest_first(items) -> None:
     """Sort `items` (stably) by module: those of LONGEST_FIRST in its order, then the others by
     their number of tests, most first (xdist's own order); a module's tests stay in theirs."""
-    module = {item: Path(item.nodeid.split("::")[0]).stem for item in items}
-    count: dict[str, int] = {}
-    for name in module.values():
-        count[name] = count.get(name, 0) + 1
+    from collections import Counter
+
+    module = [Path(item.nodeid.split("::")[0]).stem for item in items]
+    count = Counter(module)
     rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
-    items.sort(key=lambda item: (rank.get(module[item], len(rank)), -count[module[item]]))
+    order = sorted(range(len(items)), key=lambda k: (rank.get(module[k], len(rank)), -count[module[k]]))
+    items[:] = [items[k] for k in order]
 
 
 def pytest_addoption(parser):
