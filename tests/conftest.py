@@ -38,9 +38,9 @@ if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK):
 # the last module a worker takes is a short one.  xdist's own order, by number of tests, handed
 # these few-test modules out last, and one worker ran the last of them alone.  Only the order
 # changes; a module left out keeps xdist's order after these.
-LONGEST_FIRST = ("test_cps_agent", "test_cps_rules", "test_bench_ray", "test_browser", "test_bench",
-                 "test_informed", "test_pool", "test_record", "test_files_fuzz", "test_types",
-                 "test_mujoco_engines", "test_knowledge_files", "test_cli_manners", "test_campaign",
+LONGEST_FIRST = ("test_cps_agent", "test_cps_rules", "test_bench_ray", "test_bench", "test_informed",
+                 "test_pool", "test_browser", "test_types", "test_files_fuzz", "test_record",
+                 "test_knowledge_files", "test_mujoco_engines", "test_cli_manners", "test_campaign",
                  "test_scenario_library", "test_mujoco_record", "test_hardening", "test_symbolic")
 
 
