@@ -25,11 +25,22 @@ settings.load_profile(os.environ.get("CPSDSL_HYPOTHESIS", "repeatable"))
 
 # Every test's folder (pytest's, tmp_path's) on a RAM disk where the machine has one: a run fsyncs
 # each trace record it appends and each file it writes (cpsdsl/io.py: an interrupted run leaves
-# whole records), and on this machine's disk each fsync took 7 ms against 0.13 ms in /dev/shm, a
-# second and more of waiting for most runs.  The files, the renames and the modes are the same;
-# only a power cut, which no test makes, would tell them apart.  Set before pytest makes its
-# folder; its own clean-up (the last three sessions kept) holds there too.
-if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK):
+# whole records), and on this machine's disk an fsync took 5-7 ms against 0.13 ms in /dev/shm
+# (test_symbolic, test_rest and test_run_directory waited 13.75 s of their 2 minutes for 2715 of
+# them: docs/results.md).  The files, the renames and the modes are the same; only a power cut,
+# which no test makes, would tell them apart.  Set before pytest makes its folder; its own
+# clean-up (the last three sessions kept) holds there too.  Not where /dev/shm is small (a
+# container's is 64 MiB by default; one session's folders took 55 MB here).
+def _roomy(folder: str, need: int = 2 * 2**30) -> bool:
+    """`folder` is writable and has `need` bytes free."""
+    try:
+        st = os.statvfs(folder)
+    except OSError:
+        return False
+    return os.access(folder, os.W_OK) and st.f_bavail * st.f_frsize >= need
+
+
+if _roomy("/dev/shm"):
     os.environ.setdefault("PYTEST_DEBUG_TEMPROOT", "/dev/shm")
 
 
