@@ -5,6 +5,7 @@ learned PDDL once came out with undeclared constants and mistyped parameters).
 A run directory is one with a trace.jsonl; recorded fixtures copied into a test's
 folder (tests/data/pddl/runs, an old run among them) are not runs of this code."""
 
+import copy
 import hashlib
 import json
 import os
@@ -21,6 +22,62 @@ from hypothesis import settings
 settings.register_profile("repeatable", derandomize=True, database=None, print_blob=True)
 settings.register_profile("explore", derandomize=False, print_blob=True)
 settings.load_profile(os.environ.get("CPSDSL_HYPOTHESIS", "repeatable"))
+
+# Every test's folder (pytest's, tmp_path's) on a RAM disk where the machine has one: a run fsyncs
+# each trace record it appends and each file it writes (cpsdsl/io.py: an interrupted run leaves
+# whole records), and on this machine's disk an fsync took 5-7 ms against 0.13 ms in /dev/shm
+# (test_symbolic, test_rest and test_run_directory waited 13.75 s of their 2 minutes for 2715 of
+# them: docs/results.md).  The files, the renames and the modes are the same; only a power cut,
+# which no test makes, would tell them apart.  Set before pytest makes its folder; its own
+# clean-up (the last three sessions kept) holds there too.  Not where /dev/shm is small (a
+# container's is 64 MiB by default; one session's folders took 55 MB here).
+def _roomy(folder: str, need: int = 2 * 2**30) -> bool:
+    """`folder` is writable and has `need` bytes free."""
+    try:
+        st = os.statvfs(folder)
+    except OSError:
+        return False
+    return os.access(folder, os.W_OK) and st.f_bavail * st.f_frsize >= need
+
+
+if _roomy("/dev/shm"):
+    os.environ.setdefault("PYTEST_DEBUG_TEMPROOT", "/dev/shm")
+
+
+# The modules whose tests take longest, longest first (the slowest tests of the last full runs,
+# docs/results.md "The test suite's time"): with `--dist loadscope` they are handed out first, so
+# the last module a worker takes is a short one.  xdist's own order, by number of tests, handed
+# these few-test modules out last, and one worker ran the last of them alone.  Only the order
+# changes; a module left out keeps xdist's order after these.
+LONGEST_FIRST = ("test_cps_agent", "test_cps_rules", "test_bench_ray", "test_bench", "test_informed",
+                 "test_pool", "test_browser", "test_types", "test_files_fuzz", "test_record",
+                 "test_knowledge_files", "test_mujoco_engines", "test_cli_manners", "test_campaign",
+                 "test_scenario_library", "test_mujoco_record", "test_hardening", "test_symbolic")
+
+
+def pytest_configure(config):
+    """Under `--dist loadscope` the modules go out in `longest_first`'s order, not by test count."""
+    if getattr(config.option, "dist", "no") == "loadscope":
+        config.option.loadscopereorder = False
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node):
+    """(pytest-xdist, in the controller) Tell each worker to sort its collection: a worker's own
+    options say `--dist no`."""
+    node.workerinput["longest_first"] = node.config.option.dist == "loadscope"
+
+
+def longest_first(items) -> None:
+    """Sort `items` (stably) by module: those of LONGEST_FIRST in its order, then the others by
+    their number of tests, most first (xdist's own order); a module's tests stay in theirs."""
+    from collections import Counter
+
+    module = [Path(item.nodeid.split("::")[0]).stem for item in items]
+    count = Counter(module)
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+    order = sorted(range(len(items)), key=lambda k: (rank.get(module[k], len(rank)), -count[module[k]]))
+    items[:] = [items[k] for k in order]
 
 
 def pytest_addoption(parser):
@@ -57,6 +114,8 @@ def pytest_collection_modifyitems(config, items):
         raise pytest.UsageError(f"tests without a tier ({', '.join(TIERS)}): {', '.join(untiered)}; "
                                 f"give the module a `pytestmark = pytest.mark.TIER` (README, Tests)")
     one_tier_each(items)
+    if getattr(config, "workerinput", {}).get("longest_first"):
+        longest_first(items)  # every worker sorts alike, so their collections stay the same
     if config.getoption("--run-slow") or os.environ.get("CPSDSL_SLOW") == "1":
         return
     skip = pytest.mark.skip(reason="slow: run with --run-slow (or CPSDSL_SLOW=1)")
@@ -136,7 +195,7 @@ def own_temp_folder(tmp_path_factory):
     import shutil
     import tempfile
 
-    tmp_path_factory.getbasetemp()  # pytest's own folder stays where it was, in /tmp
+    tmp_path_factory.getbasetemp()  # pytest's own folder stays where it was (see PYTEST_DEBUG_TEMPROOT above)
     folder = Path(tempfile.mkdtemp(prefix="cpsdsl-tests-"))
     saved = os.environ.get("TMPDIR")
     os.environ["TMPDIR"], tempfile.tempdir = str(folder), None
@@ -147,6 +206,52 @@ def own_temp_folder(tmp_path_factory):
         os.environ["TMPDIR"] = saved
     tempfile.tempdir = None
     shutil.rmtree(folder, ignore_errors=True)
+
+
+_factory: list = []  # the session's tmp_path_factory, for `shared_run`'s folders under pytest's own
+
+
+@pytest.fixture(scope="session", autouse=True)
+def session_folders(tmp_path_factory):
+    _factory[:] = [tmp_path_factory]
+    yield
+    _factory.clear()
+
+
+_shared: dict[tuple, tuple[dict, Path]] = {}  # a run's key -> its summary and run directory, per process
+
+
+def shared_run(scenario: str | Path, novelty: str | None, options, backend: str = "pybullet",
+               rules: str | Path | None = None, into: Path | None = None) -> tuple[dict, Path]:
+    """`run_scenario` of (scenario, novelty, options, backend, rules), made once per test process
+    and read by every test that asks for the same: a run is a pure function of those (the seed is
+    in `options`), so several tests that only read one need not pay for it again; `--dist
+    loadscope` keeps a module's tests in one process, so a module's share it.  The summary is a
+    copy each time; `into` gets a copy of the run directory, for a test that changes its files or
+    reads them from its own folder.  A test of determinism runs again itself, never through here.
+    The run lands under pytest's folder, so the after-test checks below hold it like any other."""
+    from cpsdsl.cps.run import run_scenario
+    from cpsdsl.lang import load
+
+    path = Path(scenario) if Path(scenario).is_absolute() else ROOT / scenario
+    rules_path = None if rules is None else (Path(rules) if Path(rules).is_absolute() else ROOT / rules)
+    digest = hashlib.sha256(path.read_bytes() + (rules_path.read_bytes() if rules_path else b"")).hexdigest()
+    key = (str(path), digest, novelty, repr(options), backend, str(rules_path))
+    if key not in _shared:
+        out = _factory[0].mktemp(f"shared-{path.stem}")
+        world_options = None
+        if rules_path is not None:
+            from cpsdsl.symbolic.rules import load_rules
+
+            world_options = {"rules": load_rules(rules_path)}
+        summary = run_scenario(load(path), novelty, options, out, backend=backend, world_options=world_options)
+        _shared[key] = (summary, out)
+    summary, out = _shared[key]
+    if into is not None:
+        import shutil
+
+        out = Path(shutil.copytree(out, into, dirs_exist_ok=True))
+    return copy.deepcopy(summary), out
 
 
 _checked: set[Path] = set()
