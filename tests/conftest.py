@@ -126,6 +126,17 @@ def pytest_collection_modifyitems(config, items):
 ROOT = Path(__file__).resolve().parents[1]  # the checkout: scenarios/, domains/, docs/ (tests import it from here)
 
 
+def lower_names(longest: int):
+    """Hypothesis names `[a-z][a-z0-9_]{0,longest-1}`: the names `st.from_regex` draws, built from
+    their two parts instead, which draws them about six times faster (a unit test's whole time)."""
+    import string
+
+    from hypothesis import strategies as st
+
+    return st.builds(str.__add__, st.sampled_from(string.ascii_lowercase),
+                     st.text(string.ascii_lowercase + string.digits + "_", max_size=longest - 1))
+
+
 def records(out: Path, kind: str | None = None) -> list[dict]:
     """A run directory's trace records, all of them or those of one type."""
     recs = [json.loads(line) for line in (out / "trace.jsonl").read_text().splitlines()]

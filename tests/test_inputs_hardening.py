@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import lower_names
 from cpsdsl.cli import main
 
 pytestmark = pytest.mark.integration
@@ -227,7 +228,7 @@ def _names():
 
     from cpsdsl.lang.check.context import PDDL_KEYWORDS
 
-    name = st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True)
+    name = lower_names(7)
     keyword = st.tuples(st.sampled_from("STPALE"), st.sampled_from(sorted(PDDL_KEYWORDS)))
     return st.tuples(st.fixed_dictionaries({k: name for k in "STPALE"}), st.none() | keyword).map(
         lambda d: d[0] | dict([d[1]]) if d[1] else d[0])

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from cpsdsl import ground, relations
 from cpsdsl.bench.rows import latest_rows
@@ -27,7 +26,7 @@ from cpsdsl.pddl.diff import compare_domains
 from cpsdsl.pddl.planner import Plan, PlannerError, Step, check_plan, parse_plan
 from cpsdsl.pddl.read import MAX_PDDL_BYTES, PDDLError, read_file, read_text
 from cpsdsl.provenance import named_after
-from conftest import ROOT
+from conftest import ROOT, lower_names
 
 pytestmark = pytest.mark.unit
 
@@ -151,7 +150,7 @@ def test_diff_of_thousands_of_variants_names_each_variants_parent():
 
 
 _OLD_RULE = r"_[a-z][a-z0-9_\-]*?_(?:m|neg|-)?[0-9][0-9_]*(?:_[a-z][a-z0-9_\-]*)?"
-NAME = st.from_regex(r"[a-z][a-z0-9_]{0,14}", fullmatch=True)
+NAME = lower_names(15)
 
 
 @settings(max_examples=400, deadline=None)
