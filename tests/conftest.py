@@ -6,10 +6,12 @@ A run directory is one with a trace.jsonl; recorded fixtures copied into a test'
 folder (tests/data/pddl/runs, an old run among them) are not runs of this code."""
 
 import copy
+import functools
 import hashlib
 import json
 import os
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -124,6 +126,38 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 ROOT = Path(__file__).resolve().parents[1]  # the checkout: scenarios/, domains/, docs/ (tests import it from here)
+
+
+@functools.cache
+def _strict_parser(kind: str):
+    from pddl.parser.domain import DomainParser
+    from pddl.parser.problem import ProblemParser
+
+    return {"domain": DomainParser, "problem": ProblemParser}[kind]()
+
+
+def _strict(kind: str, source: str | Path):
+    """The strict `pddl` package's reading of a domain or problem, from a path or from its text.
+    Its grammar is built once: `pddl.parse_domain` builds Lark's tables again for every file
+    (0.8 s each, 13 s of collecting test_pddl_validate alone).  The transformer, whose state the
+    reading fills (the predicates, constants and types seen), starts afresh for each text, so
+    nothing one file declared is taken as declared in the next.  The package sets
+    sys.tracebacklimit to 0 when it raises, which would cut every later traceback to one line."""
+    text = source.read_text() if isinstance(source, Path) else source
+    parser = _strict_parser(kind)
+    parser._transformer.__init__()
+    try:
+        return parser(text)
+    finally:
+        sys.__dict__.pop("tracebacklimit", None)
+
+
+def strict_domain(source: str | Path):
+    return _strict("domain", source)
+
+
+def strict_problem(source: str | Path):
+    return _strict("problem", source)
 
 
 def lower_names(longest: int):
@@ -357,8 +391,6 @@ def learned_pddl_is_valid(tmp_path_factory):
     yield
     problems, _schema_problems[:] = list(_schema_problems), []
     assert not problems, "written files their JSON Schema refuses:\n" + "\n".join(problems)
-    from pddl import parse_domain, parse_problem
-
     from cpsdsl.pddl.planner import plan
     from cpsdsl.pddl.read import read_file
     from cpsdsl.pddl.validate import check_domain, check_problem
@@ -371,14 +403,14 @@ def learned_pddl_is_valid(tmp_path_factory):
         domain_text = domain.read_text()
         key = hashlib.sha256(domain_text.encode()).digest()
         if key not in _valid:
-            parse_domain(domain)
+            strict_domain(domain)
             check_domain(read_file(domain))
             _valid.add(key)
         if problem.exists():
             problem_text = problem.read_text()
             pair = hashlib.sha256(b"%s\0%s" % (domain_text.encode(), problem_text.encode())).digest()
             if pair not in _valid:
-                parse_problem(problem)
+                strict_problem(problem)
                 check_problem(read_file(problem), read_file(domain))
                 _valid.add(pair)
             summary = domain.with_name("summary.json")

@@ -95,7 +95,7 @@ def test_ctrl_c_or_sigterm_leaves_a_consistent_run_directory(tmp_path, signum, c
     """Ctrl-C, and SIGTERM as `timeout` or a batch system sends it, save everything a run did."""
     import time
 
-    from pddl import parse_domain
+    from conftest import strict_domain
 
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "cpsdsl", "run", "scenarios/burner.cps", "--out", str(out)],
@@ -111,7 +111,7 @@ def test_ctrl_c_or_sigterm_leaves_a_consistent_run_directory(tmp_path, signum, c
     assert summary["interrupted"] is True and summary["solved"] is False
     for line in _lines(out / "trace.jsonl"):
         json.loads(line)  # every record complete
-    parse_domain(out / "domain.learned.pddl")
+    strict_domain(out / "domain.learned.pddl")
     assert (out / "controllers.yaml").is_file()
 
 

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import pytest
 
-from pddl import parse_domain, parse_problem
 
 from cpsdsl.cps.agent import novel_effects, precondition_lessons
 from cpsdsl.cps.kb import KAction, KnowledgeBase
@@ -21,6 +20,7 @@ from cpsdsl.pddl import ir
 from cpsdsl.pddl.compile import problem_ir
 from cpsdsl.pddl.planner import plan
 from cpsdsl.pddl.render import render_domain, render_problem
+from conftest import strict_domain, strict_problem
 
 pytestmark = pytest.mark.unit
 
@@ -101,8 +101,8 @@ def test_precondition_revision_makes_the_learned_domain_plan_the_press_before_co
     with tempfile.TemporaryDirectory() as tmp:  # an independent strict parser accepts both
         Path(tmp, "d.pddl").write_text(domain)
         Path(tmp, "p.pddl").write_text(problem)
-        d = parse_domain(Path(tmp, "d.pddl"))
-        parse_problem(Path(tmp, "p.pddl"))
+        d = strict_domain(Path(tmp, "d.pddl"))
+        strict_problem(Path(tmp, "p.pddl"))
     assert {a.name for a in d.actions} >= {PRESS, "cook"}
 
 
@@ -132,8 +132,8 @@ def test_a_lifted_discovery_is_grounded_through_its_instance_never_by_parameter_
     with tempfile.TemporaryDirectory() as tmp:
         Path(tmp, "d.pddl").write_text(domain)
         Path(tmp, "p.pddl").write_text(problem)
-        parse_domain(Path(tmp, "d.pddl"))
-        parse_problem(Path(tmp, "p.pddl"))
+        strict_domain(Path(tmp, "d.pddl"))
+        strict_problem(Path(tmp, "p.pddl"))
     assert steps.index("push_orientation_60_button") < steps.index("cook")
 
 

@@ -15,7 +15,6 @@ import sys
 from pathlib import Path
 
 import pytest
-from pddl import parse_domain, parse_problem
 
 from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import run_scenario
@@ -23,7 +22,7 @@ from cpsdsl.lang import load
 from cpsdsl.pddl.planner import plan
 from cpsdsl.pddl.read import read_file
 from cpsdsl.pddl.validate import check_domain, check_problem
-from conftest import records
+from conftest import records, strict_domain, strict_problem
 
 pytestmark = pytest.mark.physics
 
@@ -36,8 +35,8 @@ def assert_valid_run_directory(out: Path) -> list[str]:
     for name in RUN_FILES:
         assert (out / name).is_file(), name
     domain, problem = out / "domain.learned.pddl", out / "problem.learned.pddl"
-    parse_domain(domain)
-    parse_problem(problem)
+    strict_domain(domain)
+    strict_problem(problem)
     d = read_file(domain)
     check_domain(d)
     check_problem(read_file(problem), d)

@@ -93,9 +93,9 @@ def outcome(run_dir: Path, tampered: Path):
         assert str(e).startswith(str(tampered)), str(e)  # the tampered file is the one named
         assert "Traceback" not in str(e)
         return str(e)
-    from pddl.parser.domain import DomainParser
+    from conftest import strict_domain
 
-    DomainParser()(render_domain(kb.domain(costs=True)))  # the strict parser reads what it would plan with
+    strict_domain(render_domain(kb.domain(costs=True)))  # the strict parser reads what it would plan with
     assert {a.name for a in HEAVY.actions} <= set(kb.actions)
     return kb
 

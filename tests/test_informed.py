@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from pddl import parse_domain
 
 from cpsdsl.cps import incubate
 from cpsdsl.cps.agent import Options
@@ -30,7 +29,7 @@ from cpsdsl.lang import load
 from cpsdsl.model import Fact, Literal, ParamSpec
 from cpsdsl.rundir import read_run
 from cpsdsl.symbolic.rules import load_rules
-from conftest import ROOT, records, shared_run
+from conftest import ROOT, records, shared_run, strict_domain
 
 pytestmark = pytest.mark.physics
 
@@ -331,7 +330,7 @@ def test_in_physics_only_the_joint_search_solves_the_heavy_tenth_push(tmp_path):
     assert settings["orientation"] != 0 and settings["movement_magnitude"] != 0.13  # both moved from the default
     original = run_scenario(model, None, Options(seed=0, strategy="informed"), tmp_path / "original")
     assert original["solved"] and original["noe"] == 0  # the full travel takes the light cover off
-    parse_domain(tmp_path / "informed" / "domain.learned.pddl")
+    strict_domain(tmp_path / "informed" / "domain.learned.pddl")
 
 
 def test_in_physics_a_probe_finds_the_wedge_push_sooner(tmp_path):
@@ -344,7 +343,7 @@ def test_in_physics_a_probe_finds_the_wedge_push_sooner(tmp_path):
             out = tmp_path / f"{s}-{seed}"
             summary = run_scenario(model, model.novelties[0].name, Options(seed=seed, strategy=s), out)
             assert summary["solved"] and summary["noe"] == 1
-            parse_domain(out / "domain.learned.pddl")
+            strict_domain(out / "domain.learned.pddl")
             counts[s, seed] = summary["variant_executions_to_success"]
     assert all(counts["informed", seed] <= 3 for seed in (0, 1))  # a bound of one of push's three parameters
     assert sum(counts["informed", seed] for seed in (0, 1)) < sum(counts["informed-no-probe", seed] for seed in (0, 1))

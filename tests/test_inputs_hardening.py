@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import lower_names
+from conftest import lower_names, strict_domain, strict_problem
 from cpsdsl.cli import main
 
 pytestmark = pytest.mark.integration
@@ -214,14 +214,6 @@ def test_the_keyword_list_is_both_grammars_keywords():
     assert PDDL_KEYWORDS == pddl_grammar_keywords() | {"number"}
 
 
-@pytest.fixture(scope="module")
-def strict():
-    from pddl.parser.domain import DomainParser
-    from pddl.parser.problem import ProblemParser
-
-    return DomainParser(), ProblemParser()  # built once: a parser takes a second to build
-
-
 def _names():
     """Six names, one of them (in about half the examples) a PDDL keyword."""
     from hypothesis import strategies as st
@@ -234,7 +226,7 @@ def _names():
         lambda d: d[0] | dict([d[1]]) if d[1] else d[0])
 
 
-def test_every_name_the_checker_accepts_compiles_to_pddl_the_strict_parser_reads(strict):
+def test_every_name_the_checker_accepts_compiles_to_pddl_the_strict_parser_reads():
     from hypothesis import given, settings
 
     from cpsdsl import compile
@@ -257,8 +249,8 @@ def test_every_name_the_checker_accepts_compiles_to_pddl_the_strict_parser_reads
             seen["refused"] += 1
         elif model is not None:
             domain, problem = compile(model)
-            strict[0](domain)
-            strict[1](problem)
+            strict_domain(domain)
+            strict_problem(problem)
             seen["compiled"] += 1
 
     prop()

@@ -11,13 +11,12 @@ from __future__ import annotations
 import shutil
 
 import pytest
-from pddl import parse_domain, parse_problem
 
 from cpsdsl.lang import load
 from cpsdsl.model import Fact
 from cpsdsl.pddl.compile import compile_model, initial_facts
 from cpsdsl.pddl.planner import plan
-from conftest import ROOT
+from conftest import ROOT, strict_domain, strict_problem
 
 pytestmark = pytest.mark.integration
 
@@ -86,8 +85,8 @@ def test_pddl_package_accepts_the_compiled_two_lids(model, tmp_path):
         domain, problem = compile_model(model, world)
         (tmp_path / "domain.pddl").write_text(domain, encoding="utf-8")
         (tmp_path / "problem.pddl").write_text(problem, encoding="utf-8")
-        d = parse_domain(tmp_path / "domain.pddl")
-        p = parse_problem(tmp_path / "problem.pddl")
+        d = strict_domain(tmp_path / "domain.pddl")
+        p = strict_problem(tmp_path / "problem.pddl")
         assert d.name == p.domain_name == "kitchen"
         assert "lid_of" in {q.name for q in d.predicates}
         assert {o.name for o in p.objects} >= {"cup", "cover", "mug", "mug_lid", "cap", "burner"}

@@ -64,10 +64,10 @@ def test_no_variant_of_a_known_controller_solves_the_world_but_a_motion_does(sce
 
 
 def test_a_poke_names_its_instrument_so_the_planner_knows_it_needs_the_stick(tmp_path):
-    from pddl import parse_domain
+    from conftest import strict_domain
 
     run(tmp_path, "far_switch")
-    domain = parse_domain(tmp_path / "domain.learned.pddl")
+    domain = strict_domain(tmp_path / "domain.learned.pddl")
     (poke,) = [a for a in domain.actions if a.name.startswith("poke_")]
     assert [str(p.type_tags and sorted(p.type_tags)[0]) for p in poke.parameters] == ["switch", "stick"]
     text = (tmp_path / "domain.learned.pddl").read_text()

@@ -22,7 +22,6 @@ import sys
 from pathlib import Path
 
 import pytest
-from pddl import parse_domain, parse_problem
 from pddl.logic.base import And, Not
 from pddl.logic.predicates import Predicate
 
@@ -31,7 +30,7 @@ from cpsdsl.model import Fact
 from cpsdsl.pddl import planner
 from cpsdsl.pddl.compile import compile_model, domain_ir, initial_facts
 from cpsdsl.pddl.planner import PlannerError, plan
-from conftest import ROOT, main_in_process
+from conftest import ROOT, main_in_process, strict_domain, strict_problem
 
 pytestmark = pytest.mark.unit
 
@@ -185,7 +184,7 @@ def _atoms(f):
 def _declared_everything(domain_path: Path, problem_path: Path) -> None:
     """Every atom of :init and :goal uses a declared predicate, with declared objects or constants, at its arity.
     (The `pddl` parser does not check a problem against its domain; Fast Downward does, so we must.)"""
-    d, p = parse_domain(domain_path), parse_problem(problem_path)
+    d, p = strict_domain(domain_path), strict_problem(problem_path)
     declared = {o.name for o in p.objects} | {c.name for c in d.constants}
     arity = {q.name: q.arity for q in d.predicates}
     for atom in [*p.init, *_atoms(p.goal)]:
@@ -197,8 +196,8 @@ def _declared_everything(domain_path: Path, problem_path: Path) -> None:
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("file", ["problem.pddl", "problem.original.pddl"])
 def test_pddl_package_accepts_the_golden_files(name, file):
-    d = parse_domain(GOLDEN / name / "domain.pddl")
-    p = parse_problem(GOLDEN / name / file)
+    d = strict_domain(GOLDEN / name / "domain.pddl")
+    p = strict_problem(GOLDEN / name / file)
     assert d.name == "kitchen" and p.domain_name == "kitchen"
     assert {a.name for a in d.actions} == {"push", "uncover_obj", "shake", "prep_food", "put_on_burner",
                                            "cover_obj", "cook"}
@@ -223,8 +222,8 @@ def test_pddl_package_accepts_freshly_emitted_variants(tmp_path):
         out.mkdir()
         (out / "domain.pddl").write_text(domain)
         (out / "problem.pddl").write_text(problem)
-        parse_domain(out / "domain.pddl")
-        parse_problem(out / "problem.pddl")
+        strict_domain(out / "domain.pddl")
+        strict_problem(out / "problem.pddl")
         _declared_everything(out / "domain.pddl", out / "problem.pddl")
         assert "(shaken cup)" in problem
 
@@ -288,7 +287,7 @@ def test_an_action_without_pre_or_eff_and_no_predicates(tmp_path):
     # PDDL's :predicates needs at least one; an empty section is left out
     assert ":predicates" not in text
     (tmp_path / "idle.pddl").write_text(text)
-    parse_domain(tmp_path / "idle.pddl")
+    strict_domain(tmp_path / "idle.pddl")
 
 
 @pytest.mark.integration

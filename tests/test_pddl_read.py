@@ -290,8 +290,7 @@ def test_a_lone_cost_effect_is_printed_inside_and():
 def test_an_action_without_eff_is_planned_in_the_learned_domain(tmp_path):
     """A scenario action with `pre` and no `eff` gets only its cost in the learned domain:
     `(increase (total-cost) 10)` alone, which Fast Downward's translator refused bare."""
-    from pddl import parse_domain, parse_problem
-
+    from conftest import strict_domain, strict_problem
     from cpsdsl.cps.kb import TOTAL_COST, KnowledgeBase
     from cpsdsl.lang import load
     from cpsdsl.pddl.compile import initial_facts, problem_ir
@@ -311,8 +310,8 @@ def test_an_action_without_eff_is_planned_in_the_learned_domain(tmp_path):
            "    :effect (and (increase (total-cost) 10))\n" in domain_text
     (tmp_path / "domain.pddl").write_text(domain_text)
     (tmp_path / "problem.pddl").write_text(problem_text)
-    assert "look" in {a.name for a in parse_domain(tmp_path / "domain.pddl").actions}
-    assert parse_problem(tmp_path / "problem.pddl").name == p.name
+    assert "look" in {a.name for a in strict_domain(tmp_path / "domain.pddl").actions}
+    assert strict_problem(tmp_path / "problem.pddl").name == p.name
     found = plan(domain_text, problem_text)
     assert [s.name for s in found.steps] == ["push"] and found.cost == 10
 
@@ -446,12 +445,12 @@ def test_generated_domains_round_trip(d):
 # domain as it is (test below), so logistics is left out here.
 @pytest.mark.parametrize("path", [p for p in GOOD if p.name != "logistics.pddl"], ids=lambda p: str(p.relative_to(DATA)))
 def test_printed_fixtures_are_accepted_by_the_pddl_package(path, tmp_path):
-    from pddl import parse_domain, parse_problem
+    from conftest import strict_domain, strict_problem
 
     x = read_file(path)
     out = tmp_path / path.name
     out.write_text(render(x))
-    parsed = (parse_problem if isinstance(x, ir.ProblemIR) else parse_domain)(str(out))
+    parsed = (strict_problem if isinstance(x, ir.ProblemIR) else strict_domain)(out)
     assert parsed.name == x.name
 
 
@@ -471,12 +470,12 @@ def test_printed_fixtures_are_solved_by_fast_downward(domain, problem, plan_leng
 
 
 def test_an_untyped_domain_prints_untyped_and_a_strict_parser_accepts_it(tmp_path):
-    from pddl import parse_domain
+    from conftest import strict_domain
 
     text = ("(define (domain u) (:requirements :strips) (:constants a b) (:predicates (p ?x) (q ?x ?y))"
             " (:action go :parameters (?x ?y) :precondition (p ?x) :effect (q ?x ?y)))")
     printed = render_domain(read_text(text))
     assert " - " not in printed
     (tmp_path / "u.pddl").write_text(printed)
-    assert {a.name for a in parse_domain(tmp_path / "u.pddl").actions} == {"go"}
+    assert {a.name for a in strict_domain(tmp_path / "u.pddl").actions} == {"go"}
     assert read_text(printed) == read_text(text)

@@ -14,7 +14,6 @@ import sys
 from pathlib import Path
 
 import pytest
-from pddl import parse_domain, parse_problem
 from pyperplan.planner import HEURISTICS, SEARCHES, search_plan
 from tarski.io import PDDLReader as TarskiReader
 from unified_planning.io import PDDLReader as UPReader
@@ -29,7 +28,7 @@ from cpsdsl.pddl.planner import DEFAULT_PLANNER, Plan, Step, resolve, validate_p
 from cpsdsl.pddl.read import read_file, read_text
 from cpsdsl.pddl.render import render_domain, render_problem
 from cpsdsl.symbolic.rules import load_rules
-from conftest import ROOT
+from conftest import ROOT, strict_domain, strict_problem
 
 pytestmark = pytest.mark.integration
 
@@ -58,8 +57,8 @@ def strips(domain: str, problem: str) -> tuple[str, str]:
 
 def read_by_every_tool(domain: Path, problem: Path):
     """The three readers accept the pair; Unified Planning's view of it (its problem kind)."""
-    parse_domain(domain)
-    parse_problem(problem)
+    strict_domain(domain)
+    strict_problem(problem)
     tarski = TarskiReader(raise_on_error=True)
     tarski.parse_domain(str(domain))
     tarski.parse_instance(str(problem))

@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import replace
-import sys
 from pathlib import Path
 
 import pytest
-from pddl import parse_domain
 
 from cpsdsl.cps.kb import KnowledgeBase
 from cpsdsl.lang import load
@@ -15,7 +13,7 @@ from cpsdsl.pddl import ir
 from cpsdsl.pddl.compile import compile_model, domain_ir
 from cpsdsl.pddl.read import read_file, read_text
 from cpsdsl.pddl.validate import InvalidPDDL, check_domain, check_problem, domain_problems, problem_problems
-from conftest import ROOT
+from conftest import ROOT, strict_domain
 
 pytestmark = pytest.mark.unit
 
@@ -355,13 +353,9 @@ def _strict_domains() -> dict[str, ir.DomainIR]:
             d = read_file(path)
             if not isinstance(d, ir.DomainIR):
                 continue
-            parse_domain(path)
+            strict_domain(path)
         except Exception:  # one of bad/ (malformed on purpose)
             continue
-        finally:
-            # the `pddl` package leaves sys.tracebacklimit at 0 when its parser raises,
-            # which would cut every later traceback of the test session to one line
-            sys.__dict__.pop("tracebacklimit", None)
         if isinstance(d, ir.DomainIR):
             out[str(path.relative_to(DATA))] = d
     return out

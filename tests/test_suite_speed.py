@@ -1,12 +1,13 @@
 """The suite's own speed-ups in tests/conftest.py (issue 26): the longest modules handed out
-first under `--dist loadscope`, and a run that several tests read made once per worker."""
+first under `--dist loadscope`, a run that several tests read made once per worker, and the
+strict `pddl` parser built once."""
 
 from types import SimpleNamespace
 
 import pytest
 
 from cpsdsl.cps.agent import Options
-from conftest import LONGEST_FIRST, ROOT, longest_first, shared_run
+from conftest import LONGEST_FIRST, ROOT, longest_first, shared_run, strict_domain
 
 pytestmark = pytest.mark.unit
 
@@ -43,3 +44,15 @@ def test_a_shared_run_is_made_once_and_copied_where_a_test_asks(tmp_path):
         assert (same / name).read_bytes() == (out / name).read_bytes()
     other, elsewhere = shared_run("scenarios/heavy_cover.cps", "heavier", Options(seed=1), **kw)
     assert elsewhere != out and other["seed"] == 1
+
+
+def test_the_strict_parser_built_once_forgets_what_the_last_file_declared():
+    """The `pddl` package's transformer keeps what a reading declared: a parser used again
+    would take `c` as declared in the second domain (measured), which on its own it refuses."""
+    declares = ("(define (domain a) (:requirements :strips) (:constants c) (:predicates (p ?x))"
+                " (:action go :parameters () :precondition (p c) :effect (not (p c))))")
+    undeclared = declares.replace("(domain a)", "(domain b)").replace(" (:constants c)", "")
+    assert strict_domain(declares).name == "a"
+    with pytest.raises(Exception, match="c"):
+        strict_domain(undeclared)
+    assert strict_domain(declares).constants  # and the first reads again as it did
