@@ -15,7 +15,9 @@ controller parameter (compared in SI; the value may carry a unit of
 mass, friction, restitution, static, shape, type (true for subtypes) or name,
 or `<role>.<joint>.<property>` of one of its joints (lower, upper, friction,
 damping, spring, detent: plain numbers in SI; false for an entity without
-that joint); a list of conditions on one subject must all hold
+that joint), or `<role>.<joint>.position`: where the joint stands when the
+skill starts (m or rad), so an outcome may depend on a state an earlier step
+changed (a drawer left ajar); a list of conditions on one subject must all hold
 (`[">= 0.14 m", "<= 0.16 m"]`).
 A parameter is compared with numbers, in a unit of its dimension (`rate` in
 m/s, cm/s or mm/s; a bare number is SI), `mass` in kg or bare, `friction` and
@@ -51,6 +53,7 @@ OUTCOMES: dict[str, str] = {
 }
 PROPERTIES = ("mass", "friction", "restitution", "static", "shape", "type", "name")
 JOINT = "joint"  # the property kind of a `<role>.<joint>.<property>` subject
+POSITION = "position"  # `<role>.<joint>.position`: the joint's current position, not a property of the model
 NUMERIC = ("mass", "friction", "restitution", JOINT)  # compared with numbers; shape, type and name with words
 PROPERTY_DIMENSIONS = {"mass": "mass", "friction": None, "restitution": None}  # None: a plain number, no unit
 CHOICE = "choice"  # the dimension of a skill parameter that takes words (as `lang.check.actions.CHOICE`)
@@ -65,14 +68,16 @@ class Condition:
     op: str
     value: float | str | bool
 
-    def holds(self, model: Model, roles: dict[str, str], params: dict[str, float | str]) -> bool:
+    def holds(self, model: Model, roles: dict[str, str], params: dict[str, float | str],
+              joints: dict[tuple[str, str], float] | None = None) -> bool:
+        """`joints`: the world's joint positions now, by (entity, joint), for a `.position` subject."""
         if self.subject.count(".") == 2:
             role, joint, prop = self.subject.split(".")
             entity = next(e for e in model.entities if e.name == roles[role])
             j = next((j for j in entity.joints if j.name == joint), None)
             if j is None:
                 return False
-            actual = getattr(j, prop)
+            actual = (joints or {}).get((entity.name, joint), 0.0) if prop == POSITION else getattr(j, prop)
         elif "." in self.subject:
             role, prop = self.subject.split(".", 1)
             entity = next(e for e in model.entities if e.name == roles[role])
@@ -97,14 +102,16 @@ class Rule:
     then: str = "default"
     factor: float = 1.0  # for `travel`
 
-    def matches(self, model: Model, roles: dict[str, str], params: dict[str, float | str]) -> bool:
-        return all(c.holds(model, roles, params) for c in self.when)
+    def matches(self, model: Model, roles: dict[str, str], params: dict[str, float | str],
+                joints: dict[tuple[str, str], float] | None = None) -> bool:
+        return all(c.holds(model, roles, params, joints) for c in self.when)
 
 
 def outcome(rules: tuple[Rule, ...], skill: str, model: Model, roles: dict[str, str],
-            params: dict[str, float | str]) -> Rule | None:
-    """The first rule of `skill` whose conditions hold, or None (default kinematics)."""
-    return next((r for r in rules if r.skill == skill and r.matches(model, roles, params)), None)
+            params: dict[str, float | str], joints: dict[tuple[str, str], float] | None = None) -> Rule | None:
+    """The first rule of `skill` whose conditions hold, or None (default kinematics); `joints`:
+    the joint positions as the skill starts (a `.position` condition reads them)."""
+    return next((r for r in rules if r.skill == skill and r.matches(model, roles, params, joints)), None)
 
 
 def load_rules(path: Path) -> tuple[Rule, ...]:
@@ -166,9 +173,9 @@ def _brief(value) -> str:
 def _condition(subject: str, text: bool | int | float | str, sig: catalog.SkillSig, where: str) -> Condition:
     if subject.count(".") == 2:
         role, _, prop = subject.split(".")
-        if role not in sig.roles or prop not in Joint.PROPERTIES:
+        if role not in sig.roles or prop not in (*Joint.PROPERTIES, POSITION):
             raise InputError(f"{where}: `{subject}` is not <role>.<joint>.<property> (roles: {', '.join(sig.roles)}; "
-                             f"joint properties: {', '.join(Joint.PROPERTIES)})")
+                             f"joint properties: {', '.join((*Joint.PROPERTIES, POSITION))})")
         prop, dimension = JOINT, None  # a plain number in SI, whatever the joint's kind
     elif "." in subject:
         role, prop = subject.split(".", 1)

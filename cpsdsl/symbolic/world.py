@@ -157,7 +157,7 @@ class SymbolicWorld(Observed):
         si = controller_values(self.model, action, settings)
         bound = roles(action, args)
         skill = action.controller.skill
-        rule = outcome(self.rules, skill, self.model, bound, si)
+        rule = outcome(self.rules, skill, self.model, bound, si, self.joints)
         try:
             sim_s = SKILLS[skill](self, bound, si, rule)
             ok, message = True, ""

@@ -1,0 +1,85 @@
+"""A lesson about a state the plan changes (issue 22): the drawers scenarios, symbolic.
+
+In ajar_drawers the default pull_out fails on a drawer that an earlier look_in left ajar
+(a rule on the joint's current position, `target.slide.position`) and works on a shut one;
+gummed_drawer is its control, where a jammed drawer fails wherever it stands."""
+
+from __future__ import annotations
+
+import pytest
+from pddl import parse_domain, parse_problem
+
+from cpsdsl.cps.agent import Options
+from cpsdsl.cps.run import run_scenario
+from cpsdsl.diagnostics import InputError
+from cpsdsl.lang import load
+from cpsdsl.symbolic.rules import Condition, load_rules
+from conftest import ROOT, records
+
+pytestmark = pytest.mark.integration
+
+RULES = load_rules(ROOT / "scenarios" / "drawers.rules.yaml")
+
+
+def go(name, out, novelty, knowledge=None, planner="fd:astar(lmcut())"):
+    model = load(ROOT / "scenarios" / f"{name}.cps")
+    return run_scenario(model, novelty, Options(seed=0, planner=planner), out,
+                        backend="symbolic", world_options={"rules": RULES}, knowledge=knowledge)
+
+
+def test_a_rule_reads_where_a_joint_stands(tmp_path):
+    model = load(ROOT / "scenarios" / "ajar_drawers.cps")
+    ajar = Condition("target.slide.position", ">=", 0.02)
+    assert not ajar.holds(model, {"target": "left"}, {})  # no positions given: at rest
+    assert ajar.holds(model, {"target": "left"}, {}, {("left", "slide"): 0.04})
+    assert not ajar.holds(model, {"target": "left"}, {}, {("right", "slide"): 0.04})
+    assert not Condition("target.dial.position", ">=", 0.0).holds(model, {"target": "left"}, {})  # no such joint
+    bad = tmp_path / "bad.yaml"
+    bad.write_text('pull:\n  - when: {target.slide.place: ">= 1"}\n    then: stuck\n')
+    with pytest.raises(InputError, match=r"joint properties: lower, upper, friction, damping, spring, detent, position"):
+        load_rules(bad)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("drawers")
+    assert go("ajar_drawers", root / "ajar", "gummed")["solved"]
+    assert go("gummed_drawer", root / "control", "jammed")["solved"]
+    return root
+
+
+def parsed(run):
+    """The learned domain and problem, by the strict `pddl` package."""
+    return parse_domain(run / "domain.learned.pddl"), parse_problem(run / "problem.learned.pddl")
+
+
+def test_the_drawer_left_ajar_is_the_lesson_and_look_in_makes_it(runs):
+    run = runs / "ajar"
+    fails = [r for r in records(run, "action") if r["name"] == "pull_out" and r["verdict"] == "fail"]
+    assert fails and all(r["args"] != ["middle"] for r in fails)  # the shut drawer comes out by default
+    domain, _ = parsed(run)
+    text = (run / "domain.learned.pddl").read_text()
+    pull_out = text[text.index("(:action pull_out\n"):]
+    assert "(not (looked_in ?c))" in pull_out[:pull_out.index("(:action", 1)]
+    # the state is a fluent: the action that sets it says so, so the planner knows when it holds
+    look_in = text[text.index("(:action look_in\n"):]
+    assert "(looked_in ?c)" in look_in[look_in.index(":effect"):]
+    assert {a.name for a in domain.actions} >= {"look_in", "pull_out", "pull_out_grip_50"}
+
+
+def test_lama_first_from_the_knowledge_takes_the_parent_where_it_works(runs, tmp_path):
+    summary = go("ajar_drawers", tmp_path / "again", "gummed", knowledge=runs / "ajar", planner="fd:lama-first")
+    assert summary["solved"] and summary["noe"] == 0
+    plan = records(tmp_path / "again", "episode")[0]["plan"]
+    assert "pull_out(middle)" in plan and "pull_out_grip_50(left)" in plan and "pull_out_grip_50(right)" in plan
+
+
+def test_the_control_learns_no_joint_state(runs, tmp_path):
+    run = runs / "control"
+    parsed(run)
+    module = run / "learned.cpsd"
+    assert not module.exists() or "joint(" not in module.read_text()
+    fails = {tuple(r["args"]) for r in records(run, "action") if r["name"] == "pull_out" and r["verdict"] == "fail"}
+    assert fails == {("middle",)}
+    summary = go("gummed_drawer", tmp_path / "again", "jammed", knowledge=run, planner="fd:lama-first")
+    assert summary["solved"] and summary["noe"] == 0
