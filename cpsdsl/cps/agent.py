@@ -141,10 +141,13 @@ class Agent:
         self.diverged = self.diverged or done.diverged
         result, after = done.result, done.after
         looked = {a: v for a, v in done.looks.items() if a in args}  # a lesson's evidence: its arguments before
+        later = {a: v for a, v in done.looks_after.items() if a in args}  # and after
         effects = ground_literals(k.eff, tuple(p.name for p in k.params), args)
-        verdict = judge(effects, before, after, result.ok, result.message)
+        # its effects on learned fluents are judged on what was perceived of its arguments before and after
+        verdict = judge(effects, before | lessons.fluent_facts(self.kb, k, args, looked),
+                        after | lessons.fluent_facts(self.kb, k, args, later), result.ok, result.message)
         undone = any(set(f.args) & set(args) for f in verdict.unexpected.deleted)
-        self.seen.append(lessons.Seen(k, args, before, verdict.ok and not undone, looked))
+        self.seen.append(lessons.Seen(k, args, before, verdict.ok and not undone, looked, later))
         return result, after, verdict
 
     def margins(self, literals, done: Rollout | None = None) -> list[dict]:

@@ -122,11 +122,17 @@ class KnowledgeBase:
         self.actions[name] = replace(k, pre=k.pre + (lit,))
         return True
 
+    def set_effects(self, name: str, eff: tuple[Literal, ...]) -> None:
+        """`name`'s effects (the original ones and those on learned fluents, `lessons.fluent_effects`)."""
+        self.actions[name] = replace(self.actions[name], eff=eff)
+
     def without_lessons(self, k: KAction) -> KAction:
-        """`k` without the preconditions lessons gave it or its parent: what a variant babbled
-        from it starts with (a lesson says where `k` works, not where its variants may be tried)."""
+        """`k` without the preconditions lessons gave it or its parent, nor the effects on learned
+        fluents its own controller was seen to have: what a variant babbled from it starts with (a
+        lesson says where `k` works, not where its variants may be tried or what they do)."""
         taught = {lit for a, lit in self.lessons if a in (k.name, k.parent)}
-        return replace(k, pre=tuple(x for x in k.pre if x not in taught))
+        return replace(k, pre=tuple(x for x in k.pre if x not in taught),
+                       eff=tuple(e for e in k.eff if e.predicate not in self.predicates))
 
     def remove_precondition(self, name: str, lit: Literal) -> None:
         k = self.actions[name]
@@ -166,8 +172,8 @@ class KnowledgeBase:
         parent = self.actions[k.parent]
         names = {p.name: "?" + p.name for p in k.params}
         binding = {**names, **dict(k.bound)}
-        own = {_ground(e, names) for e in k.eff}
-        return own != {_ground(e, binding) for e in parent.eff}
+        own = {_ground(e, names) for e in k.eff if e.predicate not in self.predicates}  # a fluent's: observed, not said
+        return own != {_ground(e, binding) for e in parent.eff if e.predicate not in self.predicates}
 
     # ---- PDDL ----------------------------------------------------------------------
     def domain(self, forced: str | None = None, costs: bool = False, objects: dict[str, str] | None = None,

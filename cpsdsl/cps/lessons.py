@@ -139,6 +139,7 @@ class Seen:
     before: frozenset[Fact]
     ok: bool
     looked: dict = field(default_factory=dict)  # argument -> its features (`perceived`), as it was before
+    after: dict = field(default_factory=dict)  # argument -> its features just after (a fluent's change)
 
 
 def look(world, args) -> dict[str, dict]:
@@ -216,16 +217,20 @@ class Case:
     context: frozenset[Literal]
     features: tuple[tuple[tuple[str, float | str], ...], ...]
     ok: bool
+    after: tuple[tuple[tuple[str, float | str], ...], ...] = ()  # each entity's features just after it ran
 
     def as_json(self) -> dict:
         return {"entities": list(self.entities), "context": sorted(map(literal_text, self.context)),
-                "features": [dict(f) for f in self.features], "ok": self.ok}
+                "features": [dict(f) for f in self.features], "ok": self.ok,
+                **({"after": [dict(f) for f in self.after]} if self.after else {})}
 
     @staticmethod
     def from_json(d: dict) -> "Case":
-        return Case(tuple(d["entities"]), frozenset(map(parse_literal, d["context"])),
-                    tuple(tuple(sorted((str(k), v if isinstance(v, str) else float(v)) for k, v in f.items()))
-                          for f in d["features"]), bool(d["ok"]))
+        def features(fs):
+            return tuple(tuple(sorted((str(k), v if isinstance(v, str) else float(v)) for k, v in f.items())) for f in fs)
+
+        return Case(tuple(d["entities"]), frozenset(map(parse_literal, d["context"])), features(d["features"]),
+                    bool(d["ok"]), features(d.get("after", ())))
 
 
 def record(kb, seen: list[Seen], snapshot: Snapshot | None) -> None:
@@ -239,8 +244,9 @@ def record(kb, seen: list[Seen], snapshot: Snapshot | None) -> None:
             continue
         entities = tuple(a for a, p in zip(s.args, own.params) if p.type != LOCATION_TYPE)
         looks = [s.looked.get(e) or first.get(e, {}) for e in entities]
+        after = tuple(tuple(sorted(s.after[e].items())) for e in entities) if all(e in s.after for e in entities) else ()
         case = Case(entities, context_of(s.before, own, s.args, kb.model),
-                    tuple(tuple(sorted({**f, **between(looks, i)}.items())) for i, f in enumerate(looks)), s.ok)
+                    tuple(tuple(sorted({**f, **between(looks, i)}.items())) for i, f in enumerate(looks)), s.ok, after)
         kb.cases.setdefault(own.name, []).append(case)
 
 
@@ -275,6 +281,8 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[
     Returns the discoveries revision made twins of another, each with the name it is kept as, and
     those that turned out no discovery (they did their parent's work where it works), with None."""
     record(kb, seen, snapshot)
+    for k in list(kb.actions.values()):  # a fluent's effects are recomputed with its lesson (`fluent_effects`)
+        kb.set_effects(k.name, tuple(e for e in k.eff if not e.predicate.startswith(PREFIX)))
     fixed = {n for fixes in resolutions for n in fixes} | {a for a, _ in kb.lessons}
     discoveries: dict[str, list] = {}
     no_discovery: set[str] = set()
@@ -319,9 +327,82 @@ def teach(kb, seen: list[Seen], resolutions, snapshot: Snapshot | None) -> dict[
     merged: dict[str, str | None] = dict.fromkeys(sorted(no_discovery))
     for parent_name, names in sorted(discoveries.items()):
         merged.update(_merge_twins(kb, sorted(names, key=lambda n: (n not in now, n))))
+    changers = fluent_effects(kb)
     with_lessons = {a for a, _ in kb.lessons}  # a learned action's cases are evidence about its lessons alone
-    kb.cases = {a: cs for a, cs in kb.cases.items() if a in with_lessons or not kb[a].learned}
+    kb.cases = {a: cs for a, cs in kb.cases.items() if a in with_lessons | changers or not kb[a].learned}
     return merged
+
+
+def fluent(pred) -> bool:
+    """Is the learned predicate a fluent: its grounding compares a state an action changes, a joint's
+    position (a drawer pulled out), over one argument each?  Its truth then is not a fact of the first
+    snapshot: the actions observed changing it say so in their effects (`fluent_effects`)."""
+    if pred.grounding is None:
+        return False
+    items = pred.grounding.items if isinstance(pred.grounding, GAnd) else (pred.grounding,)
+    return any(isinstance(g, GCompare) and g.measure == "joint" for g in items) and \
+        not any(isinstance(g, GCompare) and len(g.args) == 2 and isinstance(g.args[1], Var) for g in items)
+
+
+def fluent_effects(kb) -> set[str]:
+    """Give each action of Σ the effects on learned fluents its executions were observed to have: an
+    add where every case of it that began with the fluent false ended with it true (and one did), a
+    delete the other way round; nothing where the cases disagree or none changed it (strips says no
+    more).  The executor checks them as it checks every effect, on what was perceived after the action
+    (`holds_on`).  Returns the actions that got one (their cases are kept: the evidence of the effect)."""
+    got: set[str] = set()
+    for pred in sorted((p for p in kb.predicates.values() if fluent(p)), key=lambda p: p.name):
+        for name, cases in sorted(kb.cases.items()):
+            k = kb.actions.get(name)
+            if k is None:
+                continue
+            positions = [i for i, p in enumerate(k.params) if p.type != LOCATION_TYPE]
+            for binding in _bindings(kb, pred, k, positions):
+                changes = {(_value(pred, binding, c.features), _value(pred, binding, c.after)) for c in cases if c.after}
+                for before, positive in ((False, True), (True, False)):
+                    seen_ = {a for b, a in changes if b == before}
+                    if seen_ == {positive}:
+                        lit = Literal(pred.name, tuple(k.params[positions[i]].name for i in binding), positive)
+                        kb.set_effects(k.name, k.eff + (lit,))
+                        k = kb[k.name]
+                        got.add(k.name)
+    return got
+
+
+def _bindings(kb, pred, k, positions: list[int]):
+    """Each way `pred`'s parameters take entity arguments of `k` (positions among them) by type."""
+    for combo in itertools.permutations(range(len(positions)), len(pred.params)):
+        if all(kb.model.is_subtype(k.params[positions[i]].type, p.type) for i, p in zip(combo, pred.params)):
+            yield combo
+
+
+def _value(pred, binding: tuple[int, ...], features) -> bool:
+    """Does the fluent `pred`, its parameters bound to the case's entities at `binding`, hold on `features`?"""
+    seen = {p.name: dict(features[i]) for p, i in zip(pred.params, binding)}
+    return holds_on(pred, seen)
+
+
+def holds_on(pred, seen: dict[str, dict]) -> bool:
+    """A fluent's grounding on what was perceived of its arguments (`seen`: parameter -> features);
+    False where a feature is missing."""
+    bind = {p.name: p.name for p in pred.params}
+    items = pred.grounding.items if isinstance(pred.grounding, GAnd) else (pred.grounding,)
+    return all(_atom_holds(g, bind, seen, {}) for g in items)
+
+
+def fluent_facts(kb, k, args: tuple[str, ...], looks: dict[str, dict]) -> frozenset[Fact]:
+    """The facts of the learned fluents in `k`'s effects over `args`, on what was perceived of them
+    (`looks`: argument -> features): what the executor judges those effects by."""
+    binding = dict(zip((p.name for p in k.params), args))
+    out = set()
+    for e in k.eff:
+        pred = kb.predicates.get(e.predicate)
+        if pred is None or not fluent(pred):
+            continue
+        ground = tuple(binding.get(a, a) for a in e.args)
+        if all(g in looks for g in ground) and holds_on(pred, {p.name: looks[g] for p, g in zip(pred.params, ground)}):
+            out.add(Fact(e.predicate, ground))
+    return frozenset(out)
 
 
 def _worked_in(kb, name: str, lit: Literal, pred) -> bool:

@@ -42,7 +42,8 @@ STOP_GRACE_S = 5.0  # a worker's time to close its world after its pipe closes, 
 class Rollout:
     """One action executed in a world: the atoms before it (after the restore), the skill's
     result, the atoms after (empty when the world diverged), the scores of the atoms asked for,
-    and what perception reported of its arguments before it (`lessons.look`: a lesson's evidence)."""
+    and what perception reported of its arguments before and after it (`lessons.look`: a lesson's
+    evidence, and where a learned fluent is judged)."""
 
     before: frozenset
     result: SkillResult
@@ -50,6 +51,7 @@ class Rollout:
     diverged: bool
     scores: dict
     looks: dict
+    looks_after: dict = field(default_factory=dict)
 
 
 def rollout(world, action, args: tuple[str, ...], settings: dict, facts=frozenset(), before=frozenset()) -> Rollout:
@@ -61,7 +63,7 @@ def rollout(world, action, args: tuple[str, ...], settings: dict, facts=frozense
         after = world.observe()
     except WorldDiverged as e:  # nothing can be observed, let alone concluded
         return Rollout(before, SkillResult(False, result.sim_s, str(e)), frozenset(), True, {}, looks)
-    return Rollout(before, result, after, False, world.scores(facts) if facts else {}, looks)
+    return Rollout(before, result, after, False, world.scores(facts) if facts else {}, looks, lessons.look(world, args))
 
 
 @dataclass(frozen=True)
