@@ -30,6 +30,11 @@ its arguments, whether it did what it says.  The context is, in this order:
 A variant the search credited that never worked where its parent fails is no
 discovery: it loses its preference, so the parent is planned where it works.
 
+An invented predicate over a joint's position is a fluent, a state the plan changes (a
+drawer that an earlier step left far out): each action whose cases all changed it the same
+way gets it as an effect (`fluent_effects`), so a planner knows when it holds, and the
+executor judges that effect on what was perceived after the action (`fluent_facts`).
+
 Every strategy learns this way, after its search (the agent hands over its
 evidence when the run's outputs are written), so the paper strategy's episodes,
 variants and acceptance stay the paper's.  `--knowledge-form costs` writes the
