@@ -258,3 +258,34 @@ def test_lama_first_slides_a_crate_newly_close_to_a_wall_with_the_discovery(wall
     plan = records(tmp_path / "after", "episode")[0]["plan"]
     assert {s.split("(")[1].split(",")[0] for s in plan if not s.startswith("slide(")} == {
         "crate_a", "crate_b", "crate_c"}, plan
+
+
+def test_a_fluent_gets_the_effects_every_case_of_an_action_agrees_on():
+    """A learned predicate over a joint's position is a state the plan changes: an action whose
+    cases all made it true (false) gets an add (delete) effect, one whose cases disagree none,
+    and the executor judges it on what was perceived after the action."""
+    from cpsdsl.cps.lessons import LearnedPredicate, fluent, fluent_effects, fluent_facts
+    from cpsdsl.model import Fact, Literal, Param
+
+    kb = KnowledgeBase.from_model(load(ROOT / "scenarios" / "sagging_drawers.cps"))
+    c = (Param("c", "cabinet"),)
+    high = LearnedPredicate("learned_slide_high", c, GCompare("joint", (Var("c"), Str("slide")), ">=", 0.06))
+    low = LearnedPredicate("learned_slide_low", c, GCompare("joint", (Var("c"), Str("slide")), "<=", 0.02))
+    kb.learn_predicate(high)
+    kb.learn_predicate(low)
+
+    def drawer(name, before, after):
+        return Case((name,), frozenset(), ((("joint:slide", before),),), True, ((("joint:slide", after),),))
+
+    kb.cases = {"pull_out": [drawer("middle", 0.04, 0.10), drawer("left", 0.0, 0.10)],
+                "look_in": [drawer("left", 0.0, 0.04), drawer("middle", 0.0, 0.08)]}  # 4 cm and 8 cm: they disagree
+    assert fluent_effects(kb) == {"pull_out", "look_in"}
+    assert set(kb["pull_out"].eff) >= {Literal("learned_slide_high", ("c",)), Literal("learned_slide_low", ("c",), False)}
+    assert Literal("learned_slide_low", ("c",), False) in kb["look_in"].eff  # both left it more than 2 cm out
+    assert not any(e.predicate == "learned_slide_high" for e in kb["look_in"].eff)
+    assert fluent_facts(kb, kb["pull_out"], ("middle",), {"middle": {"joint:slide": 0.1}}) == {
+        Fact("learned_slide_high", ("middle",))}
+    assert fluent_facts(kb, kb["pull_out"], ("middle",), {"middle": {"joint:slide": 0.01}}) == {
+        Fact("learned_slide_low", ("middle",))}
+    assert not fluent(LearnedPredicate("learned_wide", c, GCompare("size_x", (Var("c"),), ">=", 0.11)))
+    assert kb.without_lessons(kb["pull_out"]).eff == (Literal("emptied", ("c",)),)  # what a variant babbled from it starts with
