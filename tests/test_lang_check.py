@@ -80,7 +80,8 @@ def test_shipped_scenarios_check_clean(path):
     own = {"tall_block": "blocks", "sideways_crate": "crates", "crate_short_push": "crates",
            "anchored_crate": "crates", "sideways_lever": "gadgets", "reversed_lever": "gadgets",
            "far_switch": "gadgets", "icy_patch": "crates", "crates_by_walls": "walls",
-           "crates_by_walls_control": "walls", "crate_newly_close": "walls"}  # scenarios with a domain module of their own, beside them
+           "crates_by_walls_control": "walls", "crate_newly_close": "walls", "ajar_drawers": "drawers",
+           "gummed_drawer": "drawers", "sagging_drawers": "drawers"}  # scenarios with a domain module of their own, beside them
     expected = "workshop" if path.stem.startswith("workshop_") else own.get(path.stem, "kitchen")
     assert model.name == path.stem and model.domain == expected
     if model.domain == "blocks":
@@ -89,6 +90,8 @@ def test_shipped_scenarios_check_clean(path):
         assert [(a.name, a.controller.skill) for a in model.actions] == [("slide", "push"), ("stroke", "motion")]
     elif model.domain == "walls":  # a push over two objects: a crate and the wall it slides along (issue 22)
         assert [(a.name, a.controller.skill, len(a.params)) for a in model.actions] == [("slide", "push", 3)]
+    elif model.domain == "drawers":  # two pulls of one drawer: a little ajar, then out (issue 22's fluent)
+        assert [(a.name, a.controller.skill) for a in model.actions] == [("look_in", "pull"), ("pull_out", "pull")]
     elif model.domain == "gadgets":  # a known controller per mechanism, a motion, and the motion with a tool
         assert [(a.name, a.controller.skill) for a in model.actions] == [
             ("throw_lever", "pull"), ("press_switch", "press"), ("stroke", "motion"), ("poke", "motion_with")]
