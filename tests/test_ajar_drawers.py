@@ -10,7 +10,6 @@ fails wherever it stands."""
 from __future__ import annotations
 
 import pytest
-from pddl import parse_domain, parse_problem
 
 from cpsdsl.cps.agent import Options
 from cpsdsl.cps.run import run_scenario
@@ -20,7 +19,7 @@ from cpsdsl.pddl.dialect import strips_domain, strips_problem
 from cpsdsl.pddl.planner import resolve
 from cpsdsl.pddl.read import read_file
 from cpsdsl.symbolic.rules import Condition, load_rules
-from conftest import ROOT, records
+from conftest import ROOT, records, strict_domain, strict_problem
 
 pytestmark = pytest.mark.integration
 
@@ -66,7 +65,7 @@ def runs(tmp_path_factory):
 
 def parsed(run):
     """The learned domain and problem, by the strict `pddl` package."""
-    return parse_domain(run / "domain.learned.pddl"), parse_problem(run / "problem.learned.pddl")
+    return strict_domain(run / "domain.learned.pddl"), strict_problem(run / "problem.learned.pddl")
 
 
 def test_the_drawer_left_ajar_is_the_lesson_and_look_in_makes_it(runs):

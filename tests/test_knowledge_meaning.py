@@ -8,7 +8,6 @@ All symbolic; a module's runs are shared."""
 
 from __future__ import annotations
 
-import json
 import shutil
 import subprocess
 import sys

@@ -199,7 +199,7 @@ def test_restitution_is_bullets_product_as_a_contacts_damping(tmp_path):
     assert _rebound(tmp_path, 0.0) < 0.15
 
 
-DUCK = f"""scenario ducks
+DUCK = """scenario ducks
 use kitchen
 table at (0.375, 0.0) size (0.55, 0.9)
 location loc_a = (0.50, 0.00)
