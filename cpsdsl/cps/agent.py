@@ -73,6 +73,7 @@ class Agent:
         self.found_in: dict[str, incubate.Incubation] = {}  # learned action -> the incubation that found it
         self.found_at: dict[str, int] = {}  # learned action -> variant executions when found
         self.found_on: dict[str, tuple[str, ...]] = {}  # learned action -> the arguments it was found on
+        self.found_by: dict[str, incubate.AEP] = {}  # learned action -> the AEP whose variant it is
         self.contexts: dict[tuple[str, bool], list] = {}  # (action, it worked) -> contexts of its plan steps
         self.seen: list[lessons.Seen] = []  # every execution, the evidence of the lessons (cps/lessons.py)
         self.resolutions: list[tuple[str, ...]] = []  # the learned actions that resolved each failure
@@ -326,6 +327,7 @@ class Agent:
         step = plan[failed_at]
         failure = incubate.diagnose(self.kb, step, tuple(missing))
         if failure is None and self.current is not None:
+            self._unreproduced(self.current, step, missing, ep)
             return self.current  # a variant that did not reproduce its discovery: same failure as before
         if failure is None:  # ... and nothing incubated yet (a run from --knowledge): a failure all the same
             failure = incubate.Failure(*self.kb.base_call(step), tuple(missing))
@@ -340,6 +342,26 @@ class Agent:
                                           resumed=bool(inc.plan)))
         inc.plan, inc.failed_at, inc.tokens, inc.trail, inc.episode = list(plan), failed_at, run.tokens, run.trail, ep
         return inc
+
+    def _unreproduced(self, inc: incubate.Incubation, step, missing, ep: int) -> None:
+        """A motion that met the missing effects in its rollout but not in the episode that ran it: its
+        search resumes, from the same failure context, with that candidate no longer accepted and scored
+        by what it did in the episode (`motion_search.unreproduced`), so the search goes on past it.
+        Physics can leave a motion found at the edge of success (a plunger latched at its threshold)
+        on the other side of it from another history of the same state."""
+        c = self.found_by.get(step.name)
+        if c is None or not c.motion or self.found_in.get(step.name) is not inc or c.target not in inc.tried:
+            return
+        margins = self.margins(c.goal)
+        after = self.world.observe()
+        seen = incubate.Outcome("controller failure" not in missing, after, motion_search.score(margins, after),
+                                0.0, tuple(m["margin"] for m in margins))
+        value = tuple(self.kb[step.name].setting()[p] for p in c.focus)
+        inc.tried[c.target] = motion_search.unreproduced(inc.tried[c.target], value, seen)
+        inc.explored.discard(c.key)
+        inc.queue.insert(0, c)
+        self._event(events.SearchEnd(episode=ep, incubation=inc.id, aep=str(c), tried=len(inc.tried[c.target]),
+                                     reason=f"{step.name} did not reproduce in episode {ep}: the search resumes"))
 
     def _blame(self, inc: incubate.Incubation, ep: int) -> incubate.Incubation:
         """The incubation to serve after `inc`'s failure: that of an earlier discovery of its plan the
@@ -572,6 +594,7 @@ class Agent:
                 inc.untried.append(new.name)
             self.found_in[new.name] = inc
             self.found_on[new.name] = c.args
+            self.found_by[new.name] = c
             self.found_at[new.name] = self.t.variant_executions
             self._event(events.Learned(episode=ep, incubation=inc.id, action=new.name, mode=c.mode,
                                        params=[f"{p.name}: {p.type}" for p in new.params],

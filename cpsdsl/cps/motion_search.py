@@ -93,6 +93,12 @@ def achieved(goal: tuple[str, ...], change) -> bool:
                for lit in map(parse_literal, goal))
 
 
+def unreproduced(tried, value: tuple, seen) -> list:
+    """`tried` with the accepted rollout of `value` no longer accepted and its outcome `seen` (what
+    it did where it did not reproduce): the search's history as if it had been rejected there."""
+    return [(v, seen, False) if accepted and v == value else (v, o, accepted) for v, o, accepted in tried]
+
+
 def generation(aep: AEP, specs, tried, optimizer: str) -> list[tuple]:
     """The next generation of settings (tuples in the specs' units), [] once the search has ended."""
     if ended(aep, specs, tried, optimizer):
@@ -106,7 +112,8 @@ def generation(aep: AEP, specs, tried, optimizer: str) -> list[tuple]:
         xs = _gp_batch(aep, (np.array([v for v, _, _ in tried], float).reshape(len(tried), len(specs)) - lows) / spans,
                        np.array([o.score for _, o, _ in tried]))
     else:
-        xs = np.clip(np.array(_cma(aep, len(specs), tried).ask()), 0.0, 1.0)
+        # the rest of a generation a search resumed within (`unreproduced`) left part-tried
+        xs = np.clip(np.array(_cma(aep, len(specs), tried).ask()), 0.0, 1.0)[len(tried) % MOTION_POPSIZE:]
     return [tuple(round(float(lo + sp * x), 6) for lo, sp, x in zip(lows, spans, row)) for row in xs]
 
 
