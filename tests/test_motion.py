@@ -189,3 +189,38 @@ def test_the_gp_strategy_solves_the_sideways_crate_by_a_motion(tmp_path):
     assert summary["solved"] and any(a.startswith("stroke_") for a in summary["success_actions"])
     (end,) = of_type(tmp_path, "search_end")
     assert end["reason"].startswith("a motion met every missing effect")
+
+
+def test_a_discovery_that_did_not_reproduce_is_rejected_and_the_search_resumes_where_it_was():
+    from cpsdsl.cps.incubate import AEP, Outcome
+
+    specs = tuple(load(SCENARIO).action("stroke").controller.params)
+    aep = AEP("stroke", ("crate",), tuple(s.name for s in specs), "motion", 0, motion=5, goal=("at(crate, loc_b)",))
+    first = motion_search.generation(aep, specs, [], "cma")
+    tried = [(v, Outcome(True, frozenset(), -0.05 + 0.001 * i, 1.0), False) for i, v in enumerate(first[:3])]
+    tried[2] = (first[2], Outcome(True, frozenset(), 0.0, 1.0), True)
+    assert motion_search.generation(aep, specs, tried, "cma") == []  # accepted: the search is over
+    seen = Outcome(True, frozenset(), -0.003, 0.0)
+    again = motion_search.unreproduced(tried, first[2], seen)
+    assert again[:2] == tried[:2] and again[2] == (first[2], seen, False) and again[2][1].score == -0.003
+    assert motion_search.unreproduced(tried, first[0], seen) == tried  # only an accepted rollout is rejected
+    assert not motion_search.ended(aep, specs, again, "cma")
+    assert motion_search.generation(aep, specs, again, "cma") == first[3:]  # the generation's untried rest
+
+
+FAR_SWITCH_TRIAL_0 = 2160805565  # trial 0's seed of `cpsdsl bench scenarios/far_switch.cps --seed 0`
+
+
+def test_in_pybullet_a_poke_that_does_not_press_from_the_episodes_start_is_searched_past(tmp_path):
+    """far_switch, the seed whose first poke pressed the switch from the failure state and not in the
+    next episode (docs/results.md): the search resumes and a later poke solves it."""
+    pytest.importorskip("pybullet")
+    model = load(ROOT / "scenarios" / "far_switch.cps")
+    summary = run_scenario(model, model.default_novelty(), Options(seed=FAR_SWITCH_TRIAL_0, strategy="informed"),
+                           tmp_path, backend="pybullet")
+    assert summary["solved"], summary["end"]
+    learned = [r["action"] for r in records(tmp_path, "learned")]
+    (resumed,) = [r for r in records(tmp_path, "search_end") if "did not reproduce" in r["reason"]]
+    assert resumed["reason"].startswith(learned[0]) and resumed["episode"] == 2
+    assert summary["noe"] == 2 and learned[0] not in summary["success_actions"]
+    assert any(a.startswith("poke_") for a in summary["success_actions"])
