@@ -79,7 +79,7 @@ def test_shipped_scenarios_check_clean(path):
     model = load(path)
     own = {"tall_block": "blocks", "sideways_crate": "crates", "crate_short_push": "crates",
            "anchored_crate": "crates", "sideways_lever": "gadgets", "reversed_lever": "gadgets",
-           "far_switch": "gadgets", "icy_patch": "crates"}  # scenarios with a domain module of their own, beside them
+           "far_switch": "gadgets", "far_lever": "gadgets", "icy_patch": "crates"}  # scenarios with a domain module of their own, beside them
     expected = "workshop" if path.stem.startswith("workshop_") else own.get(path.stem, "kitchen")
     assert model.name == path.stem and model.domain == expected
     if model.domain == "blocks":
@@ -88,7 +88,8 @@ def test_shipped_scenarios_check_clean(path):
         assert [(a.name, a.controller.skill) for a in model.actions] == [("slide", "push"), ("stroke", "motion")]
     elif model.domain == "gadgets":  # a known controller per mechanism, a motion, and the motion with a tool
         assert [(a.name, a.controller.skill) for a in model.actions] == [
-            ("throw_lever", "pull"), ("press_switch", "press"), ("stroke", "motion"), ("poke", "motion_with")]
+            ("throw_lever", "pull"), ("press_switch", "press"), ("stroke", "motion"), ("poke", "motion_with"),
+            ("sweep", "motion_with")]
     elif model.domain == "kitchen":
         assert [a.name for a in model.actions] == [
             "push", "uncover_obj", "shake", "prep_food", "put_on_burner", "cover_obj", "cook"]

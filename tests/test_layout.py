@@ -260,8 +260,9 @@ def test_a_run_shows_the_warnings_check_would(tmp_path):
 @pytest.mark.integration
 def test_the_shipped_scenarios_check_clean_under_strict():
     """Every shipped scenario is clean under --strict but those built around what a warning says,
-    which give exactly that warning (far_switch's switch stands beyond reach: a stick reaches it)."""
-    deliberate = {"far_switch": "`switch1` is 0.93 m from the arm's base, beyond its reach (0.8 m)"}
+    which give exactly that warning (far_switch's switch and far_lever's lever stand beyond reach: a stick reaches them)."""
+    deliberate = {"far_switch": "`switch1` is 0.93 m from the arm's base, beyond its reach (0.8 m)",
+                  "far_lever": "`lever1` is 0.86 m from the arm's base, beyond its reach (0.8 m)"}
     files = sorted(f for f in (ROOT / "scenarios").glob("*.cps") if f.stem not in deliberate)
     out = cli("check", "--strict", *files)
     assert out.returncode == 0 and not out.stderr, out.stderr

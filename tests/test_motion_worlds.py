@@ -3,7 +3,8 @@
 sideways_lever.cps and reversed_lever.cps: a lever turned a quarter or half turn, so the pull
 (the one controller the robot knows for it) drags its grip across or against the way the stick
 tilts; far_switch.cps: a switch beyond the arm's reach and a stick on the table, pressed by a
-`poke` (the motion skill with the stick as its instrument).  The agent runs are symbolic;
+`poke` (the motion skill with the stick as its instrument); far_lever.cps: the reversed lever beyond
+reach, thrown by a `sweep` of the stick.  The agent runs are symbolic;
 the PyBullet test shows what contact physics decides: the motion a search found does it, the
 default and an extreme pull (or any press) do not, and a fast long pull does throw the
 sideways lever (in PyBullet that world is not motion-only: docs/results.md).
@@ -25,16 +26,17 @@ from conftest import ROOT, records
 
 pytestmark = pytest.mark.physics
 
-WORLDS = {"sideways_lever": "stroke_", "reversed_lever": "stroke_", "far_switch": "poke_"}
+WORLDS = {"sideways_lever": "stroke_", "reversed_lever": "stroke_", "far_switch": "poke_", "far_lever": "sweep_"}
 # motions a search found in PyBullet (bench/motion_search.py), written out: a stroke across or against
 # the way the pull goes, at the grip's height, and the stick's end brought down on the switch's plunger
 FOUND = {
     "sideways_lever": ("stroke", ("lever1",), {"y_from": 0.06, "z_from": -0.015, "y_to": -0.08, "z_to": -0.015}),
     "reversed_lever": ("stroke", ("lever1",), {"x_from": -0.05, "z_from": -0.015, "x_to": 0.12, "z_to": -0.015}),
     "far_switch": ("poke", ("switch1", "stick1"), {"z_from": 0.03, "z_to": -0.03}),
+    "far_lever": ("sweep", ("lever1", "stick1"), {"x_from": -0.05, "z_from": -0.015, "x_to": 0.08, "z_to": -0.015}),
 }
 GOAL = {"sideways_lever": Fact("thrown", ("lever1",)), "reversed_lever": Fact("thrown", ("lever1",)),
-        "far_switch": Fact("pressed", ("switch1",))}
+        "far_switch": Fact("pressed", ("switch1",)), "far_lever": Fact("thrown", ("lever1",))}
 
 
 def run(out, scenario: str, strategy: str = "informed", seed: int = 0, novelty: str | None = "", **kw) -> dict:
@@ -126,7 +128,7 @@ def test_in_pybullet_the_known_controller_fails_and_the_found_motion_succeeds(sc
             world.restore(start)
             r = world.execute(known, tuple(GOAL[scenario].args), settings if known.name == "throw_lever" else {})
             assert goal not in world.observe(), settings
-        if known.name == "press_switch":
+        if scenario.startswith("far_"):  # beyond the arm's reach: every setting of the known controller
             assert not r.ok and "unreachable" in r.message
         world.restore(start)
         action, args, settings = FOUND[scenario]
