@@ -323,7 +323,8 @@ class LookAhead(Event):
 
 @dataclass(frozen=True, kw_only=True)
 class SearchEnd(Event):
-    """A search says why it ended: a motion search, or an incubation whose margins never moved."""
+    """A search says why it ended (a motion search, or an incubation whose margins never moved), or
+    why a motion search resumes."""
 
     KIND = "search_end"
     episode: int
