@@ -18,7 +18,10 @@ at MOTION_ROLLOUTS rollouts or MOTION_SIM_S simulated seconds, when CMA-ES
 stops by itself, or after a first generation in which every rollout was a
 controller failure (a target out of the hand's reach: no setting of the
 stroke gets there, and the family's next member, a motion with a tool, may);
-`ended` says which, for the trace.
+`ended` says which, for the trace.  An accepted motion that does not meet the missing
+effects in the episode that forces it is rejected in the history (`unreproduced`) and
+its search resumes (`Agent._unreproduced`): physics may put a motion found at the edge
+of success on the other side of it from another history of the same saved state.
 """
 
 from __future__ import annotations
