@@ -20,7 +20,10 @@ controller failure (a target out of the hand's reach: no setting of the
 stroke gets there, and the family's next member, a motion with a tool, may),
 or, after margins the informed `flat` part found flat, a first generation that moved none of them
 toward true either (`held_margins` against round 1's margins);
-`ended` says which, for the trace.
+`ended` says which, for the trace.  An accepted motion that does not meet the missing
+effects in the episode that forces it is rejected in the history (`unreproduced`) and
+its search resumes (`Agent._unreproduced`): physics may put a motion found at the edge
+of success on the other side of it from another history of the same saved state.
 """
 
 from __future__ import annotations
@@ -95,20 +98,28 @@ def achieved(goal: tuple[str, ...], change) -> bool:
                for lit in map(parse_literal, goal))
 
 
+def unreproduced(tried, value: tuple, seen) -> list:
+    """`tried` with the accepted rollout of `value` no longer accepted and its outcome `seen` (what
+    it did where it did not reproduce): the search's history as if it had been rejected there."""
+    return [(v, seen, False) if accepted and v == value else (v, o, accepted) for v, o, accepted in tried]
+
+
 def generation(aep: AEP, specs, tried, optimizer: str) -> list[tuple]:
     """The next generation of settings (tuples in the specs' units), [] once the search has ended."""
     if ended(aep, specs, tried, optimizer):
         return []
     lows = np.array([s.lower for s in specs])
     spans = np.array([s.upper - s.lower for s in specs])
-    if optimizer == "random" or (optimizer == "cma" and aep.held and not tried):
-        draws = np.random.default_rng(aep.motion).random((len(tried) + MOTION_POPSIZE, len(specs)))
-        xs = draws[len(tried):]
+    if optimizer == "random" or (optimizer == "cma" and aep.held and len(tried) < MOTION_POPSIZE):
+        # random: a new generation after those tried; the flat probe: the rest of its one generation
+        rows = len(tried) + MOTION_POPSIZE if optimizer == "random" else MOTION_POPSIZE
+        xs = np.random.default_rng(aep.motion).random((rows, len(specs)))[len(tried):]
     elif optimizer == "gp":
         xs = _gp_batch(aep, (np.array([v for v, _, _ in tried], float).reshape(len(tried), len(specs)) - lows) / spans,
                        np.array([o.score for _, o, _ in tried]))
     else:
-        xs = np.clip(np.array(_cma(aep, specs, tried).ask()), 0.0, 1.0)
+        # the rest of a generation a search resumed within (`unreproduced`) left part-tried
+        xs = np.clip(np.array(_cma(aep, specs, tried).ask()), 0.0, 1.0)[len(tried) % MOTION_POPSIZE:]
     return [tuple(round(float(lo + sp * x), 6) for lo, sp, x in zip(lows, spans, row)) for row in xs]
 
 
