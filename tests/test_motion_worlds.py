@@ -54,8 +54,9 @@ def test_no_variant_of_a_known_controller_solves_the_world_but_a_motion_does(sce
     original = run(tmp_path / "o", scenario, strategy="paper", novelty=None)
     assert original["solved"] and original["noe"] == 0  # the known controller works in the world it was made for
     without = run(tmp_path / "a", scenario, strategy="informed-no-motion")
-    assert not without["solved"] and without["end"] == "no candidates left to explore"
-    assert not of_type(tmp_path / "a", "search_end")
+    assert not without["solved"] and without["end"].startswith("no candidates left to explore")
+    # no motion search ran: the one search that may say why it ended is the `flat` part's stop
+    assert all(r["reason"].startswith("margins flat") and " missing " in r["aep"] for r in of_type(tmp_path / "a", "search_end"))
     found = run(tmp_path / "b", scenario)
     assert found["solved"], found["end"]
     (motion,) = [a for a in found["success_actions"] if a.startswith(WORLDS[scenario])]

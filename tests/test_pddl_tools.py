@@ -83,6 +83,10 @@ def learned(tmp_path_factory) -> Path:
     return out
 
 
+def _negated(f) -> bool:
+    return isinstance(f, ir.Not) or any(_negated(c) for c in ir.children(f))
+
+
 # ---- the costs dialect (what cpsdsl writes) --------------------------------------------------------
 
 
@@ -91,7 +95,9 @@ def test_every_scenario_is_read_by_pddl_tarski_and_unified_planning(name, world,
     domain, problem = compile_model(load(ROOT / "scenarios" / f"{name}.cps"), world)
     task = read_by_every_tool(*write(tmp_path, domain, problem))
     assert {a.name for a in task.actions} == {a.name for a in read_text(domain).actions}
-    assert "NEGATIVE_CONDITIONS" in task.kind.features and "ACTIONS_COST" not in task.kind.features
+    # UP sees negative conditions exactly where the domain or the goal has some (not the walls'), and no costs
+    negative = ":negative-preconditions" in ir.requirements(read_text(domain)) or _negated(read_text(problem).goal)
+    assert ("NEGATIVE_CONDITIONS" in task.kind.features) == negative and "ACTIONS_COST" not in task.kind.features
 
 
 def test_the_learned_domain_is_read_by_every_tool_with_its_costs(learned):
