@@ -257,11 +257,15 @@ def variant_values(spec: ParamSpec, delta: int, grid: str, current, rng: np.rand
         picked = rng.choice(len(spec.choices), size=delta, replace=False)
         return [spec.choices[i] for i in sorted(picked) if spec.choices[i] != current]
     if grid == "paper":
-        values = [spec.lower + i * (spec.upper - spec.lower) / delta for i in range(delta + 1)]
+        values = paper_grid(spec, delta)
     else:
-        values = list(np.linspace(spec.lower, spec.upper, delta))
-    values = [round(float(v), 6) for v in values]
+        values = [round(float(v), 6) for v in np.linspace(spec.lower, spec.upper, delta)]
     return [v for v in values if not np.isclose(v, current)]
+
+
+def paper_grid(spec: ParamSpec, delta: int) -> list[float]:
+    """The paper's Δn grid of a numeric parameter: lower + i * (upper - lower) / Δn, i = 0..Δn."""
+    return [round(float(spec.lower + i * (spec.upper - spec.lower) / delta), 6) for i in range(delta + 1)]
 
 
 # --------------------------------------------------------------------------

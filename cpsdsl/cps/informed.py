@@ -98,7 +98,8 @@ import numpy as np
 from ..model import Fact, ParamSpec
 from .executor import Change, ground_literals
 from .incubate import (AEP, INFORMED_PARTS, Discovery, Incubation, LookAhead, PaperStrategy, defocused_aeps,
-                       distinguishing, focused_aeps, held_margins, joint_aeps, novelty, prefix_order, variant_values)
+                       distinguishing, focused_aeps, held_margins, joint_aeps, novelty, paper_grid, prefix_order,
+                       variant_values)
 from .kb import KnowledgeBase
 from . import motion_search
 
@@ -316,8 +317,7 @@ def array_aeps(plan, positions: list[int], kb: KnowledgeBase) -> list[AEP]:
 def array_values(specs: tuple[ParamSpec, ...], current: tuple, tried) -> list:
     """The array's rows as settings: level i of a parameter is lower + i·(upper − lower) / 3 (the
     paper's Δn = 3 grid); a row equal to the current setting or already tried is left out."""
-    levels = [[round(float(s.lower + i * (s.upper - s.lower) / (ARRAY_LEVELS - 1)), 6) for i in range(ARRAY_LEVELS)]
-              for s in specs]
+    levels = [paper_grid(s, ARRAY_LEVELS - 1) for s in specs]
     seen = {tuple(v) for v, _, _ in tried} | {tuple(current)}
     rows = [tuple(levels[j][row[j]] for j in range(len(specs))) for row in orthogonal_array()]
     return [r for r in dict.fromkeys(rows) if r not in seen]

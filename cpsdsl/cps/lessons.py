@@ -168,11 +168,15 @@ class LearnedPredicate:
     grounding: GCompare | None = None
     facts: frozenset[tuple[str, ...]] = frozenset()
 
+    @property
+    def atoms(self) -> tuple:
+        """The comparisons and relations its grounding joins with `and` (one, or a conjunction of two)."""
+        return self.grounding.items if isinstance(self.grounding, GAnd) else (self.grounding,)
+
     def text(self) -> str:
         """The declaration in the scenario language (learned.cpsd)."""
         params = ", ".join(f"{p.name}: {p.type}" for p in self.params)
-        items = self.grounding.items if isinstance(self.grounding, GAnd) else (self.grounding,)
-        return f"predicate {self.name}({params}) := {' and '.join(map(_atom_text, items))}"
+        return f"predicate {self.name}({params}) := {' and '.join(map(_atom_text, self.atoms))}"
 
     def holds(self, snapshot: Snapshot | None, world: Model) -> frozenset[Fact]:
         """Its ground facts in `world`: the object-level ones of its objects, or the grounding
@@ -344,9 +348,8 @@ def fluent(pred) -> bool:
     snapshot: the actions observed changing it say so in their effects (`fluent_effects`)."""
     if pred.grounding is None:
         return False
-    items = pred.grounding.items if isinstance(pred.grounding, GAnd) else (pred.grounding,)
-    return any(isinstance(g, GCompare) and g.measure == "joint" for g in items) and \
-        not any(isinstance(g, GCompare) and len(g.args) == 2 and isinstance(g.args[1], Var) for g in items)
+    return any(isinstance(g, GCompare) and g.measure == "joint" for g in pred.atoms) and \
+        not any(isinstance(g, GCompare) and len(g.args) == 2 and isinstance(g.args[1], Var) for g in pred.atoms)
 
 
 def fluent_effects(kb) -> set[str]:
@@ -391,8 +394,7 @@ def holds_on(pred, seen: dict[str, dict]) -> bool:
     """A fluent's grounding on what was perceived of its arguments (`seen`: parameter -> features);
     False where a feature is missing."""
     bind = {p.name: p.name for p in pred.params}
-    items = pred.grounding.items if isinstance(pred.grounding, GAnd) else (pred.grounding,)
-    return all(_atom_holds(g, bind, seen, {}) for g in items)
+    return all(_atom_holds(g, bind, seen, {}) for g in pred.atoms)
 
 
 def fluent_facts(kb, k, args: tuple[str, ...], looks: dict[str, dict]) -> frozenset[Fact]:
@@ -436,8 +438,7 @@ def _holds(lit: Literal, pred, k, case: Case) -> bool:
     seen = {a: dict(case.features[i]) for a, i in zip(lit.args, at)}
     index = dict(zip(lit.args, at))
     bind = dict(zip((p.name for p in pred.params), lit.args))
-    items = pred.grounding.items if isinstance(pred.grounding, GAnd) else (pred.grounding,)
-    return all(_atom_holds(g, bind, seen, index) for g in items) == lit.positive
+    return all(_atom_holds(g, bind, seen, index) for g in pred.atoms) == lit.positive
 
 
 OPS = {">=": lambda v, t: v >= t, "<=": lambda v, t: v <= t, ">": lambda v, t: v > t, "<": lambda v, t: v < t,
