@@ -8,6 +8,9 @@ learned domain planned right without costs."""
 
 from __future__ import annotations
 
+import json
+import shutil
+
 import pytest
 
 import cpsdsl
@@ -15,6 +18,7 @@ from cpsdsl.cps.kb import KnowledgeBase
 from cpsdsl.cps.lessons import Case, context, separator
 from cpsdsl.cps.run import run_scenario
 from cpsdsl.cps.agent import Options
+from cpsdsl.diagnostics import InputError
 from cpsdsl.lang import load
 from cpsdsl.model import GAnd, GCompare, GRel, Str, Var
 from cpsdsl.pddl.dialect import strips_domain, strips_problem
@@ -246,6 +250,31 @@ def test_the_control_where_nothing_between_them_tells_gets_facts_about_the_crate
     assert "distance(" not in (run / "learned.cpsd").read_text()
     facts = {x.strip() for x in (run / "problem.learned.pddl").read_text().splitlines() if "(learned_" in x}
     assert facts == {"(learned_resists_slide crate_a wall_a)", "(learned_resists_slide crate_d wall_b)"}
+
+
+def test_a_case_that_does_not_fit_itself_is_refused_where_it_is_read():
+    """A damaged lessons.json: a relation to an entity the case does not have, or fewer feature sets
+    than entities, is refused as it is read (it reached the separator, an IndexError there)."""
+    good = {"entities": ["crate_a", "wall_a"], "context": [], "ok": False, "features": [{"distance@1": 0.1}, {}]}
+    assert Case.from_json(good).features[0] == (("distance@1", 0.1),)
+    for bad in ({**good, "features": [{"distance@2": 0.1}, {}]}, {**good, "features": [{}, {"distance@1": 0.1}]},
+                {**good, "features": [{"distance@1": 0.1}]}, {**good, "after": [{}]}):
+        with pytest.raises(ValueError):
+            Case.from_json(bad)
+
+
+@pytest.mark.integration
+def test_knowledge_whose_cases_do_not_fit_their_action_is_refused_naming_the_file(wall_runs, tmp_path):
+    knowledge = tmp_path / "knowledge"
+    shutil.copytree(wall_runs / "crates_by_walls", knowledge)
+    d = json.loads((knowledge / "lessons.json").read_text())
+    for cases in d["cases"].values():
+        for c in cases:
+            c["entities"], c["after"] = c["entities"][:1], c.get("after", [])[:1]
+            c["features"] = [{k: v for k, v in c["features"][0].items() if not k.startswith("distance@")}]
+    (knowledge / "lessons.json").write_text(json.dumps(d))
+    with pytest.raises(InputError, match=r"lessons.json: a case of `slide\w*` on 1 entities; `slide\w*` takes 2"):
+        walls("crate_newly_close", tmp_path / "run", knowledge=knowledge)
 
 
 @pytest.mark.integration

@@ -111,7 +111,7 @@ def feature(key: str) -> Feature | None:
     if key.startswith("joint:"):
         j = key[len("joint:"):]
         return Feature(key, 4, f"{j}_high", f"{j}_low", True)
-    if key.startswith(BETWEEN) and key[len(BETWEEN):].isdigit():
+    if key.startswith(BETWEEN) and key[len(BETWEEN):].isdecimal():
         return Feature(key, 3, "apart", "close", True)
     return FEATURES.get(key)
 
@@ -238,8 +238,17 @@ class Case:
         def features(fs):
             return tuple(tuple(sorted((str(k), v if isinstance(v, str) else float(v)) for k, v in f.items())) for f in fs)
 
-        return Case(tuple(d["entities"]), frozenset(map(parse_literal, d["context"])), features(d["features"]),
+        case = Case(tuple(d["entities"]), frozenset(map(parse_literal, d["context"])), features(d["features"]),
                     bool(d["ok"]), features(d.get("after", ())))
+        n = len(case.entities)
+        if len(case.features) != n or case.after and len(case.after) != n:
+            raise ValueError(f"a case of {n} entities has {len(case.features)} feature sets and {len(case.after)} after")
+        for i, f in enumerate(case.features + case.after):  # a relation is measured to a later entity of the case
+            for key, _ in f:
+                j = key[len(BETWEEN):]
+                if key.startswith(BETWEEN) and not (j.isdecimal() and i % n < int(j) < n):
+                    raise ValueError(f"`{key}` of entity {i % n + 1} of a case of {n} names no later entity")
+        return case
 
 
 def record(kb, seen: list[Seen], snapshot: Snapshot | None) -> None:

@@ -263,6 +263,12 @@ def load_knowledge(model: Model, run_dir: Path) -> KnowledgeBase:
         strangers = sorted({a for a, _ in kb.lessons if a not in kb.actions} | (kb.cases.keys() - kb.actions.keys()))
         if strangers:
             raise InputError(f"{run_dir / LESSONS}: lessons of `{strangers[0]}`, which {domain_file.name} does not have")
+        for name, cases in sorted(kb.cases.items()):  # a case is of the action's entity arguments, one each
+            want = sum(p.type != LOCATION_TYPE for p in kb[name].params)
+            odd = next((c for c in cases if len(c.entities) != want), None)
+            if odd is not None:
+                raise InputError(f"{run_dir / LESSONS}: a case of `{name}` on {len(odd.entities)} entities; "
+                                 f"`{name}` takes {want}")
         for name, known in facts.items():  # every object's, not only those of the world problem.learned.pddl was of
             if name in kb.predicates:
                 kb.learn_predicate(replace(kb.predicates[name], facts=known))
