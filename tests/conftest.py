@@ -46,21 +46,36 @@ if _roomy("/dev/shm"):
     os.environ.setdefault("PYTEST_DEBUG_TEMPROOT", "/dev/shm")
 
 
-# The modules whose tests take longest, longest first (the slowest tests of the last full runs,
+# The modules whose tests take longest, longest first (module totals of the last full run's junit,
 # docs/results.md "The test suite's time"): with `--dist loadscope` they are handed out first, so
 # the last module a worker takes is a short one.  xdist's own order, by number of tests, handed
 # these few-test modules out last, and one worker ran the last of them alone.  Only the order
 # changes; a module left out keeps xdist's order after these.
-LONGEST_FIRST = ("test_cps_agent", "test_cps_rules", "test_bench_ray", "test_bench", "test_informed",
-                 "test_pool", "test_browser", "test_types", "test_files_fuzz", "test_record",
-                 "test_knowledge_files", "test_mujoco_engines", "test_cli_manners", "test_campaign",
-                 "test_scenario_library", "test_mujoco_record", "test_hardening", "test_symbolic")
+LONGEST_FIRST = ("test_cps_agent", "test_cps_rules", "test_bench_ray", "test_sim_physics", "test_motion",
+                 "test_pddl_tools", "test_motion_worlds", "test_planners", "test_assets", "test_bench",
+                 "test_pool", "test_informed", "test_layout", "test_world_contract", "test_limits",
+                 "test_knowledge_meaning", "test_packaging", "test_repro_hardening", "test_browser",
+                 "test_scenario_library", "test_record", "test_mujoco", "test_sim_world",
+                 "test_knowledge_files", "test_cps_sweep", "test_pages", "test_exit_codes", "test_types",
+                 "test_cli_manners", "test_campaign", "test_mujoco_engines", "test_hardening",
+                 "test_symbolic", "test_files_fuzz", "test_mujoco_record")
 
 
 def pytest_configure(config):
-    """Under `--dist loadscope` the modules go out in `longest_first`'s order, not by test count."""
+    """Under `--dist loadscope` the modules go out in `longest_first`'s order, not by test count.
+    The session (pytest's first process, before any worker starts) compiles cpsdsl's bytecode
+    once where PYTHONDONTWRITEBYTECODE is set (as on this machine): Python still reads a
+    `__pycache__` it finds, but writes none, so every one of the suite's hundreds of cpsdsl
+    processes (CLI runs, bench and pool workers, Ray tasks) compiled the package's modules from
+    source again (0.2-0.6 s each; test_repro_hardening's processes spent 10 % less CPU with
+    them compiled).  Git ignores `__pycache__`; a stale file is never read (Python checks the
+    source's size and mtime)."""
     if getattr(config.option, "dist", "no") == "loadscope":
         config.option.loadscopereorder = False
+    if sys.dont_write_bytecode and not hasattr(config, "workerinput"):
+        import compileall
+
+        compileall.compile_dir(ROOT / "cpsdsl", quiet=2)
 
 
 @pytest.hookimpl(optionalhook=True)
