@@ -37,6 +37,7 @@ import lark
 from lark import Token, Tree
 
 from ..diagnostics import Diagnostic
+from ..lalr import lalr
 from ..model import Span
 from .parse import parse_text, split_items
 
@@ -74,7 +75,7 @@ _PROPERTY_SEP = "  "  # between an entity's properties
 def _tree_parser() -> lark.Lark:
     """The language's grammar, building trees that keep every token (keywords and punctuation too)."""
     text = resources.files("cpsdsl.grammar").joinpath("cps.lark").read_text(encoding="utf-8")
-    return lark.Lark(text, parser="lalr", lexer="contextual", keep_all_tokens=True, maybe_placeholders=True)
+    return lalr(text, lexer="contextual", keep_all_tokens=True, maybe_placeholders=True)
 
 
 def format_text(text: str, file: str = "<text>") -> tuple[str | None, list[Diagnostic]]:

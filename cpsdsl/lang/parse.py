@@ -19,6 +19,7 @@ import lark
 from lark import Transformer, v_args
 
 from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, or_list
+from ..lalr import lalr
 from ..model import Span
 from . import ast
 
@@ -45,7 +46,7 @@ _WORDS = {
 @lru_cache(maxsize=1)
 def parser() -> lark.Lark:
     text = resources.files("cpsdsl.grammar").joinpath("cps.lark").read_text(encoding="utf-8")
-    return lark.Lark(text, parser="lalr", lexer="contextual", propagate_positions=True, maybe_placeholders=True)
+    return lalr(text, lexer="contextual", propagate_positions=True, maybe_placeholders=True)
 
 
 def parse_text(text: str, file: str) -> tuple[ast.Module, list[Diagnostic]]:

@@ -31,6 +31,7 @@ import lark
 from lark import Token, Transformer, v_args
 
 from ..io import NotReadable, read_input
+from ..lalr import lalr
 from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, did_you_mean, or_list, spelling
 from . import ir
 
@@ -89,7 +90,7 @@ class PDDLError(Exception):
 
 @lru_cache(maxsize=1)
 def parser() -> lark.Lark:
-    return lark.Lark(GRAMMAR.read_text(encoding="utf-8"), parser="lalr", lexer="contextual", propagate_positions=True)
+    return lalr(GRAMMAR.read_text(encoding="utf-8"), lexer="contextual", propagate_positions=True)
 
 
 # The largest PDDL text read (docs/diff.md, "Limits").  Reading costs about
