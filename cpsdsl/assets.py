@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import html
 import json
 import math
 import os
@@ -40,7 +41,6 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, replace
 from functools import lru_cache
 from pathlib import Path, PurePath
-from xml.sax.saxutils import quoteattr
 
 from .diagnostics import did_you_mean
 from .model import Asset
@@ -477,6 +477,16 @@ def _load(p, client: int, urdf: Path, mesh: Path, scale: float, centre: tuple[fl
     return body
 
 
+def _attribute(text: str) -> str:
+    """`text` as the value of a double-quoted XML attribute (what xml.sax.saxutils.quoteattr
+    does, whose import brings in urllib.request, http.client and ssl: 0.06-0.15 s of every
+    command's start)."""
+    text = html.escape(text, quote=True)
+    for raw, ref in (("\n", "&#10;"), ("\r", "&#13;"), ("\t", "&#9;")):
+        text = text.replace(raw, ref)
+    return text
+
+
 def mesh_urdf(name: str, mesh: Path, scale: float, mass: float, inertia: tuple[float, float, float],
               centre: tuple[float, float, float], rgba: tuple[float, ...]) -> str:
     """A one-link URDF around an OBJ mesh, the point `centre` of the mesh (scaled) at the link's
@@ -484,7 +494,7 @@ def mesh_urdf(name: str, mesh: Path, scale: float, mass: float, inertia: tuple[f
     asset with it and the checker measures one with it, so what is measured is what is built."""
     def geometry(file: Path) -> str:
         return f'<origin xyz="{" ".join(f"{-c!r}" for c in centre)}" rpy="0 0 0"/>' \
-               f'<geometry><mesh filename={quoteattr(str(file))} scale="{scale!r} {scale!r} {scale!r}"/></geometry>'
+               f'<geometry><mesh filename="{_attribute(str(file))}" scale="{scale!r} {scale!r} {scale!r}"/></geometry>'
     color = " ".join(f"{c:g}" for c in rgba)
     return (f'<?xml version="1.0"?>\n<robot name="{name}">\n  <link name="base">\n'
             f'    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="{mass!r}"/>'
