@@ -147,16 +147,6 @@ def test_without_mujoco_the_backend_is_a_clear_error(tmp_path):
     assert "pip install 'cpsdsl[mujoco]'" in done.stderr and "Traceback" not in done.stderr
 
 
-def test_what_the_mujoco_scene_does_not_build_is_refused_naming_it(capsys, tmp_path):
-    """An icy patch (a region's surface friction) is PyBullet's and the symbolic world's only:
-    the mujoco backend says so (exit 2), it does not run the world without the patch."""
-    from cpsdsl.cli import main
-
-    code = main(["run", str(ROOT / "scenarios" / "icy_patch.cps"), "--backend", "mujoco", "--out", str(tmp_path / "r")])
-    err = capsys.readouterr().err
-    assert code == 2 and "does not model a region's surface friction (region ice)" in err, err
-
-
 BOUNCE = """scenario bounce
 use kitchen
 table at (0.375, 0.0) size (0.55, 0.9)

@@ -17,6 +17,14 @@ robot's links have Bullet's default friction 0.5, its finger pads the URDF's 1.0
 torsional friction, FINGER_TORSION_M: MuJoCo's one contact point per pad would let a held box
 pivot), the floor pybullet_data's plane's 1.0, the pedestal 0.5.
 
+A region with a surface friction of its own (an icy patch) is a tile of the table top: the top
+is cut along such regions' edges into flush boxes TABLE_TOP_M thick (`table_top`), each tile a
+geom of the table with the region's friction or the table's, so a pair with a tile has the
+product as anywhere else.  Where a body straddles a patch's edge its contacts on each tile have
+that tile's friction; PyBullet instead gives the whole body the patch's while its centre is over
+it (`sim.scene.Scene.apply_surfaces`), so a body wholly on a patch slides alike in both engines
+and one half on it does not (docs/engines.md).
+
 Bullet's motors are constraints with a force bound; MuJoCo's are actuators, stiff ones
 explicitly integrated, and a velocity servo whose force is clamped loses its implicit damping
 (measured: the fingers then chatter at +-0.8 m/s).  So a motor here is a position actuator with
@@ -57,7 +65,6 @@ import numpy as np
 import pybullet_data
 
 from .. import layout
-from ..diagnostics import InputError
 from ..model import Model, Robot
 from ..sim import scene as sim_scene
 from ..sim.robot import URDF as PANDA_URDF
@@ -72,6 +79,8 @@ FINGER_TORSION_M = 0.005
 FINGER_TIMECONST_STEPS = 2.0  # the pads' contacts as stiff as MuJoCo allows (time constant 2 steps)
 FLOOR_RGBA = [0.75, 0.8, 0.9, 1.0]  # colours for the camera (`render`) only
 TABLE_RGBA = [0.45, 0.3, 0.17, 1.0]
+PATCH_RGBA = [0.75, 0.9, 1.0, 1.0]  # a region with its own friction, as PyBullet draws it
+TABLE_TOP_M = 0.01  # thickness of the table top's tiles, where a region has its own friction
 DETENT_TRAVEL = 0.002  # m or rad: a detent's actuator reaches its full force this far from rest
 BOUNCE_TIMECONST_S = 0.02  # MuJoCo's default contact time constant: a bouncing pair keeps its stiffness
 BOUNCE_ZETA_MIN = 1e-3  # the least damping ratio of a bouncing pair (restitution 0.997; 1 would be none)
@@ -138,7 +147,17 @@ def build(model: Model) -> Scene:
     floor.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], rgba=FLOOR_RGBA)
     t = model.table
     table = spec.worldbody.add_body(name="table", pos=[t.x, t.y, t.height / 2])
-    table.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[t.sx / 2, t.sy / 2, t.height / 2], rgba=TABLE_RGBA)
+    cells = table_top(model)
+    top = TABLE_TOP_M if cells else 0.0
+    table.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[t.sx / 2, t.sy / 2, (t.height - top) / 2],
+                   pos=[0.0, 0.0, -top / 2], rgba=TABLE_RGBA)
+    surface: dict[str, float] = {}  # geom name -> friction of a table-top tile (a region's, or the table's)
+    for k, (x0, y0, x1, y1, mu, region) in enumerate(cells):
+        name = f"table_top{k}" + (f"_{region}" if region else "")
+        table.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=[(x1 - x0) / 2, (y1 - y0) / 2, top / 2],
+                       pos=[(x0 + x1) / 2 - t.x, (y0 + y1) / 2 - t.y, (t.height - top) / 2],
+                       rgba=PATCH_RGBA if region else TABLE_RGBA)
+        surface[name] = mu
     base = model.robot_base()
     half = sim_scene.PEDESTAL_M / 2
     pedestal = spec.worldbody.add_body(name="pedestal", pos=[base[0], base[1], base[2] / 2])
@@ -150,10 +169,6 @@ def build(model: Model) -> Scene:
     frame.attach_body(mujoco.MjSpec.from_string(panda).worldbody.first_body(), ROBOT, "")
     friction[ROBOT] = DEFAULT_FRICTION
 
-    icy = next((r.name for r in model.regions if r.friction is not None), None)
-    if icy is not None:  # PyBullet's patch scales a resting body's friction each step; not built here yet
-        raise InputError(f"the mujoco backend does not model a region's surface friction (region {icy}); "
-                         f"use --backend pybullet or symbolic")
     poses = layout.nominal_poses(model)
     roots: dict[str, str] = {}
     for e in model.entities:
@@ -197,7 +212,8 @@ def build(model: Model) -> Scene:
     for g, geom in enumerate(geoms):
         geom.name = geom.name or f"geom{g}"
         geom.contype = geom.conaffinity = 0
-    mu = [_friction(first.body(first.geom_bodyid[g]).name, friction) for g in range(first.ngeom)]
+    mu = [surface.get(geoms[g].name, _friction(first.body(first.geom_bodyid[g]).name, friction))
+          for g in range(first.ngeom)]
     bounce = [restitution.get(first.body(first.geom_bodyid[g]).name.split("/", 1)[0] + "/", 0.0)
               for g in range(first.ngeom)]
     fingers = {g for g in range(first.ngeom) if first.body(first.geom_bodyid[g]).name.endswith("finger")}
@@ -239,6 +255,28 @@ def _mechanism_joint(spec: mujoco.MjSpec, entity: str, j) -> None:
         act.set_to_position(kp=kp)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-j.detent, j.detent]
+
+
+def table_top(model: Model) -> list[tuple[float, float, float, float, float, str | None]]:
+    """The table top's tiles when a region has a surface friction of its own, else none: the
+    top cut along every such region's edges (clipped to the table) into rectangles, each (x0, y0,
+    x1, y1, friction, region or None), a tile inside a region with its friction (the first
+    region that holds it, as `sim.scene.Scene.apply_surfaces` takes the first), the others the
+    table's.  Tiles flush with each other, so a body slides across their seams as on one top."""
+    t = model.table
+    patches = [r for r in model.regions if r.friction is not None]
+    if not patches:
+        return []
+    lo_x, hi_x, lo_y, hi_y = t.x - t.sx / 2, t.x + t.sx / 2, t.y - t.sy / 2, t.y + t.sy / 2
+    xs = sorted({lo_x, hi_x, *(min(max(v, lo_x), hi_x) for r in patches for v in (r.x0, r.x1))})
+    ys = sorted({lo_y, hi_y, *(min(max(v, lo_y), hi_y) for r in patches for v in (r.y0, r.y1))})
+    cells = []
+    for x0, x1 in zip(xs, xs[1:]):
+        for y0, y1 in zip(ys, ys[1:]):
+            cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+            r = next((r for r in patches if r.x0 <= cx <= r.x1 and r.y0 <= cy <= r.y1), None)
+            cells.append((x0, y0, x1, y1, t.friction if r is None else float(r.friction), r.name if r else None))
+    return cells
 
 
 def finger_gains(force: float) -> tuple[float, float]:
