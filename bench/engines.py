@@ -11,7 +11,7 @@ For each scenario, one `cpsdsl run` after another (never two at once: the machin
 3. the novelty with `--strategy informed` in each engine;
 4. each engine's informed run as `--knowledge` in the other.
 
-A world MuJoCo refuses (exit 2: an icy patch) is reported with its reason
+A world an engine refuses (exit 2) is reported with its reason
 and nothing more is run for it.  Each run's directory is DIR/SCENARIO/STEP; a run whose
 summary.json is there already is read, not run again, so a bench cut short resumes.  The table
 goes to stdout (markdown, docs/results.md's) and its rows to DIR/rows.jsonl.

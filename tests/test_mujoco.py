@@ -230,16 +230,19 @@ def test_a_scaled_urdf_asset_is_pybullets_in_size_place_and_mass(tmp_path):
 
 
 def test_a_grip_pushes_with_its_force_whatever_the_handle_is_wide(monkeypatch):
-    """A 50 or 70 N grip on the drawer's 2 cm tab: each finger pushes with that force, as
-    Bullet's finger motor does (with one stiffness for all grips, 5 mm short of the target at
-    20 N, a finger 1 cm from it pushed at most 43 N, whatever grip was asked)."""
+    """A 50 or 70 N grip on the drawer's 2 cm tab: each finger joint gets that force, as
+    Bullet's finger motor gives it (with one stiffness for all grips, 5 mm short of the target at
+    20 N, a finger 1 cm from it pushed at most 43 N, whatever grip was asked; and the URDF's 20 N
+    effort, MuJoCo's joint force range, cut every grip to 20 N)."""
     model = load(ROOT / "scenarios/workshop_jammed_drawer.cps")
     world = open_world("mujoco", model.world("jammed"))
+    m = world.scene.model
+    dofs = [m.jnt_dofadr[m.joint("robot/" + f).id] for f in ("panda_finger_joint1", "panda_finger_joint2")]
     try:
         drive, seen = world.arm.drive, []
 
         def recording() -> None:
-            seen.append(np.abs(world.data.actuator_force[world.arm._facts]).min())
+            seen.append(np.abs(world.data.qfrc_actuator[dofs]).min())  # what reaches the joint
             drive()
 
         monkeypatch.setattr(world.arm, "drive", recording)
@@ -248,5 +251,6 @@ def test_a_grip_pushes_with_its_force_whatever_the_handle_is_wide(monkeypatch):
             seen.clear()
             world.execute(model.action("open_drawer"), ("drawer1",), {"grip": grip})
             assert max(seen) == pytest.approx(grip, abs=0.5)
+        assert world.snapshot().joints[("drawer1", "slide")] > 0.05  # the 70 N pull, PyBullet's fix, opens it here too
     finally:
         world.close()

@@ -32,7 +32,9 @@ its force limit: the arm's joints at the Panda's usual gains (ARM_KP), their ref
 the joint's speed limit by the arm; the fingers, at each grip, stiff enough (`finger_gains`) to
 push with that grip's full force on anything 2 x GRIP_TRAVEL wide or more (Bullet's finger motor
 pushes with its force whatever the gap: with one stiffness for all grips, a 70 N grip on a 2 cm
-tab pushed with 43 N); a detent holding its joint at rest,
+tab pushed with 43 N), and bounded by the actuator's force range alone (MuJoCo's URDF reader makes
+the finger joints' `effort` of 20 N their actuator force range, and capped every grip at 20 N:
+the jammed drawer's 70 N pull held the tab with 20 N); a detent holding its joint at rest,
 reaching the detent's force DETENT_TRAVEL from it (the button's plunger: PHYSICS-NOTES).
 Joints take their springs (`stiffness`), damping and Coulomb friction (`frictionloss`) from
 the model natively, the friction as hard as MuJoCo allows (FRICTION_SOLIMP: with the default
@@ -204,6 +206,7 @@ def build(model: Model) -> Scene:
         act.set_to_position(*finger_gains(model.robot.grip_force))
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-model.robot.grip_force, model.robot.grip_force]  # the arm sets each grip's force
+        spec.joint(ROBOT + f).actfrclimited = mujoco.mjtLimited.mjLIMITED_FALSE  # not the URDF's 20 N: see above
 
     first = spec.compile()  # to know which bodies are welded to the world, before pairing geoms
     owners = [_owner(first.body(first.geom_bodyid[g]).name, model) for g in range(first.ngeom)]
