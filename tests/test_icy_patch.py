@@ -1,6 +1,7 @@
 """A patch of the table with its own friction (issue 27, an authoring gap): `region R = (x0, y0) ..
 (x1, y1) friction mu`.  The language reads it into `Region.friction`; PyBullet lays a fixed slab
-of that friction into the table top, and contact physics decides the slide; the symbolic
+of that friction into the table top, and contact physics decides the slide; MuJoCo tiles the
+table top along the region's edges, the ice's tile with its friction; the symbolic
 backend lets a pushed body coast v^2 / (2 mu g) on it.  scenarios/icy_patch.cps: the default
 push slides the crate past its mark on the ice, and a slower one stops on it."""
 
