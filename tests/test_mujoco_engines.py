@@ -1,4 +1,4 @@
-"""The MuJoCo backend beside PyBullet (issue 28): the stiff knob's physical reason, and
+"""The MuJoCo backend beside PyBullet (issue 28): the stiff knob's and the stiff door's physical reasons, and
 bench/engines.py's table of a scenario in both engines with each one's knowledge in the other.
 Skipped where `mujoco`, an extra (pip install '.[mujoco]'), is missing."""
 
@@ -13,6 +13,7 @@ pytestmark = pytest.mark.physics
 
 pytest.importorskip("mujoco", reason="the mujoco backend is an extra: pip install '.[mujoco]'")
 
+import cpsdsl  # noqa: E402
 from cpsdsl.lang import load  # noqa: E402
 from cpsdsl.world import open_world  # noqa: E402
 from conftest import ROOT  # noqa: E402
@@ -37,6 +38,30 @@ def test_the_stiff_knob_turns_in_mujoco_as_coulomb_says():
     PyBullet's pads slip (docs/engines.md: its pads' friction is spent sliding vertically)."""
     assert _turned(5.0) < 1.2  # dial_on needs 1.2 rad: the pads slip
     assert _turned(10.0) > 1.2
+
+
+DOOR = (ROOT / "scenarios/workshop_stiff_door.cps").read_text()
+
+
+def _door_turned(hinge_n_m: float) -> float:
+    """The door's angle after one 70 N pull, its hinge's friction `hinge_n_m`, in MuJoCo (rad)."""
+    model = cpsdsl.loads(DOOR.replace("door1.hinge.friction = 12", f"door1.hinge.friction = {hinge_n_m}"),
+                  name=str(ROOT / "scenarios/workshop_stiff_door.cps"))
+    world = open_world("mujoco", model.world("seized"))
+    try:
+        world.execute(model.action("open_door"), ("door1",), {"grip": 70.0})
+        return world.snapshot().joints[("door1", "hinge")]
+    finally:
+        world.close()
+
+
+def test_the_stiff_doors_hinge_holds_in_mujoco_as_coulomb_says():
+    """Two 70 N pads of friction 1.0 carry at most 140 N at the tab: the more the hinge's friction,
+    the less a 70 N pull turns the door, and against 100 N m (about 540 N at the tab) hardly at
+    all.  PyBullet's door turns about 0.35 rad whatever the friction (docs/engines.md), so its
+    `open_door_grip_70` is PyBullet's artefact."""
+    turned = [_door_turned(f) for f in (12.0, 100.0)]
+    assert turned[0] > 0.2 and turned[1] < 0.6 * turned[0]
 
 
 def test_the_engines_table_says_which_discoveries_carry_over(tmp_path):
