@@ -57,8 +57,8 @@ def _door_turned(hinge_n_m: float) -> float:
 
 def test_the_stiff_doors_hinge_holds_in_mujoco_as_coulomb_says():
     """Two 70 N pads of friction 1.0 carry at most 140 N at the tab: the more the hinge's friction,
-    the less a 70 N pull turns the door, and against 100 N m (about 540 N at the tab) hardly at
-    all.  PyBullet's door turns about 0.35 rad whatever the friction (docs/engines.md), so its
+    the less a 70 N pull turns the door, and against 100 N m (about 540 N at the tab) much less
+    (measured 0.26 and 0.10 rad; not zero at 100 N m, not traced).  PyBullet's door turns about 0.35 rad whatever the friction (docs/engines.md), so its
     `open_door_grip_70` is PyBullet's artefact."""
     turned = [_door_turned(f) for f in (12.0, 100.0)]
     assert turned[0] > 0.2 and turned[1] < 0.6 * turned[0]
