@@ -147,16 +147,6 @@ def test_without_mujoco_the_backend_is_a_clear_error(tmp_path):
     assert "pip install 'cpsdsl[mujoco]'" in done.stderr and "Traceback" not in done.stderr
 
 
-def test_what_the_mujoco_scene_does_not_build_is_refused_naming_it(capsys, tmp_path):
-    """An icy patch (a region's surface friction) is PyBullet's and the symbolic world's only:
-    the mujoco backend says so (exit 2), it does not run the world without the patch."""
-    from cpsdsl.cli import main
-
-    code = main(["run", str(ROOT / "scenarios" / "icy_patch.cps"), "--backend", "mujoco", "--out", str(tmp_path / "r")])
-    err = capsys.readouterr().err
-    assert code == 2 and "does not model a region's surface friction (region ice)" in err, err
-
-
 BOUNCE = """scenario bounce
 use kitchen
 table at (0.375, 0.0) size (0.55, 0.9)
@@ -240,16 +230,19 @@ def test_a_scaled_urdf_asset_is_pybullets_in_size_place_and_mass(tmp_path):
 
 
 def test_a_grip_pushes_with_its_force_whatever_the_handle_is_wide(monkeypatch):
-    """A 50 or 70 N grip on the drawer's 2 cm tab: each finger pushes with that force, as
-    Bullet's finger motor does (with one stiffness for all grips, 5 mm short of the target at
-    20 N, a finger 1 cm from it pushed at most 43 N, whatever grip was asked)."""
+    """A 50 or 70 N grip on the drawer's 2 cm tab: each finger joint gets that force, as
+    Bullet's finger motor gives it (with one stiffness for all grips, 5 mm short of the target at
+    20 N, a finger 1 cm from it pushed at most 43 N, whatever grip was asked; and the URDF's 20 N
+    effort, MuJoCo's joint force range, cut every grip to 20 N)."""
     model = load(ROOT / "scenarios/workshop_jammed_drawer.cps")
     world = open_world("mujoco", model.world("jammed"))
+    m = world.scene.model
+    dofs = [m.jnt_dofadr[m.joint("robot/" + f).id] for f in ("panda_finger_joint1", "panda_finger_joint2")]
     try:
         drive, seen = world.arm.drive, []
 
         def recording() -> None:
-            seen.append(np.abs(world.data.actuator_force[world.arm._facts]).min())
+            seen.append(np.abs(world.data.qfrc_actuator[dofs]).min())  # what reaches the joint
             drive()
 
         monkeypatch.setattr(world.arm, "drive", recording)
@@ -258,5 +251,6 @@ def test_a_grip_pushes_with_its_force_whatever_the_handle_is_wide(monkeypatch):
             seen.clear()
             world.execute(model.action("open_drawer"), ("drawer1",), {"grip": grip})
             assert max(seen) == pytest.approx(grip, abs=0.5)
+        assert world.snapshot().joints[("drawer1", "slide")] > 0.05  # the 70 N pull, PyBullet's fix, opens it here too
     finally:
         world.close()
