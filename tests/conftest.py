@@ -78,6 +78,21 @@ def pytest_configure(config):
         compileall.compile_dir(ROOT / "cpsdsl", quiet=2)
 
 
+_no_bytecode = sys.dont_write_bytecode
+
+
+def pytest_sessionstart(session):
+    """While the test modules are collected, pytest keeps their assert-rewritten code in
+    `tests/__pycache__` even where PYTHONDONTWRITEBYTECODE is set: rewriting all of them took
+    about 10 s of every collection (each worker's, each `-m unit`), and pytest reads what it
+    kept whenever the module is unchanged, so the second run of the inner loop skips it."""
+    sys.dont_write_bytecode = False
+
+
+def pytest_collection_finish(session):
+    sys.dont_write_bytecode = _no_bytecode
+
+
 @pytest.hookimpl(optionalhook=True)
 def pytest_configure_node(node):
     """(pytest-xdist, in the controller) Tell each worker to sort its collection: a worker's own
