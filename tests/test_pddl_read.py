@@ -5,7 +5,6 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
-import time
 from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
@@ -331,29 +330,47 @@ def test_nesting_at_the_limit_is_read():
     assert ir.sexpr(d.actions[0].pre).count("(not") == depth
 
 
+def calls(read, *args) -> int:
+    """How many Python and C functions `read(*args)` calls: a measure of its work that is the same
+    on every machine and under any load (a wall-clock time is neither), and grows as the time does."""
+    count = 0
+
+    def profile(frame, event, arg):
+        nonlocal count
+        count += event in ("call", "c_call")
+
+    sys.setprofile(profile)
+    try:
+        read(*args)
+    finally:
+        sys.setprofile(None)
+    return count
+
+
 def test_large_inputs_are_read_in_linear_time():
     def problem(n):
         objects = " ".join(f"o{i}" for i in range(n))
         init = " ".join(f"(p o{i} o{i + 1})" for i in range(n))
         return f"(define (problem big) (:domain d) (:objects {objects}) (:init {init}) (:goal (and {init})))"
 
-    times = []
-    for n in (2_000, 8_000):
-        start = time.perf_counter()
+    for n in (500, 2_000):
         p = read_text(problem(n))
-        times.append(time.perf_counter() - start)
         assert len(p.init) == n and len(p.goal.items) == n
-    assert times[1] < 8 * times[0] + 0.5  # four times the input, not sixteen times the time
+    work = [calls(read_text, problem(n)) for n in (500, 2_000)]
+    assert work[1] < 4.5 * work[0]  # four times the input, four times the work: not sixteen
 
 
 def test_long_lines_and_words_stay_fast_and_short():
-    start = time.perf_counter()
-    d = read_text("; note" + " " * 200_000 + "x\n(define (domain d) (:predicates (p)))")
+    note = "; note" + " " * 200_000 + "x\n(define (domain d) (:predicates (p)))"
+    d = read_text(note)
     assert d.comment == ("note" + " " * 200_000 + "x",)
     with pytest.raises(PDDLError) as e:
         read_text("(" + "a" * 200_000, "long.pddl")
     assert e.value.diagnostic.message == "unexpected `" + "a" * 37 + "...`"
-    assert time.perf_counter() - start < 2
+    # a long line or word is read in work that does not grow with its length (no backtracking over it)
+    assert calls(read_text, note) < 2 * calls(read_text, "; note x\n(define (domain d) (:predicates (p)))")
+    assert calls(lambda: pytest.raises(PDDLError, read_text, "(" + "a" * 200_000, "long.pddl")) < \
+        2 * calls(lambda: pytest.raises(PDDLError, read_text, "(" + "a" * 20, "long.pddl"))
 
 
 def test_not_utf8_is_a_located_error(tmp_path):
