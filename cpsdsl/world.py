@@ -120,6 +120,17 @@ class Observed:
     def unpack(self, data: bytes) -> Any:
         return pickle.loads(data)
 
+    def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
+        """Run the action's skill: the prologue is every backend's (the values in SI with the
+        world's controller novelties, the roles bound to the step's arguments), the rest is the
+        backend's `run_skill`, as Scenic's base Simulation owns the loop and backends implement hooks."""
+        values = controller_values(self.model, action, settings)
+        return self.run_skill(action.controller.skill, roles(action, args), values)
+
+    def run_skill(self, skill: str, bound: dict[str, str], values: dict[str, float | str]) -> SkillResult:
+        """The backend's hook: `skill` of `catalog.SKILLS` on the `bound` roles with SI `values`."""
+        raise NotImplementedError
+
     def perceive(self) -> Snapshot:
         raise NotImplementedError
 

@@ -29,8 +29,8 @@ from typing import Callable
 import pybullet as p
 
 from ..ground import Observer, Snapshot, WorldDiverged
-from ..model import Action, Model
-from ..world import Observed, SkillResult, controller_values, roles
+from ..model import Model
+from ..world import Observed, SkillResult
 from . import scene as scene_mod
 from .perceive import Perception
 from .robot import Arm
@@ -113,16 +113,15 @@ class Stepped(Observed):
     def perceive(self) -> Snapshot:
         return self.perception.snapshot(self._start)
 
-    def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
-        """Run the action's skill with `settings` (the action's units) on `args`."""
-        si = controller_values(self.model, action, settings)
+    def run_skill(self, skill: str, bound: dict[str, str], values: dict[str, float | str]) -> SkillResult:
+        """Step the skill's motions (latch memory fed, within the step budget), then go home."""
         s0 = self._steps
         self._feeding = True
         self._skill_steps = 0
         diverged = False
         self._budget = SKILL_BUDGET_STEPS
         try:
-            SKILLS[action.controller.skill](Context(self.arm, self.perception), roles(action, args), si)
+            SKILLS[skill](Context(self.arm, self.perception), bound, values)
             message, ok = "", True
         except SkillFailure as e:
             message, ok = str(e), False

@@ -63,8 +63,8 @@ from pathlib import Path
 
 from .. import catalog, layout
 from ..ground import Body, Observer, Snapshot, WorldDiverged, joint_ranges, looks
-from ..model import Action, Model
-from ..world import Observed, SkillResult, check_skills, controller_values, roles
+from ..model import Model
+from ..world import Observed, SkillResult, check_skills
 from ..relations import ON_TABLE_TOL_M, REACH_M
 from .rules import Rule, load_rules, outcome
 
@@ -153,13 +153,11 @@ class SymbolicWorld(Observed):
             regions={r.name: (r.x0, r.y0, r.x1, r.y1) for r in self.model.regions},
             joint_ranges=joint_ranges(self.model), looks=self._looks)
 
-    def execute(self, action: Action, args: tuple[str, ...], settings: dict[str, float | str]) -> SkillResult:
-        si = controller_values(self.model, action, settings)
-        bound = roles(action, args)
-        skill = action.controller.skill
-        rule = outcome(self.rules, skill, self.model, bound, si, self.joints)
+    def run_skill(self, skill: str, bound: dict[str, str], values: dict[str, float | str]) -> SkillResult:
+        """The skill's kinematics under the first declared rule that matches, in one call."""
+        rule = outcome(self.rules, skill, self.model, bound, values, self.joints)
         try:
-            sim_s = SKILLS[skill](self, bound, si, rule)
+            sim_s = SKILLS[skill](self, bound, values, rule)
             ok, message = True, ""
         except SkillFailure as e:
             sim_s, ok, message = SKILL_OVERHEAD_S, False, str(e)
