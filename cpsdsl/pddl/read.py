@@ -33,7 +33,7 @@ from lark import Token, Transformer, v_args
 from ..io import NotReadable, read_input
 from ..lalr import lalr
 from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, did_you_mean, or_list, spelling
-from . import ir
+from . import ir, validate
 
 GRAMMAR = Path(__file__).with_name("pddl.lark")
 ROOT = "object"
@@ -48,6 +48,11 @@ _WORDS = {
     "MOP": "`+`, `*` or `/`",
     "$END": "the end of the file",
 }
+
+# The keywords a misspelt predicate may have meant.
+_KEYWORDS = ["and", "or", "not", "imply", "exists", "forall", "when", "increase"]
+# A term that is neither a parameter nor a constant (`validate`'s kinds).
+_UNBOUND_NAME = ("unbound-name", "unbound-name-like-parameter")
 
 # Constructs outside the subset, and why they are refused.
 _UNSUPPORTED = {
@@ -380,14 +385,18 @@ class _ToIR(Transformer):
         return out + [(n, ROOT) for n in pending]
 
     def _variables(self, typed, what):
-        for n, _ in typed:
-            if n.type != "VARIABLE":
+        """A parameter list or quantifier, by `validate`'s rules; its types are checked with the domain's."""
+        found = validate.variable_findings(_pairs(typed), None, what)
+        for p in found:
+            if p.kind == "not-a-variable":
+                n = typed[p.index][0]
                 raise self.err(n, f"{what} `{n}` is not a variable", hint=f"write `?{n}`")
-        first: dict = {}
-        for n, _ in typed:
-            if n in first:
-                raise self.err(n, f"{what} `{n}` is listed twice", hint=f"the first `{n}` is at {first[n].line}:{first[n].column}; give each its own name")
-            first[n] = n
+        if found:  # listed twice: refused at the first repetition
+            first: dict = {}
+            for n, _ in typed:
+                if n in first:
+                    raise self.err(n, f"{what} `{n}` is listed twice", hint=f"the first `{n}` is at {first[n].line}:{first[n].column}; give each its own name")
+                first[n] = n
         return _pairs(typed)
 
     def _names(self, typed, what):
@@ -572,39 +581,42 @@ class _ToIR(Transformer):
         return tuple((str(name), params) for name, params in out)
 
     def _check_domain(self, d: ir.DomainIR, actions) -> None:
-        """Typos a parser alone would let through: unknown names, arities, unbound variables."""
+        """Typos a parser alone would let through, the first in the text: unknown names, arities,
+        unbound variables.  The rules are `validate`'s; this is where each is found and its hint."""
+        names = validate.Names.of(d)
+        found = validate.declaration_findings(d, names)
+        per_action = [validate.action_findings(sec.value[0], names) for sec in actions]
+        found += [p for ps in per_action for p in ps]
+        unknown = {p.names[0] for p in found if p.kind == "unknown-type"}
         types = {t for t, _ in d.types} | {ROOT}
         for t in self.types_used:
-            if t not in types and t != "number":
+            if t in unknown:
                 raise self.err(t, f"unknown type `{t}`", hint=did_you_mean(str(t), types) or "declare it in `(:types ...)`")
-        arity = {name: len(params) for name, params in d.predicates}
-        keywords = ["and", "or", "not", "imply", "exists", "forall", "when", "increase"]
+        at_node: dict[int, list[validate.Problem]] = {}
+        for p in found:
+            if p.node is not None:
+                at_node.setdefault(id(p.node), []).append(p)
         constants = {c for c, _ in d.constants}
-        for atom, name, args in self.atoms:
-            if atom.predicate not in arity:
-                raise self.err(name, f"unknown predicate `{name}`", hint=did_you_mean(str(name), list(arity) + keywords) or "declare it in `(:predicates ...)`")
-            if len(args) != arity[atom.predicate]:
-                raise self.err(name, f"`{name}` takes {arity[atom.predicate]} argument(s), {len(args)} given")
-            for a in args:
-                if a.type == "NAME" and a not in constants:
-                    raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
-        functions = {name: len(params) for name, params in d.functions}
-        for f, name, args in self.fluents:
-            if f.predicate not in functions:
-                raise self.err(name, f"unknown function `{name}`", hint=did_you_mean(str(name), functions) or "declare it in `(:functions ...)`")
-            if len(args) != functions[f.predicate]:
-                raise self.err(name, f"`{name}` takes {functions[f.predicate]} argument(s), {len(args)} given",
-                               hint="write `(total-cost)`" if f.predicate == "total-cost" else None)
-            for a in args:
-                if a.type == "NAME" and a not in constants:
-                    raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
+        for uses, kind, where in ((self.atoms, "predicate", list(names.predicates) + _KEYWORDS), (self.fluents, "function", list(names.functions))):
+            for atom, name, args in uses:
+                for p in at_node.get(id(atom), ()):
+                    if p.kind == "undeclared":
+                        raise self.err(name, f"unknown {kind} `{name}`", hint=did_you_mean(str(name), where) or f"declare it in `(:{kind}s ...)`")
+                    if p.kind == "arity":
+                        raise self.err(name, f"`{name}` takes {p.names[1]} argument(s), {p.names[2]} given",
+                                       hint="write `(total-cost)`" if atom.predicate == "total-cost" and kind == "function" else None)
+                for p in at_node.get(id(atom), ()):
+                    if p.kind in _UNBOUND_NAME:
+                        a = args[p.index]
+                        raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
+        twice = {p.names[0] for p in validate.duplicate_actions(d)}
         seen: dict = {}
-        for sec in actions:
+        for sec, problems in zip(actions, per_action):
             a, name = sec.value
-            if a.name in seen:
+            if a.name in twice and a.name in seen:
                 raise self.err(name, f"action `{a.name}` is defined twice", hint=f"the first definition is at {seen[a.name].line}:{seen[a.name].column}")
             seen[a.name] = name
-            free = sorted((_free_variables(a.pre) | _free_variables(a.eff)) - {v for v, _ in a.params})
+            free = sorted({p.names[0] for p in problems if p.kind == "unbound-variable"})
             if free:
                 raise self.err(self.first_use(free[0], sec.meta), f"variable `{free[0]}` is not a parameter of `{a.name}`", hint="add it to `:parameters`, or bind it with `exists`/`forall`")
 
