@@ -48,7 +48,7 @@ def test_leaf_modules_import_nothing_else_of_the_project(module):
 def test_printing_reading_and_diffing_pddl_need_no_grounding_evaluator_and_no_language(module):
     loaded = loaded_by(module)
     stages = {m.split(".")[1] for m in loaded}
-    assert stages <= {"pddl", "diagnostics", "lalr", "provenance", "io", "rundir"}, stages
+    assert stages <= {"pddl", "diagnostics", "syntax", "lalr", "provenance", "io", "rundir"}, stages
     assert {m for m in loaded if m.startswith("cpsdsl.rundir")} <= {"cpsdsl.rundir", "cpsdsl.rundir.layout"}
 
 
@@ -56,7 +56,7 @@ def test_printing_reading_and_diffing_pddl_need_no_grounding_evaluator_and_no_la
 def test_the_run_directory_is_imported_downward_by_everyone(module):
     """Its one home imports only the leaves and PDDL's reader, never the agent, a backend or the language."""
     stages = {m.split(".")[1] for m in loaded_by(module)}
-    assert stages <= {"rundir", "io", "events", "diagnostics", "lalr", "provenance", "pddl"}, stages
+    assert stages <= {"rundir", "io", "events", "diagnostics", "syntax", "lalr", "provenance", "pddl"}, stages
 
 
 def test_the_language_knows_nothing_of_pddl_the_backends_or_the_agent():

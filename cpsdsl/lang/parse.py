@@ -18,7 +18,8 @@ from importlib import resources
 import lark
 from lark import Transformer, v_args
 
-from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, or_list
+from .. import syntax
+from ..diagnostics import MAX_NESTING, Diagnostic
 from ..lalr import lalr
 from ..model import Span
 from . import ast
@@ -173,49 +174,72 @@ def _nesting_error(chunk: str, start_line: int, file: str) -> Diagnostic | None:
 
 def _syntax_diagnostic(e: lark.exceptions.UnexpectedInput, text: str, file: str, next_piece=None) -> Diagnostic:
     """The diagnostic of one item's syntax error; `next_piece` is the item after it, if any."""
+    slip = syntax.slip(e, text, _language())
     line, col = getattr(e, "line", 1) or 1, getattr(e, "column", 1) or 1
     if isinstance(e, lark.exceptions.UnexpectedCharacters):
-        pos = e.pos_in_stream
-        ch = text[pos] if pos is not None and pos < len(text) else ""
-        hint = None
-        if ch.isupper():
-            hint = "names are written in lower case (PDDL is case-insensitive)"
-        elif ch == "\x00" or not ch.isprintable():
-            hint = "this does not look like a cpsdsl text file"
+        ch = slip.word
         what = f"character `{ch}`" if ch.isprintable() else f"character {ch!r}"
-        return Diagnostic(file, line, col, f"unexpected {what}", expected=_expected(accepted(e, e.allowed)), hint=hint)
-    token = getattr(e, "token", None)
-    if token is None or token.type == "$END":
+        return Diagnostic(file, line, col, f"unexpected {what}", expected=slip.expected, hint=_language().hint(slip))
+    token = slip.token
+    if slip.at_end:
         # point just after the last token of the item (the $END token borrows its position)
-        if token is not None:
-            line, col = token.end_line or token.line or line, token.end_column or token.column or col
-        expected = _expected(accepted(e, getattr(e, "expected", ())))
+        end = getattr(e, "token", None)
+        if end is not None:
+            line, col = end.end_line or end.line or line, end.end_column or end.column or col
         if next_piece is None:
-            return Diagnostic(file, line, col, "unexpected end of file", expected=expected,
+            return Diagnostic(file, line, col, "unexpected end of file", expected=slip.expected,
                               hint="the last item is incomplete")
         n, piece = next_piece
         keyword = piece.split(None, 1)[0] if piece.split() else ""
-        return Diagnostic(file, line, col, "this item is incomplete", expected=expected,
+        return Diagnostic(file, line, col, "this item is incomplete", expected=slip.expected,
                           hint=f"line {n} starts a new item (`{keyword}`)")
-    value = str(token)
+    value = slip.word
     shown = value if len(value) <= 40 else value[:40] + "..."
-    allowed = accepted(e, getattr(e, "expected", ()))
-    return Diagnostic(file, token.line, token.column, f"unexpected `{shown}`", expected=_expected(allowed),
-                      hint=_hint_for(token, allowed))
+    return Diagnostic(file, token.line, token.column, f"unexpected `{shown}`", expected=slip.expected,
+                      hint=_language().hint(slip))
 
 
-def _hint_for(token, expected: set[str]) -> str | None:
-    if token.type == "EQUAL" and "__ANON_0" in expected or (str(token) == "=" and _literal(":=") in expected):
+# The scenario language's hints, in the order they are tried (`syntax.Language.hints`).
+
+def _grounding_operator(s: syntax.Slip, _) -> str | None:
+    if s.token is not None and (s.token.type == "EQUAL" and "__ANON_0" in s.allowed or s.word == "=" and _literal(":=") in s.allowed):
         return "a predicate's grounding is introduced with `:=`"
-    if str(token) == "or" and _literal("and") in expected:
-        return "a goal, `pre` or `eff` is a conjunction: join its literals with `and` (`or` is for groundings)"
-    if str(token)[:1].isupper():
-        return "names are written in lower case (PDDL is case-insensitive)"
-    if token.type == "NAME" and str(token) in TOP_KEYWORDS:
-        return f"`{token}` starts a new item here; is the item before it complete?"
-    if "NAME" in expected and token.type != "NAME" and str(token).isalpha():
-        return f"`{token}` is a keyword and cannot be used as a name here"
     return None
+
+
+def _or_in_conjunction(s: syntax.Slip, _) -> str | None:
+    if s.token is not None and s.word == "or" and _literal("and") in s.allowed:
+        return "a goal, `pre` or `eff` is a conjunction: join its literals with `and` (`or` is for groundings)"
+    return None
+
+
+def _upper_case(s: syntax.Slip, _) -> str | None:
+    return "names are written in lower case (PDDL is case-insensitive)" if s.word[:1].isupper() else None
+
+
+def _binary(s: syntax.Slip, _) -> str | None:
+    if s.token is None and not s.at_end and (s.word == "\x00" or not s.word.isprintable()):
+        return "this does not look like a cpsdsl text file"
+    return None
+
+
+def _new_item(s: syntax.Slip, _) -> str | None:
+    if s.token is not None and s.token.type == "NAME" and s.word in TOP_KEYWORDS:
+        return f"`{s.word}` starts a new item here; is the item before it complete?"
+    return None
+
+
+def _keyword_as_name(s: syntax.Slip, _) -> str | None:
+    if s.token is not None and "NAME" in s.allowed and s.token.type != "NAME" and s.word.isalpha():
+        return f"`{s.word}` is a keyword and cannot be used as a name here"
+    return None
+
+
+@lru_cache(maxsize=1)
+def _language() -> syntax.Language:
+    return syntax.Language(_WORDS, lambda: {t.name: t for t in parser().terminals},
+                           (_grounding_operator, _or_in_conjunction, _upper_case, _binary, _new_item, _keyword_as_name),
+                           TOP_KEYWORDS)
 
 
 def _literal(s: str) -> str:
@@ -223,16 +247,6 @@ def _literal(s: str) -> str:
         if getattr(t.pattern, "value", None) == s:
             return t.name
     return s
-
-
-def _expected(names) -> str | None:
-    if not names:
-        return None
-    words, keywords = describe_terminals(names, _WORDS, {t.name: t for t in parser().terminals})
-    if set(TOP_KEYWORDS) <= {k.strip("`") for k in keywords}:
-        keywords = {k for k in keywords if k.strip("`") not in TOP_KEYWORDS}
-        words.add("a new item (`" + "`, `".join(TOP_KEYWORDS[:6]) + "`, ...)")
-    return or_list(sorted(words) + sorted(keywords))
 
 
 class _Refused(Exception):

@@ -32,7 +32,8 @@ from lark import Token, Transformer, v_args
 
 from ..io import NotReadable, read_input
 from ..lalr import lalr
-from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, did_you_mean, or_list, spelling
+from .. import syntax
+from ..diagnostics import MAX_NESTING, Diagnostic, did_you_mean, spelling
 from . import ir, validate
 
 GRAMMAR = Path(__file__).with_name("pddl.lark")
@@ -224,14 +225,13 @@ class _Source:
 
     def syntax_error(self, e: lark.exceptions.UnexpectedInput) -> PDDLError:
         """A lark error, translated into words: what was found, what fits, and a hint."""
-        at_end = isinstance(e, lark.exceptions.UnexpectedToken) and e.token.type == "$END"
-        offset = len(self.text.rstrip()) if at_end or e.pos_in_stream is None else e.pos_in_stream
-        allowed = accepted(e)  # exact; the lexer's `allowed` is an LALR over-approximation
-        expected = _expected_words(allowed)
+        slip = syntax.slip(e, self.text, _language())
+        offset = len(self.text.rstrip()) if slip.at_end or slip.offset is None else slip.offset
+        expected = slip.expected
         stack, closed_at = self.open_parens(offset)
-        if at_end and not self.text.strip():
+        if slip.at_end and not self.text.strip():
             return self.error(0, "the file is empty", hint="a PDDL file holds one `(define (domain ...) ...)` or `(define (problem ...) ...)`")
-        if at_end:
+        if slip.at_end:
             line, col = self.where(stack[-1]) if stack else (1, 1)
             hint = f"{len(stack)} `(` never closed; the innermost is `{self.snippet(stack[-1])}` at {line}:{col}" if stack else None
             return self.error(offset, "unexpected end of file", hint=hint, expected=expected)
@@ -241,18 +241,48 @@ class _Source:
         for w, at in [(word, offset)] + ([(head.group(1), head.start(1))] if head else []):
             if w and w.lower() in _UNSUPPORTED:
                 return self.error(at, f"`{w}` is not supported: {_UNSUPPORTED[w.lower()]} are outside the subset cpsdsl reads", hint=SUBSET)
-        hint = None
-        if not stack and closed_at is not None:
-            line, col = self.where(closed_at)
-            hint = f"the definition was already closed by the `)` at {line}:{col}; is there one `)` too many?"
-        if hint is None and "RPAR" in allowed and word == "(" and stack:
-            line, col = self.where(stack[-1])
-            hint = f"a `)` may be missing: `{self.snippet(stack[-1])}` at {line}:{col} is still open"
-        if hint is None and not word.isprintable():
-            hint = "this does not look like a PDDL text file: it holds unprintable characters"
-        if hint is None:
-            hint = did_you_mean(word.lower(), [_terminal_text(t) for t in allowed if _terminal_text(t)])
+        hint = _language().hint(slip, _Around(self, word, stack, closed_at))
         return self.error(offset, f"unexpected `{_shown(word)}`", hint=hint, expected=expected)
+
+
+@dataclass(frozen=True)
+class _Around:
+    """What the text says around a syntax error, for PDDL's hints: the word there, the `(` still
+    open and where the definition last closed."""
+
+    src: _Source
+    word: str
+    stack: list[int]
+    closed_at: int | None
+
+
+# PDDL's hints, in the order they are tried (`syntax.Language.hints`).
+
+def _closed_already(s: syntax.Slip, at: _Around) -> str | None:
+    if at.stack or at.closed_at is None:
+        return None
+    line, col = at.src.where(at.closed_at)
+    return f"the definition was already closed by the `)` at {line}:{col}; is there one `)` too many?"
+
+
+def _parenthesis_missing(s: syntax.Slip, at: _Around) -> str | None:
+    if "RPAR" not in s.allowed or at.word != "(" or not at.stack:
+        return None
+    line, col = at.src.where(at.stack[-1])
+    return f"a `)` may be missing: `{at.src.snippet(at.stack[-1])}` at {line}:{col} is still open"
+
+
+def _binary(s: syntax.Slip, at: _Around) -> str | None:
+    return None if at.word.isprintable() else "this does not look like a PDDL text file: it holds unprintable characters"
+
+
+def _misspelt(s: syntax.Slip, at: _Around) -> str | None:
+    return did_you_mean(at.word.lower(), [_terminal_text(t) for t in s.allowed if _terminal_text(t)])
+
+
+@lru_cache(maxsize=1)
+def _language() -> syntax.Language:
+    return syntax.Language(_WORDS, _terminals, (_closed_already, _parenthesis_missing, _binary, _misspelt))
 
 
 @lru_cache(maxsize=1)
@@ -271,11 +301,6 @@ def printable(text: str) -> str:
 def _terminal_text(name: str) -> str | None:
     """The fixed spelling of a terminal (`:action`, `(`), None for patterns like NAME."""
     return spelling(_terminals().get(name))
-
-
-def _expected_words(allowed) -> str:
-    phrases, keywords = describe_terminals(allowed, _WORDS, _terminals())
-    return or_list(sorted(phrases | keywords))
 
 
 # --------------------------------------------------------------------------
