@@ -13,7 +13,7 @@ wording helpers (`accepted`, `describe_terminals`, `or_list`) are diagnostics'.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any, Callable, Iterable
 
 import lark
 
@@ -61,11 +61,12 @@ class Language:
 def slip(e: lark.exceptions.UnexpectedInput, text: str, language: Language) -> Slip:
     """What lark's error `e` on `text` says, in `language`'s words."""
     token = getattr(e, "token", None)
+    fallback: Iterable[str]
     if isinstance(e, lark.exceptions.UnexpectedCharacters):
         pos = e.pos_in_stream
         word, fallback = (text[pos] if pos is not None and pos < len(text) else ""), e.allowed
     else:
-        word, fallback = ("" if token is None or token.type == "$END" else str(token)), getattr(e, "expected", ())
+        word, fallback = ("" if token is None or token.type == "$END" else str(token)), getattr(e, "expected", None) or ()
     at_end = not isinstance(e, lark.exceptions.UnexpectedCharacters) and (token is None or token.type == "$END")
     allowed = frozenset(accepted(e, fallback))  # exact; lark's own sets are LALR over-approximations
     return Slip(e, at_end, e.pos_in_stream, word, None if at_end else token, allowed, language.expected(allowed))

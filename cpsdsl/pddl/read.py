@@ -631,7 +631,7 @@ class _ToIR(Transformer):
                         raise self.err(name, f"`{name}` takes {p.names[1]} argument(s), {p.names[2]} given",
                                        hint="write `(total-cost)`" if atom.predicate == "total-cost" and kind == "function" else None)
                 for p in at_node.get(id(atom), ()):
-                    if p.kind in _UNBOUND_NAME:
+                    if p.kind in _UNBOUND_NAME and p.index is not None:
                         a = args[p.index]
                         raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
         twice = {p.names[0] for p in validate.duplicate_actions(d)}
