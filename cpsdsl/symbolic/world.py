@@ -157,7 +157,7 @@ class SymbolicWorld(Observed):
         """The skill's kinematics under the first declared rule that matches, in one call."""
         rule = outcome(self.rules, skill, self.model, bound, values, self.joints)
         try:
-            sim_s = SKILLS[skill](self, bound, values, rule)
+            sim_s = SKILLS[skill](Context(self, rule), bound, values)
             ok, message = True, ""
         except SkillFailure as e:
             sim_s, ok, message = SKILL_OVERHEAD_S, False, str(e)
@@ -308,7 +308,16 @@ def _body(pos, half) -> Body:
 
 
 # --------------------------------------------------------------------------
-# Skills: (world, roles, SI parameters, the matching rule or None) -> simulated seconds
+# Skills: (context, roles, SI parameters) -> simulated seconds, the signature of sim.skills' skills
+
+
+@dataclass(frozen=True)
+class Context:
+    """What a symbolic skill may use, as `sim.skills.Context` is what a physical one may: the
+    world, and the declared rule that decides this step (None: the kinematics alone)."""
+
+    world: SymbolicWorld
+    rule: Rule | None
 
 
 def _common(w: SymbolicWorld, name: str, rule: Rule | None) -> bool:
@@ -333,19 +342,20 @@ def _slide(w: SymbolicWorld, target: str, distance: float) -> None:
     w.drop(target)
 
 
-def push(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    target = r["target"]
+def push(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
+    target = roles["target"]
     w.reach(target)
-    theta, magnitude, rate = q["orientation"], q["movement_magnitude"], q["rate"]
+    theta, magnitude, rate = params["orientation"], params["movement_magnitude"], params["rate"]
     took = SKILL_OVERHEAD_S + magnitude / rate
     w._touching = frozenset((target,))
-    if _common(w, target, rule):
+    if _common(w, target, ctx.rule):
         return took
     if w.entities[target].static:
         if math.sin(theta) >= PRESS_SIN:
             w.press(target)
         return took
-    travel = magnitude * math.cos(theta) * (rule.factor if rule else 1.0)
+    travel = magnitude * math.cos(theta) * (ctx.rule.factor if ctx.rule else 1.0)
     _slide(w, target, travel)
     coast = _coast(w, target, rate, travel >= 0)
     if coast > 0:
@@ -378,15 +388,16 @@ def _exit(at: float, lo: float, hi: float, u: float) -> float:
     return (hi - at) / u if u > 1e-12 else (lo - at) / u if u < -1e-12 else math.inf
 
 
-def shake(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    target = r["target"]
+def shake(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
+    target = roles["target"]
     w.reach(target)
-    took = SKILL_OVERHEAD_S + 2 * LIFT_M / APPROACH_SPEED + 4 * q["movement_magnitude"] / q["rate"]
+    took = SKILL_OVERHEAD_S + 2 * LIFT_M / APPROACH_SPEED + 4 * params["movement_magnitude"] / params["rate"]
     w._touching = frozenset((target,))
-    if _common(w, target, rule):
+    if _common(w, target, ctx.rule):
         return took
     if w.entities[target].static:
-        if any(k[0] == target for k in w.joints) and math.sin(q["orientation"]) >= PRESS_SIN:
+        if any(k[0] == target for k in w.joints) and math.sin(params["orientation"]) >= PRESS_SIN:
             w.press(target)
             return took
         raise SkillFailure(f"grasp of {target} missed: it is fixed in place")
@@ -397,12 +408,13 @@ def shake(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> fl
     return took
 
 
-def pick_place(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    obj, onto = r["object"], r["onto"]
+def pick_place(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
+    obj, onto = roles["object"], roles["onto"]
     w.reach(obj)
     w.reach(onto)
     took = SKILL_OVERHEAD_S + 2 * LIFT_M / APPROACH_SPEED
-    if _common(w, obj, rule):
+    if _common(w, obj, ctx.rule):
         return took
     if w.entities[obj].static or onto in w.stack(obj):
         raise SkillFailure(f"grasp of {obj} missed" if w.entities[obj].static else f"{obj} cannot go onto {onto}")
@@ -417,12 +429,13 @@ def pick_place(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) 
     return took
 
 
-def uncover(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    container = r["container"]
+def uncover(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
+    container = roles["container"]
     w.reach(container)
     took = SKILL_OVERHEAD_S
     lids = [n for n, s in sorted(w.support.items()) if s == container]
-    if not lids or _common(w, lids[0], rule):
+    if not lids or _common(w, lids[0], ctx.rule):
         return took
     for lid in lids:
         x, y = _free_spot(w, container, lid)
@@ -445,20 +458,21 @@ def _free_spot(w: SymbolicWorld, container: str, lid: str) -> tuple[float, float
     raise SkillFailure(f"no free spot beside {container} for {lid}")
 
 
-def wait(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    if rule is not None and rule.then == "fail":
+def wait(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    if ctx.rule is not None and ctx.rule.then == "fail":
         raise SkillFailure("wait: the controller failed (declared rule)")
     return catalog.WAIT_S
 
 
-def pull(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    target = r["target"]
+def pull(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
+    target = roles["target"]
     w.reach(target)
-    took = SKILL_OVERHEAD_S + q["movement_magnitude"] / q["rate"]
+    took = SKILL_OVERHEAD_S + params["movement_magnitude"] / params["rate"]
     w._touching = frozenset((target,))
-    if _common(w, target, rule):
+    if _common(w, target, ctx.rule):
         return took
-    along = q["movement_magnitude"] * math.cos(q["orientation"])
+    along = params["movement_magnitude"] * math.cos(params["orientation"])
     ux, uy = w.radial(target)
 
     def travel(j) -> float:
@@ -476,45 +490,49 @@ def pull(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> flo
     return took
 
 
-def turn(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    target = r["target"]
+def turn(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
+    target = roles["target"]
     w.reach(target)
-    took = SKILL_OVERHEAD_S + abs(q["angle"]) / q["rate"]
+    took = SKILL_OVERHEAD_S + abs(params["angle"]) / params["rate"]
     w._touching = frozenset((target,))
-    if not _common(w, target, rule):
-        w.actuate(target, "turn", lambda j: q["angle"])
+    if not _common(w, target, ctx.rule):
+        w.actuate(target, "turn", lambda j: params["angle"])
     return took
 
 
-def press(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
-    target = r["target"]
+def press(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
+    target = roles["target"]
     w.reach(target)
-    took = SKILL_OVERHEAD_S + q["movement_magnitude"] / q["rate"]
+    took = SKILL_OVERHEAD_S + params["movement_magnitude"] / params["rate"]
     w._touching = frozenset((target,))
-    if not _common(w, target, rule):
-        depth = min(q["movement_magnitude"], PRESS_TRAVEL_M)
+    if not _common(w, target, ctx.rule):
+        depth = min(params["movement_magnitude"], PRESS_TRAVEL_M)
         w.actuate(target, "press", lambda j: depth)
     return took
 
 
-def motion(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+def motion(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
     """The fingertip's stroke from the `_from` waypoint to the `_to` one (the target's frame, `catalog.SKILLS`),
     its outcome as `_stroke` says."""
-    target = r["target"]
+    target = roles["target"]
     w.reach(target)
-    a, b = _waypoints(w, target, q)
-    took = SKILL_OVERHEAD_S + math.dist(a, b) / q["rate"]
-    if not _common(w, target, rule):
+    a, b = _waypoints(w, target, params)
+    took = SKILL_OVERHEAD_S + math.dist(a, b) / params["rate"]
+    if not _common(w, target, ctx.rule):
         _stroke(w, a, b, ())
     return took
 
 
-def motion_with(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None) -> float:
+def motion_with(ctx: Context, roles: dict[str, str], params: dict) -> float:
+    w = ctx.world
     """Tool use: the instrument (a movable box) is held TOOL_HOLD_M in from its end nearer the arm's
     base and its far end (TOOL_HOLD_M in from that end) makes the motion's stroke, so the hand stays
     the stick's length short of it: the hand must be within REACH_M, the target need not be.  The
     stick is then set down with that point at the stroke's end, and dropped."""
-    target, tool = r["target"], r["instrument"]
+    target, tool = roles["target"], roles["instrument"]
     if target not in w.pos:
         raise SkillFailure(f"{target} is not in the world")
     w.reach(tool)
@@ -524,12 +542,12 @@ def motion_with(w: SymbolicWorld, r: dict[str, str], q: dict, rule: Rule | None)
     ux, uy = w.radial(tool)
     long = (math.copysign(hx, ux), 0.0) if hx >= hy else (0.0, math.copysign(hy, uy))
     k = 2 * (1 - TOOL_HOLD_M / max(hx, hy))  # the steered point is this many half-lengths beyond the hand
-    a, b = _waypoints(w, target, q)
+    a, b = _waypoints(w, target, params)
     for x, y, _ in (a, b):
         if math.hypot(x - k * long[0] - w.model.robot.x, y - k * long[1] - w.model.robot.y) > REACH_M:
             raise SkillFailure(f"motion_with: the hand cannot hold {tool}'s end at ({x:.2f}, {y:.2f})")
-    took = SKILL_OVERHEAD_S + 2 * LIFT_M / APPROACH_SPEED + math.dist(a, b) / q["rate"]
-    if _common(w, target, rule):
+    took = SKILL_OVERHEAD_S + 2 * LIFT_M / APPROACH_SPEED + math.dist(a, b) / params["rate"]
+    if _common(w, target, ctx.rule):
         return took
     _stroke(w, a, b, (tool,))
     sx, sy, _ = w.pos[tool]
