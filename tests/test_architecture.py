@@ -36,6 +36,7 @@ LEAVES = {  # a leaf imports nothing else of the project
     "cpsdsl.events": set(),
     "cpsdsl.model": set(),
     "cpsdsl.catalog": {"cpsdsl.relations"},  # the built-ins: relations live with their implementations
+    "cpsdsl.syntax": {"cpsdsl.diagnostics"},  # the lark error translator both readers import, on the wording helpers
 }
 
 
