@@ -246,18 +246,17 @@ def _formula(f, scope: dict[str, str], names: Names, unbound, effect: bool) -> l
 
 def _atom(a: ir.Atom, signatures, kind: str, scope: dict[str, str], names: Names, unbound) -> list[Problem]:
     """An atom (or a function term) against its declaration: known, right arity, bound terms of admissible types."""
-    text = (ir.sexpr(a),)
-    out = [Problem(unbound(t, scope), (t,), text, a, i) for i, t in enumerate(a.args) if t not in scope]
+    out = [Problem(unbound(t, scope), (t,), (), a, i) for i, t in enumerate(a.args) if t not in scope]
     if a.predicate not in signatures:
-        return [Problem("undeclared", (a.predicate, kind), text, a)] + out
-    params = signatures[a.predicate]
-    if len(params) != len(a.args):
-        return [Problem("arity", (a.predicate, len(params), len(a.args)), text, a)] + out
-    for i, (t, (_, want)) in enumerate(zip(a.args, params), 1):
-        have = scope.get(t)
-        if have is not None and names.is_type(have) and names.is_type(want) and not names.subtype(have, want):
-            out.append(Problem("argument-type", (t, have, i, a.predicate, want), text, a, i - 1))
-    return out
+        out.insert(0, Problem("undeclared", (a.predicate, kind), (), a))
+    elif len(signatures[a.predicate]) != len(a.args):
+        out.insert(0, Problem("arity", (a.predicate, len(signatures[a.predicate]), len(a.args)), (), a))
+    else:
+        for i, (t, (_, want)) in enumerate(zip(a.args, signatures[a.predicate]), 1):
+            have = scope.get(t)
+            if have is not None and names.is_type(have) and names.is_type(want) and not names.subtype(have, want):
+                out.append(Problem("argument-type", (t, have, i, a.predicate, want), (), a, i - 1))
+    return [p.within(ir.sexpr(a)) for p in out]  # the atom's text only where there is a problem: reading calls this on every atom
 
 
 # --------------------------------------------------------------------------
