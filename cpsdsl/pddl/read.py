@@ -569,25 +569,17 @@ class _ToIR(Transformer):
         return values, metas, actions
 
     def _check_type_cycles(self, typed) -> None:
-        """Refuse a type that is its own parent or ancestor (each type is declared once by now).
-
-        Each walk up the hierarchy stops at a type an earlier walk visited, so this is linear."""
-        parent = {n: p for n, p in typed if n != ROOT}
-        walk_of: dict = {}
-        for i, (start, _) in enumerate(typed):
-            path, t = [], start
-            while t in parent and t not in walk_of:
-                walk_of[t] = i
-                path.append(t)
-                t = parent[t]
-            if walk_of.get(t) != i or t not in parent:
-                continue  # a root, or a type whose ancestors an earlier walk checked
-            loop = path[path.index(t):]
-            name = next(n for n, _ in typed if n == loop[0])  # its declaration, for the position
-            if len(loop) == 1:
-                raise self.err(name, f"type `{name}` is declared as its own parent", hint="a type's parent is another type, or `object`")
-            chain = " - ".join(map(str, loop + [loop[0]]))
-            raise self.err(name, f"type `{name}` is its own ancestor: {chain}", hint="a type hierarchy cannot loop; make one of these a subtype of `object` or of another type")
+        """Refuse a type that is its own parent or ancestor (each type is declared once by now),
+        at the first loop `validate.type_cycles` finds."""
+        loops = validate.type_cycles({n: p for n, p in typed if n != ROOT})
+        if not loops:
+            return
+        loop = loops[0]
+        name = next(n for n, _ in typed if n == loop[0])  # its declaration, for the position
+        if len(loop) == 1:
+            raise self.err(name, f"type `{name}` is declared as its own parent", hint="a type's parent is another type, or `object`")
+        chain = " - ".join(map(str, loop + [loop[0]]))
+        raise self.err(name, f"type `{name}` is its own ancestor: {chain}", hint="a type hierarchy cannot loop; make one of these a subtype of `object` or of another type")
 
     def _predicates(self, skeletons) -> tuple:
         self._once([name for name, _ in skeletons], "predicate")

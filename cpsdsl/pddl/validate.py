@@ -153,7 +153,8 @@ def declaration_findings(d: ir.DomainIR, names: Names) -> list[Problem]:
     """Types, constants, predicates and functions: declared once, over declared types, no type cycle."""
     out = _twice("type", set(d.types))
     out += [Problem("unknown-parent", (p,), (f"type `{t}`",)) for t, p in d.types if not names.is_type(p)]
-    out += [Problem("type-cycle", (t,)) for t, p in names.parent.items() if names.subtype(p, t)]
+    looped = {t for loop in type_cycles(names.parent) for t in loop}
+    out += [Problem("type-cycle", (t,)) for t in names.parent if t in looped]
     out += _twice("constant", set(d.constants))
     out += [Problem("unknown-type", (t,), (f"constant `{c}`",)) for c, t in d.constants if not names.is_type(t)]
     for kind, table in (("predicate", d.predicates), ("function", d.functions)):
@@ -161,6 +162,23 @@ def declaration_findings(d: ir.DomainIR, names: Names) -> list[Problem]:
         for name, params in table:
             out += [p.within(f"{kind} `{name}`") for p in variable_findings(params, names, "parameter")]
     return out
+
+
+def type_cycles(parent: dict) -> list[list]:
+    """Every loop of the hierarchy `parent` (type -> its parent), each from the type where a walk
+    up from the types in order first meets it.  Each walk stops at a type an earlier walk visited,
+    so this is linear (a chain of 10,000 types is read in one pass)."""
+    walk_of: dict = {}
+    loops = []
+    for i, start in enumerate(parent):
+        path, t = [], start
+        while t in parent and t not in walk_of:
+            walk_of[t] = i
+            path.append(t)
+            t = parent[t]
+        if walk_of.get(t) == i and t in parent:
+            loops.append(path[path.index(t):])
+    return loops
 
 
 def duplicate_actions(d: ir.DomainIR) -> list[Problem]:
