@@ -32,8 +32,9 @@ from lark import Token, Transformer, v_args
 
 from ..io import NotReadable, read_input
 from ..lalr import lalr
-from ..diagnostics import MAX_NESTING, Diagnostic, accepted, describe_terminals, did_you_mean, or_list, spelling
-from . import ir
+from .. import syntax
+from ..diagnostics import MAX_NESTING, Diagnostic, did_you_mean, spelling
+from . import ir, validate
 
 GRAMMAR = Path(__file__).with_name("pddl.lark")
 ROOT = "object"
@@ -48,6 +49,11 @@ _WORDS = {
     "MOP": "`+`, `*` or `/`",
     "$END": "the end of the file",
 }
+
+# The keywords a misspelt predicate may have meant.
+_KEYWORDS = ["and", "or", "not", "imply", "exists", "forall", "when", "increase"]
+# A term that is neither a parameter nor a constant (`validate`'s kinds).
+_UNBOUND_NAME = ("unbound-name", "unbound-name-like-parameter")
 
 # Constructs outside the subset, and why they are refused.
 _UNSUPPORTED = {
@@ -219,14 +225,13 @@ class _Source:
 
     def syntax_error(self, e: lark.exceptions.UnexpectedInput) -> PDDLError:
         """A lark error, translated into words: what was found, what fits, and a hint."""
-        at_end = isinstance(e, lark.exceptions.UnexpectedToken) and e.token.type == "$END"
-        offset = len(self.text.rstrip()) if at_end or e.pos_in_stream is None else e.pos_in_stream
-        allowed = accepted(e)  # exact; the lexer's `allowed` is an LALR over-approximation
-        expected = _expected_words(allowed)
+        slip = syntax.slip(e, self.text, _language())
+        offset = len(self.text.rstrip()) if slip.at_end or slip.offset is None else slip.offset
+        expected = slip.expected
         stack, closed_at = self.open_parens(offset)
-        if at_end and not self.text.strip():
+        if slip.at_end and not self.text.strip():
             return self.error(0, "the file is empty", hint="a PDDL file holds one `(define (domain ...) ...)` or `(define (problem ...) ...)`")
-        if at_end:
+        if slip.at_end:
             line, col = self.where(stack[-1]) if stack else (1, 1)
             hint = f"{len(stack)} `(` never closed; the innermost is `{self.snippet(stack[-1])}` at {line}:{col}" if stack else None
             return self.error(offset, "unexpected end of file", hint=hint, expected=expected)
@@ -236,18 +241,48 @@ class _Source:
         for w, at in [(word, offset)] + ([(head.group(1), head.start(1))] if head else []):
             if w and w.lower() in _UNSUPPORTED:
                 return self.error(at, f"`{w}` is not supported: {_UNSUPPORTED[w.lower()]} are outside the subset cpsdsl reads", hint=SUBSET)
-        hint = None
-        if not stack and closed_at is not None:
-            line, col = self.where(closed_at)
-            hint = f"the definition was already closed by the `)` at {line}:{col}; is there one `)` too many?"
-        if hint is None and "RPAR" in allowed and word == "(" and stack:
-            line, col = self.where(stack[-1])
-            hint = f"a `)` may be missing: `{self.snippet(stack[-1])}` at {line}:{col} is still open"
-        if hint is None and not word.isprintable():
-            hint = "this does not look like a PDDL text file: it holds unprintable characters"
-        if hint is None:
-            hint = did_you_mean(word.lower(), [_terminal_text(t) for t in allowed if _terminal_text(t)])
+        hint = _language().hint(slip, _Around(self, word, stack, closed_at))
         return self.error(offset, f"unexpected `{_shown(word)}`", hint=hint, expected=expected)
+
+
+@dataclass(frozen=True)
+class _Around:
+    """What the text says around a syntax error, for PDDL's hints: the word there, the `(` still
+    open and where the definition last closed."""
+
+    src: _Source
+    word: str
+    stack: list[int]
+    closed_at: int | None
+
+
+# PDDL's hints, in the order they are tried (`syntax.Language.hints`).
+
+def _closed_already(s: syntax.Slip, at: _Around) -> str | None:
+    if at.stack or at.closed_at is None:
+        return None
+    line, col = at.src.where(at.closed_at)
+    return f"the definition was already closed by the `)` at {line}:{col}; is there one `)` too many?"
+
+
+def _parenthesis_missing(s: syntax.Slip, at: _Around) -> str | None:
+    if "RPAR" not in s.allowed or at.word != "(" or not at.stack:
+        return None
+    line, col = at.src.where(at.stack[-1])
+    return f"a `)` may be missing: `{at.src.snippet(at.stack[-1])}` at {line}:{col} is still open"
+
+
+def _binary(s: syntax.Slip, at: _Around) -> str | None:
+    return None if at.word.isprintable() else "this does not look like a PDDL text file: it holds unprintable characters"
+
+
+def _misspelt(s: syntax.Slip, at: _Around) -> str | None:
+    return did_you_mean(at.word.lower(), [_terminal_text(t) for t in s.allowed if _terminal_text(t)])
+
+
+@lru_cache(maxsize=1)
+def _language() -> syntax.Language:
+    return syntax.Language(_WORDS, _terminals, (_closed_already, _parenthesis_missing, _binary, _misspelt))
 
 
 @lru_cache(maxsize=1)
@@ -266,11 +301,6 @@ def printable(text: str) -> str:
 def _terminal_text(name: str) -> str | None:
     """The fixed spelling of a terminal (`:action`, `(`), None for patterns like NAME."""
     return spelling(_terminals().get(name))
-
-
-def _expected_words(allowed) -> str:
-    phrases, keywords = describe_terminals(allowed, _WORDS, _terminals())
-    return or_list(sorted(phrases | keywords))
 
 
 # --------------------------------------------------------------------------
@@ -380,14 +410,18 @@ class _ToIR(Transformer):
         return out + [(n, ROOT) for n in pending]
 
     def _variables(self, typed, what):
-        for n, _ in typed:
-            if n.type != "VARIABLE":
+        """A parameter list or quantifier, by `validate`'s rules; its types are checked with the domain's."""
+        found = validate.variable_findings(_pairs(typed), None, what)
+        for p in found:
+            if p.kind == "not-a-variable":
+                n = typed[p.index][0]
                 raise self.err(n, f"{what} `{n}` is not a variable", hint=f"write `?{n}`")
-        first: dict = {}
-        for n, _ in typed:
-            if n in first:
-                raise self.err(n, f"{what} `{n}` is listed twice", hint=f"the first `{n}` is at {first[n].line}:{first[n].column}; give each its own name")
-            first[n] = n
+        if found:  # listed twice: refused at the first repetition
+            first: dict = {}
+            for n, _ in typed:
+                if n in first:
+                    raise self.err(n, f"{what} `{n}` is listed twice", hint=f"the first `{n}` is at {first[n].line}:{first[n].column}; give each its own name")
+                first[n] = n
         return _pairs(typed)
 
     def _names(self, typed, what):
@@ -535,25 +569,17 @@ class _ToIR(Transformer):
         return values, metas, actions
 
     def _check_type_cycles(self, typed) -> None:
-        """Refuse a type that is its own parent or ancestor (each type is declared once by now).
-
-        Each walk up the hierarchy stops at a type an earlier walk visited, so this is linear."""
-        parent = {n: p for n, p in typed if n != ROOT}
-        walk_of: dict = {}
-        for i, (start, _) in enumerate(typed):
-            path, t = [], start
-            while t in parent and t not in walk_of:
-                walk_of[t] = i
-                path.append(t)
-                t = parent[t]
-            if walk_of.get(t) != i or t not in parent:
-                continue  # a root, or a type whose ancestors an earlier walk checked
-            loop = path[path.index(t):]
-            name = next(n for n, _ in typed if n == loop[0])  # its declaration, for the position
-            if len(loop) == 1:
-                raise self.err(name, f"type `{name}` is declared as its own parent", hint="a type's parent is another type, or `object`")
-            chain = " - ".join(map(str, loop + [loop[0]]))
-            raise self.err(name, f"type `{name}` is its own ancestor: {chain}", hint="a type hierarchy cannot loop; make one of these a subtype of `object` or of another type")
+        """Refuse a type that is its own parent or ancestor (each type is declared once by now),
+        at the first loop `validate.type_cycles` finds."""
+        loops = validate.type_cycles({n: p for n, p in typed if n != ROOT})
+        if not loops:
+            return
+        loop = loops[0]
+        name = next(n for n, _ in typed if n == loop[0])  # its declaration, for the position
+        if len(loop) == 1:
+            raise self.err(name, f"type `{name}` is declared as its own parent", hint="a type's parent is another type, or `object`")
+        chain = " - ".join(map(str, loop + [loop[0]]))
+        raise self.err(name, f"type `{name}` is its own ancestor: {chain}", hint="a type hierarchy cannot loop; make one of these a subtype of `object` or of another type")
 
     def _predicates(self, skeletons) -> tuple:
         self._once([name for name, _ in skeletons], "predicate")
@@ -572,39 +598,42 @@ class _ToIR(Transformer):
         return tuple((str(name), params) for name, params in out)
 
     def _check_domain(self, d: ir.DomainIR, actions) -> None:
-        """Typos a parser alone would let through: unknown names, arities, unbound variables."""
+        """Typos a parser alone would let through, the first in the text: unknown names, arities,
+        unbound variables.  The rules are `validate`'s; this is where each is found and its hint."""
+        names = validate.Names.of(d)
+        found = validate.declaration_findings(d, names)
+        per_action = [validate.action_findings(sec.value[0], names) for sec in actions]
+        found += [p for ps in per_action for p in ps]
+        unknown = {p.names[0] for p in found if p.kind == "unknown-type"}
         types = {t for t, _ in d.types} | {ROOT}
         for t in self.types_used:
-            if t not in types and t != "number":
+            if t in unknown:
                 raise self.err(t, f"unknown type `{t}`", hint=did_you_mean(str(t), types) or "declare it in `(:types ...)`")
-        arity = {name: len(params) for name, params in d.predicates}
-        keywords = ["and", "or", "not", "imply", "exists", "forall", "when", "increase"]
+        at_node: dict[int, list[validate.Problem]] = {}
+        for p in found:
+            if p.node is not None:
+                at_node.setdefault(id(p.node), []).append(p)
         constants = {c for c, _ in d.constants}
-        for atom, name, args in self.atoms:
-            if atom.predicate not in arity:
-                raise self.err(name, f"unknown predicate `{name}`", hint=did_you_mean(str(name), list(arity) + keywords) or "declare it in `(:predicates ...)`")
-            if len(args) != arity[atom.predicate]:
-                raise self.err(name, f"`{name}` takes {arity[atom.predicate]} argument(s), {len(args)} given")
-            for a in args:
-                if a.type == "NAME" and a not in constants:
-                    raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
-        functions = {name: len(params) for name, params in d.functions}
-        for f, name, args in self.fluents:
-            if f.predicate not in functions:
-                raise self.err(name, f"unknown function `{name}`", hint=did_you_mean(str(name), functions) or "declare it in `(:functions ...)`")
-            if len(args) != functions[f.predicate]:
-                raise self.err(name, f"`{name}` takes {functions[f.predicate]} argument(s), {len(args)} given",
-                               hint="write `(total-cost)`" if f.predicate == "total-cost" else None)
-            for a in args:
-                if a.type == "NAME" and a not in constants:
-                    raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
+        for uses, kind, where in ((self.atoms, "predicate", list(names.predicates) + _KEYWORDS), (self.fluents, "function", list(names.functions))):
+            for atom, name, args in uses:
+                for p in at_node.get(id(atom), ()):
+                    if p.kind == "undeclared":
+                        raise self.err(name, f"unknown {kind} `{name}`", hint=did_you_mean(str(name), where) or f"declare it in `(:{kind}s ...)`")
+                    if p.kind == "arity":
+                        raise self.err(name, f"`{name}` takes {p.names[1]} argument(s), {p.names[2]} given",
+                                       hint="write `(total-cost)`" if atom.predicate == "total-cost" and kind == "function" else None)
+                for p in at_node.get(id(atom), ()):
+                    if p.kind in _UNBOUND_NAME and p.index is not None:
+                        a = args[p.index]
+                        raise self.err(a, f"unknown constant `{a}`", hint=did_you_mean(str(a), constants) or f"declare it in `(:constants ...)`, or make it a parameter `?{a}`")
+        twice = {p.names[0] for p in validate.duplicate_actions(d)}
         seen: dict = {}
-        for sec in actions:
+        for sec, problems in zip(actions, per_action):
             a, name = sec.value
-            if a.name in seen:
+            if a.name in twice and a.name in seen:
                 raise self.err(name, f"action `{a.name}` is defined twice", hint=f"the first definition is at {seen[a.name].line}:{seen[a.name].column}")
             seen[a.name] = name
-            free = sorted((_free_variables(a.pre) | _free_variables(a.eff)) - {v for v, _ in a.params})
+            free = sorted({p.names[0] for p in problems if p.kind == "unbound-variable"})
             if free:
                 raise self.err(self.first_use(free[0], sec.meta), f"variable `{free[0]}` is not a parameter of `{a.name}`", hint="add it to `:parameters`, or bind it with `exists`/`forall`")
 
