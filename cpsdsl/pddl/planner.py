@@ -4,7 +4,8 @@
 of the name into a `Planner`:
 
   fd:CONFIG   Fast Downward from the `up-fast-downward` wheel, run as a subprocess
-              in a scratch directory; CONFIG is an alias (`lama-first`,
+              in a scratch directory (its translator forked from a warm server,
+              `WarmTranslator`); CONFIG is an alias (`lama-first`,
               `seq-opt-lmcut`) or a search string (`astar(lmcut())`, the default)
   up:ENGINE   a oneshot engine of Unified Planning (`up:fast-downward-opt`,
               `up:pyperplan`), when `pip install 'cpsdsl[planners]'` installed it
@@ -18,16 +19,20 @@ No other module knows a planner: the agent, the CLI and the bench name one.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import hashlib
 import importlib.util
+import json
 import math
 import os
 import re
+import select
 import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import warnings
 from collections import OrderedDict
@@ -317,8 +322,7 @@ def _translate_and_search(build: Path, domain: str, problem: str, search: str, c
     Same programs, same inputs: the same plan.  The exit code is the driver's: the
     translator's if it failed, else the search's."""
     deadline = time.monotonic() + timeout_s
-    env = {**os.environ, "PYTHONPATH": str(build)}
-    translated = _run([sys.executable, "-S", "-m", "fast_downward.translate", domain, problem], cwd, timeout_s, env=env)
+    translated = _translate(build, [domain, problem], cwd, timeout_s)
     if translated.returncode != 0:
         code = 30 if translated.returncode == 1 else translated.returncode  # the driver's TRANSLATE_CRITICAL_ERROR
         return subprocess.CompletedProcess(translated.args, code, translated.stdout, translated.stderr)
@@ -328,6 +332,114 @@ def _translate_and_search(build: Path, domain: str, problem: str, search: str, c
     with open(Path(cwd, "output.sas")) as sas:
         return _run([str(build / "downward"), "--search", search, "--internal-plan-file", "sas_plan"], cwd, left,
                     stdin=sas)
+
+
+def _translate(build: Path, args: list[str], cwd: str, timeout_s: float) -> subprocess.CompletedProcess:
+    """`python -S -m fast_downward.translate ARGS` in `cwd`: a child of the warm translator
+    (`WarmTranslator`) where this platform can fork, else that command as a process of its own.
+    Either gives the same exit code, stdout, stderr and `output.sas` (tests/test_warm_translator.py)."""
+    cmd = [sys.executable, "-S", "-m", "fast_downward.translate", *args]
+    if WARM and hasattr(os, "fork"):
+        return _WARM.run(build, cmd, args, cwd, timeout_s)
+    return _run(cmd, cwd, timeout_s, env={**os.environ, "PYTHONPATH": str(build)})
+
+
+WARM = True  # translate in a child of the warm translator (tests turn it off to compare with a process)
+
+
+class WarmTranslator:
+    """One long-lived `translate_server.py` per process, started at the first plan, that has
+    imported Fast Downward's translator and forks a child per translation (that file says how).
+
+    It saves the translator's Python start and imports on every plan and keeps what a process of
+    its own guarantees: nothing carried from one task to the next, a timeout (or Ctrl-C) kills
+    that translation only, and the server dies with this process (it reads its requests from
+    this process's pipe and ends when the pipe does; a fork of this process, e.g. a worker,
+    closes its copy and starts a server of its own).  A server that died is started again."""
+
+    def __init__(self) -> None:
+        self._proc: subprocess.Popen | None = None
+        self._build: Path | None = None
+        self._lock = threading.Lock()
+        if hasattr(os, "register_at_fork"):  # where there is no fork, there is no server (`_translate`)
+            os.register_at_fork(after_in_child=self._forget)
+
+    def run(self, build: Path, cmd: list[str], args: list[str], cwd: str,
+            timeout_s: float) -> subprocess.CompletedProcess:
+        with self._lock:
+            proc = self._server(build)
+            assert proc.stdin is not None and proc.stdout is not None
+            try:
+                proc.stdin.write(json.dumps({"cwd": cwd, "argv": args}).encode() + b"\n")  # unbuffered: one write
+                pid = int(self._answer(proc, "pid", time.monotonic() + DEFAULT_TIMEOUT_S))
+            except (OSError, ValueError, subprocess.TimeoutExpired):  # the server died: translate without it
+                self.close()
+                return _run(cmd, cwd, timeout_s, env={**os.environ, "PYTHONPATH": str(build)})
+            try:
+                code = int(self._answer(proc, "exit", time.monotonic() + timeout_s))
+            except BaseException:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGKILL)
+                try:  # the server reaps it and says so; then it is ready for the next task
+                    self._answer(proc, "exit", time.monotonic() + 5.0)
+                except BaseException:
+                    self.close()
+                raise
+        out, err = (Path(cwd, name).read_text(errors="replace") for name in ("translate.out", "translate.err"))
+        return subprocess.CompletedProcess(cmd, code, out, err)
+
+    def _server(self, build: Path) -> subprocess.Popen:
+        if self._proc is None or self._proc.poll() is not None or self._build != build:
+            self.close()
+            self._proc = subprocess.Popen([sys.executable, "-S", str(Path(__file__).with_name("translate_server.py"))],
+                                          stdin=subprocess.PIPE, stdout=subprocess.PIPE, bufsize=0, cwd="/",
+                                          env={**os.environ, "PYTHONPATH": str(build)}, start_new_session=True)
+            self._build = build
+        return self._proc
+
+    @staticmethod
+    def _answer(proc: subprocess.Popen, word: str, deadline: float) -> str:
+        """The server's next line, `WORD VALUE`: its VALUE.  TimeoutExpired at `deadline`,
+        ValueError if the server ended or said something else."""
+        assert proc.stdout is not None
+        left = deadline - time.monotonic()
+        if left <= 0 or not select.select([proc.stdout], [], [], left)[0]:
+            raise subprocess.TimeoutExpired(proc.args, left)
+        said, _, value = proc.stdout.readline().decode().partition(" ")
+        if said != word:
+            raise ValueError(f"the warm translator said {said!r}, not {word!r}")
+        return value.strip()
+
+    def close(self) -> None:
+        """Stop the server (its pipe's end stops it; a kill if it does not go)."""
+        proc, self._proc = self._proc, None
+        if proc is None:
+            return
+        self._close_pipes(proc)
+        try:
+            proc.wait(timeout=5.0)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+    @staticmethod
+    def _close_pipes(proc: subprocess.Popen) -> None:
+        for f in (proc.stdin, proc.stdout):
+            with contextlib.suppress(OSError):
+                f.close()  # type: ignore[union-attr]
+
+    def _forget(self) -> None:
+        """In a forked child: close the copies of the parent's pipes (so the parent's server still
+        sees its end when the parent goes) and start a server of one's own when asked."""
+        proc, self._proc = self._proc, None
+        self._lock = threading.Lock()
+        if proc is not None:
+            self._close_pipes(proc)
+            proc.returncode = 0  # not ours to wait for: Popen's finaliser must not reap the parent's child
+
+
+_WARM = WarmTranslator()
+atexit.register(_WARM.close)
 
 
 def _run(cmd: list[str], cwd: str, timeout_s: float, env: dict[str, str] | None = None,
