@@ -4,7 +4,7 @@
 
 For each scenario (its default novelty, PyBullet) a run of `cpsdsl run`'s loop in this process,
 timed by the wall clock and by the CPU clocks (this process's, and Fast Downward's from its
-ended children; on a loaded machine the CPU figures are the steadier): its simulated seconds
+ended children and the warm translator's; on a loaded machine the CPU figures are the steadier): its simulated seconds
 (summary `sim_s_total`) per second, against raw `stepSimulation` of the same scene at rest
 measured right after it (as bench/bench_sim.py does), and its CPU time split into the parts of
 TIMED (a thread clock read around each call of the part's functions; none calls another's;
@@ -20,6 +20,7 @@ shares the cores: compare before and after in one session.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import cProfile
 import os
 import pstats
@@ -78,9 +79,16 @@ def raw_rates(model, novelty) -> tuple[float, float]:
 
 
 def children_cpu() -> float:
-    """CPU seconds of this process's children that have ended (Fast Downward's)."""
+    """CPU seconds of this process's children that have ended (Fast Downward's search), and of the
+    running warm translator with its ended children (the translations it forked)."""
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
+    server = planner._WARM._proc
+    warm = 0.0
+    if server is not None and server.poll() is None:
+        with contextlib.suppress(OSError):  # utime, stime, cutime, cstime, in clock ticks
+            ticks = Path(f"/proc/{server.pid}/stat").read_text().rsplit(")", 1)[1].split()[11:15]
+            warm = sum(map(int, ticks)) / os.sysconf("SC_CLK_TCK")
+    return r.ru_utime + r.ru_stime + warm
 
 
 # part -> the (owner, attribute) callables whose CPU time it is; none calls another's

@@ -25,6 +25,7 @@ from ..pddl.validate import InvalidPDDL
 from ..provenance import Provenance, named_after
 from ..pddl import ir
 from ..pddl.compile import domain_ir, problem_ir
+from ..pddl.planner import resolve
 from ..pddl.render import render_domain, render_problem
 from ..jitter import apply_jitter
 from ..world import DEFAULT_BACKEND, backend_class
@@ -62,6 +63,7 @@ def run_scenario(model: Model, novelty: str | None, options: Options, out_dir: P
     world_model = model.world(novelty)
     if jitter_seed is not None:
         world_model = apply_jitter(world_model, np.random.default_rng(jitter_seed))
+    resolve(options.planner, costs=True)  # here, so that its warm translator starts while the world loads
     try:
         world = World(world_model, **(world_options or {}))
     except WorldDiverged as e:

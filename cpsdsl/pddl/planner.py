@@ -217,7 +217,9 @@ def fast_downward_aliases() -> tuple[str, ...]:
 
 
 def _fd_planner(name: str, config: str) -> Planner:
-    fast_downward_script()  # installed at all
+    build = _components(fast_downward_script())  # installed at all
+    if build is not None and _warm():
+        _WARM.start(build)  # its imports overlap the caller's own start (a run's scene loading)
     if "(" not in config and config not in fast_downward_aliases():
         raise PlannerError("unknown", f"{name}: Fast Downward has no alias `{config}` (it has: "
                                       f"{', '.join(fast_downward_aliases())}; or give a search string, e.g. "
@@ -339,12 +341,16 @@ def _translate(build: Path, args: list[str], cwd: str, timeout_s: float) -> subp
     (`WarmTranslator`) where this platform can fork, else that command as a process of its own.
     Either gives the same exit code, stdout, stderr and `output.sas` (tests/test_warm_translator.py)."""
     cmd = [sys.executable, "-S", "-m", "fast_downward.translate", *args]
-    if WARM and hasattr(os, "fork"):
+    if _warm():
         return _WARM.run(build, cmd, args, cwd, timeout_s)
     return _run(cmd, cwd, timeout_s, env={**os.environ, "PYTHONPATH": str(build)})
 
 
 WARM = True  # translate in a child of the warm translator (tests turn it off to compare with a process)
+
+
+def _warm() -> bool:
+    return WARM and hasattr(os, "fork")
 
 
 class WarmTranslator:
@@ -363,6 +369,11 @@ class WarmTranslator:
         self._lock = threading.Lock()
         if hasattr(os, "register_at_fork"):  # where there is no fork, there is no server (`_translate`)
             os.register_at_fork(after_in_child=self._forget)
+
+    def start(self, build: Path) -> None:
+        """Start the server now if it is not running (it imports the translator while the caller works)."""
+        with self._lock:
+            self._server(build)
 
     def run(self, build: Path, cmd: list[str], args: list[str], cwd: str,
             timeout_s: float) -> subprocess.CompletedProcess:
