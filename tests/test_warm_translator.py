@@ -192,3 +192,12 @@ def test_a_fork_does_not_keep_the_parents_server_alive(tmp_path):
     finally:
         os.kill(pid, 9)
         os.waitpid(pid, 0)
+
+
+def test_resolving_the_planner_starts_the_server_before_the_first_plan():
+    """A run resolves its planner before its world loads (cps/run.py), so the translator's imports
+    overlap the scene's instead of delaying the first plan."""
+    planner._WARM.close()
+    planner.resolve(planner.DEFAULT_PLANNER, costs=True)
+    server = planner._WARM._proc
+    assert server is not None and server.poll() is None
