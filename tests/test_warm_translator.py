@@ -201,3 +201,20 @@ def test_resolving_the_planner_starts_the_server_before_the_first_plan():
     planner.resolve(planner.DEFAULT_PLANNER, costs=True)
     server = planner._WARM._proc
     assert server is not None and server.poll() is None
+
+
+def test_a_server_that_cannot_start_falls_back_to_the_translators_own_process(tmp_path):
+    """A build without the translator: the server dies at its imports, silently, and the answer is
+    the one its own process gives (here: the import error), not a hang or a protocol error."""
+    def run(warm: bool, folder: Path):
+        folder.mkdir()
+        old, planner.WARM = planner.WARM, warm
+        try:
+            return planner._translate(tmp_path / "no-build", ["domain.pddl", "problem.pddl"], str(folder), 60.0)
+        finally:
+            planner.WARM = old
+
+    warm, cold = run(True, tmp_path / "warm"), run(False, tmp_path / "cold")
+    assert (warm.returncode, warm.stdout, warm.stderr) == (cold.returncode, cold.stdout, cold.stderr)
+    assert cold.returncode == 1 and "fast_downward" in cold.stderr
+    planner._WARM.close()

@@ -404,6 +404,7 @@ class WarmTranslator:
             self.close()
             self._proc = subprocess.Popen([sys.executable, "-S", str(Path(__file__).with_name("translate_server.py"))],
                                           stdin=subprocess.PIPE, stdout=subprocess.PIPE, bufsize=0, cwd="/",
+                                          stderr=subprocess.DEVNULL,  # a server that cannot start: the fallback says why
                                           env={**os.environ, "PYTHONPATH": str(build)}, start_new_session=True)
             self._build = build
         return self._proc
