@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import operator
 from dataclasses import dataclass, field
 
 from .catalog import COLORS, WORKSPACE_M
@@ -171,6 +172,7 @@ class Observer:
 
     def __post_init__(self) -> None:
         self.feeding = _feeding_predicates(self.model)
+        self._preds = {p.name: p for p in self.model.predicates}
 
     def reset(self) -> None:
         """A new episode: forget what has been latched."""
@@ -178,7 +180,7 @@ class Observer:
 
     def observe(self, snap: Snapshot) -> frozenset[Fact]:
         """All ground atoms that hold in `snap`."""
-        preds = {p.name: p for p in self.model.predicates}
+        preds = self._preds
         present = frozenset(snap.bodies) | frozenset(snap.locations)
         objects = self._objects.get(present)
         if objects is None:
@@ -197,7 +199,7 @@ class Observer:
         evaluating the predicates with a `latched` formula, and those they use, does to it,
         without the atoms, and without the used predicates that reach no `latched` formula
         (they remember nothing)."""
-        preds = {p.name: p for p in self.model.predicates}
+        preds = self._preds
         present = frozenset(snap.bodies) | frozenset(snap.locations)
         objects = self._objects.get(present)
         if objects is None:
@@ -212,7 +214,7 @@ class Observer:
         """How far `fact` is from holding in `snap` (its predicate's grounding scored): >= 0
         exactly when `observe(snap)` has it.  Reads the latch memory, never feeds it, so
         score after observing the same snapshot."""
-        preds = {p.name: p for p in self.model.predicates}
+        preds = self._preds
         present = frozenset(snap.bodies) | frozenset(snap.locations)
         objects = self._objects.get(present)
         if objects is None:
@@ -268,6 +270,9 @@ def _present_objects(model: Model, snap: Snapshot) -> dict[str, tuple[str, ...]]
     return out
 
 
+_COMPARE = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge}
+
+
 def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
     """Truth of `g` under `env`.
 
@@ -289,7 +294,7 @@ def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
         m = _measure(g.measure, [_value(a, env) for a in g.args], snap)
         if m is None:
             return False
-        return {"<": m < g.value, "<=": m <= g.value, ">": m > g.value, ">=": m >= g.value}[g.op]
+        return _COMPARE[g.op](m, g.value)
     if isinstance(g, GTrue):
         return True
     if isinstance(g, GFalse):
@@ -314,7 +319,7 @@ def _eval(g: Grounding, env, snap, preds, objects, latched) -> bool:
         if now:
             latched.add(key)
         elif key not in latched:
-            _raise_peak(latched, key, _score(g.body, env, snap, preds, objects, latched).margin)
+            _raise_peak(latched, key, _score(g.body, env, snap, preds, objects, latched, named=False).margin)
         return now or key in latched
     raise TypeError(g)
 
@@ -334,27 +339,29 @@ def _raise_peak(latched, key, margin: float) -> None:
         latched.add(("peak", key, margin))
 
 
-def _score(g: Grounding, env, snap, preds, objects, latched) -> Score:
+def _score(g: Grounding, env, snap, preds, objects, latched, named: bool = True) -> Score:
     """`_eval` as a number: and = min, or / exists = max, forall = min, not = negation, a
     relation its margin, a comparison its measure's distance to the threshold (a strict one
-    that is met exactly fails by STEP_M).  The sign agrees with `_eval` everywhere."""
+    that is met exactly fails by STEP_M).  The sign agrees with `_eval` everywhere.  `named`
+    False leaves `at` empty: the latch feed keeps only the margin, many times a second, and
+    writing every leaf's text was a third of its time."""
     if isinstance(g, GTrue):
         return Score(math.inf, "true")
     if isinstance(g, GFalse):
         return Score(-math.inf, "false")
     if isinstance(g, GNot):
-        return _score(g.body, env, snap, preds, objects, latched).negated()
+        return _score(g.body, env, snap, preds, objects, latched, named).negated()
     if isinstance(g, (GAnd, GForall, GOr, GExists)):
         if isinstance(g, (GAnd, GOr)):
-            scores = [_score(i, env, snap, preds, objects, latched) for i in g.items]
+            scores = [_score(i, env, snap, preds, objects, latched, named) for i in g.items]
         else:
-            scores = [_score(g.body, {**env, g.var.name: o}, snap, preds, objects, latched)
+            scores = [_score(g.body, {**env, g.var.name: o}, snap, preds, objects, latched, named)
                       for o in objects.get(g.var.type, ())]
         if isinstance(g, (GAnd, GForall)):
             return min(scores, key=lambda sc: sc.margin, default=Score(math.inf, "true"))
         return max(scores, key=lambda sc: sc.margin, default=Score(-math.inf, "no object"))
     if isinstance(g, GLatched):
-        now = _score(g.body, env, snap, preds, objects, latched)
+        now = _score(g.body, env, snap, preds, objects, latched, named)
         key = (g, tuple(sorted(env.items())))
         if key in latched:
             return Score(max(now.margin, 0.0), now.at, now.value)
@@ -364,14 +371,14 @@ def _score(g: Grounding, env, snap, preds, objects, latched) -> Score:
         sub = {par.name: _name(a, env) for par, a in zip(p.params, g.args)}
         if any(v is None for v in sub.values()):
             return Score(-math.inf, g.name)
-        return _score(p.grounding, sub, snap, preds, objects, latched)
+        return _score(p.grounding, sub, snap, preds, objects, latched, named)
     args = [_value(a, env) for a in g.args]
-    text = f"{g.name if isinstance(g, GRel) else g.measure}({', '.join(map(str, args))})"
+    text = f"{g.name if isinstance(g, GRel) else g.measure}({', '.join(map(str, args))})" if named else ""
     if isinstance(g, GRel):
         body = snap.bodies.get(args[0])
         return Score(-math.inf if body is None else RELATIONS[g.name].margin(body, args, snap), text)
     if isinstance(g, GCompare):
-        text = f"{text} {g.op} {g.value:g}"
+        text = f"{text} {g.op} {g.value:g}" if named else ""
         m = _measure(g.measure, args, snap)
         if m is None:
             return Score(-math.inf, text)
