@@ -207,6 +207,19 @@ def records(out: Path, kind: str | None = None) -> list[dict]:
     return [r for r in recs if kind is None or r["type"] == kind]
 
 
+def working_in(folder: Path) -> list[str]:
+    """The pids of processes whose working folder is in `folder` (a planner's scratch folder,
+    a translator's): what a test that kills something counts to see nothing was left behind."""
+    out = []
+    for d in Path("/proc").iterdir():
+        try:
+            if d.name.isdigit() and os.readlink(d / "cwd").startswith(str(folder)):
+                out.append(d.name)
+        except OSError:
+            pass
+    return out
+
+
 def interruptible() -> None:
     """`preexec_fn` for a child a test will Ctrl-C: SIGINT back to its default, since a shell
     starts background jobs with SIGINT ignored and a child would inherit that."""

@@ -20,7 +20,7 @@ import pytest
 
 from cpsdsl import catalog
 from cpsdsl.lang import load
-from conftest import ROOT, interruptible
+from conftest import ROOT, interruptible, working_in
 
 pytestmark = pytest.mark.physics
 
@@ -183,13 +183,7 @@ def _left(tmp: Path, within_s: float = 5.0) -> tuple[list[str], list[str]]:
     process takes a moment to go)."""
     deadline = time.monotonic() + within_s
     while True:
-        inside = []
-        for d in Path("/proc").iterdir():
-            try:
-                if d.name.isdigit() and os.readlink(d / "cwd").startswith(str(tmp)):
-                    inside.append(d.name)
-            except OSError:
-                pass
+        inside = working_in(tmp)
         if not inside or time.monotonic() > deadline:
             return [f.name for f in tmp.iterdir() if f.name.startswith("cpsdsl-fd-")], inside
         time.sleep(0.1)

@@ -18,6 +18,7 @@ import pytest
 from cpsdsl.lang import load
 from cpsdsl.pddl import planner
 from cpsdsl.pddl.compile import compile_model
+from conftest import working_in
 
 pytestmark = pytest.mark.integration
 
@@ -98,17 +99,6 @@ def _gone(pid: int, within_s: float = 10.0) -> bool:
     return not _alive(pid)
 
 
-def _working_in(folder: Path) -> list[str]:
-    out = []
-    for d in Path("/proc").iterdir():
-        try:
-            if d.name.isdigit() and os.readlink(d / "cwd").startswith(str(folder)):
-                out.append(d.name)
-        except OSError:
-            pass
-    return out
-
-
 def test_a_timeout_kills_that_translation_only(tmp_path):
     translate(*CASES["probe"], tmp_path / "first", warm=True)
     server = planner._WARM._proc
@@ -117,7 +107,7 @@ def test_a_timeout_kills_that_translation_only(tmp_path):
     with pytest.raises(subprocess.TimeoutExpired):
         translate(SLOW_DOMAIN, SLOW_PROBLEM, tmp_path / "slow", warm=True, timeout_s=1.0)
     assert time.monotonic() - start < 10.0
-    assert not _working_in(tmp_path / "slow")  # the translation was killed and reaped
+    assert not working_in(tmp_path / "slow")  # the translation was killed and reaped
     assert planner._WARM._proc is server and server.poll() is None  # the server lives on ...
     assert translate(*CASES["probe"], tmp_path / "after", warm=True) == \
         translate(*CASES["probe"], tmp_path / "after_cold", warm=False)  # ... and answers the next task
