@@ -81,7 +81,7 @@ def test_shipped_scenarios_check_clean(path):
            "anchored_crate": "crates", "sideways_lever": "gadgets", "reversed_lever": "gadgets",
            "far_switch": "gadgets", "far_lever": "gadgets", "icy_patch": "crates", "crates_by_walls": "walls",
            "crates_by_walls_control": "walls", "crate_newly_close": "walls", "ajar_drawers": "drawers",
-           "gummed_drawer": "drawers", "sagging_drawers": "drawers"}  # scenarios with a domain module of their own, beside them
+           "gummed_drawer": "drawers", "sagging_drawers": "drawers", "crate_in_lane": "pads", "crate_aside": "pads"}  # scenarios with a domain module of their own, beside them
     expected = "workshop" if path.stem.startswith("workshop_") else own.get(path.stem, "kitchen")
     assert model.name == path.stem and model.domain == expected
     if model.domain == "blocks":
@@ -96,6 +96,8 @@ def test_shipped_scenarios_check_clean(path):
         assert [(a.name, a.controller.skill) for a in model.actions] == [
             ("throw_lever", "pull"), ("press_switch", "press"), ("stroke", "motion"), ("poke", "motion_with"),
             ("sweep", "motion_with")]
+    elif model.domain == "pads":  # a push that clears a lane, and a pick-and-place (issue 23's `rest` part)
+        assert [(a.name, a.controller.skill) for a in model.actions] == [("push", "push"), ("put_on", "pick_place")]
     elif model.domain == "kitchen":
         assert [a.name for a in model.actions] == [
             "push", "uncover_obj", "shake", "prep_food", "put_on_burner", "cover_obj", "cook"]
