@@ -1,7 +1,7 @@
 # Issue 23, a discovery judged by the whole rest of the plan, in contact physics: the
-# crate in the lane must be pushed off its mark (loc_a) before the cup may go onto the
-# pad.  Original: the pad stands aside; the default push slides the light crate 14 cm
-# away and the cup is put on the pad.
+# crate on a mark in a pad's lane (within 20 cm of it) must be pushed off before the cup
+# may go onto the pad.  Original: the pad stands aside, no crate in its lane, and the cup
+# is put on it.
 # Novelty: the push travels a quarter of what it is told (the default moves the crate
 # 4.4 cm, short of the 5 cm that clears the lane), and the small pad stands right behind
 # the crate, on the line from the arm's base.  Measured in PyBullet (docs/results.md):
@@ -17,9 +17,9 @@ table at (0.4625, 0.0) size (0.725, 0.9) height 0.625 friction 0.5
 location loc_a = (0.45, 0.00)
 location loc_c = (0.50, -0.25)
 
-entity crate : crate box(0.06, 0.06, 0.09)      mass 0.3  friction 0.5  at loc_a  color orange
-entity pad   : pad   plate(0.04, 0.04)          static  at loc_c  color red
-entity cup   : item  cylinder(r=0.025, h=0.10)  mass 0.2  friction 1.0  at (0.60, 0.20)  color blue
+entity crate : obstacle box(0.06, 0.06, 0.09)      mass 0.3  friction 0.5  at loc_a  color orange
+entity pad   : mat      plate(0.04, 0.04)          static  at loc_c  color red
+entity cup   : item     cylinder(r=0.025, h=0.10)  mass 0.2  friction 1.0  at (0.60, 0.20)  color blue
 
 goal on_pad(cup, pad)
 

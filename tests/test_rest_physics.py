@@ -2,7 +2,7 @@
 PyBullet contact physics (tests/test_rest.py has it in the symbolic backend).
 
 scenarios/crate_in_lane.cps (domain pads.cpsd): the crate must leave its mark before the cup
-goes onto the pad, and the push travels a quarter of what it is told.  The longest push
+goes onto the pad behind it, and the push travels a quarter of what it is told.  The longest push
 (0.3 m) clears the lane but presses the crate against the small pad right behind it, so the
 cup set down there later does not rest on the pad; a middle one (0.2 m) serves both steps.
 Physics decides both: nothing here is declared.  scenarios/crate_aside.cps, the control: the
@@ -27,7 +27,7 @@ pytestmark = pytest.mark.physics
 
 HARMFUL = "push_movement_magnitude_0_3"
 ON_PAD = Fact("on_pad", ("cup", "pad"))
-LANE = Fact("lane_clear", ())
+LANE = Fact("lane_clear", ("loc_a",))
 
 
 def run(out, scenario: str, strategy: str = "informed", seed: int = 0) -> dict:
@@ -50,7 +50,7 @@ def _put_after(model, world, start, push: dict | None) -> tuple[bool, bool]:
     if push is not None:
         assert world.execute(model.action("push"), ("crate", "loc_a"), push).ok
     cleared = LANE in world.observe()
-    world.execute(model.action("put_on"), ("cup", "pad"), {})
+    world.execute(model.action("put_on"), ("cup", "pad", "loc_a"), {})
     return cleared, ON_PAD in world.observe()
 
 
@@ -64,7 +64,7 @@ def test_the_longest_push_clears_the_lane_and_ruins_the_put_a_middle_one_serves_
 
 
 @pytest.mark.parametrize("scenario", ["crate_in_lane", "crate_aside"])
-def test_the_original_world_is_solved_by_the_default_push(scenario, tmp_path):
+def test_the_original_world_is_solved_at_noe_0(scenario, tmp_path):
     model = load(ROOT / "scenarios" / f"{scenario}.cps")
     summary = run_scenario(model, None, Options(seed=0, strategy="paper"), tmp_path / "o", backend="pybullet")
     assert summary["solved"] and summary["noe"] == 0
@@ -74,8 +74,8 @@ def test_the_later_failure_is_blamed_on_the_long_push_and_its_search_resumes(tmp
     summary = run(tmp_path / "rest", "crate_in_lane")
     (blame,) = records(tmp_path / "rest", "blame")
     assert blame["blamed"] and blame["discovery"] == HARMFUL and blame["step"] == 0 and blame["found_by"] == 1
-    assert blame["failure"] == "put_on(cup, pad) missing on_pad(cup, pad)"
-    assert blame["reason"].endswith("put_on(cup, pad) works")
+    assert blame["failure"] == "put_on(cup, pad, loc_a) missing on_pad(cup, pad)"
+    assert blame["reason"].endswith("put_on(cup, pad, loc_a) works")
     assert summary["solved"] and HARMFUL not in summary["success_actions"]
     fix = summary["success_actions"][0]
     ahead = [r for r in records(tmp_path / "rest", "look_ahead") if r["action"] == fix]
@@ -86,7 +86,7 @@ def test_the_later_failure_is_blamed_on_the_long_push_and_its_search_resumes(tmp
 def test_in_the_control_the_check_runs_and_changes_nothing(tmp_path):
     summary = run(tmp_path / "rest", "crate_aside")
     (blame,) = records(tmp_path / "rest", "blame")
-    assert not blame["blamed"] and blame["reason"].endswith("put_on(cup, pad) fails too")
+    assert not blame["blamed"] and blame["reason"].endswith("put_on(cup, pad, loc_a) fails too")
     assert not summary["solved"]  # nothing the robot knows lifts the heavy cup
     run(tmp_path / "norest", "crate_aside", strategy="informed-no-rest")
 
