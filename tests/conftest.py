@@ -487,8 +487,14 @@ def tier_is_kept(request):
     saved = [(pybullet, "connect", pybullet.connect)]
     pybullet.connect = refuse("opened a PyBullet world", "physics")
     if kind == "unit":
+        import multiprocessing.process
+
         saved.append((subprocess.Popen, "__init__", subprocess.Popen.__init__))
         subprocess.Popen.__init__ = refuse("started a process", "integration")
+        # a worker of multiprocessing's 'spawn' (a bench's trials, a run's rollouts) is a process
+        # too, started without subprocess.Popen
+        saved.append((multiprocessing.process.BaseProcess, "start", multiprocessing.process.BaseProcess.start))
+        multiprocessing.process.BaseProcess.start = refuse("started a process", "integration")
     try:
         yield
     finally:

@@ -84,6 +84,7 @@ def test_a_trace_record_the_schema_refuses_read_run_refuses(run_dir, tmp_path):
         read_run(copy)
 
 
+@pytest.mark.integration  # the bench runs its trials in a worker process
 def test_a_real_bench_validates(tmp_path):
     out = tmp_path / "bench"
     assert main(["bench", str(ROOT / "scenarios" / "heavy_cover.cps"), "--trials", "2", "--workers", "1",
