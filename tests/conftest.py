@@ -46,19 +46,17 @@ if _roomy("/dev/shm"):
     os.environ.setdefault("PYTEST_DEBUG_TEMPROOT", "/dev/shm")
 
 
-# The modules whose tests take longest, longest first (module totals of the last full run's junit,
+# The modules whose tests take longest, longest first (module totals of the last idle full run's junit,
 # docs/results.md "The test suite's time"): with `--dist loadscope` they are handed out first, so
 # the last module a worker takes is a short one.  xdist's own order, by number of tests, handed
 # these few-test modules out last, and one worker ran the last of them alone.  Only the order
 # changes; a module left out keeps xdist's order after these.
-LONGEST_FIRST = ("test_cps_agent", "test_cps_rules", "test_bench_ray", "test_sim_physics", "test_motion",
-                 "test_pddl_tools", "test_motion_worlds", "test_planners", "test_assets", "test_bench",
-                 "test_pool", "test_informed", "test_layout", "test_world_contract", "test_limits",
-                 "test_knowledge_meaning", "test_packaging", "test_repro_hardening", "test_browser",
-                 "test_scenario_library", "test_record", "test_mujoco", "test_sim_world",
-                 "test_knowledge_files", "test_cps_sweep", "test_pages", "test_exit_codes", "test_types",
-                 "test_cli_manners", "test_campaign", "test_mujoco_engines", "test_hardening",
-                 "test_symbolic", "test_files_fuzz", "test_mujoco_record")
+LONGEST_FIRST = ("test_cps_agent", "test_bench_ray", "test_cps_rules", "test_pddl_tools", "test_bench",
+                 "test_pool", "test_scenario_library", "test_browser", "test_record", "test_planners",
+                 "test_informed", "test_motion", "test_sim_physics", "test_knowledge_files", "test_types",
+                 "test_exit_codes", "test_lang_errors", "test_cli_manners", "test_mujoco_engines",
+                 "test_symbolic", "test_assets", "test_rest_physics", "test_fmt", "test_motion_worlds",
+                 "test_repro_hardening")
 
 
 def pytest_configure(config):
