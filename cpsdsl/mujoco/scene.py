@@ -67,7 +67,7 @@ import numpy as np
 import pybullet_data
 
 from .. import layout
-from ..model import Model, Robot
+from ..model import Model
 from ..sim import scene as sim_scene
 from ..sim.robot import URDF as PANDA_URDF
 
