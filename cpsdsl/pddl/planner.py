@@ -343,6 +343,11 @@ def _translate(build: Path, args: list[str], cwd: str, timeout_s: float) -> subp
     cmd = [sys.executable, "-S", "-m", "fast_downward.translate", *args]
     if _warm():
         return _WARM.run(build, cmd, args, cwd, timeout_s)
+    return _translate_alone(build, cmd, cwd, timeout_s)
+
+
+def _translate_alone(build: Path, cmd: list[str], cwd: str, timeout_s: float) -> subprocess.CompletedProcess:
+    """The translator as a process of its own (no fork here, or the warm server gone)."""
     return _run(cmd, cwd, timeout_s, env={**os.environ, "PYTHONPATH": str(build)})
 
 
@@ -385,7 +390,7 @@ class WarmTranslator:
                 pid = int(self._answer(proc, "pid", time.monotonic() + DEFAULT_TIMEOUT_S))
             except (OSError, ValueError, subprocess.TimeoutExpired):  # the server died: translate without it
                 self.close()
-                return _run(cmd, cwd, timeout_s, env={**os.environ, "PYTHONPATH": str(build)})
+                return _translate_alone(build, cmd, cwd, timeout_s)
             try:
                 code = int(self._answer(proc, "exit", time.monotonic() + timeout_s))
             except BaseException:
