@@ -76,19 +76,17 @@ def pytest_configure(config):
         compileall.compile_dir(ROOT / "cpsdsl", quiet=2)
 
 
-_no_bytecode = sys.dont_write_bytecode
-
-
-def pytest_sessionstart(session):
+@pytest.hookimpl(wrapper=True)
+def pytest_collection(session):
     """While the test modules are collected, pytest keeps their assert-rewritten code in
     `tests/__pycache__` even where PYTHONDONTWRITEBYTECODE is set: rewriting all of them took
     about 10 s of every collection (each worker's, each `-m unit`), and pytest reads what it
     kept whenever the module is unchanged, so the second run of the inner loop skips it."""
-    sys.dont_write_bytecode = False
-
-
-def pytest_collection_finish(session):
-    sys.dont_write_bytecode = _no_bytecode
+    saved, sys.dont_write_bytecode = sys.dont_write_bytecode, False
+    try:
+        return (yield)
+    finally:
+        sys.dont_write_bytecode = saved
 
 
 @pytest.hookimpl(optionalhook=True)
