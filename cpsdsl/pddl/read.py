@@ -411,17 +411,15 @@ class _ToIR(Transformer):
 
     def _variables(self, typed, what):
         """A parameter list or quantifier, by `validate`'s rules; its types are checked with the domain's."""
-        found = validate.variable_findings(_pairs(typed), None, what)
-        for p in found:
+        for p in validate.variable_findings(_pairs(typed), None, what):
             if p.kind == "not-a-variable":
                 n = typed[p.index][0]
                 raise self.err(n, f"{what} `{n}` is not a variable", hint=f"write `?{n}`")
-        if found:  # listed twice: refused at the first repetition
-            first: dict = {}
-            for n, _ in typed:
-                if n in first:
-                    raise self.err(n, f"{what} `{n}` is listed twice", hint=f"the first `{n}` is at {first[n].line}:{first[n].column}; give each its own name")
-                first[n] = n
+        first: dict = {}  # listed twice (`variable-twice`): refused at the first repetition in the text
+        for n, _ in typed:
+            if n in first:
+                raise self.err(n, f"{what} `{n}` is listed twice", hint=f"the first `{n}` is at {first[n].line}:{first[n].column}; give each its own name")
+            first[n] = n
         return _pairs(typed)
 
     def _names(self, typed, what):
